@@ -1,0 +1,70 @@
+# granwave: LAMMPS plugin for sound propagation in granular materials.
+# Build against an unmodified LAMMPS source tree and its build:
+#   cmake -S . -B build -D LAMMPS_SOURCE_DIR=/path/to/lammps [-D LAMMPS_DIR=<prefix>/lib/cmake/LAMMPS]
+cmake_minimum_required(VERSION 3.16)
+project(granwave VERSION 0.1.0 LANGUAGES CXX)
+
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_BINARY_DIR)
+  message(FATAL_ERROR "granwave: in-source builds are not allowed; use -B build")
+endif()
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+set(LAMMPS_SOURCE_DIR "" CACHE PATH "LAMMPS source tree (the folder holding src/version.h)")
+if(NOT LAMMPS_SOURCE_DIR)
+  message(FATAL_ERROR "granwave: set -D LAMMPS_SOURCE_DIR=<LAMMPS source tree>")
+endif()
+include(LAMMPSVersion)
+granwave_lammps_version(${LAMMPS_SOURCE_DIR} LAMMPS_VERSION_NUMBER)
+message(STATUS "granwave: LAMMPS ${LAMMPS_SOURCE_DIR}, LAMMPS_VERSION_NUMBER ${LAMMPS_VERSION_NUMBER}")
+
+# The plugin must match the LAMMPS build's integer sizes and exception setting.
+# Taken from an installed LAMMPS (LAMMPS_DIR = <prefix>/lib/cmake/LAMMPS) when given.
+set(GRANWAVE_LAMMPS_SIZES "smallbig" CACHE STRING "LAMMPS integer sizes when LAMMPS_DIR is not given")
+option(GRANWAVE_LAMMPS_EXCEPTIONS "LAMMPS built with C++ exceptions (LAMMPS_DIR not given)" ON)
+set(lammps_defs "")
+find_package(LAMMPS CONFIG QUIET)
+if(TARGET LAMMPS::lammps)
+  get_target_property(lammps_defs LAMMPS::lammps INTERFACE_COMPILE_DEFINITIONS)
+  message(STATUS "granwave: compile definitions of the LAMMPS build: ${lammps_defs}")
+else()
+  string(TOUPPER ${GRANWAVE_LAMMPS_SIZES} sizes)
+  set(lammps_defs LAMMPS_${sizes})
+  if(GRANWAVE_LAMMPS_EXCEPTIONS)
+    list(APPEND lammps_defs LAMMPS_EXCEPTIONS)
+  endif()
+  message(STATUS "granwave: no LAMMPS_DIR; assuming ${lammps_defs}")
+endif()
+
+find_package(MPI REQUIRED COMPONENTS CXX)
+
+add_library(granwaveplugin MODULE
+  src/granwaveplugin.cpp
+  src/pair_gran_hooke_stickslip.cpp)
+target_include_directories(granwaveplugin PRIVATE src ${LAMMPS_SOURCE_DIR}/src)
+target_compile_definitions(granwaveplugin PRIVATE LAMMPS_VERSION_NUMBER=${LAMMPS_VERSION_NUMBER} ${lammps_defs})
+target_link_libraries(granwaveplugin PRIVATE MPI::MPI_CXX)
+target_compile_options(granwaveplugin PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# plugin.so suffix: LAMMPS auto-loads *plugin.so files from LAMMPS_PLUGIN_PATH
+set_target_properties(granwaveplugin PROPERTIES PREFIX "" SUFFIX ".so" LINK_FLAGS "-rdynamic")
+install(TARGETS granwaveplugin LIBRARY DESTINATION lib/granwave)
+
+# Unit tests of the engine-neutral contact law (no LAMMPS run)
+option(GRANWAVE_TESTS "Build the C++ unit tests" ON)
+if(GRANWAVE_TESTS)
+  find_package(GTest)
+  if(GTest_FOUND)
+    enable_testing()
+    add_executable(test_contact_law tests/cpp/test_contact_law.cpp)
+    target_include_directories(test_contact_law PRIVATE src)
+    target_link_libraries(test_contact_law PRIVATE GTest::gtest_main)
+    add_test(NAME contact_law COMMAND test_contact_law)
+  else()
+    message(WARNING "granwave: GoogleTest not found (Debian package libgtest-dev): C++ unit tests not built")
+  endif()
+endif()

@@ -1,0 +1,122 @@
+/* ----------------------------------------------------------------------
+   granwave - sound propagation in granular materials
+   Contact law of Mouraille & Luding, J. Stat. Mech. (2006) P07023, eqs. 1-8.
+   Engine-neutral: no LAMMPS or LIGGGHTS headers, testable on its own.
+------------------------------------------------------------------------- */
+
+#ifndef GRANWAVE_CONTACT_LAW_H
+#define GRANWAVE_CONTACT_LAW_H
+
+#include <cmath>
+
+namespace granwave {
+
+struct Vec3 {
+  double x, y, z;
+};
+
+inline Vec3 operator+(const Vec3 &a, const Vec3 &b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Vec3 operator-(const Vec3 &a, const Vec3 &b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Vec3 operator*(double s, const Vec3 &a) { return {s * a.x, s * a.y, s * a.z}; }
+inline double dot(const Vec3 &a, const Vec3 &b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline Vec3 cross(const Vec3 &a, const Vec3 &b)
+{
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double norm2(const Vec3 &a) { return dot(a, a); }
+
+// Coefficients of one type pair (SI units in the paper's scene).
+struct ContactParams {
+  double kn;        // normal stiffness k (force/length)
+  double gamman;    // normal damping gamma0 (mass/time, absolute)
+  double kt;        // tangential stiffness (force/length)
+  double gammat;    // tangential damping (mass/time, absolute)
+  double mus;       // static friction coefficient
+  double mud;       // dynamic friction coefficient, mud <= mus
+};
+
+// Persistent tangential state of one contact.
+struct TangentialState {
+  Vec3 spring;     // tangential spring xi (length)
+  bool sliding;    // false: static case (1), true: sliding case (2)
+};
+
+// What the tangential law returns for one step.
+struct TangentialResult {
+  Vec3 force;              // f_t on particle i (eq. 8)
+  TangentialState next;    // xi' and state for the next step (eqs. 6, 7)
+};
+
+// Eq. 1: f_n = k delta + gamma0 d(delta)/dt, positive = repulsive.
+inline double normal_force(const ContactParams &p, double overlap, double overlap_rate)
+{
+  return p.kn * overlap + p.gamman * overlap_rate;
+}
+
+// Eq. 2: rotate the old spring into the plane normal to n keeping its length;
+// zero when its projection vanishes.
+inline Vec3 rotate_spring(const Vec3 &spring, const Vec3 &n)
+{
+  const double len2 = norm2(spring);
+  if (len2 == 0.0) return spring;
+  const Vec3 proj = spring - dot(n, spring) * n;
+  const double proj2 = norm2(proj);
+  if (proj2 <= 1e-300 * len2 || proj2 == 0.0) return {0.0, 0.0, 0.0};
+  return std::sqrt(len2 / proj2) * proj;
+}
+
+// Eq. 4 then eq. 3: relative surface velocity at the contact and its tangential part.
+// n points from j to i; omega in rad/time; radii a_i, a_j.
+inline Vec3 tangential_velocity(const Vec3 &vi, const Vec3 &vj, const Vec3 &wi, const Vec3 &wj,
+                                double ai, double aj, const Vec3 &n)
+{
+  const Vec3 vij = vi - vj + cross(n, ai * wi + aj * wj);
+  return vij - dot(n, vij) * n;
+}
+
+// Eqs. 5-8: Coulomb friction with a persistent stick/slip state.
+// spring must already lie in the tangential plane (rotate_spring).
+// normal_force_abs = |f_n| (the Coulomb limits use |f_n|).
+inline TangentialResult tangential_force(const ContactParams &p, const TangentialState &state,
+                                         const Vec3 &vt, double normal_force_abs, double dt)
+{
+  const Vec3 test = -1.0 * (p.kt * state.spring + p.gammat * vt);    // eq. 5
+  const double test2 = norm2(test);
+  // static state has the limit mus |f_n|; sliding stays while |f_o| > mud |f_n|
+  const double limit = (state.sliding ? p.mud : p.mus) * normal_force_abs;
+  TangentialResult out;
+  if (test2 <= limit * limit) {
+    out.force = test;                                                // case (1)
+    out.next.spring = state.spring + dt * vt;                        // eq. 6
+    out.next.sliding = false;
+  } else {
+    const double fd = p.mud * normal_force_abs;                      // case (2)
+    const Vec3 t = (1.0 / std::sqrt(test2)) * test;
+    out.force = fd * t;                                              // eq. 8
+    out.next.spring = p.kt > 0.0 ? (-1.0 / p.kt) * (fd * t + p.gammat * vt)    // eq. 7
+                                 : Vec3{0.0, 0.0, 0.0};
+    out.next.sliding = true;
+  }
+  return out;
+}
+
+// Two-particle contact duration and restitution (paper section 2.1).
+struct CollisionTimes {
+  double omega;          // sqrt(k/m_ij - eta0^2), 0 if overdamped
+  double duration;       // t_c = pi/omega (infinite if overdamped)
+  double restitution;    // r = exp(-eta0 t_c)
+};
+
+inline CollisionTimes collision_times(double kn, double gamman, double reduced_mass)
+{
+  const double eta0 = gamman / (2.0 * reduced_mass);
+  const double w2 = kn / reduced_mass - eta0 * eta0;
+  if (w2 <= 0.0) return {0.0, INFINITY, 0.0};
+  const double w = std::sqrt(w2);
+  const double tc = M_PI / w;
+  return {w, tc, std::exp(-eta0 * tc)};
+}
+
+}    // namespace granwave
+
+#endif

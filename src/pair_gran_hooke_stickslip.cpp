@@ -1,0 +1,679 @@
+/* ----------------------------------------------------------------------
+   granwave - sound propagation in granular materials
+   pair_style gran/hooke/stickslip: Mouraille & Luding 2006, eqs. 1-8.
+------------------------------------------------------------------------- */
+
+#include "pair_gran_hooke_stickslip.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_dummy.h"
+#include "fix_neigh_history.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include "granwave_lammps_compat.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+using namespace LAMMPS_NS;
+using granwave::ContactParams;
+using granwave::TangentialState;
+using granwave::Vec3;
+
+static const char *STYLE = "pair_style gran/hooke/stickslip";
+static const int NCOEFF = 6;
+static const char *COEFF_NAMES[NCOEFF] = {"kn", "gamman", "kt", "gammat", "mus", "mud"};
+static const int NSTIFF = 12;    // per-atom translational and rotational 3x3 sums
+
+/* ---------------------------------------------------------------------- */
+
+PairGranwaveHookeStickslip::PairGranwaveHookeStickslip(LAMMPS *lmp) :
+    Pair(lmp), atom_ntypes(0), dt(0.0), model(FRICTIONLESS), size_history(0), reported_dt(-1.0),
+    fix_history(nullptr)
+{
+  single_enable = 1;
+  no_virial_fdotr_compute = 1;
+  finitecutflag = 1;
+  restartinfo = 1;
+  writedata = 1;
+  single_extra = 7;
+  svector = new double[single_extra];
+  comm_reverse = NSTIFF;
+
+  // the partner's history is -xi with the same stick/slip state
+  nondefault_history_transfer = 1;
+
+  // placeholder so that the history fix keeps the position of this pair_style
+  fix_dummy = dynamic_cast<FixDummy *>(
+      modify->add_fix("NEIGH_HISTORY_GWSS_DUMMY" + std::to_string(instance_me) + " all DUMMY"));
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairGranwaveHookeStickslip::~PairGranwaveHookeStickslip()
+{
+  if (copymode) return;
+  delete[] svector;
+  if (!fix_history)
+    modify->delete_fix("NEIGH_HISTORY_GWSS_DUMMY" + std::to_string(instance_me));
+  else
+    modify->delete_fix("NEIGH_HISTORY_GWSS" + std::to_string(instance_me));
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::allocate()
+{
+  allocated = 1;
+  atom_ntypes = atom->ntypes;
+  const int n = atom_ntypes;
+  memory->create(setflag, n + 1, n + 1, "pair:setflag");
+  for (int i = 1; i <= n; i++)
+    for (int j = i; j <= n; j++) setflag[i][j] = 0;
+  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
+  coeffs.assign((n + 1) * (n + 1), TypePairCoeffs{{0, 0, 0, 0, 0, 0}, 0});
+  maxrad.assign(n + 1, 0.0);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::settings(int narg, char **arg)
+{
+  if (narg > 0) error->all(FLERR, "{}: unexpected argument '{}' (the style takes none)", STYLE, arg[0]);
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J kn gamman kt gammat mus mud
+   pair_coeff I J kn K [gamman G] [kt K] [gammat G] [mu M | mus M mud M]
+------------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::parse_coeffs(int narg, char **arg, ContactParams &p)
+{
+  double value[NCOEFF] = {-1, 0, 0, 0, 0, -1};    // kn required; mud defaults to mus
+  auto number = [&](const char *name, const char *text) {
+    if (!utils::is_double(text))
+      error->all(FLERR, "pair_coeff gran/hooke/stickslip: {} must be a number, got '{}'", name, text);
+    const double v = std::stod(text);
+    if (!(v >= 0.0) || !std::isfinite(v))
+      error->all(FLERR, "pair_coeff gran/hooke/stickslip: {} must be finite and >= 0, got '{}'",
+                 name, text);
+    return v;
+  };
+
+  if (narg > 0 && utils::is_double(arg[0])) {
+    if (narg != NCOEFF)
+      error->all(FLERR,
+                 "pair_coeff gran/hooke/stickslip: expected 6 values (kn gamman kt gammat mus mud) "
+                 "or keywords, got {} values",
+                 narg);
+    for (int m = 0; m < NCOEFF; m++) value[m] = number(COEFF_NAMES[m], arg[m]);
+  } else {
+    for (int iarg = 0; iarg < narg; iarg += 2) {
+      const std::string key = arg[iarg];
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "pair_coeff gran/hooke/stickslip: keyword '{}' needs a value", key);
+      if (key == "mu") {
+        value[4] = value[5] = number("mu", arg[iarg + 1]);
+        continue;
+      }
+      int m = 0;
+      while (m < NCOEFF && key != COEFF_NAMES[m]) m++;
+      if (m == NCOEFF)
+        error->all(FLERR,
+                   "pair_coeff gran/hooke/stickslip: unknown keyword '{}' (expected kn, gamman, "
+                   "kt, gammat, mu, mus, mud)",
+                   key);
+      value[m] = number(COEFF_NAMES[m], arg[iarg + 1]);
+    }
+    if (value[0] < 0.0) error->all(FLERR, "pair_coeff gran/hooke/stickslip: keyword kn is required");
+    if (value[5] < 0.0) value[5] = value[4];
+  }
+  if (value[5] > value[4])
+    error->all(FLERR, "pair_coeff gran/hooke/stickslip: mud = {} must not exceed mus = {}", value[5],
+               value[4]);
+  p = {value[0], value[1], value[2], value[3], value[4], value[5]};
+}
+
+void PairGranwaveHookeStickslip::coeff(int narg, char **arg)
+{
+  if (narg < 3) error->all(FLERR, "pair_coeff gran/hooke/stickslip: expected I J and coefficients");
+  if (!allocated) allocate();
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+
+  ContactParams p;
+  parse_coeffs(narg - 2, &arg[2], p);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      coeffs[i * (atom_ntypes + 1) + j] = {p, 1};
+      setflag[i][j] = 1;
+      count++;
+    }
+  if (count == 0) error->all(FLERR, "pair_coeff gran/hooke/stickslip: no type pair in {} {}", arg[0], arg[1]);
+}
+
+/* ----------------------------------------------------------------------
+   Tangential force needs friction and a spring or dashpot (issue: model no
+   more than the scene needs).
+------------------------------------------------------------------------- */
+
+int PairGranwaveHookeStickslip::choose_model() const
+{
+  int chosen = FRICTIONLESS;
+  for (int i = 1; i <= atom_ntypes; i++)
+    for (int j = i; j <= atom_ntypes; j++) {
+      if (!setflag[i][j] && !(setflag[i][i] && setflag[j][j])) continue;
+      const ContactParams &p = coeffs[i * (atom_ntypes + 1) + j].law;
+      if (p.mus <= 0.0) continue;
+      if (p.kt > 0.0) chosen = SPRING_FRICTION;
+      else if (p.gammat > 0.0 && chosen == FRICTIONLESS) chosen = DASHPOT_FRICTION;
+    }
+  return chosen;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::init_style()
+{
+  if (!atom->radius_flag || !atom->rmass_flag)
+    error->all(FLERR, "{} requires per-atom radius and mass (atom_style sphere)", STYLE);
+  if (comm->ghost_velocity == 0)
+    error->all(FLERR, "{} requires ghost atoms to store velocity: use 'comm_modify vel yes'", STYLE);
+
+  // mixed pairs take their coefficients from I,I and J,J (geometric means)
+  for (int i = 1; i <= atom_ntypes; i++)
+    for (int j = i + 1; j <= atom_ntypes; j++)
+      if (!setflag[i][j] && setflag[i][i] && setflag[j][j]) {
+        const ContactParams &a = law(i, i), &b = law(j, j);
+        ContactParams m = {sqrt(a.kn * b.kn),   sqrt(a.gamman * b.gamman), sqrt(a.kt * b.kt),
+                           sqrt(a.gammat * b.gammat), sqrt(a.mus * b.mus), sqrt(a.mud * b.mud)};
+        coeffs[i * (atom_ntypes + 1) + j] = {m, 0};
+      }
+
+  model = choose_model();
+  const int needed_history = model == SPRING_FRICTION ? 4 : (model == DASHPOT_FRICTION ? 1 : 0);
+  if (model != FRICTIONLESS && (!atom->omega_flag || !atom->torque_flag))
+    error->all(FLERR, "{} with friction requires per-atom omega and torque (atom_style sphere)", STYLE);
+  if (fix_history && needed_history != size_history)
+    error->all(FLERR,
+               "{}: the coefficients now need {} history values per contact but {} were set up in "
+               "an earlier run; use a new pair_style command",
+               STYLE, needed_history, size_history);
+  size_history = needed_history;
+
+  granwave_compat::request_size_list(neighbor, this, size_history > 0);
+  dt = update->dt;
+
+  // the history fix replaces the placeholder, keeping the input-script order
+  if (size_history > 0 && fix_history == nullptr) {
+    auto cmd = fmt::format("NEIGH_HISTORY_GWSS{} all NEIGH_HISTORY {}", instance_me, size_history);
+    fix_history = dynamic_cast<FixNeighHistory *>(
+        modify->replace_fix("NEIGH_HISTORY_GWSS_DUMMY" + std::to_string(instance_me), cmd, 1));
+    fix_history->pair = this;
+  }
+  if (fix_history) {
+    fix_history = dynamic_cast<FixNeighHistory *>(
+        granwave_compat::fix_by_id(modify, "NEIGH_HISTORY_GWSS" + std::to_string(instance_me)));
+    if (!fix_history) error->all(FLERR, "{}: could not find its neighbor history fix", STYLE);
+  }
+
+  // largest radius per type sets the cutoff
+  std::vector<double> local(atom_ntypes + 1, 0.0);
+  for (int i = 0; i < atom->nlocal; i++)
+    local[atom->type[i]] = MAX(local[atom->type[i]], atom->radius[i]);
+  MPI_Allreduce(local.data(), maxrad.data(), atom_ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairGranwaveHookeStickslip::init_one(int i, int j)
+{
+  if (!setflag[i][j] && !(setflag[i][i] && setflag[j][j]))
+    error->all(FLERR, "{}: pair_coeff for types {} {} is not set and cannot be mixed", STYLE, i, j);
+  coeffs[j * (atom_ntypes + 1) + i] = coeffs[i * (atom_ntypes + 1) + j];
+  return maxrad[i] + maxrad[j];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::reset_dt()
+{
+  dt = update->dt;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+  const int newton = force->newton_pair;
+
+#define GW_DISPATCH(M)                                     \
+  if (evflag) {                                            \
+    if (newton) eval<M, 1, 1>(); else eval<M, 0, 1>();     \
+  } else {                                                 \
+    if (newton) eval<M, 1, 0>(); else eval<M, 0, 0>();     \
+  }
+  if (model == FRICTIONLESS) {
+    GW_DISPATCH(FRICTIONLESS)
+  } else if (model == DASHPOT_FRICTION) {
+    GW_DISPATCH(DASHPOT_FRICTION)
+  } else {
+    GW_DISPATCH(SPRING_FRICTION)
+  }
+#undef GW_DISPATCH
+
+  if (update->setupflag && dt != reported_dt) report_timescales();
+}
+
+/* ----------------------------------------------------------------------
+   One pass over the half list.  MODEL fixes at compile time what is done:
+   FRICTIONLESS: eq. 1 only, no history, no rotations.
+   DASHPOT_FRICTION: eqs. 3-8 with kt = 0, history = stick/slip state.
+   SPRING_FRICTION: eqs. 1-8, history = spring xi (3) + state.
+------------------------------------------------------------------------- */
+
+template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::eval()
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **omega = atom->omega;
+  double **torque = atom->torque;
+  const double *radius = atom->radius;
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int history_update = (update->setupflag == 0);    // run 0 leaves the springs alone
+  const int stride = size_history;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  int **firsttouch = MODEL ? fix_history->firstflag : nullptr;
+  double **firsthistory = MODEL ? fix_history->firstvalue : nullptr;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double radi = radius[i];
+    const int itype = type[i];
+    const ContactParams *lawrow = &coeffs[itype * (atom_ntypes + 1)].law;
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    int *touch = MODEL ? firsttouch[i] : nullptr;
+    double *allhistory = MODEL ? firsthistory[i] : nullptr;
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double delx = xi - x[j][0];
+      const double dely = yi - x[j][1];
+      const double delz = zi - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double radj = radius[j];
+      const double radsum = radi + radj;
+
+      if (rsq >= radsum * radsum) {
+        if (MODEL) {
+          touch[jj] = 0;
+          double *h = &allhistory[stride * jj];
+          for (int m = 0; m < stride; m++) h[m] = 0.0;
+        }
+        continue;
+      }
+      if (rsq == 0.0)
+        error->one(FLERR, "{}: particles {} and {} are at the same position", STYLE, atom->tag[i],
+                   atom->tag[j]);
+
+      const double r = sqrt(rsq);
+      const double rinv = 1.0 / r;
+      const Vec3 n = {delx * rinv, dely * rinv, delz * rinv};
+      const ContactParams &p = lawrow[type[j]];
+      const double overlap = radsum - r;
+      const Vec3 vrel = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
+      const double fn = granwave::normal_force(p, overlap, -granwave::dot(vrel, n));    // eq. 1
+      Vec3 fpair = fn * n;
+      double espring = 0.0;
+
+      if (MODEL) {
+        touch[jj] = 1;
+        double *h = &allhistory[stride * jj];
+        const Vec3 wi = {omega[i][0], omega[i][1], omega[i][2]};
+        const Vec3 wj = {omega[j][0], omega[j][1], omega[j][2]};
+        const Vec3 vt = granwave::tangential_velocity(vrel, {0, 0, 0}, wi, wj, radi, radj, n);
+        TangentialState state;
+        if (MODEL == SPRING_FRICTION)
+          state.spring = granwave::rotate_spring({h[0], h[1], h[2]}, n);    // eq. 2
+        else
+          state.spring = {0.0, 0.0, 0.0};
+        state.sliding = h[stride - 1] != 0.0;
+        const granwave::TangentialResult res =
+            granwave::tangential_force(p, state, vt, fabs(fn), dt);    // eqs. 5-8
+        if (history_update) {
+          if (MODEL == SPRING_FRICTION) {
+            h[0] = res.next.spring.x;
+            h[1] = res.next.spring.y;
+            h[2] = res.next.spring.z;
+          }
+          h[stride - 1] = res.next.sliding ? 1.0 : 0.0;
+        }
+        if (EVFLAG && MODEL == SPRING_FRICTION)
+          espring = 0.5 * p.kt * granwave::norm2(state.spring);
+        fpair = fpair + res.force;
+
+        // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
+        const Vec3 nxf = granwave::cross(n, res.force);
+        torque[i][0] -= radi * nxf.x;
+        torque[i][1] -= radi * nxf.y;
+        torque[i][2] -= radi * nxf.z;
+        if (NEWTON || j < nlocal) {
+          torque[j][0] -= radj * nxf.x;
+          torque[j][1] -= radj * nxf.y;
+          torque[j][2] -= radj * nxf.z;
+        }
+      }
+
+      fxi += fpair.x;
+      fyi += fpair.y;
+      fzi += fpair.z;
+      if (NEWTON || j < nlocal) {
+        f[j][0] -= fpair.x;
+        f[j][1] -= fpair.y;
+        f[j][2] -= fpair.z;
+      }
+      if (EVFLAG) {
+        const double evdwl = eflag_either ? 0.5 * p.kn * overlap * overlap + espring : 0.0;
+        ev_tally_xyz(i, j, nlocal, NEWTON, evdwl, 0.0, fpair.x, fpair.y, fpair.z, delx, dely, delz);
+      }
+    }
+    f[i][0] += fxi;
+    f[i][1] += fyi;
+    f[i][2] += fzi;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   Largest eigenvalue of a symmetric 3x3 matrix (xx yy zz xy xz yz).
+------------------------------------------------------------------------- */
+
+static double max_eigenvalue_sym3(const double *s)
+{
+  const double p1 = s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
+  const double q = (s[0] + s[1] + s[2]) / 3.0;
+  if (p1 <= 1e-30 * (q * q + 1e-300)) return MAX(s[0], MAX(s[1], s[2]));
+  const double p2 = (s[0] - q) * (s[0] - q) + (s[1] - q) * (s[1] - q) + (s[2] - q) * (s[2] - q) +
+      2.0 * p1;
+  const double p = sqrt(p2 / 6.0);
+  const double b0 = (s[0] - q) / p, b1 = (s[1] - q) / p, b2 = (s[2] - q) / p;
+  const double b3 = s[3] / p, b4 = s[4] / p, b5 = s[5] / p;
+  double rdet = 0.5 * (b0 * (b1 * b2 - b5 * b5) - b3 * (b3 * b2 - b5 * b4) + b4 * (b3 * b5 - b1 * b4));
+  rdet = MAX(-1.0, MIN(1.0, rdet));
+  return q + 2.0 * p * cos(acos(rdet) / 3.0);
+}
+
+/* ----------------------------------------------------------------------
+   Paper section 2.1: two-particle contact duration and restitution per
+   type pair, and an estimate of the critical velocity-Verlet step of the
+   current contacts: omega_max^2 = max_i max(2 lambda(K_i)/m_i, lambda(R_i)/I_i)
+   with K_i = sum_c kn nn + kt (1 - nn) and R_i = sum_c kt a_i (a_i + a_j)(1 - nn).
+   For frictionless contacts this bounds the true omega_max^2 from above.
+------------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::report_timescales()
+{
+  reported_dt = dt;
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int *type = atom->type;
+  double **x = atom->x;
+  const double *radius = atom->radius;
+  const double *rmass = atom->rmass;
+
+  // mean particle mass per type
+  std::vector<double> msum(2 * (atom_ntypes + 1), 0.0), mall(2 * (atom_ntypes + 1), 0.0);
+  for (int i = 0; i < nlocal; i++) {
+    msum[2 * type[i]] += rmass[i];
+    msum[2 * type[i] + 1] += 1.0;
+  }
+  MPI_Allreduce(msum.data(), mall.data(), (int) msum.size(), MPI_DOUBLE, MPI_SUM, world);
+
+  stiffness_sum.assign((size_t) NSTIFF * MAX(nall, 1), 0.0);
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = list->firstneigh[i][jj] & NEIGHMASK;
+      const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+      const double radsum = radius[i] + radius[j];
+      if (rsq >= radsum * radsum || rsq == 0.0) continue;
+      const double rinv = 1.0 / sqrt(rsq);
+      const double n[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
+      const ContactParams &p = law(type[i], type[j]);
+      const double kt = (model != FRICTIONLESS && p.mus > 0.0) ? p.kt : 0.0;
+      const int a[6] = {0, 1, 2, 0, 0, 1}, b[6] = {0, 1, 2, 1, 2, 2};
+      for (int m = 0; m < 6; m++) {
+        const double nn = n[a[m]] * n[b[m]], delta = m < 3 ? 1.0 : 0.0;
+        const double ktrans = p.kn * nn + kt * (delta - nn);
+        const double krot = kt * (delta - nn) * radsum;
+        stiffness_sum[NSTIFF * i + m] += ktrans;
+        stiffness_sum[NSTIFF * i + 6 + m] += krot * radius[i];
+        stiffness_sum[NSTIFF * j + m] += ktrans;
+        stiffness_sum[NSTIFF * j + 6 + m] += krot * radius[j];
+      }
+    }
+  }
+  if (force->newton_pair) granwave_compat::reverse_comm_pair(comm, this);
+
+  double w2max[2] = {0.0, 0.0};
+  for (int i = 0; i < nlocal; i++) {
+    const double inertia = 0.4 * rmass[i] * radius[i] * radius[i];
+    w2max[0] = MAX(w2max[0], 2.0 * max_eigenvalue_sym3(&stiffness_sum[NSTIFF * i]) / rmass[i]);
+    w2max[1] = MAX(w2max[1], max_eigenvalue_sym3(&stiffness_sum[NSTIFF * i + 6]) / inertia);
+  }
+  double w2all[2];
+  MPI_Allreduce(w2max, w2all, 2, MPI_DOUBLE, MPI_MAX, world);
+  const double w2 = MAX(w2all[0], w2all[1]);
+
+  if (comm->me == 0) {
+    std::string mesg = fmt::format("{}: model {}\n", STYLE,
+                                   model == FRICTIONLESS ? "frictionless (no history, no rotations)"
+                                       : model == DASHPOT_FRICTION ? "friction, tangential dashpot only (history: stick/slip state)"
+                                                                   : "friction with tangential spring (history: spring + stick/slip state)");
+    for (int i = 1; i <= atom_ntypes; i++)
+      for (int j = i; j <= atom_ntypes; j++) {
+        if (mall[2 * i + 1] == 0.0 || mall[2 * j + 1] == 0.0) continue;
+        const double mi = mall[2 * i] / mall[2 * i + 1], mj = mall[2 * j] / mall[2 * j + 1];
+        const double mij = mi * mj / (mi + mj);
+        const granwave::CollisionTimes c = granwave::collision_times(law(i, j).kn, law(i, j).gamman, mij);
+        if (c.omega > 0.0)
+          mesg += fmt::format("  types {} {}: m_ij = {:.6g}, contact duration tc = {:.6g}, "
+                              "restitution r = {:.6g}, dt/tc = {:.4g}\n",
+                              i, j, mij, c.duration, c.restitution, dt / c.duration);
+        else
+          mesg += fmt::format("  types {} {}: m_ij = {:.6g}, overdamped contact (no rebound)\n", i, j, mij);
+      }
+    if (w2 > 0.0) {
+      const double dtcrit = 2.0 / sqrt(w2);
+      mesg += fmt::format("  critical time step estimate 2/omega_max = {:.6g} (omega_max^2: "
+                          "translation {:.6g}, rotation {:.6g}); dt = {:.6g} = {:.4g} dt_crit\n",
+                          dtcrit, w2all[0], w2all[1], dt, dt / dtcrit);
+      utils::logmesg(lmp, mesg);
+      if (dt > dtcrit)
+        error->warning(FLERR, "{}: timestep {:.6g} exceeds the critical time step estimate {:.6g} "
+                              "of the current contacts; velocity Verlet will be unstable",
+                       STYLE, dt, dtcrit);
+    } else {
+      mesg += "  no contacts yet: no critical time step estimate\n";
+      utils::logmesg(lmp, mesg);
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+int PairGranwaveHookeStickslip::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int k = 0; k < NSTIFF; k++) buf[m++] = stiffness_sum[NSTIFF * i + k];
+  return m;
+}
+
+void PairGranwaveHookeStickslip::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++)
+    for (int k = 0; k < NSTIFF; k++) stiffness_sum[NSTIFF * list[i] + k] += buf[m++];
+}
+
+/* ----------------------------------------------------------------------
+   History of the partner: spring -xi, same stick/slip state.
+------------------------------------------------------------------------- */
+
+#if LAMMPS_VERSION_NUMBER >= 20220324
+void PairGranwaveHookeStickslip::transfer_history(double *source, double *target, int, int)
+#else
+void PairGranwaveHookeStickslip::transfer_history(double *source, double *target)
+#endif
+{
+  for (int m = 0; m < size_history - 1; m++) target[m] = -source[m];
+  if (size_history > 0) target[size_history - 1] = source[size_history - 1];
+}
+
+/* ----------------------------------------------------------------------
+   The law at the current positions, velocities and stored state; the state
+   is not changed.  fforce*del is the normal force; svector holds
+   fn, overlap, ft (3), |ft|, sliding.  Returns the elastic energy.
+------------------------------------------------------------------------- */
+
+double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, double rsq, double,
+                                          double, double &fforce)
+{
+  for (int m = 0; m < single_extra; m++) svector[m] = 0.0;
+  fforce = 0.0;
+  const double radi = atom->radius[i], radj = atom->radius[j];
+  const double radsum = radi + radj;
+  if (rsq >= radsum * radsum || rsq == 0.0) return 0.0;
+
+  double **x = atom->x, **v = atom->v;
+  const double r = sqrt(rsq), rinv = 1.0 / r;
+  const Vec3 n = {(x[i][0] - x[j][0]) * rinv, (x[i][1] - x[j][1]) * rinv, (x[i][2] - x[j][2]) * rinv};
+  const ContactParams &p = law(itype, jtype);
+  const double overlap = radsum - r;
+  const Vec3 vrel = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
+  const double fn = granwave::normal_force(p, overlap, -granwave::dot(vrel, n));
+  double energy = 0.5 * p.kn * overlap * overlap;
+  fforce = fn * rinv;
+  svector[0] = fn;
+  svector[1] = overlap;
+
+  if (model != FRICTIONLESS) {
+    const double *h = nullptr;
+    const int jnum = list->numneigh[i];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < jnum; jj++)
+      if ((jlist[jj] & NEIGHMASK) == j) {
+        h = &fix_history->firstvalue[i][size_history * jj];
+        break;
+      }
+    TangentialState state = {{0.0, 0.0, 0.0}, false};
+    if (h) {
+      if (model == SPRING_FRICTION) state.spring = granwave::rotate_spring({h[0], h[1], h[2]}, n);
+      state.sliding = h[size_history - 1] != 0.0;
+    }
+    double **omega = atom->omega;
+    const Vec3 vt = granwave::tangential_velocity(
+        vrel, {0, 0, 0}, {omega[i][0], omega[i][1], omega[i][2]},
+        {omega[j][0], omega[j][1], omega[j][2]}, radi, radj, n);
+    const granwave::TangentialResult res = granwave::tangential_force(p, state, vt, fabs(fn), dt);
+    svector[2] = res.force.x;
+    svector[3] = res.force.y;
+    svector[4] = res.force.z;
+    svector[5] = sqrt(granwave::norm2(res.force));
+    svector[6] = state.sliding ? 1.0 : 0.0;
+    energy += 0.5 * p.kt * granwave::norm2(state.spring);
+  }
+  return energy;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::write_restart(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j]) fwrite(&coeffs[i * (atom_ntypes + 1) + j].law, sizeof(ContactParams), 1, fp);
+    }
+}
+
+void PairGranwaveHookeStickslip::read_restart(FILE *fp)
+{
+  allocate();
+  const int me = comm->me;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (setflag[i][j]) {
+        ContactParams &p = coeffs[i * (atom_ntypes + 1) + j].law;
+        if (me == 0) utils::sfread(FLERR, &p, sizeof(ContactParams), 1, fp, nullptr, error);
+        MPI_Bcast(&p, NCOEFF, MPI_DOUBLE, 0, world);
+        coeffs[i * (atom_ntypes + 1) + j].explicit_set = 1;
+      }
+    }
+}
+
+void PairGranwaveHookeStickslip::write_data(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++) {
+    const ContactParams &p = law(i, i);
+    fprintf(fp, "%d %.17g %.17g %.17g %.17g %.17g %.17g\n", i, p.kn, p.gamman, p.kt, p.gammat, p.mus,
+            p.mud);
+  }
+}
+
+void PairGranwaveHookeStickslip::write_data_all(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      const ContactParams &p = law(i, j);
+      fprintf(fp, "%d %d %.17g %.17g %.17g %.17g %.17g %.17g\n", i, j, p.kn, p.gamman, p.kt,
+              p.gammat, p.mus, p.mud);
+    }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairGranwaveHookeStickslip::memory_usage()
+{
+  return (double) stiffness_sum.capacity() * sizeof(double) +
+      (double) coeffs.capacity() * sizeof(TypePairCoeffs);
+}
+
+double PairGranwaveHookeStickslip::atom2cut(int i)
+{
+  return 2.0 * atom->radius[i];
+}
+
+double PairGranwaveHookeStickslip::radii2cut(double r1, double r2)
+{
+  return r1 + r2;
+}

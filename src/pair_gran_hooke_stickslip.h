@@ -1,0 +1,79 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   granwave - sound propagation in granular materials
+   pair_style gran/hooke/stickslip: Mouraille & Luding 2006, eqs. 1-8.
+------------------------------------------------------------------------- */
+
+#ifndef GRANWAVE_PAIR_GRAN_HOOKE_STICKSLIP_H
+#define GRANWAVE_PAIR_GRAN_HOOKE_STICKSLIP_H
+
+#include "contact_law.h"
+#include "pair.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class PairGranwaveHookeStickslip : public Pair {
+ public:
+  PairGranwaveHookeStickslip(class LAMMPS *);
+  ~PairGranwaveHookeStickslip() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override {}
+  void read_restart_settings(FILE *) override {}
+  void write_data(FILE *) override;
+  void write_data_all(FILE *) override;
+  void reset_dt() override;
+  double single(int, int, int, int, double, double, double, double &) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
+#if LAMMPS_VERSION_NUMBER >= 20220324
+  void transfer_history(double *, double *, int, int) override;
+#else
+  void transfer_history(double *, double *) override;
+#endif
+  double memory_usage() override;
+  double atom2cut(int) override;
+  double radii2cut(double, double) override;
+
+  // Model chosen from the coefficients: what the scene needs, no more.
+  enum Model { FRICTIONLESS = 0, DASHPOT_FRICTION = 1, SPRING_FRICTION = 2 };
+
+ protected:
+  struct TypePairCoeffs {
+    granwave::ContactParams law;
+    int explicit_set;    // 1 if given by pair_coeff, 0 if mixed
+  };
+  std::vector<TypePairCoeffs> coeffs;    // (ntypes+1)^2, symmetric after init_one
+  const granwave::ContactParams &law(int itype, int jtype) const
+  {
+    return coeffs[itype * (atom_ntypes + 1) + jtype].law;
+  }
+
+  int atom_ntypes;
+  double dt;
+  int model;           // Model
+  int size_history;    // 0, 1 (state) or 4 (spring + state)
+  std::vector<double> maxrad;
+
+  double reported_dt;    // dt at which timescales were last reported
+  std::vector<double> stiffness_sum;    // per atom, 12 values: see report_timescales()
+
+  class FixDummy *fix_dummy;
+  class FixNeighHistory *fix_history;
+
+  void allocate();
+  int choose_model() const;
+  template <int MODEL, int NEWTON, int EVFLAG> void eval();
+  void report_timescales();
+  void parse_coeffs(int, char **, granwave::ContactParams &);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

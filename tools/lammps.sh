@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Fetch (apt source packages) and build LAMMPS with PLUGIN + GRANULAR, cached
+# outside the clone.  Usage: tools/lammps.sh {old|new}
+# Prints the install prefix of the build on the last line of stdout.
+#   old = bookworm's 29 Sep 2021 Update 2, new = trixie's current source package.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+say() { printf '[granwave lammps] %s\n' "$*" >&2; }
+die() { say "ERROR: $*"; exit 1; }
+
+which=${1:-new}
+cache=${GRANWAVE_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/granwave}
+mkdir -p "$cache/src"
+
+# Source package versions come from apt, never hard-coded: 'old' is the
+# bookworm package (29Sep2021 stable), 'new' the highest version (trixie).
+versions=$(apt-cache showsrc lammps 2>/dev/null | awk '/^Version:/{print $2}' | sort -uV)
+[ -n "$versions" ] || die "apt knows no lammps source package; run tools/provision.sh (deb-src entries + apt-get update)"
+case "$which" in
+  old) ver=$(printf '%s\n' $versions | grep '^2022' | head -n1) ;;   # 29 Sep 2021 Update 2 is packaged as 20220106.git...
+  new) ver=$(printf '%s\n' $versions | tail -n1) ;;
+  *) die "unknown LAMMPS choice '$which' (expected old or new)" ;;
+esac
+[ -n "$ver" ] || die "no lammps source version for '$which' among: $versions"
+upstream=${ver%-*}
+
+srcdir=""
+find_src() { srcdir=$(find "$cache/src" -mindepth 2 -maxdepth 3 -path "*/src/version.h" -newer /dev/null 2>/dev/null \
+  | while read -r v; do d=$(dirname "$(dirname "$v")"); [ -f "$d/.granwave-$upstream" ] && echo "$d"; done | head -n1); }
+find_src
+if [ -z "$srcdir" ]; then
+  say "fetching lammps source $ver with apt-get source"
+  tmp=$(mktemp -d "$cache/src/fetch.XXXX")
+  ( cd "$tmp" && apt-get source --download-only --tar-only "lammps=$ver" >&2 ) || die "apt-get source lammps=$ver failed (is a deb-src entry present?)"
+  tarball=$(ls "$tmp"/lammps_*.orig.tar.* | head -n1)
+  ( cd "$tmp" && tar xf "$tarball" ) || die "unpacking $tarball failed"
+  d=$(find "$tmp" -mindepth 1 -maxdepth 1 -type d | head -n1)
+  [ -f "$d/src/version.h" ] || die "$tarball has no src/version.h"
+  touch "$d/.granwave-$upstream"
+  mv "$d" "$cache/src/lammps-$upstream"; rm -rf "$tmp"
+  srcdir="$cache/src/lammps-$upstream"
+fi
+
+# Build options; the cache key includes them.
+opts=(-D PKG_PLUGIN=on -D PKG_GRANULAR=on -D BUILD_MPI=on -D BUILD_OMP=on
+      -D BUILD_SHARED_LIBS=on -D LAMMPS_EXCEPTIONS=on -D BUILD_TOOLS=off
+      -D WITH_JPEG=off -D WITH_PNG=off -D WITH_FFMPEG=off -D WITH_GZIP=on
+      -D CMAKE_BUILD_TYPE=Release -D LAMMPS_SIZES=smallbig)
+key=$(printf '%s ' "$upstream" "${opts[@]}" | sha1sum | cut -c1-10)
+prefix="$cache/lammps-$upstream-$key"
+if [ -x "$prefix/bin/lmp" ] && [ -f "$prefix/.complete" ]; then
+  say "cached LAMMPS $upstream at $prefix"
+  echo "$prefix"; exit 0
+fi
+
+for t in cmake mpicxx ccache; do command -v $t >/dev/null || die "'$t' not found; run tools/provision.sh"; done
+export CCACHE_DIR="$cache/ccache"
+build="$prefix/build"
+say "configuring LAMMPS $upstream (source $srcdir) into $prefix"
+cmake -S "$srcdir/cmake" -B "$build" "${opts[@]}" -D CMAKE_INSTALL_PREFIX="$prefix" \
+      -D CMAKE_INSTALL_RPATH="$prefix/lib" \
+      -D CMAKE_CXX_COMPILER_LAUNCHER=ccache -D CMAKE_C_COMPILER_LAUNCHER=ccache >"$prefix.configure.log" 2>&1 \
+  || { tail -n 30 "$prefix.configure.log" >&2; die "cmake configure of LAMMPS failed (log $prefix.configure.log)"; }
+say "building LAMMPS $upstream with $(nproc) jobs (about 5 minutes on 2 cores, seconds when ccache is warm)"
+cmake --build "$build" -j"$(nproc)" >"$prefix.build.log" 2>&1 \
+  || { tail -n 30 "$prefix.build.log" >&2; die "LAMMPS build failed (log $prefix.build.log)"; }
+cmake --install "$build" >"$prefix.install.log" 2>&1 || die "LAMMPS install failed (log $prefix.install.log)"
+ln -sfn "$srcdir" "$prefix/source"
+touch "$prefix/.complete"
+say "built LAMMPS $upstream at $prefix"
+echo "$prefix"
