@@ -83,7 +83,7 @@ void PairGranwaveHookeStickslip::allocate()
   for (int i = 1; i <= n; i++)
     for (int j = i; j <= n; j++) setflag[i][j] = 0;
   memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
-  coeffs.assign((n + 1) * (n + 1), TypePairCoeffs{{0, 0, 0, 0, 0, 0}, 0});
+  coeffs.assign((n + 1) * (n + 1), ContactParams{0, 0, 0, 0, 0, 0});
   maxrad.assign(n + 1, 0.0);
 }
 
@@ -161,7 +161,7 @@ void PairGranwaveHookeStickslip::coeff(int narg, char **arg)
   int count = 0;
   for (int i = ilo; i <= ihi; i++)
     for (int j = MAX(jlo, i); j <= jhi; j++) {
-      coeffs[i * (atom_ntypes + 1) + j] = {p, 1};
+      law(i, j) = p;
       setflag[i][j] = 1;
       count++;
     }
@@ -179,7 +179,7 @@ int PairGranwaveHookeStickslip::choose_model() const
   for (int i = 1; i <= atom_ntypes; i++)
     for (int j = i; j <= atom_ntypes; j++) {
       if (!setflag[i][j] && !(setflag[i][i] && setflag[j][j])) continue;
-      const ContactParams &p = coeffs[i * (atom_ntypes + 1) + j].law;
+      const ContactParams &p = coeffs[i * (atom_ntypes + 1) + j];
       if (p.mus <= 0.0) continue;
       if (p.kt > 0.0) chosen = SPRING_FRICTION;
       else if (p.gammat > 0.0 && chosen == FRICTIONLESS) chosen = DASHPOT_FRICTION;
@@ -203,7 +203,7 @@ void PairGranwaveHookeStickslip::init_style()
         const ContactParams &a = law(i, i), &b = law(j, j);
         ContactParams m = {sqrt(a.kn * b.kn),   sqrt(a.gamman * b.gamman), sqrt(a.kt * b.kt),
                            sqrt(a.gammat * b.gammat), sqrt(a.mus * b.mus), sqrt(a.mud * b.mud)};
-        coeffs[i * (atom_ntypes + 1) + j] = {m, 0};
+        law(i, j) = m;
       }
 
   model = choose_model();
@@ -246,7 +246,7 @@ double PairGranwaveHookeStickslip::init_one(int i, int j)
 {
   if (!setflag[i][j] && !(setflag[i][i] && setflag[j][j]))
     error->all(FLERR, "{}: pair_coeff for types {} {} is not set and cannot be mixed", STYLE, i, j);
-  coeffs[j * (atom_ntypes + 1) + i] = coeffs[i * (atom_ntypes + 1) + j];
+  law(j, i) = law(i, j);
   return maxrad[i] + maxrad[j];
 }
 
@@ -314,7 +314,7 @@ template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::ev
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
     const double radi = radius[i];
     const int itype = type[i];
-    const ContactParams *lawrow = &coeffs[itype * (atom_ntypes + 1)].law;
+    const ContactParams *lawrow = &coeffs[itype * (atom_ntypes + 1)];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     int *touch = MODEL ? firsttouch[i] : nullptr;
@@ -620,7 +620,7 @@ void PairGranwaveHookeStickslip::write_restart(FILE *fp)
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
-      if (setflag[i][j]) fwrite(&coeffs[i * (atom_ntypes + 1) + j].law, sizeof(ContactParams), 1, fp);
+      if (setflag[i][j]) fwrite(&law(i, j), sizeof(ContactParams), 1, fp);
     }
 }
 
@@ -633,10 +633,9 @@ void PairGranwaveHookeStickslip::read_restart(FILE *fp)
       if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
       MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
       if (setflag[i][j]) {
-        ContactParams &p = coeffs[i * (atom_ntypes + 1) + j].law;
+        ContactParams &p = law(i, j);
         if (me == 0) utils::sfread(FLERR, &p, sizeof(ContactParams), 1, fp, nullptr, error);
         MPI_Bcast(&p, NCOEFF, MPI_DOUBLE, 0, world);
-        coeffs[i * (atom_ntypes + 1) + j].explicit_set = 1;
       }
     }
 }
@@ -665,7 +664,7 @@ void PairGranwaveHookeStickslip::write_data_all(FILE *fp)
 double PairGranwaveHookeStickslip::memory_usage()
 {
   return (double) stiffness_sum.capacity() * sizeof(double) +
-      (double) coeffs.capacity() * sizeof(TypePairCoeffs);
+      (double) coeffs.capacity() * sizeof(ContactParams);
 }
 
 double PairGranwaveHookeStickslip::atom2cut(int i)

@@ -45,15 +45,8 @@ class PairGranwaveHookeStickslip : public Pair {
   enum Model { FRICTIONLESS = 0, DASHPOT_FRICTION = 1, SPRING_FRICTION = 2 };
 
  protected:
-  struct TypePairCoeffs {
-    granwave::ContactParams law;
-    int explicit_set;    // 1 if given by pair_coeff, 0 if mixed
-  };
-  std::vector<TypePairCoeffs> coeffs;    // (ntypes+1)^2, symmetric after init_one
-  const granwave::ContactParams &law(int itype, int jtype) const
-  {
-    return coeffs[itype * (atom_ntypes + 1) + jtype].law;
-  }
+  std::vector<granwave::ContactParams> coeffs;    // (ntypes+1)^2, symmetric after init_one
+  granwave::ContactParams &law(int itype, int jtype) { return coeffs[itype * (atom_ntypes + 1) + jtype]; }
 
   int atom_ntypes;
   double dt;
