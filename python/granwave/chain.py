@@ -1,0 +1,130 @@
+"""1D mass-spring chain integrated with velocity Verlet.
+
+The layer chain of section 3.4 (each layer of the FCC packing coupled to the
+next by an effective spring) reduced to a test signal generator: n masses m
+(kg) joined by springs K (N/m), both ends fixed to walls at index -1 and n;
+the left wall is displaced by a step of ``amplitude`` (m) at t = 0, as the
+source layer shift of section 3.1. Exact dispersion omega = 2 sqrt(K/m)
+|sin(k l/2)| for spacing l. Used by the tests and by ``granwave synth``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+__all__ = ["ChainRun", "simulate_chain", "write_run_dir"]
+
+
+@dataclass(frozen=True)
+class ChainRun:
+    """Sampled chain motion.
+
+    Attributes
+    ----------
+    t : ndarray (n_samples,), sample times (s), t[0] = 0.
+    displacement, velocity : ndarray (n_samples, n), per mass (m, m/s).
+    force : ndarray (n_samples, n), mean compressive spring force on each
+        mass, K (u_{i-1} - u_{i+1}) / 2 (N), positive in compression.
+    """
+
+    t: np.ndarray
+    displacement: np.ndarray
+    velocity: np.ndarray
+    force: np.ndarray
+
+
+def simulate_chain(n: int, K: float, m: float, dt: float, n_steps: int, sample_every: int = 1,
+                   amplitude: float = 1e-7, progress: bool = False) -> ChainRun:
+    """Integrate the chain with velocity Verlet for n_steps steps of dt (s)."""
+    if dt * np.sqrt(K / m) * 2 >= 2:
+        raise ValueError(f"dt={dt} s is above the Verlet limit 1/sqrt(K/m) = {np.sqrt(m / K)} s")
+    u = np.zeros(n + 2)  # walls at 0 and n+1
+    v = np.zeros(n + 2)
+    u[0] = amplitude
+    w2 = K / m
+
+    def acc(x):
+        a = np.zeros_like(x)
+        a[1:-1] = w2 * (x[:-2] - 2 * x[1:-1] + x[2:])
+        return a
+
+    a = acc(u)
+    n_samples = n_steps // sample_every + 1
+    U = np.empty((n_samples, n))
+    V = np.empty((n_samples, n))
+    U[0], V[0] = u[1:-1], v[1:-1]
+    steps = range(1, n_steps + 1)
+    if progress:
+        from tqdm import tqdm
+
+        steps = tqdm(steps, desc="chain", unit="step", mininterval=0.5)
+    j = 1
+    for s in steps:
+        v[1:-1] += 0.5 * dt * a[1:-1]
+        u[1:-1] += dt * v[1:-1]
+        a = acc(u)
+        v[1:-1] += 0.5 * dt * a[1:-1]
+        if s % sample_every == 0:
+            U[j], V[j] = u[1:-1], v[1:-1]
+            j += 1
+    U, V = U[:j], V[:j]
+    full = np.hstack([np.full((j, 1), amplitude), U, np.zeros((j, 1))])
+    force = 0.5 * K * (full[:, :-2] - full[:, 2:])
+    t = np.arange(j) * dt * sample_every
+    return ChainRun(t=t, displacement=U, velocity=V, force=force)
+
+
+def write_run_dir(path: str, run: ChainRun, l0: float, k: float, m: float, a: float,
+                  area: Optional[float] = None, polarisation: str = "z", timestep: float = 1.0) -> None:
+    """Write ``layers.dat`` (fix ave/time mode vector layout) and ``run.json``.
+
+    The chain's masses stand for layers with one particle each; the stress
+    of a layer is the spring force divided by ``area`` (m^2, default d^2,
+    the cross-section per particle of a square layer), placed in the
+    component of the polarisation (zz for "z", xz for "x", yz for "y").
+    ``timestep`` is the MD step (s) used for the ``timestep`` column.
+    """
+    os.makedirs(path, exist_ok=True)
+    nt, n = run.displacement.shape
+    area = (2 * a) ** 2 if area is None else area
+    comp = {"z": 2, "x": 4, "y": 5}[polarisation]  # index in (xx yy zz xy xz yz)
+    disp_col = {"x": 0, "y": 1, "z": 2}[polarisation]
+    sigma0 = 1.0e3  # Pa, static pre-stress offset (the signal is read relative to t = 0)
+    steps = np.rint(run.t / timestep).astype(np.int64)
+    cols = ["c_layer", "c_z", "c_count"] + [f"c_s[{i}]" for i in range(1, 7)] + \
+           [f"c_u[{i}]" for i in range(1, 4)] + [f"c_v[{i}]" for i in range(1, 4)]
+    with open(os.path.join(path, "layers.dat"), "w", encoding="utf-8") as fh:
+        fh.write("# Time-averaged data for fix layers (synthetic chain, granwave.chain)\n")
+        fh.write("# TimeStep Number-of-rows\n")
+        fh.write("# Row " + " ".join(cols) + "\n")
+        for it in range(nt):
+            fh.write(f"{steps[it]} {n}\n")
+            for j in range(n):
+                row = np.zeros(15)
+                row[0] = j + 1
+                row[1] = (j + 1) * l0
+                row[2] = 1
+                row[3 + comp] = sigma0 + run.force[it, j] / area
+                row[9 + disp_col] = run.displacement[it, j]
+                row[12 + disp_col] = run.velocity[it, j]
+                fh.write(f"{j + 1} " + " ".join(f"{x:.12g}" for x in row) + "\n")
+    meta = {
+        "dt": float(run.t[1] - run.t[0]),
+        "timestep": timestep,
+        "l0": l0,
+        "direction": "z",
+        "polarisation": polarisation,
+        "k": k,
+        "m": m,
+        "a": a,
+        "n_layers": n,
+        "z_source": 0.0,
+        "source": "granwave.chain synthetic layer chain",
+    }
+    with open(os.path.join(path, "run.json"), "w", encoding="utf-8") as fh:
+        json.dump(meta, fh, indent=2)

@@ -1,0 +1,230 @@
+"""Dispersion relation from a space-time field, section 3.4 of Mouraille & Luding (2006).
+
+A field u[t, z] (one sample per layer and output step) is Fourier
+transformed in time and space. Sign convention: F(omega, k) =
+sum_t sum_z u exp(-i (k z - omega t)), so a wave travelling towards +z,
+cos(k0 z - omega0 t), appears at (k0, omega0) and (-k0, -omega0). (MATLAB's
+fft2, used by the paper, has exp(-i (k z + omega t)) and shows the forward
+wave at (-k0, omega0) for omega > 0; |F| is the same up to k -> -k.)
+
+Frequency spacing: the paper multiplies the frequency index by
+d_omega = 2 pi / t_max with t_max = (N_t - 1) dt, while the exact spacing of
+the discrete Fourier transform is 2 pi / (N_t dt). ``spacing="paper"``
+reproduces the paper, ``spacing="fft"`` (default) is exact; the paper's
+choice scales all frequencies by N_t/(N_t - 1) (+0.083 % for N_t = 1200).
+The wavenumber spacing is d_k = 2 pi / l_z with l_z = N_z dz in both.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+
+__all__ = [
+    "Spectrum",
+    "SineFit",
+    "fft_backend",
+    "spectrum",
+    "ridge",
+    "fit_sine",
+    "dispersion_pipeline",
+    "plot_map",
+]
+
+
+def _load_fft():
+    try:
+        from pyfftw.interfaces import numpy_fft as fft  # type: ignore
+
+        return fft, "pyfftw"
+    except ImportError as exc:  # pragma: no cover - depends on the machine
+        warnings.warn(f"pyfftw not available ({exc}); using numpy.fft", RuntimeWarning, stacklevel=2)
+        return np.fft, "numpy"
+
+
+_FFT, _FFT_NAME = _load_fft()
+
+
+def fft_backend() -> str:
+    """Name of the FFT implementation in use: "pyfftw" or "numpy"."""
+    return _FFT_NAME
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """2D spectrum of a field u[t, z].
+
+    Attributes
+    ----------
+    omega : ndarray (n_t,), angular frequency (1/s), ascending, omega = 0 at
+        index n_t // 2 (fftshift order).
+    k : ndarray (n_z,), wavenumber (1/m), ascending, k = 0 at n_z // 2.
+    amplitude : ndarray (n_t, n_z), |F(omega, k)| (units of u).
+    spacing : "fft" or "paper", how d_omega was chosen.
+    """
+
+    omega: np.ndarray
+    k: np.ndarray
+    amplitude: np.ndarray
+    spacing: str
+
+    @property
+    def d_omega(self) -> float:
+        return float(self.omega[1] - self.omega[0])
+
+    @property
+    def d_k(self) -> float:
+        return float(self.k[1] - self.k[0])
+
+    def plot(self, ax=None, **kwargs):
+        """Grey-scale map of |F|; see :func:`plot_map`. Returns the Axes."""
+        return plot_map(self, ax=ax, **kwargs)
+
+
+def spectrum(u: np.ndarray, dt: float, dz: float, spacing: str = "fft", detrend: bool = True) -> Spectrum:
+    """2D Fourier amplitude of u[t, z].
+
+    Parameters
+    ----------
+    u : ndarray, shape (n_t, n_z); samples at t = i dt, z = j dz. Not modified.
+    dt : sample interval (s); dz : layer spacing (m).
+    spacing : "fft" (d_omega = 2 pi/(n_t dt)) or "paper"
+        (d_omega = 2 pi/((n_t - 1) dt), section 3.4). d_k = 2 pi/(n_z dz).
+    detrend : subtract the mean of u (removes the omega = k = 0 peak only).
+    """
+    a = np.asarray(u, dtype=float)
+    if a.ndim != 2 or min(a.shape) < 2:
+        raise ValueError(f"u must be a 2D array (n_t, n_z) with n_t, n_z >= 2, got shape {a.shape}")
+    if dt <= 0 or dz <= 0:
+        raise ValueError(f"dt and dz must be positive, got dt={dt}, dz={dz}")
+    nt, nz = a.shape
+    if detrend:
+        a = a - a.mean()
+    # exp(-i k z) along z (forward FFT), exp(+i omega t) along t (n_t * inverse FFT)
+    F = _FFT.fft(a, axis=1)
+    F = _FFT.ifft(F, axis=0) * nt
+    F = np.fft.fftshift(F)
+    if spacing == "fft":
+        d_omega = 2.0 * np.pi / (nt * dt)
+    elif spacing == "paper":
+        d_omega = 2.0 * np.pi / ((nt - 1) * dt)
+    else:
+        raise ValueError(f"spacing must be 'fft' or 'paper', got {spacing!r}")
+    d_k = 2.0 * np.pi / (nz * dz)
+    omega = (np.arange(nt) - nt // 2) * d_omega
+    k = (np.arange(nz) - nz // 2) * d_k
+    return Spectrum(omega=omega, k=k, amplitude=np.abs(F), spacing=spacing)
+
+
+def ridge(spec: Spectrum, phi: float = 4.0) -> np.ndarray:
+    """omega_max(k) = sum F^phi omega / sum F^phi over omega > 0 (section 3.4).
+
+    Returns ndarray (n_k,) (1/s); NaN for a k column with no amplitude at
+    omega > 0.
+    """
+    pos = spec.omega > 0
+    w = spec.amplitude[pos, :] ** phi
+    num = np.sum(w * spec.omega[pos, None], axis=0)
+    den = np.sum(w, axis=0)
+    out = np.full(spec.k.shape, np.nan)
+    ok = den > 0
+    out[ok] = num[ok] / den[ok]
+    return out
+
+
+@dataclass(frozen=True)
+class SineFit:
+    """Fit omega(k) = omega0 sin(k l0/2).
+
+    Attributes
+    ----------
+    omega0 : float (1/s).
+    l0 : float, layer spacing (m).
+    velocity : float, V(k -> 0) = omega0 l0/2 (m/s).
+    k : ndarray, wavenumbers used (1/m); omega : ridge values used (1/s).
+    rms : float, rms residual of the fit (1/s).
+    """
+
+    omega0: float
+    l0: float
+    velocity: float
+    k: np.ndarray
+    omega: np.ndarray
+    rms: float
+
+    def curve(self, k: np.ndarray) -> np.ndarray:
+        return self.omega0 * np.sin(np.asarray(k) * self.l0 / 2.0)
+
+
+def fit_sine(k: np.ndarray, omega: np.ndarray, l0: float,
+             k_range: Optional[Tuple[float, float]] = None) -> SineFit:
+    """Least-squares omega0 of omega = omega0 sin(k l0/2) (linear in omega0).
+
+    Parameters
+    ----------
+    k, omega : ridge points (1/m, 1/s), same shape; NaNs are dropped.
+    l0 : layer spacing (m).
+    k_range : (k_lo, k_hi), default (0, pi/l0]: only k > 0 is used, the
+        half-plane where a wave travelling towards +z has its energy.
+    """
+    k = np.asarray(k, dtype=float)
+    omega = np.asarray(omega, dtype=float)
+    lo, hi = (0.0, np.pi / l0) if k_range is None else k_range
+    sel = (k > lo) & (k <= hi * (1 + 1e-12)) & np.isfinite(omega)
+    if np.count_nonzero(sel) < 1:
+        raise ValueError(f"no ridge point with {lo} < k <= {hi}")
+    s = np.sin(k[sel] * l0 / 2.0)
+    w0 = float(np.sum(s * omega[sel]) / np.sum(s * s))
+    rms = float(np.sqrt(np.mean((omega[sel] - w0 * s) ** 2)))
+    return SineFit(omega0=w0, l0=l0, velocity=w0 * l0 / 2.0, k=k[sel], omega=omega[sel], rms=rms)
+
+
+def dispersion_pipeline(u: np.ndarray, dt: float, dz: float, l0: Optional[float] = None,
+                        spacing: str = "fft", phi: float = 4.0,
+                        k_range: Optional[Tuple[float, float]] = None) -> Tuple[Spectrum, np.ndarray, SineFit]:
+    """Spectrum, ridge and sine fit in one call (l0 defaults to dz)."""
+    spec = spectrum(u, dt, dz, spacing=spacing)
+    om = ridge(spec, phi=phi)
+    fit = fit_sine(spec.k, om, dz if l0 is None else l0, k_range=k_range)
+    return spec, om, fit
+
+
+def plot_map(spec: Spectrum, ax=None, theory: Sequence[Tuple[np.ndarray, np.ndarray, str]] = (),
+             ridge_omega: Optional[np.ndarray] = None, fit: Optional[SineFit] = None,
+             omega_range: Optional[Tuple[float, float]] = None, gamma: float = 0.25):
+    """Grey-scale map of |F(omega, k)| like the paper's figures 5, 7 and 9.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes, created if None. Returned.
+    theory : sequence of (k, omega, label) curves to overlay (solid lines).
+    ridge_omega : ridge omega_max(k) on spec.k to overlay as points (NaN hides a point).
+    fit : SineFit to overlay (dashed).
+    omega_range : y limits (1/s); default (0, max omega).
+    gamma : the map shows (|F|/max)^gamma to make weak branches visible.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4.5))
+    amp = spec.amplitude / max(float(spec.amplitude.max()), np.finfo(float).tiny)
+    ext = (spec.k[0] - spec.d_k / 2, spec.k[-1] + spec.d_k / 2,
+           spec.omega[0] - spec.d_omega / 2, spec.omega[-1] + spec.d_omega / 2)
+    ax.imshow(amp**gamma, origin="lower", aspect="auto", extent=ext, cmap="gray_r", interpolation="nearest")
+    for kk, ww, label in theory:
+        ax.plot(kk, ww, "-", lw=1.2, label=label)
+    if ridge_omega is not None:
+        ax.plot(spec.k, ridge_omega, ".", ms=3, color="tab:red", label="ridge (phi=4)")
+    if fit is not None:
+        kk = np.linspace(0, np.pi / fit.l0, 200)
+        ax.plot(kk, fit.curve(kk), "--", color="tab:orange", label=f"fit omega0={fit.omega0:.6g} 1/s")
+    lo, hi = (0.0, float(spec.omega[-1])) if omega_range is None else omega_range
+    ax.set_ylim(lo, hi)
+    ax.set_xlabel("k (1/m)")
+    ax.set_ylabel("omega (1/s)")
+    if theory or ridge_omega is not None or fit is not None:
+        ax.legend(loc="upper left", fontsize=7)
+    return ax

@@ -1,0 +1,264 @@
+"""Wave speed from per-layer signals, sections 3.3 and 3.4 of Mouraille & Luding (2006).
+
+Signals are arrays s[t, j] sampled at dt (s) for layers j at positions z[j]
+(m), e.g. sigma_zz(t) - sigma_zz(0) for a P wave. The functions assume the
+pulse of interest is positive; pass ``-s`` for a negative pulse.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+__all__ = [
+    "PeakTimes",
+    "SpeedProfile",
+    "LinearFit",
+    "PulseDuration",
+    "CENTRE_WEIGHTS",
+    "first_peaks",
+    "speed_profile",
+    "linear_speed",
+    "pulse_duration",
+    "wavelength_from_duration",
+    "wavenumber_from_speed",
+    "wavelength_from_speed",
+]
+
+#: Centre-weighted average over five layers (section 3.3, figure 4). The
+#: paper gives no weights; we use the triangular kernel (1, 2, 3, 2, 1)/9,
+#: i.e. two passes of a 3-point running mean.
+CENTRE_WEIGHTS = np.array([1.0, 2.0, 3.0, 2.0, 1.0]) / 9.0
+
+
+def _signals(s: np.ndarray) -> np.ndarray:
+    a = np.asarray(s, dtype=float)
+    if a.ndim == 1:
+        a = a[:, None]
+    if a.ndim != 2 or a.shape[0] < 3:
+        raise ValueError(f"signals must have shape (n_t >= 3, n_layers), got {np.shape(s)}")
+    return a
+
+
+@dataclass(frozen=True)
+class PeakTimes:
+    """First maximum of each layer's signal.
+
+    Attributes
+    ----------
+    time : ndarray (n_layers,), time of the first maximum (s), with
+        parabolic sub-sample interpolation.
+    amplitude : ndarray (n_layers,), interpolated peak value.
+    index : ndarray (n_layers,), sample index of the discrete maximum.
+    """
+
+    time: np.ndarray
+    amplitude: np.ndarray
+    index: np.ndarray
+
+
+def first_peaks(s: np.ndarray, dt: float, rel_height: float = 0.5, t0: float = 0.0) -> PeakTimes:
+    """Time of the first maximum of each column of s[t, layer].
+
+    The first maximum is the first sample i with s[i-1] <= s[i] > s[i+1] and
+    s[i] >= rel_height * max(s[:, layer]); the threshold rejects ripples
+    ahead of the pulse. The time is refined by a parabola through
+    (i-1, i, i+1): t = t0 + (i + delta) dt with
+    delta = (s[i-1] - s[i+1]) / (2 (s[i-1] - 2 s[i] + s[i+1])).
+
+    Raises
+    ------
+    ValueError
+        If a layer has no such maximum (e.g. the pulse has not arrived in
+        the record, or its maximum is at the last sample); the message lists
+        the layers.
+    """
+    a = _signals(s)
+    nt, nl = a.shape
+    times = np.empty(nl)
+    amps = np.empty(nl)
+    idx = np.empty(nl, dtype=np.int64)
+    missing = []
+    for j in range(nl):
+        x = a[:, j]
+        top = np.max(x)
+        if not top > 0:
+            missing.append(j)
+            continue
+        inner = x[1:-1]
+        cand = np.nonzero((inner >= x[:-2]) & (inner > x[2:]) & (inner >= rel_height * top))[0]
+        if cand.size == 0:
+            missing.append(j)
+            continue
+        i = int(cand[0]) + 1
+        y0, y1, y2 = x[i - 1], x[i], x[i + 1]
+        den = y0 - 2 * y1 + y2
+        delta = 0.5 * (y0 - y2) / den if den != 0 else 0.0
+        times[j] = t0 + (i + delta) * dt
+        amps[j] = y1 - 0.25 * (y0 - y2) * delta
+        idx[j] = i
+    if missing:
+        raise ValueError(f"no first maximum above {rel_height} of the layer maximum in layer(s) {missing}")
+    return PeakTimes(time=times, amplitude=amps, index=idx)
+
+
+@dataclass(frozen=True)
+class SpeedProfile:
+    """Local speed V_p(z) of the first peak (figure 4).
+
+    Attributes
+    ----------
+    z : ndarray (n,), positions (m) where the speed is given.
+    speed : ndarray (n,), centre-weighted speed (m/s).
+    raw_z, raw_speed : ndarray (n + 4,), speeds between consecutive layers
+        before averaging, at the mid-points.
+    """
+
+    z: np.ndarray
+    speed: np.ndarray
+    raw_z: np.ndarray
+    raw_speed: np.ndarray
+
+    def plot(self, ax=None, l0: Optional[float] = None, **kwargs):
+        """Speed against z (or z/l0 if l0 is given); returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        scale = 1.0 if l0 is None else 1.0 / l0
+        ax.plot(self.raw_z * scale, self.raw_speed, ".", color="0.7", label="layer to layer")
+        ax.plot(self.z * scale, self.speed, "-", label="5-layer weighted", **kwargs)
+        ax.set_xlabel("z (m)" if l0 is None else "z / l0")
+        ax.set_ylabel("V (m/s)")
+        return ax
+
+
+def speed_profile(z: np.ndarray, t_peak: np.ndarray, weights: np.ndarray = CENTRE_WEIGHTS) -> SpeedProfile:
+    """V_p(z) from peak arrival times t_peak (s) at layer positions z (m).
+
+    Layer-to-layer speeds v = (z[j+1] - z[j]) / (t[j+1] - t[j]) at the
+    mid-points are averaged with ``weights`` (default (1,2,3,2,1)/9) over
+    five consecutive values; only full windows are kept (no edge padding),
+    so n_layers - 1 - (len(weights) - 1) values are returned.
+    """
+    z = np.asarray(z, dtype=float)
+    t = np.asarray(t_peak, dtype=float)
+    w = np.asarray(weights, dtype=float)
+    if z.shape != t.shape or z.ndim != 1:
+        raise ValueError(f"z and t_peak must be 1D of equal length, got {z.shape}, {t.shape}")
+    if z.size - 1 < w.size:
+        raise ValueError(f"need at least {w.size + 1} layers, got {z.size}")
+    dtp = np.diff(t)
+    if np.any(dtp <= 0):
+        bad = np.nonzero(dtp <= 0)[0]
+        raise ValueError(f"peak times do not increase between layers {bad.tolist()} and the next")
+    v = np.diff(z) / dtp
+    zm = 0.5 * (z[1:] + z[:-1])
+    w = w / w.sum()
+    vs = np.convolve(v, w[::-1], mode="valid")
+    zs = np.convolve(zm, w[::-1], mode="valid")
+    return SpeedProfile(z=zs, speed=vs, raw_z=zm, raw_speed=v)
+
+
+@dataclass(frozen=True)
+class LinearFit:
+    """Linear fit z = z0 + V (t - 0) of the peak positions (section 3.3).
+
+    velocity : V_p1 (m/s); z0 : intercept (m); rms : rms residual in z (m).
+    """
+
+    velocity: float
+    z0: float
+    rms: float
+
+
+def linear_speed(z: np.ndarray, t_peak: np.ndarray) -> LinearFit:
+    """Least-squares line through (t_peak, z): V_p1 of section 3.3."""
+    z = np.asarray(z, dtype=float)
+    t = np.asarray(t_peak, dtype=float)
+    if z.size < 2:
+        raise ValueError("need at least two layers")
+    A = np.vstack([t, np.ones_like(t)]).T
+    (v, z0), *_ = np.linalg.lstsq(A, z, rcond=None)
+    rms = float(np.sqrt(np.mean((z - (v * t + z0)) ** 2)))
+    return LinearFit(velocity=float(v), z0=float(z0), rms=rms)
+
+
+@dataclass(frozen=True)
+class PulseDuration:
+    """First oscillation of each layer's signal at a level of the peak.
+
+    arrival : first-arrival time (s), the up-crossing of level * peak that
+        precedes the first peak; end : the next down-crossing after the
+        peak (s); duration : end - arrival (s). Linear interpolation
+        between samples.
+    """
+
+    arrival: np.ndarray
+    end: np.ndarray
+    duration: np.ndarray
+
+
+def pulse_duration(s: np.ndarray, dt: float, level: float = 0.01, rel_height: float = 0.5,
+                   t0: float = 0.0) -> PulseDuration:
+    """Duration T of the first oscillation based on the 1 % first-arrival level (section 3.4).
+
+    For each layer the first peak is found as in :func:`first_peaks`; the
+    arrival is the last up-crossing of ``level`` times the peak value before
+    the peak (searching backwards from the peak, so ripples far ahead of the
+    pulse do not count), the end is the first down-crossing after it.
+
+    Raises
+    ------
+    ValueError
+        If a layer's signal does not return below the level after its peak
+        within the record, or never was below it before.
+    """
+    a = _signals(s)
+    peaks = first_peaks(a, dt, rel_height=rel_height)
+    nl = a.shape[1]
+    arr = np.empty(nl)
+    end = np.empty(nl)
+    for j in range(nl):
+        x = a[:, j]
+        p = int(peaks.index[j])
+        lev = level * peaks.amplitude[j]
+        below = np.nonzero(x[: p + 1] < lev)[0]
+        if below.size == 0:
+            raise ValueError(f"layer {j}: signal is above {level} of its peak from the first sample")
+        i = int(below[-1])
+        arr[j] = t0 + (i + (lev - x[i]) / (x[i + 1] - x[i])) * dt
+        after = np.nonzero(x[p:] < lev)[0]
+        if after.size == 0:
+            raise ValueError(f"layer {j}: signal does not fall below {level} of its peak after it")
+        i = p + int(after[0]) - 1
+        end[j] = t0 + (i + (x[i] - lev) / (x[i] - x[i + 1])) * dt
+    return PulseDuration(arrival=arr, end=end, duration=end - arr)
+
+
+def wavelength_from_duration(speed: np.ndarray, duration: np.ndarray) -> np.ndarray:
+    """Crude wavelength lambda = V T (m) of section 3.4."""
+    return np.asarray(speed, dtype=float) * np.asarray(duration, dtype=float)
+
+
+def wavenumber_from_speed(speed: np.ndarray, v0: float, l0: float) -> np.ndarray:
+    """k = (2/l0) arccos(V/V(k=0)) (1/m), section 3.4.
+
+    Inverts the group velocity d omega/dk = V0 cos(k l0/2) of
+    omega = omega0 sin(k l0/2). NaN where V/V0 is outside (0, 1] (no
+    solution: the local speed exceeds the long-wavelength speed).
+    """
+    r = np.asarray(speed, dtype=float) / v0
+    out = np.full(r.shape, np.nan)
+    ok = (r > 0) & (r <= 1)
+    out[ok] = (2.0 / l0) * np.arccos(r[ok])
+    return out
+
+
+def wavelength_from_speed(speed: np.ndarray, v0: float, l0: float) -> np.ndarray:
+    """lambda = 2 pi / k(V) (m); inf for V = V0, NaN where k is undefined."""
+    k = wavenumber_from_speed(speed, v0, l0)
+    with np.errstate(divide="ignore"):
+        return 2.0 * np.pi / k
