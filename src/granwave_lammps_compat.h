@@ -25,14 +25,14 @@ namespace granwave_compat {
 // neighbor->add_request() replaced request()+requests[] in 24 Mar 2022.
 // Half list sized by the particle radii (granular), optionally with history.
 template <class T>
-inline void request_size_list(LAMMPS_NS::Neighbor *neighbor, T *style, int history)
+inline void request_size_list(LAMMPS_NS::Neighbor *neighbor, T *style, int instance, int history)
 {
 #if LAMMPS_VERSION_NUMBER >= 20220324
   int flags = LAMMPS_NS::NeighConst::REQ_SIZE;
   if (history) flags |= LAMMPS_NS::NeighConst::REQ_HISTORY;
   neighbor->add_request(style, flags);
 #else
-  int irequest = neighbor->request(style, style->instance_me);
+  int irequest = neighbor->request(style, instance);
   neighbor->requests[irequest]->size = 1;
   if (history) neighbor->requests[irequest]->history = 1;
 #endif

@@ -217,7 +217,7 @@ void PairGranwaveHookeStickslip::init_style()
                STYLE, needed_history, size_history);
   size_history = needed_history;
 
-  granwave_compat::request_size_list(neighbor, this, size_history > 0);
+  granwave_compat::request_size_list(neighbor, this, instance_me, size_history > 0);
   dt = update->dt;
 
   // the history fix replaces the placeholder, keeping the input-script order

@@ -24,21 +24,19 @@ esac
 [ -n "$ver" ] || die "no lammps source version for '$which' among: $versions"
 upstream=${ver%-*}
 
-srcdir=""
-find_src() { srcdir=$(find "$cache/src" -mindepth 2 -maxdepth 3 -path "*/src/version.h" -newer /dev/null 2>/dev/null \
-  | while read -r v; do d=$(dirname "$(dirname "$v")"); [ -f "$d/.granwave-$upstream" ] && echo "$d"; done | head -n1); }
-find_src
-if [ -z "$srcdir" ]; then
+srcdir="$cache/src/lammps-$upstream"
+if [ ! -f "$srcdir/.granwave-complete" ]; then
   say "fetching lammps source $ver with apt-get source"
+  rm -rf "$srcdir"
   tmp=$(mktemp -d "$cache/src/fetch.XXXX")
-  ( cd "$tmp" && apt-get source --download-only --tar-only "lammps=$ver" >&2 ) || die "apt-get source lammps=$ver failed (is a deb-src entry present?)"
+  ( cd "$tmp" && apt-get source --download-only --tar-only "lammps=$ver" >&2 ) \
+    || die "apt-get source lammps=$ver failed (is a deb-src entry present? run tools/provision.sh)"
   tarball=$(ls "$tmp"/lammps_*.orig.tar.* | head -n1)
   ( cd "$tmp" && tar xf "$tarball" ) || die "unpacking $tarball failed"
   d=$(find "$tmp" -mindepth 1 -maxdepth 1 -type d | head -n1)
   [ -f "$d/src/version.h" ] || die "$tarball has no src/version.h"
-  touch "$d/.granwave-$upstream"
-  mv "$d" "$cache/src/lammps-$upstream"; rm -rf "$tmp"
-  srcdir="$cache/src/lammps-$upstream"
+  mv "$d" "$srcdir" && rm -rf "$tmp"
+  touch "$srcdir/.granwave-complete"
 fi
 
 # Build options; the cache key includes them.
