@@ -1,0 +1,89 @@
+"""First-peak tracking and wavelength estimates (paper sections 3.3, 3.4)."""
+
+import numpy as np
+import pytest
+
+from conftest import readonly
+from granwave import speed
+
+V = 216.0          # m/s, pulse speed (the paper's Vp1)
+L0 = 1.4142135623730951e-3  # m, layer spacing d/sqrt(2)
+DT = 1e-7          # s, sample interval
+SIGMA = 10 * DT    # s, pulse width: 10 samples
+
+
+def gaussian_pulse(n_layers=40, n_t=3000, v=V, t_start=2e-5):
+    z = np.arange(n_layers) * L0
+    t = np.arange(n_t) * DT
+    tp = t_start + z / v
+    s = np.exp(-((t[:, None] - tp[None, :]) ** 2) / (2 * SIGMA**2))
+    return z, t, tp, s
+
+
+def test_gaussian_pulse_speed():
+    z, t, tp, s = gaussian_pulse()
+    peaks = speed.first_peaks(readonly(s), DT)
+    # parabolic interpolation of a Gaussian with sigma = 10 dt: the peak offset error is
+    # at most 4.8e-4 dt over all sub-sample offsets (worked out numerically once)
+    np.testing.assert_allclose(peaks.time, tp, rtol=0, atol=1e-3 * DT)
+    lin = speed.linear_speed(readonly(z), peaks.time)
+    # slope over 39 l0 travelled in 2.55e-4 s, time errors <= 5e-4 dt = 5e-11 s: V to < 1e-6
+    assert lin.velocity == pytest.approx(V, rel=1e-6)
+    prof = speed.speed_profile(readonly(z), peaks.time)
+    # layer-to-layer time l0/V = 65 dt; two errors <= 5e-4 dt each -> <= 1.5e-5 relative
+    np.testing.assert_allclose(prof.speed, V, rtol=2e-5)
+    assert prof.speed.size == z.size - 1 - 4  # 5-point window, no edge padding
+
+
+def test_first_peak_not_the_larger_coda():
+    # first pulse of height 1, coda of height 1.5 later: the first maximum above
+    # rel_height * max (0.5 * 1.5 = 0.75) is the first pulse
+    t = np.arange(1000) * DT
+    s = np.exp(-((t - 2e-5) ** 2) / (2 * SIGMA**2)) + 1.5 * np.exp(-((t - 6e-5) ** 2) / (2 * SIGMA**2))
+    p = speed.first_peaks(s, DT)
+    assert p.time[0] == pytest.approx(2e-5, abs=1e-3 * DT)
+    assert p.amplitude[0] == pytest.approx(1.0, abs=1e-3)  # parabola top of a 10-sample Gaussian: ~1e-3 low at most
+
+
+def test_missing_peak_raises():
+    s = np.zeros((50, 3))
+    s[10, 1] = 1.0
+    with pytest.raises(ValueError, match=r"layer\(s\) \[0, 2\]"):
+        speed.first_peaks(s, DT)
+
+
+def test_centre_weights_and_profile_of_an_accelerating_pulse():
+    # the documented choice: (1, 2, 3, 2, 1)/9
+    np.testing.assert_allclose(speed.CENTRE_WEIGHTS, np.array([1, 2, 3, 2, 1]) / 9, rtol=1e-15)
+    # arrival times t(z) = z / V + b z^2 (decelerating); local speed 1/(dt/dz)
+    z = np.arange(30) * L0
+    b = 2e-3 / V / z[-1]
+    t = z / V + b * z**2
+    prof = speed.speed_profile(z, t)
+    # layer-to-layer v is exact at mid-points for a quadratic t(z); averaging 1/(1/V + 2 b z)
+    # over +-2 l0 errs by the curvature term ~ (2 b l0 V)^2 ~ 1e-8 relative
+    np.testing.assert_allclose(prof.speed, 1 / (1 / V + 2 * b * prof.z), rtol=1e-6)
+
+
+def test_pulse_duration_of_gaussian():
+    z, t, tp, s = gaussian_pulse(n_layers=5)
+    dur = speed.pulse_duration(readonly(s), DT, level=0.01)
+    half = SIGMA * np.sqrt(2 * np.log(100))  # exp(-x^2 / 2 sigma^2) = 0.01
+    # linear interpolation between samples at the 1 % point: error dt^2 f''/(8 f') = 0.034 dt
+    np.testing.assert_allclose(dur.arrival, tp - half, atol=0.05 * DT)
+    np.testing.assert_allclose(dur.duration, 2 * half, atol=0.1 * DT)
+    lam = speed.wavelength_from_duration(np.full(5, V), dur.duration)
+    np.testing.assert_allclose(lam, V * 2 * half, atol=V * 0.1 * DT)
+
+
+def test_wavenumber_from_group_velocity():
+    # omega = omega0 sin(k l0/2) has group velocity V0 cos(k l0/2): k(V) must invert it
+    v0 = 218.59
+    k = np.linspace(0.05, 0.95, 10) * np.pi / L0
+    vg = v0 * np.cos(k * L0 / 2)
+    np.testing.assert_allclose(speed.wavenumber_from_speed(vg, v0, L0), k, rtol=1e-12)
+    np.testing.assert_allclose(speed.wavelength_from_speed(vg, v0, L0), 2 * np.pi / k, rtol=1e-12)
+    # paper section 3.4: V = 208 m/s at z = 20 l0 gives lambda20 ~ 10.1 l0
+    assert speed.wavelength_from_speed(np.array([208.0]), v0, L0)[0] / L0 == pytest.approx(10.1, abs=0.05)
+    # faster than V0: no solution, NaN (documented)
+    assert np.isnan(speed.wavenumber_from_speed(np.array([220.0]), v0, L0)[0])
