@@ -137,7 +137,7 @@ def _progress(args) -> bool:
 
 
 def _load_series(args, default_kind: str):
-    """Return (signal[t, layer], z, dt, l0, meta or None) for dispersion/speed."""
+    """Return (signal[t, layer], z, dt, l0, RunData or None) for dispersion/speed."""
     from . import io as gio
     from . import report
 
@@ -151,7 +151,7 @@ def _load_series(args, default_kind: str):
         x = run.fields[name]
         dt = args.dt if args.dt is not None else float(run.meta["dt"])
         l0 = getattr(args, "l0", None) or float(run.meta["l0"])
-        return x - x[0], run.z, dt, l0, run.meta
+        return x - x[0], run.z, dt, l0, run
     ave = gio.read_ave_time_vector(args.path, progress=_progress(args))
     if args.column is None or args.dt is None:
         raise SystemExit("granwave: a layers file needs --column and --dt (or pass a run directory)")
@@ -179,7 +179,7 @@ def _cmd_report(args) -> int:
 def _cmd_dispersion(args) -> int:
     from . import dispersion as disp
 
-    x, z, dt, l0, meta = _load_series(args, "displacement")
+    x, z, dt, l0, _ = _load_series(args, "displacement")
     if l0 is None:
         raise SystemExit("granwave: --l0 is required for a layers file")
     if args.t_max is not None:
@@ -210,11 +210,14 @@ def _cmd_dispersion(args) -> int:
 def _cmd_speed(args) -> int:
     from . import speed
 
-    x, z, dt, l0, meta = _load_series(args, "stress")
-    if args.layers is not None:
-        x, z = x[:, args.layers[0]: args.layers[1]], z[args.layers[0]: args.layers[1]]
-    elif meta is not None:
-        x, z = x[:, 2:-2], z[2:-2]
+    from . import report
+
+    x, z, dt, l0, run = _load_series(args, "stress")
+    layers = args.layers
+    if layers is None and run is not None:
+        layers = report.default_layers(run)
+    if layers is not None:
+        x, z = x[:, layers[0]: layers[1]], z[layers[0]: layers[1]]
     if args.negative:
         x = -x
     peaks = speed.first_peaks(x, dt)

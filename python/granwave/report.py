@@ -38,6 +38,7 @@ __all__ = [
     "RunData",
     "RunAnalysis",
     "load_run",
+    "default_layers",
     "theory",
     "analyse_run",
     "write_report",
@@ -206,6 +207,19 @@ def _signal(run: RunData, kind: str) -> np.ndarray:
     return x - x[0]
 
 
+def default_layers(run: RunData, skip: int = 2, v_front: Optional[float] = None) -> Tuple[int, int]:
+    """(first, stop) layers whose first peak is inside the record.
+
+    From ``skip`` up to the last layer that a front at ``v_front`` (m/s,
+    default the lattice long-wavelength speed) reaches within 80 % of the
+    record, and at most n_layers - skip.
+    """
+    v = theory(run.meta, n_k=2).v_omega if v_front is None else v_front
+    reach = (run.z - run.z[0]) / v < 0.8 * run.t[-1]
+    last = int(np.nonzero(reach)[0][-1]) + 1 if np.any(reach) else 0
+    return skip, min(last, run.z.size - skip)
+
+
 def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_kind: str = "displacement",
                 window_fraction: float = 0.85, skip: int = 2) -> RunAnalysis:
     """Measure speeds and dispersion of a run.
@@ -232,13 +246,10 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
     th = theory(run.meta)
     l0 = float(run.meta["l0"])
     dt = float(run.meta["dt"])
-    nl = run.z.size
     s = _signal(run, "stress")
     v_front = th.v_omega
     if layers is None:
-        reach = (run.z - run.z[0]) / v_front < 0.8 * run.t[-1]
-        last = int(np.nonzero(reach)[0][-1]) + 1 if np.any(reach) else 0
-        layers = (skip, min(last, nl - skip))
+        layers = default_layers(run, skip=skip, v_front=v_front)
     lo, hi = layers
     if hi - lo < 7:
         raise ValueError(f"need at least 7 layers for the speed profile, got layers {lo}:{hi}")

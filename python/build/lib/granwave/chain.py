@@ -123,6 +123,7 @@ def write_run_dir(path: str, run: ChainRun, l0: float, k: float, m: float, a: fl
         "m": m,
         "a": a,
         "n_layers": n,
+        "z_source": 0.0,
         "source": "granwave.chain synthetic layer chain",
     }
     with open(os.path.join(path, "run.json"), "w", encoding="utf-8") as fh:

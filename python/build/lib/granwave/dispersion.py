@@ -194,14 +194,14 @@ def dispersion_pipeline(u: np.ndarray, dt: float, dz: float, l0: Optional[float]
 
 def plot_map(spec: Spectrum, ax=None, theory: Sequence[Tuple[np.ndarray, np.ndarray, str]] = (),
              ridge_omega: Optional[np.ndarray] = None, fit: Optional[SineFit] = None,
-             omega_range: Optional[Tuple[float, float]] = None, gamma: float = 0.5):
+             omega_range: Optional[Tuple[float, float]] = None, gamma: float = 0.25):
     """Grey-scale map of |F(omega, k)| like the paper's figures 5, 7 and 9.
 
     Parameters
     ----------
     ax : matplotlib Axes, created if None. Returned.
     theory : sequence of (k, omega, label) curves to overlay (solid lines).
-    ridge_omega : ridge omega_max(k) to overlay as points.
+    ridge_omega : ridge omega_max(k) on spec.k to overlay as points (NaN hides a point).
     fit : SineFit to overlay (dashed).
     omega_range : y limits (1/s); default (0, max omega).
     gamma : the map shows (|F|/max)^gamma to make weak branches visible.

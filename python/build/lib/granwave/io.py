@@ -15,6 +15,7 @@ truncated file never yields a silent partial result.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from dataclasses import dataclass
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
@@ -78,12 +79,14 @@ class AveTimeVector:
         return self.data[:, :, name_or_index]
 
 
-def read_ave_time_vector(path: PathLike) -> AveTimeVector:
+def read_ave_time_vector(path: PathLike, progress: bool = False) -> AveTimeVector:
     """Read a LAMMPS ``fix ave/time ... mode vector`` output file.
 
     The format is: comment lines starting with ``#`` (the last of which is
     ``# Row c_ID[1] c_ID[2] ...``), then blocks, each a line
     ``timestep nrows`` followed by ``nrows`` lines ``row c1 c2 ...``.
+
+    ``progress=True`` shows a tqdm bar over the bytes read (large files).
 
     Raises
     ------
@@ -102,8 +105,17 @@ def read_ave_time_vector(path: PathLike) -> AveTimeVector:
     expected = 0
     block_line = 0
     lineno = 0
-    with open(path, "r", encoding="utf-8") as fh:
+    if progress:
+        from tqdm import tqdm
+
+        bar_ctx = tqdm(total=os.path.getsize(path), unit="B", unit_scale=True, desc=os.path.basename(path),
+                       mininterval=0.5)
+    else:
+        bar_ctx = contextlib.nullcontext()
+    with open(path, "r", encoding="utf-8") as fh, bar_ctx as bar:
         for lineno, raw in enumerate(fh, start=1):
+            if bar is not None:
+                bar.update(len(raw))
             line = raw.strip()
             if not line:
                 continue

@@ -1,0 +1,366 @@
+"""Command line interface: ``granwave {report,dispersion,speed,stiffness,lattice,synth}``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from typing import Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+__all__ = ["build_parser", "main"]
+
+_PAPER_A = 1e-3       # m, particle radius (section 2.2)
+_PAPER_RHO0 = 2000.0  # kg/m^3
+_PAPER_K = 1e5        # N/m
+
+
+def _columns_arg(text: Optional[str]) -> Optional[Dict[str, Union[int, str]]]:
+    """Parse --columns: a JSON object or a path to a JSON file."""
+    if text is None:
+        return None
+    if os.path.isfile(text):
+        with open(text, "r", encoding="utf-8") as fh:
+            text = fh.read()
+    try:
+        val = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise argparse.ArgumentTypeError(f"--columns is not valid JSON: {exc}") from None
+    if not isinstance(val, dict):
+        raise argparse.ArgumentTypeError("--columns must be a JSON object {field: column}")
+    return val
+
+
+def _range_arg(text: str) -> Tuple[int, int]:
+    try:
+        lo, hi = (int(x) for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected FIRST:STOP, got {text!r}") from None
+    return lo, hi
+
+
+def _mass(a: float, rho0: float) -> float:
+    return rho0 * 4.0 / 3.0 * np.pi * a**3
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (kept separate from main for testing and docs)."""
+    p = argparse.ArgumentParser(
+        prog="granwave",
+        description="Analysis of sound propagation in granular packings (Mouraille & Luding 2006).",
+    )
+    p.add_argument("--no-progress", action="store_true", help="never show progress bars")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    r = sub.add_parser("report", help="markdown report and figures of a run directory",
+                       description="Analyse RUN_DIR (layers.dat + run.json) and write report.md and PNG figures.")
+    r.add_argument("run_dir")
+    r.add_argument("--out", help="output directory (default RUN_DIR/report)")
+    r.add_argument("--columns", help="JSON object (or file) mapping fields (z, szz, uz, ...) to columns")
+    r.add_argument("--field", choices=("displacement", "velocity", "stress"), default="displacement",
+                   help="signal for the 2D FFT (default displacement)")
+    r.add_argument("--layers", type=_range_arg, help="FIRST:STOP layers (0-based) for peak tracking")
+    r.add_argument("--window-fraction", type=float, default=0.85,
+                   help="FFT window as fraction of the front's crossing time (default 0.85)")
+
+    d = sub.add_parser("dispersion", help="2D FFT dispersion relation and sine fit",
+                       description="Dispersion relation of a run directory or of one column of a "
+                                   "fix ave/time mode vector file (section 3.4).")
+    d.add_argument("path", help="run directory or layers file")
+    d.add_argument("--column", help="field name (run dir) or column name/0-based index (file); "
+                                    "default the displacement along the polarisation")
+    d.add_argument("--dt", type=float, help="sample interval (s); default from run.json")
+    d.add_argument("--l0", type=float, help="layer spacing (m); default from run.json")
+    d.add_argument("--t-max", type=float, help="use samples with t <= T_MAX (s)")
+    d.add_argument("--spacing", choices=("fft", "paper"), default="fft",
+                   help="d_omega = 2pi/(N dt) (fft, default) or 2pi/((N-1) dt) (paper)")
+    d.add_argument("--phi", type=float, default=4.0, help="ridge weight exponent (default 4)")
+    d.add_argument("--plot", help="write the (k, omega) map to this PNG")
+
+    s = sub.add_parser("speed", help="first-peak speed tracking",
+                       description="Peak arrival per layer, V(z) and the linear fit V1 (section 3.3).")
+    s.add_argument("path", help="run directory or layers file")
+    s.add_argument("--column", help="field (run dir) or column (file); default the stress of the polarisation")
+    s.add_argument("--dt", type=float, help="sample interval (s); default from run.json")
+    s.add_argument("--z-column", default=None, help="column with layer positions (file input; default 'z' field)")
+    s.add_argument("--layers", type=_range_arg, help="FIRST:STOP layers (0-based)")
+    s.add_argument("--negative", action="store_true", help="track a negative pulse")
+    s.add_argument("--plot", help="write V(z) to this PNG")
+
+    t = sub.add_parser("stiffness", help="stiffness tensor of eq. 10 and wave speeds",
+                       description="Micro-macro stiffness tensor (eq. 10) of the ideal FCC packing or of a "
+                                   "dump local contact list, Voigt matrix and Christoffel wave speeds.")
+    t.add_argument("--contacts", help="dump local file (default: ideal FCC fabric)")
+    t.add_argument("--branch", default="dx,dy,dz", help="branch vector columns (names or 0-based indices)")
+    t.add_argument("--pairs", choices=("once", "twice"), default="once",
+                   help="contacts listed once per pair (dump local, default) or once per particle")
+    t.add_argument("--volume", type=float, help="volume (m^3); default the dump's box volume")
+    t.add_argument("--rho", type=float, help="bulk density (kg/m^3); default 0.7405 rho0 for FCC")
+    t.add_argument("--a", type=float, default=_PAPER_A, help="particle radius (m), default 1e-3")
+    t.add_argument("--rho0", type=float, default=_PAPER_RHO0, help="material density (kg/m^3), default 2000")
+    t.add_argument("--kn", type=float, default=_PAPER_K, help="normal stiffness (N/m), default 1e5")
+    t.add_argument("--kt", type=float, default=0.0, help="tangential stiffness (N/m), default 0")
+    t.add_argument("--direction", action="append", default=None,
+                   help="propagation direction 'x,y,z' (repeatable; default z, x and (1,1,0))")
+
+    la = sub.add_parser("lattice", help="exact Bloch-wave branches of the FCC sphere lattice",
+                        description="Six branches omega(k) with rotations, dt_crit and layer-chain omega0.")
+    la.add_argument("--a", type=float, default=_PAPER_A, help="radius (m), default 1e-3")
+    la.add_argument("--rho0", type=float, default=_PAPER_RHO0, help="material density (kg/m^3)")
+    la.add_argument("--kn", type=float, default=_PAPER_K, help="normal stiffness (N/m)")
+    la.add_argument("--kt", type=float, default=0.0, help="tangential stiffness (N/m)")
+    la.add_argument("--direction", default="0,0,1", help="direction 'x,y,z' (default z)")
+    la.add_argument("--n", type=int, default=11, help="number of k points from 0 to pi/l0 (default 11)")
+    la.add_argument("--check-max", action="store_true",
+                    help="also search the Brillouin zone numerically for omega_max (slow)")
+    la.add_argument("--plot", help="write the branches to this PNG")
+
+    y = sub.add_parser("synth", help="write a synthetic run directory (1D layer chain)",
+                       description="Integrate the layer chain (effective spring 2k for P, k for S per "
+                                   "particle, section 3.4) and write layers.dat and run.json.")
+    y.add_argument("run_dir")
+    y.add_argument("--layers", type=int, default=200)
+    y.add_argument("--polarisation", choices=("x", "y", "z"), default="z")
+    y.add_argument("--a", type=float, default=_PAPER_A)
+    y.add_argument("--rho0", type=float, default=_PAPER_RHO0)
+    y.add_argument("--kn", type=float, default=_PAPER_K)
+    y.add_argument("--steps-per-sample", type=int, default=5)
+    y.add_argument("--duration", type=float, default=1.0,
+                   help="run time in units of the front's crossing time (default 1)")
+    return p
+
+
+def _progress(args) -> bool:
+    return not args.no_progress and sys.stderr.isatty()
+
+
+def _load_series(args, default_kind: str):
+    """Return (signal[t, layer], z, dt, l0, RunData or None) for dispersion/speed."""
+    from . import io as gio
+    from . import report
+
+    if os.path.isdir(args.path):
+        run = report.load_run(args.path, progress=_progress(args))
+        pol = str(run.meta["polarisation"])
+        default = {"displacement": "u" + pol, "stress": {"z": "szz", "x": "sxz", "y": "syz"}[pol]}[default_kind]
+        name = args.column or default
+        if name not in run.fields:
+            raise SystemExit(f"granwave: no field {name!r}; fields: {sorted(run.fields)}")
+        x = run.fields[name]
+        dt = args.dt if args.dt is not None else float(run.meta["dt"])
+        l0 = getattr(args, "l0", None) or float(run.meta["l0"])
+        return x - x[0], run.z, dt, l0, run
+    ave = gio.read_ave_time_vector(args.path, progress=_progress(args))
+    if args.column is None or args.dt is None:
+        raise SystemExit("granwave: a layers file needs --column and --dt (or pass a run directory)")
+    col = int(args.column) if args.column.isdigit() else args.column
+    x = ave.column(col)
+    zc = getattr(args, "z_column", None)
+    z = ave.column(int(zc) if zc and zc.isdigit() else zc)[0] if zc else np.arange(x.shape[1], dtype=float)
+    l0 = getattr(args, "l0", None)
+    if l0 is None:
+        l0 = float(z[1] - z[0]) if zc else None
+    return x - x[0], z, args.dt, l0, None
+
+
+def _cmd_report(args) -> int:
+    from . import report
+
+    run = report.load_run(args.run_dir, columns=_columns_arg(args.columns), progress=_progress(args))
+    res = report.analyse_run(run, layers=args.layers, field_kind=args.field, window_fraction=args.window_fraction)
+    out = args.out or os.path.join(args.run_dir, "report")
+    for f in report.write_report(run, res, out):
+        print(f)
+    return 0
+
+
+def _cmd_dispersion(args) -> int:
+    from . import dispersion as disp
+
+    x, z, dt, l0, _ = _load_series(args, "displacement")
+    if l0 is None:
+        raise SystemExit("granwave: --l0 is required for a layers file")
+    if args.t_max is not None:
+        x = x[: int(np.floor(args.t_max / dt)) + 1]
+    spec, om, fit = disp.dispersion_pipeline(x, dt, l0, spacing=args.spacing, phi=args.phi)
+    print(f"fft backend      {disp.fft_backend()}")
+    print(f"samples          n_t = {x.shape[0]}, n_z = {x.shape[1]}")
+    print(f"d_omega          {spec.d_omega:.8g} 1/s ({args.spacing})")
+    print(f"d_k              {spec.d_k:.8g} 1/m")
+    print(f"omega0           {fit.omega0:.8g} 1/s")
+    print(f"V(k->0)          {fit.velocity:.8g} m/s")
+    print(f"rms residual     {fit.rms:.4g} 1/s")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        spec.plot(ax=ax, ridge_omega=np.where(spec.k > 0, om, np.nan), fit=fit,
+                  omega_range=(0, min(1.3 * fit.omega0, float(spec.omega[-1]))))
+        fig.savefig(args.plot, dpi=120, bbox_inches="tight")
+        plt.close(fig)
+        print(args.plot)
+    return 0
+
+
+def _cmd_speed(args) -> int:
+    from . import speed
+
+    from . import report
+
+    x, z, dt, l0, run = _load_series(args, "stress")
+    layers = args.layers
+    if layers is None and run is not None:
+        layers = report.default_layers(run)
+    if layers is not None:
+        x, z = x[:, layers[0]: layers[1]], z[layers[0]: layers[1]]
+    if args.negative:
+        x = -x
+    peaks = speed.first_peaks(x, dt)
+    lin = speed.linear_speed(z, peaks.time)
+    prof = speed.speed_profile(z, peaks.time)
+    print(f"V1 (linear fit)  {lin.velocity:.8g} m/s  (rms {lin.rms:.3g} m)")
+    print("z (m)            V (m/s), centre-weighted over 5 layers")
+    for zz, vv in zip(prof.z, prof.speed):
+        print(f"{zz:<16.8g} {vv:.6g}")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots()
+        prof.plot(ax=ax, l0=l0)
+        fig.savefig(args.plot, dpi=120, bbox_inches="tight")
+        plt.close(fig)
+        print(args.plot)
+    return 0
+
+
+def _direction(text: str) -> np.ndarray:
+    try:
+        v = np.array([float(x) for x in text.split(",")])
+    except ValueError:
+        raise SystemExit(f"granwave: bad direction {text!r}, expected 'x,y,z'") from None
+    if v.shape != (3,) or not np.any(v):
+        raise SystemExit(f"granwave: bad direction {text!r}, expected three numbers not all zero")
+    return v
+
+
+def _cmd_stiffness(args) -> int:
+    from . import io as gio
+    from . import stiffness as st
+
+    if args.contacts:
+        refs = [int(c) if c.isdigit() else c for c in args.branch.split(",")]
+        cl = gio.read_dump_local(args.contacts, columns={"branch": refs, "force": None})
+        n, l = st.contacts_from_branch(cl.branch)
+        volume = args.volume if args.volume is not None else cl.volume
+        pairs = args.pairs
+        if args.rho is None:
+            raise SystemExit("granwave: --rho is required with --contacts")
+        rho = args.rho
+    else:
+        fab = st.fcc_fabric(2 * args.a)
+        n, l, volume = fab.normals, fab.lengths, fab.volume
+        pairs = "twice"
+        rho = args.rho if args.rho is not None else _mass(args.a, args.rho0) / volume
+    C = st.stiffness_tensor(n, l, args.kn, volume, kt=args.kt, pairs_listed=pairs)
+    np.set_printoptions(precision=6, suppress=False, linewidth=120)
+    print(f"contacts {len(l)}, volume {volume:.6g} m^3, density {rho:.6g} kg/m^3")
+    print("Voigt matrix (Pa), order xx yy zz yz xz xy (minor-symmetrised):")
+    print(st.voigt(C))
+    print(f"Cxxxx/Czzzz = {C[0, 0, 0, 0] / C[2, 2, 2, 2]:.6g}  Czxzx/Cyxyx = {C[2, 0, 2, 0] / C[1, 0, 1, 0]:.6g}"
+          f"  Czzzz/Czxzx = {C[2, 2, 2, 2] / C[2, 0, 2, 0]:.6g}")
+    dirs = args.direction or ["0,0,1", "1,0,0", "1,1,0"]
+    for text in dirs:
+        ws = st.wave_speeds(C, rho, _direction(text))
+        sp = ", ".join(f"{v:.6g}" for v in ws.speeds)
+        print(f"direction {text:>8}: speeds {sp} m/s (eq. 10 as written)")
+        if args.kt:
+            wsym = st.wave_speeds(st.symmetrize_minor(C), rho, _direction(text))
+            print(f"{'':>19}  speeds {', '.join(f'{v:.6g}' for v in wsym.speeds)} m/s (minor-symmetrised)")
+    return 0
+
+
+def _cmd_lattice(args) -> int:
+    from . import lattice as lat
+
+    m = _mass(args.a, args.rho0)
+    d = 2 * args.a
+    l0 = d / np.sqrt(2)
+    e = _direction(args.direction)
+    k = np.linspace(0, np.pi / l0, args.n)
+    br = lat.branches_along(e, k, args.kn, args.kt, m, args.a)
+    print(f"m = {m:.6g} kg, l0 = {l0:.6g} m, k from 0 to pi/l0 = {np.pi / l0:.6g} 1/m along {e / np.linalg.norm(e)}")
+    print("k (1/m)         omega_1..6 (1/s)")
+    for kk, om in zip(k, br.omega):
+        print(f"{kk:<15.6g} " + " ".join(f"{w:11.6g}" for w in om))
+    print(f"layer chain omega0 P = {lat.layer_chain_omega0(args.kn, m, 'P', args.kt):.8g} 1/s, "
+          f"S = {lat.layer_chain_omega0(args.kn, m, 'S', args.kt):.8g} 1/s"
+          + (" (S: translations only, kt > 0 couples rotations)" if args.kt else ""))
+    wmax = lat.omega_max_formula(args.kn, args.kt, m)
+    print(f"omega_max = {wmax:.8g} 1/s, dt_crit = 2/omega_max = {lat.dt_crit(args.kn, args.kt, m):.6g} s")
+    if args.check_max:
+        from tqdm import tqdm
+
+        with tqdm(total=1, desc="Brillouin zone", disable=not _progress(args)) as bar:
+            num = lat.omega_max_numeric(args.kn, args.kt, m, args.a)
+            bar.update(1)
+        print(f"omega_max numeric (12^3 mesh) = {num:.8g} 1/s")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots()
+        br.plot(ax=ax, k_axis=k)
+        fig.savefig(args.plot, dpi=120, bbox_inches="tight")
+        plt.close(fig)
+        print(args.plot)
+    return 0
+
+
+def _cmd_synth(args) -> int:
+    from . import chain
+
+    m = _mass(args.a, args.rho0)
+    l0 = 2 * args.a / np.sqrt(2)
+    K = 2 * args.kn if args.polarisation == "z" else args.kn  # per-particle layer coupling, kt = 0
+    w = np.sqrt(K / m)
+    dt = 0.02 / w
+    n_steps = int(args.duration * args.layers / w / dt)
+    run = chain.simulate_chain(args.layers, K, m, dt, n_steps, args.steps_per_sample, amplitude=2e-7,
+                               progress=_progress(args))
+    chain.write_run_dir(args.run_dir, run, l0, args.kn, m, args.a, polarisation=args.polarisation, timestep=dt)
+    print(os.path.join(args.run_dir, "layers.dat"))
+    return 0
+
+
+_COMMANDS = {
+    "report": _cmd_report,
+    "dispersion": _cmd_dispersion,
+    "speed": _cmd_speed,
+    "stiffness": _cmd_stiffness,
+    "lattice": _cmd_lattice,
+    "synth": _cmd_synth,
+}
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of the ``granwave`` console script."""
+    args = build_parser().parse_args(argv)
+    try:
+        return _COMMANDS[args.command](args)
+    except (ValueError, OSError) as exc:
+        print(f"granwave {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,410 @@
+"""Analysis of one wave-propagation run and its markdown report.
+
+A run directory holds
+
+* ``layers.dat``: per-layer time series from ``fix ave/time ... mode vector``;
+  default columns (after ``Row``, 0-based): layer index, layer centre z (m),
+  particle count, stress xx yy zz xy xz yz (Pa, positive in compression like
+  LAMMPS pressure), mean displacement x y z (m), mean velocity x y z (m/s).
+  Another layout is described by a ``columns`` mapping (field -> index or
+  column name), given as an argument or as ``"columns"`` in run.json.
+* ``run.json``: ``dt`` (sample interval, s), ``l0`` (m), ``direction``
+  ("z"), ``polarisation`` ("z" = P, "x"/"y" = S), ``k`` (N/m), ``m`` (kg),
+  ``a`` (m), ``n_layers``; optional ``kt`` (N/m, default 0), ``z_source``
+  (m, position of the source layer, default the first layer's z) and
+  ``columns``.
+
+The measured speeds and dispersion are set against the theory of this
+package (eq. 10 continuum speeds, exact lattice branches) and against the
+numbers printed in the paper (sections 3.3 and 3.4).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import dispersion as disp
+from . import io as gio
+from . import lattice, speed, stiffness
+
+__all__ = [
+    "DEFAULT_LAYER_COLUMNS",
+    "PAPER",
+    "RunData",
+    "RunAnalysis",
+    "load_run",
+    "default_layers",
+    "theory",
+    "analyse_run",
+    "write_report",
+]
+
+#: Field -> 0-based data column of layers.dat (the ``Row`` column excluded).
+DEFAULT_LAYER_COLUMNS: Mapping[str, int] = {
+    "layer": 0, "z": 1, "count": 2,
+    "sxx": 3, "syy": 4, "szz": 5, "sxy": 6, "sxz": 7, "syz": 8,
+    "ux": 9, "uy": 10, "uz": 11,
+    "vx": 12, "vy": 13, "vz": 14,
+}
+
+#: Numbers printed in Mouraille & Luding (2006) for a = 1 mm, rho0 = 2000 kg/m^3,
+#: k = 1e5 N/m, kt = 0 (sections 3.3, 3.4).
+PAPER: Mapping[str, Mapping[str, float]] = {
+    "P": {"V_theory": 218.5, "V_1": 216.0, "omega0": 309132.0, "V_omega": 218.59},
+    "S": {"V_theory": 154.5, "V_1": 153.0, "omega0": 218437.0, "V_omega": 154.45},
+}
+_PAPER_PARAMS = {"a": 1e-3, "k": 1e5, "m": 8.3776e-6, "kt": 0.0}
+
+_REQUIRED = ("dt", "l0", "direction", "polarisation", "k", "m", "a", "n_layers")
+
+
+@dataclass(frozen=True)
+class RunData:
+    """Signals of one run.
+
+    t : ndarray (n_t,), time since the first output (s).
+    z : ndarray (n_layers,), layer centres (m) from the first block.
+    fields : dict field -> ndarray (n_t, n_layers).
+    meta : dict, content of run.json.
+    """
+
+    t: np.ndarray
+    z: np.ndarray
+    fields: Dict[str, np.ndarray]
+    meta: Dict[str, object]
+
+    @property
+    def mode(self) -> str:
+        """"P" if polarisation equals direction, else "S"."""
+        return "P" if self.meta["polarisation"] == self.meta["direction"] else "S"
+
+
+def _column_index(columns: Sequence[str], ref: Union[int, str], name: str) -> int:
+    if isinstance(ref, int):
+        if not 0 <= ref < len(columns):
+            raise ValueError(f"column {name!r} -> index {ref} outside the {len(columns)} data columns")
+        return ref
+    if ref not in columns:
+        raise ValueError(f"column {name!r} -> {ref!r} not in header {columns}")
+    return list(columns).index(ref)
+
+
+def load_run(run_dir: str, columns: Optional[Mapping[str, Union[int, str]]] = None,
+             progress: bool = False) -> RunData:
+    """Read ``run.json`` and ``layers.dat`` of a run directory.
+
+    Raises ValueError when metadata keys are missing, the number of rows
+    differs from ``n_layers``, the output time steps are not equally
+    spaced, or a mapped column does not exist.
+    """
+    meta_path = os.path.join(run_dir, "run.json")
+    with open(meta_path, "r", encoding="utf-8") as fh:
+        meta = json.load(fh)
+    missing = [key for key in _REQUIRED if key not in meta]
+    if missing:
+        raise ValueError(f"{meta_path}: missing key(s) {missing}")
+    if meta["direction"] != "z":
+        raise ValueError(f"{meta_path}: only direction 'z' is supported, got {meta['direction']!r}")
+    if meta["polarisation"] not in ("x", "y", "z"):
+        raise ValueError(f"{meta_path}: polarisation must be x, y or z, got {meta['polarisation']!r}")
+    mapping = dict(DEFAULT_LAYER_COLUMNS)
+    mapping.update(meta.get("columns", {}))
+    if columns is not None:
+        mapping.update(columns)
+    data_path = os.path.join(run_dir, "layers.dat")
+    ave = gio.read_ave_time_vector(data_path, progress=progress)
+    if ave.data.shape[1] != int(meta["n_layers"]):
+        raise ValueError(f"{data_path}: {ave.data.shape[1]} rows per block, run.json says n_layers={meta['n_layers']}")
+    steps = np.diff(ave.timesteps)
+    if steps.size and np.any(steps != steps[0]):
+        raise ValueError(f"{data_path}: output time steps are not equally spaced")
+    fields = {name: ave.data[:, :, _column_index(ave.columns, ref, name)] for name, ref in mapping.items()}
+    t = np.arange(ave.data.shape[0]) * float(meta["dt"])
+    return RunData(t=t, z=fields["z"][0].copy(), fields=fields, meta=meta)
+
+
+@dataclass(frozen=True)
+class Theory:
+    """Predictions for the run's parameters (all SI)."""
+
+    mode: str
+    rho: float
+    v_continuum: float          # eq. 10 (literal, kt term with t t -> 1 - n n)
+    v_continuum_sym: float      # minor-symmetrised C (= lattice limit with rotations)
+    omega0: float               # zone-boundary frequency of the acoustic branch along z
+    v_omega: float              # omega0 l0 / 2
+    k_axis: np.ndarray
+    lattice_branches: np.ndarray   # (n_k, n_branch) branches for the map
+    branch_labels: Tuple[str, ...]
+
+
+def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
+    """Continuum (eq. 10) and lattice predictions for the run's parameters."""
+    a = float(meta["a"]); kn = float(meta["k"]); m = float(meta["m"])
+    kt = float(meta.get("kt", 0.0)); l0 = float(meta["l0"])
+    d = 2 * a
+    mode = "P" if meta["polarisation"] == meta["direction"] else "S"
+    fab = stiffness.fcc_fabric(d)
+    rho = m / fab.volume
+    C = stiffness.stiffness_tensor(fab.normals, fab.lengths, kn, fab.volume, kt=kt)
+    pol = {"x": 0, "y": 1, "z": 2}[str(meta["polarisation"])]
+    G = stiffness.christoffel(C, rho, (0, 0, 1))
+    Gs = stiffness.christoffel(stiffness.symmetrize_minor(C), rho, (0, 0, 1))
+    k_axis = np.linspace(0, np.pi / l0, n_k)
+    if mode == "P":
+        om = lattice.branches_along((0, 0, 1), k_axis, kn, kt, m, a).omega
+        # u_z branch: the one whose eigenvector is on u_z (index 2)
+        modes = lattice.branches_along((0, 0, 1), k_axis, kn, kt, m, a).modes
+        pick = np.argmax(np.abs(modes[:, 2, :]), axis=1)
+        br = om[np.arange(n_k), pick][:, None]
+        labels = ("lattice P",)
+    else:
+        br = lattice.frictional_s_branches(k_axis, kn, kt, m, a)
+        labels = ("lattice S", "lattice rotational") if kt > 0 else ("lattice S",)
+        if kt == 0:
+            br = br[:, :1]
+    omega0 = float(br[-1, 0])
+    return Theory(mode=mode, rho=rho, v_continuum=float(np.sqrt(G[pol, pol])),
+                  v_continuum_sym=float(np.sqrt(Gs[pol, pol])), omega0=omega0,
+                  v_omega=omega0 * l0 / 2, k_axis=k_axis, lattice_branches=br, branch_labels=labels)
+
+
+@dataclass(frozen=True)
+class RunAnalysis:
+    """Everything measured from one run."""
+
+    theory: Theory
+    layers: np.ndarray            # indices of the analysed layers
+    peaks: speed.PeakTimes
+    profile: speed.SpeedProfile
+    linear: speed.LinearFit
+    spectrum: disp.Spectrum
+    ridge: np.ndarray
+    fit: disp.SineFit
+    fit_paper: disp.SineFit
+    t_window: float
+    signal_sign: float
+    wavelengths: List[Tuple[float, float, float, float]] = field(default_factory=list)
+    note: str = ""
+
+
+def _signal(run: RunData, kind: str) -> np.ndarray:
+    pol = str(run.meta["polarisation"])
+    if kind == "stress":
+        name = {"z": "szz", "x": "sxz", "y": "syz"}[pol]
+    elif kind == "displacement":
+        name = "u" + pol
+    elif kind == "velocity":
+        name = "v" + pol
+    else:
+        raise ValueError(f"unknown signal kind {kind!r}")
+    x = run.fields[name]
+    return x - x[0]
+
+
+def default_layers(run: RunData, skip: int = 2, v_front: Optional[float] = None) -> Tuple[int, int]:
+    """(first, stop) layers whose first peak is inside the record.
+
+    From ``skip`` up to the last layer that a front at ``v_front`` (m/s,
+    default the lattice long-wavelength speed) reaches within 80 % of the
+    record, and at most n_layers - skip.
+    """
+    v = theory(run.meta, n_k=2).v_omega if v_front is None else v_front
+    reach = (run.z - run.z[0]) / v < 0.8 * run.t[-1]
+    last = int(np.nonzero(reach)[0][-1]) + 1 if np.any(reach) else 0
+    return skip, min(last, run.z.size - skip)
+
+
+def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_kind: str = "displacement",
+                window_fraction: float = 0.85, skip: int = 2) -> RunAnalysis:
+    """Measure speeds and dispersion of a run.
+
+    Parameters
+    ----------
+    layers : (first, stop) layer indices (0-based, stop exclusive) for the
+        peak tracking. Default: from ``skip`` up to the last layer that the
+        pulse reaches (at the lattice long-wavelength speed) within 80 % of
+        the record, and at most n_layers - skip.
+    field_kind : signal for the 2D FFT: "displacement" (default),
+        "velocity" or "stress". Layer stress averages the two neighbouring
+        contact planes, which multiplies the spectrum by |sin(k l0)| and
+        erases the zone boundary, so it is a poor choice for the fit.
+    window_fraction : the FFT window is this fraction of the time the
+        long-wavelength front needs to cross all layers (section 3.4: no
+        reflections in the window), capped by the record length.
+    skip : layers skipped at each end (source and fixed layers).
+
+    The peak tracking uses the stress component of the polarisation
+    relative to t = 0, sign-flipped if its largest excursion is negative
+    (an S pulse can be either sign).
+    """
+    th = theory(run.meta)
+    l0 = float(run.meta["l0"])
+    dt = float(run.meta["dt"])
+    s = _signal(run, "stress")
+    v_front = th.v_omega
+    if layers is None:
+        layers = default_layers(run, skip=skip, v_front=v_front)
+    lo, hi = layers
+    if hi - lo < 7:
+        raise ValueError(f"need at least 7 layers for the speed profile, got layers {lo}:{hi}")
+    sel = np.arange(lo, hi)
+    sub = s[:, sel]
+    sign = 1.0 if np.max(sub) >= -np.min(sub) else -1.0
+    peaks = speed.first_peaks(sign * sub, dt)
+    prof = speed.speed_profile(run.z[sel], peaks.time)
+    lin = speed.linear_speed(run.z[sel], peaks.time)
+
+    length = run.z[-1] - run.z[0] + l0
+    t_window = min(run.t[-1], window_fraction * length / v_front)
+    nt = int(np.floor(t_window / dt)) + 1
+    u = _signal(run, field_kind)[:nt]
+    spec = disp.spectrum(u, dt, l0, spacing="fft")
+    om = disp.ridge(spec)
+    fit = disp.fit_sine(spec.k, om, l0)
+    spec_p = disp.spectrum(u, dt, l0, spacing="paper")
+    fit_p = disp.fit_sine(spec_p.k, disp.ridge(spec_p), l0)
+
+    wl = []
+    note = ""
+    z_source = float(run.meta.get("z_source", run.z[0]))
+    try:
+        dur = speed.pulse_duration(sign * sub, dt)
+    except ValueError as exc:
+        dur = None
+        note = f"wavelength estimates skipped: {exc}"
+    if dur is not None:
+        for zl in (10, 15, 20, 80, 150):
+            zpos = z_source + zl * l0
+            j = int(np.argmin(np.abs(prof.z - zpos)))
+            if abs(prof.z[j] - zpos) > l0:
+                continue
+            jl = int(np.argmin(np.abs(run.z[sel] - prof.z[j])))
+            v = float(prof.speed[j])
+            lam_T = v * float(dur.duration[jl])
+            lam_k = float(speed.wavelength_from_speed(np.array([v]), fit.velocity, l0)[0])
+            wl.append((zl, v, lam_T / l0, lam_k / l0))
+    return RunAnalysis(theory=th, layers=sel, peaks=peaks, profile=prof, linear=lin, spectrum=spec,
+                       ridge=om, fit=fit, fit_paper=fit_p, t_window=float(t_window), signal_sign=sign,
+                       wavelengths=wl, note=note)
+
+
+def _same_as_paper(meta: Mapping[str, object]) -> bool:
+    return all(abs(float(meta.get(key, 0.0)) - val) <= 1e-4 * max(abs(val), 1e-30) for key, val in _PAPER_PARAMS.items())
+
+
+def _fmt(x: Optional[float], digits: int = 6) -> str:
+    return "n/a" if x is None or not np.isfinite(x) else f"{x:.{digits}g}"
+
+
+def _rel(x: float, ref: Optional[float]) -> str:
+    if ref is None or not np.isfinite(ref) or ref == 0:
+        return "n/a"
+    return f"{100 * (x / ref - 1):+.3f} %"
+
+
+def report_rows(run: RunData, res: RunAnalysis) -> List[Tuple[str, float, Optional[float], Optional[float]]]:
+    """Rows (quantity, measured, theory, paper) of the report table."""
+    th = res.theory
+    paper = PAPER[th.mode] if _same_as_paper(run.meta) else None
+    mode = th.mode
+    pick = (lambda key: paper[key]) if paper else (lambda key: None)
+    return [
+        (f"V{mode.lower()}1 linear fit of peak z(t) (m/s)", res.linear.velocity, th.v_continuum_sym, pick("V_1")),
+        (f"omega0 {mode} sine fit, spacing fft (1/s)", res.fit.omega0, th.omega0, pick("omega0")),
+        (f"omega0 {mode} sine fit, spacing paper (1/s)", res.fit_paper.omega0, th.omega0, pick("omega0")),
+        (f"V_omega {mode} = omega0 l0/2, spacing fft (m/s)", res.fit.velocity, th.v_omega, pick("V_omega")),
+        (f"V_omega {mode} = omega0 l0/2, spacing paper (m/s)", res.fit_paper.velocity, th.v_omega, pick("V_omega")),
+    ]
+
+
+def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
+    """Write ``report.md`` and PNG figures into out_dir; returns the file paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    os.makedirs(out_dir, exist_ok=True)
+    th = res.theory
+    l0 = float(run.meta["l0"])
+    paper = PAPER[th.mode] if _same_as_paper(run.meta) else None
+    files = []
+
+    # figure 2 analogue: stress signals at three positions
+    fig, ax = plt.subplots(figsize=(6, 4))
+    s = _signal(run, "stress")
+    for zl in (10, 80, 150):
+        j = int(np.argmin(np.abs(run.z - zl * l0)))
+        if abs(run.z[j] - zl * l0) <= l0:
+            ax.plot(run.t * 1e3, s[:, j], label=f"z = {run.z[j] / l0:.0f} l0")
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel("stress - stress(t=0) (Pa)")
+    ax.legend()
+    files.append(os.path.join(out_dir, "signals.png"))
+    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+    # figure 4 analogue
+    fig, ax = plt.subplots(figsize=(6, 4))
+    res.profile.plot(ax=ax, l0=l0)
+    ax.axhline(res.linear.velocity, ls="--", color="k", label=f"linear fit {res.linear.velocity:.4g} m/s")
+    ax.axhline(th.v_continuum_sym, ls="-", color="tab:green", label=f"theory {th.v_continuum_sym:.4g} m/s")
+    ax.legend()
+    files.append(os.path.join(out_dir, "speed.png"))
+    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+    # figures 5/7 analogue
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    curves = [(th.k_axis, th.lattice_branches[:, i], lab) for i, lab in enumerate(th.branch_labels)]
+    top = 1.3 * float(np.max(th.lattice_branches))
+    res.spectrum.plot(ax=ax, theory=curves, ridge_omega=np.where(res.spectrum.k > 0, res.ridge, np.nan), fit=res.fit,
+                      omega_range=(0, min(top, float(res.spectrum.omega[-1]))))
+    ax.set_xlim(-np.pi / l0, np.pi / l0)
+    files.append(os.path.join(out_dir, "dispersion.png"))
+    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+    lines = [
+        f"# granwave report: {th.mode} wave along z, polarisation {run.meta['polarisation']}",
+        "",
+        f"Parameters: a = {run.meta['a']} m, k = {run.meta['k']} N/m, kt = {run.meta.get('kt', 0.0)} N/m, "
+        f"m = {run.meta['m']} kg, l0 = {l0} m, {run.z.size} layers, sample interval {run.meta['dt']} s, "
+        f"{run.t.size} samples.",
+        f"Peak tracking on layers {res.layers[0]}..{res.layers[-1]} (stress signal, sign {res.signal_sign:+.0f}); "
+        f"FFT window {res.t_window:.6g} s ({res.spectrum.omega.size} samples), field from run.",
+        "",
+        "| quantity | measured | theory | measured vs theory | paper | measured vs paper |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, meas, thv, pap in report_rows(run, res):
+        lines.append(f"| {name} | {_fmt(meas)} | {_fmt(thv)} | {_rel(meas, thv)} | {_fmt(pap)} | {_rel(meas, pap)} |")
+    lines += [
+        "",
+        "Theory: continuum speed from eq. 10 with the ideal FCC fabric "
+        f"(V = {th.v_continuum:.6g} m/s literal, {th.v_continuum_sym:.6g} m/s with the minor-symmetrised tensor, "
+        "equal for kt = 0); omega0 = zone-boundary frequency of the exact lattice branch along z; "
+        f"bulk density {th.rho:.6g} kg/m^3.",
+    ]
+    if paper is not None:
+        lines.append(f"Paper (sections 3.3, 3.4): V{th.mode.lower()}z = {paper['V_theory']} m/s from eq. 10.")
+    else:
+        lines.append("Paper column: n/a, the run's parameters differ from the paper's (a, k, m, kt).")
+    if res.wavelengths:
+        lines += ["", "Wavelengths (section 3.4):", "",
+                  "| z/l0 | V(z) (m/s) | lambda = V T (l0) | lambda from k(V) (l0) |", "| --- | --- | --- | --- |"]
+        for zl, v, lt, lk in res.wavelengths:
+            lines.append(f"| {zl} | {v:.5g} | {lt:.3g} | {_fmt(lk, 3)} |")
+    if res.note:
+        lines += ["", res.note]
+    lines += ["", "Figures: signals.png (fig. 2), speed.png (fig. 4), dispersion.png (figs. 5, 7).", ""]
+    files.append(os.path.join(out_dir, "report.md"))
+    with open(files[-1], "w", encoding="utf-8") as fh:
+        fh.write("\n".join(lines))
+    return files

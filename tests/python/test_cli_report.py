@@ -1,0 +1,142 @@
+"""Command line interface and the run report on a synthetic layer-chain run."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from granwave import chain, cli, report
+
+SUBCOMMANDS = ["report", "dispersion", "speed", "stiffness", "lattice", "synth"]
+
+
+@pytest.mark.parametrize("cmd", [[]] + [[c] for c in SUBCOMMANDS])
+def test_help(cmd, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(cmd + ["--help"])
+    assert exc.value.code == 0
+    assert "usage: granwave" in capsys.readouterr().out
+
+
+def test_python_dash_m():
+    env = dict(os.environ, PYTHONPATH=os.path.join(os.path.dirname(__file__), "..", "..", "python"))
+    out = subprocess.run([sys.executable, "-m", "granwave", "stiffness"], check=True, env=env,
+                         capture_output=True, text=True).stdout
+    # eq. 10 ideal FCC: the three ratios of section 3.3 and Vpz = 218.51 m/s
+    assert "Cxxxx/Czzzz = 1.25  Czxzx/Cyxyx = 2  Czzzz/Czxzx = 2" in out
+    assert "speeds 218.51, 154.51, 154.51 m/s" in out
+
+
+@pytest.fixture(scope="module")
+def p_run(tmp_path_factory, request):
+    # small P-wave layer chain with the paper's particle: K = 2k per particle, 80 layers
+    a, k = 1e-3, 1e5
+    m = 2000 * 4 / 3 * np.pi * a**3
+    K = 2 * k
+    w = np.sqrt(K / m)
+    dt = 0.02 / w
+    run = chain.simulate_chain(80, K, m, dt, int(80 / w / dt), sample_every=5, amplitude=2e-7)
+    d = tmp_path_factory.mktemp("prun")
+    chain.write_run_dir(str(d), run, 2 * a / np.sqrt(2), k, m, a, timestep=dt)
+    return d
+
+
+def test_report_end_to_end(p_run, tmp_path):
+    out = tmp_path / "rep"
+    assert cli.main(["--no-progress", "report", str(p_run), "--out", str(out)]) == 0
+    for name in ("report.md", "signals.png", "speed.png", "dispersion.png"):
+        assert (out / name).stat().st_size > 0
+    text = (out / "report.md").read_text()
+    assert "| quantity | measured | theory |" in text
+    # paper parameters: the paper column is filled with its numbers (section 3.4)
+    assert "309132" in text and "218.59" in text
+
+
+def test_report_numbers(p_run):
+    run = report.load_run(str(p_run))
+    res = report.analyse_run(run)
+    wP = 2 * np.sqrt(2e5 / run.meta["m"])  # exact layer-chain omega0 = 309019 1/s
+    assert res.theory.omega0 == pytest.approx(wP, rel=1e-12)
+    # 80 layers give a coarser (k, omega) grid than the 200-layer test: 0.5 % tolerance
+    # (the ridge per k scatters by ~2 % of omega0 with d_omega = 2 pi / t_max here)
+    assert res.fit.omega0 == pytest.approx(wP, rel=5e-3)
+    # Vp1 of a short chain is below V(k->0) = 218.51 m/s (the pulse accelerates, section 3.3),
+    # by at most ~5 % near the source (paper figure 4: 208 m/s at z = 20 l0)
+    assert 0.95 * 218.51 < res.linear.velocity < 218.51
+
+
+def test_report_column_mapping(p_run, tmp_path):
+    # the same run with the columns permuted and a mapping by column name gives the same result
+    src = p_run / "layers.dat"
+    lines = src.read_text().splitlines()
+    perm = list(range(15))[::-1]  # reversed data columns
+    out = []
+    for line in lines:
+        if line.startswith("# Row"):
+            names = line.split()[2:]
+            out.append("# Row " + " ".join(names[i] for i in perm))
+        elif line.startswith("#") or len(line.split()) == 2:
+            out.append(line)
+        else:
+            f = line.split()
+            out.append(f[0] + " " + " ".join(f[1:][i] for i in perm))
+    d = tmp_path / "perm"
+    d.mkdir()
+    (d / "layers.dat").write_text("\n".join(out) + "\n")
+    meta = json.loads((p_run / "run.json").read_text())
+    names = ["c_layer", "c_z", "c_count"] + [f"c_s[{i}]" for i in range(1, 7)] + \
+            [f"c_u[{i}]" for i in range(1, 4)] + [f"c_v[{i}]" for i in range(1, 4)]
+    meta["columns"] = dict(zip(report.DEFAULT_LAYER_COLUMNS, names))
+    (d / "run.json").write_text(json.dumps(meta))
+    a = report.analyse_run(report.load_run(str(p_run)))
+    b = report.analyse_run(report.load_run(str(d)))
+    assert b.fit.omega0 == a.fit.omega0 and b.linear.velocity == a.linear.velocity
+
+
+def test_report_bad_metadata(p_run, tmp_path, capsys):
+    d = tmp_path / "bad"
+    d.mkdir()
+    (d / "layers.dat").write_text((p_run / "layers.dat").read_text())
+    meta = json.loads((p_run / "run.json").read_text())
+    del meta["l0"]
+    (d / "run.json").write_text(json.dumps(meta))
+    assert cli.main(["report", str(d)]) == 2
+    assert "missing key(s) ['l0']" in capsys.readouterr().err
+
+
+def test_dispersion_and_speed_commands(p_run, capsys, tmp_path):
+    png = tmp_path / "map.png"
+    assert cli.main(["--no-progress", "dispersion", str(p_run), "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "omega0" in out and png.stat().st_size > 0
+    assert cli.main(["--no-progress", "speed", str(p_run)]) == 0
+    assert "V1 (linear fit)" in capsys.readouterr().out
+
+
+def test_lattice_command(capsys):
+    assert cli.main(["lattice", "--n", "3"]) == 0
+    out = capsys.readouterr().out
+    # kt = 0: omega_max^2 = 8 kn/m, dt_crit = 2/omega_max = 6.4721e-6 s for the paper's particle
+    assert "omega_max = 309019.36 1/s" in out
+    assert "dt_crit = 2/omega_max = 6.47209e-06 s" in out
+
+
+def test_stiffness_from_dump_local(tmp_path, capsys):
+    # the ideal FCC contacts of one particle as a dump local (pairs listed once: 6 of 12)
+    from granwave.lattice import fcc_neighbour_offsets
+
+    d = 2e-3
+    off = fcc_neighbour_offsets(d)[::2]
+    rows = "\n".join(f"{i} {x:.17g} {y:.17g} {z:.17g}" for i, (x, y, z) in enumerate(off))
+    vol = d**3 / np.sqrt(2)
+    text = ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n6\nITEM: BOX BOUNDS pp pp pp\n"
+            f"0 {vol:.17g}\n0 1\n0 1\nITEM: ENTRIES c_p[1] c_p[2] c_p[3] c_p[4]\n{rows}\n")
+    p = tmp_path / "c.local"
+    p.write_text(text)
+    rho = 2000 * np.pi / (3 * np.sqrt(2))
+    assert cli.main(["stiffness", "--contacts", str(p), "--branch", "1,2,3", "--rho", repr(rho)]) == 0
+    out = capsys.readouterr().out
+    assert "Cxxxx/Czzzz = 1.25" in out and "speeds 218.51, 154.51, 154.51 m/s" in out
