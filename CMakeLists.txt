@@ -45,9 +45,14 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 
 add_library(granwaveplugin MODULE
   src/granwaveplugin.cpp
-  src/pair_gran_hooke_stickslip.cpp)
+  src/pair_gran_hooke_stickslip.cpp
+  src/fix_wave_source.cpp
+  src/compute_stress_layer.cpp)
 target_include_directories(granwaveplugin PRIVATE src ${LAMMPS_SOURCE_DIR}/src)
 target_compile_definitions(granwaveplugin PRIVATE LAMMPS_VERSION_NUMBER=${LAMMPS_VERSION_NUMBER} ${lammps_defs})
+if(EXISTS ${LAMMPS_SOURCE_DIR}/src/fix_store_atom.h)
+  target_compile_definitions(granwaveplugin PRIVATE GRANWAVE_HAVE_FIX_STORE_ATOM=1)
+endif()
 target_link_libraries(granwaveplugin PRIVATE MPI::MPI_CXX)
 target_compile_options(granwaveplugin PRIVATE -Wall -Wextra -Wno-unused-parameter)
 # plugin.so suffix: LAMMPS auto-loads *plugin.so files from LAMMPS_PLUGIN_PATH

@@ -5,6 +5,8 @@
 #include "lammpsplugin.h"
 #include "version.h"
 
+#include "compute_stress_layer.h"
+#include "fix_wave_source.h"
 #include "pair_gran_hooke_stickslip.h"
 
 using namespace LAMMPS_NS;
@@ -12,6 +14,16 @@ using namespace LAMMPS_NS;
 static Pair *stickslip_creator(LAMMPS *lmp)
 {
   return new PairGranwaveHookeStickslip(lmp);
+}
+
+static Fix *wave_source_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixGranwaveWaveSource(lmp, argc, argv);
+}
+
+static Compute *stress_layer_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new ComputeGranwaveStressLayer(lmp, argc, argv);
 }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
@@ -27,5 +39,17 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "gran/hooke/stickslip";
   plugin.info = "granwave: Mouraille-Luding stick-slip contact law (J. Stat. Mech. 2006 P07023)";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &stickslip_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "wave/source";
+  plugin.info = "granwave: prescribed displacement or velocity of a source layer";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &wave_source_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "compute";
+  plugin.name = "stress/layer";
+  plugin.info = "granwave: per-layer stress, displacement and velocity";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &stress_layer_creator;
   (*register_plugin)(&plugin, lmp);
 }

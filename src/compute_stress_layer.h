@@ -1,0 +1,41 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   granwave - sound propagation in granular materials
+   compute stress/layer: per-layer stress, displacement and velocity
+   (paper section 3.1: the wave recorded layer by layer).
+------------------------------------------------------------------------- */
+
+#ifndef GRANWAVE_COMPUTE_STRESS_LAYER_H
+#define GRANWAVE_COMPUTE_STRESS_LAYER_H
+
+#include "compute.h"
+
+#include <string>
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class ComputeGranwaveStressLayer : public Compute {
+ public:
+  ComputeGranwaveStressLayer(class LAMMPS *, int, char **);
+  ~ComputeGranwaveStressLayer() override;
+  void init() override;
+  void compute_array() override;
+  double memory_usage() override;
+
+  enum Column { INDEX, POSITION, COUNT, SXX, SYY, SZZ, SXY, SXZ, SYZ, UX, UY, UZ, VX, VY, VZ, NCOLUMNS };
+
+ protected:
+  int dim;             // layer normal: 0, 1, 2
+  double spacing;      // layer distance l0 (length)
+  double origin;       // position of layer 0
+  int nlayers;
+  std::string id_stress, id_store;
+  class Compute *stress_atom;
+  class Fix *store;    // per-atom reference position (3) + set flag (1), kept in restarts
+  std::vector<double> local, global;
+  int warned_outside;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

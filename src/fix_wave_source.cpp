@@ -1,0 +1,383 @@
+/* ----------------------------------------------------------------------
+   granwave - sound propagation in granular materials
+   fix wave/source: excite a plane wave by moving a layer (paper section 2.2 B).
+------------------------------------------------------------------------- */
+
+#include "fix_wave_source.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "memory.h"
+#include "modify.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+static const char *STYLE = "fix wave/source";
+static const int NPERATOM = 4;
+static const double RICKER_DELAY = 1.5;    // ricker centre at 1.5/f0: u(0)/A ~ 1e-8
+
+/* ----------------------------------------------------------------------
+   fix ID group wave/source waveform args [polarisation px py pz] [start t0]
+   waveform = step A | ramp A T | halfsine A T | ricker A f0 | velocity V
+------------------------------------------------------------------------- */
+
+FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), param(0.0), u_last(0.0), du(0.0), work(0.0), force_p(0.0), kicked(0),
+    reference(nullptr)
+{
+  if (narg < 5) error->all(FLERR, "{}: expected a waveform and its arguments", STYLE);
+
+  auto positive = [&](const char *name, int iarg) {
+    if (iarg >= narg) error->all(FLERR, "{}: waveform {} needs {}", STYLE, arg[3], name);
+    const double v = utils::numeric(FLERR, arg[iarg], false, lmp);
+    if (!(v > 0.0)) error->all(FLERR, "{}: {} must be > 0, got '{}'", STYLE, name, arg[iarg]);
+    return v;
+  };
+
+  const std::string style = arg[3];
+  amplitude = utils::numeric(FLERR, arg[4], false, lmp);
+  int iarg = 5;
+  if (style == "step") {
+    waveform = STEP;
+  } else if (style == "ramp") {
+    waveform = RAMP;
+    param = positive("a duration T", iarg++);
+  } else if (style == "halfsine") {
+    waveform = HALFSINE;
+    param = positive("a duration T", iarg++);
+  } else if (style == "ricker") {
+    waveform = RICKER;
+    param = positive("a peak frequency f0", iarg++);
+  } else if (style == "velocity") {
+    waveform = VELOCITY;
+  } else {
+    error->all(FLERR, "{}: unknown waveform '{}' (expected step, ramp, halfsine, ricker or velocity)",
+               STYLE, style);
+  }
+
+  pol[0] = 0.0, pol[1] = 0.0, pol[2] = 1.0;
+  start = current_time();
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key == "polarisation" || key == "polarization") {
+      if (iarg + 4 > narg) error->all(FLERR, "{}: keyword {} needs 3 values", STYLE, key);
+      for (int k = 0; k < 3; k++) pol[k] = utils::numeric(FLERR, arg[iarg + 1 + k], false, lmp);
+      const double len = sqrt(pol[0] * pol[0] + pol[1] * pol[1] + pol[2] * pol[2]);
+      if (len == 0.0) error->all(FLERR, "{}: polarisation vector must not be zero", STYLE);
+      for (double &c : pol) c /= len;
+      iarg += 4;
+    } else if (key == "start") {
+      if (iarg + 2 > narg) error->all(FLERR, "{}: keyword start needs a time", STYLE);
+      start = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
+    } else {
+      error->all(FLERR, "{}: unknown keyword '{}'", STYLE, key);
+    }
+  }
+  if (domain->dimension == 2 && pol[2] != 0.0)
+    error->all(FLERR, "{}: polarisation must lie in the x-y plane for a 2d simulation", STYLE);
+
+  scalar_flag = 1;
+  extscalar = 1;
+  vector_flag = 1;
+  size_vector = 3;
+  extvector = 0;
+  global_freq = 1;
+  restart_global = 1;
+  restart_peratom = 1;
+  time_integrate = (waveform != VELOCITY);
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+
+  double **x = atom->x;
+  imageint *image = atom->image;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (atom->mask[i] & groupbit) domain->unmap(x[i], image[i], reference[i]);
+    else reference[i][0] = reference[i][1] = reference[i][2] = 0.0;
+    reference[i][3] = 0.0;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixGranwaveWaveSource::~FixGranwaveWaveSource()
+{
+  if (copymode) return;
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(reference);
+}
+
+int FixGranwaveWaveSource::setmask()
+{
+  int mask = 0;
+  mask |= INITIAL_INTEGRATE;
+  mask |= PRE_FORCE;    // for setup_pre_force(): place the source before the first forces
+  mask |= POST_FORCE;
+  return mask;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGranwaveWaveSource::init()
+{
+  if (group->count(igroup) == 0) error->all(FLERR, "{}: group {} is empty", STYLE, group->names[igroup]);
+
+  // a prescribed source must not be moved by another integrator as well
+  for (int ifix = 0; ifix < modify->nfix; ifix++) {
+    Fix *other = modify->fix[ifix];
+    if (other == this || !other->time_integrate) continue;
+    int local = 0, shared = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((atom->mask[i] & groupbit) && (atom->mask[i] & other->groupbit)) local++;
+    MPI_Allreduce(&local, &shared, 1, MPI_INT, MPI_SUM, world);
+    if (shared && waveform != VELOCITY)
+      error->all(FLERR, "{} {}: {} source atoms are also integrated by fix {} ({}); exclude the source group from it",
+                 STYLE, id, shared, other->id, other->style);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixGranwaveWaveSource::current_time() const
+{
+  return update->atime + (update->ntimestep - update->atimestep) * update->dt;
+}
+
+double FixGranwaveWaveSource::displacement(int waveform, double a, double param, double tau)
+{
+  if (tau <= 0.0) return 0.0;
+  switch (waveform) {
+    case STEP:
+      return a;
+    case RAMP:
+      return tau < param ? a * tau / param : a;
+    case HALFSINE:
+      return tau < param ? a * sin(M_PI * tau / param) : 0.0;
+    case RICKER: {
+      if (tau > 2.0 * RICKER_DELAY / param) return 0.0;
+      const double s = M_PI * param * (tau - RICKER_DELAY / param);
+      return a * (1.0 - 2.0 * s * s) * exp(-s * s);
+    }
+  }
+  return 0.0;
+}
+
+double FixGranwaveWaveSource::displacement_rate(int waveform, double a, double param, double tau)
+{
+  if (tau <= 0.0) return 0.0;
+  switch (waveform) {
+    case RAMP:
+      return tau < param ? a / param : 0.0;
+    case HALFSINE:
+      return tau < param ? a * M_PI / param * cos(M_PI * tau / param) : 0.0;
+    case RICKER: {
+      if (tau > 2.0 * RICKER_DELAY / param) return 0.0;
+      const double s = M_PI * param * (tau - RICKER_DELAY / param);
+      return a * M_PI * param * exp(-s * s) * (4.0 * s * s * s - 6.0 * s);
+    }
+  }
+  return 0.0;    // STEP: instantaneous shift, then held at rest
+}
+
+/* ----------------------------------------------------------------------
+   Rigid motion of the group: x = x_ref + u pol, v = udot pol, no spin.
+------------------------------------------------------------------------- */
+
+void FixGranwaveWaveSource::place_source(double u, double udot)
+{
+  double **x = atom->x, **v = atom->v;
+  double **omega = atom->omega_flag ? atom->omega : nullptr;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double xold[3] = {x[i][0], x[i][1], x[i][2]};
+    for (int k = 0; k < 3; k++) {
+      x[i][k] = reference[i][k] + u * pol[k];
+      v[i][k] = udot * pol[k];
+    }
+    domain->remap_near(x[i], xold);
+    if (omega) omega[i][0] = omega[i][1] = omega[i][2] = 0.0;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   Hold the source: record the packing's force on it, accumulate the work
+   -sum f.dx by the trapezoidal rule (exact for linear springs), zero f, t.
+------------------------------------------------------------------------- */
+
+void FixGranwaveWaveSource::hold_source(int accumulate)
+{
+  double **f = atom->f;
+  double **torque = atom->torque_flag ? atom->torque : nullptr;
+  const int *mask = atom->mask;
+  double local[2] = {0.0, 0.0};    // work increment, force along pol
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double fp = f[i][0] * pol[0] + f[i][1] * pol[1] + f[i][2] * pol[2];
+    if (accumulate) local[0] -= 0.5 * (reference[i][3] + fp) * du;
+    reference[i][3] = fp;
+    local[1] += fp;
+    f[i][0] = f[i][1] = f[i][2] = 0.0;
+    if (torque) torque[i][0] = torque[i][1] = torque[i][2] = 0.0;
+  }
+  double global[2];
+  MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, world);
+  work += global[0];
+  force_p = global[1];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGranwaveWaveSource::setup_pre_force(int)
+{
+  const double tau = current_time() - start;
+  if (waveform == VELOCITY) {
+    if (kicked || tau < 0.0) return;
+    // paper section 3.1: drive by an initial velocity, then let the layer move freely
+    double **v = atom->v;
+    double local = 0.0;
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(atom->mask[i] & groupbit)) continue;
+      const double m = atom->rmass_flag ? atom->rmass[i] : atom->mass[atom->type[i]];
+      double v2 = 0.0;
+      for (int k = 0; k < 3; k++) {
+        const double vold = v[i][k];
+        v[i][k] += amplitude * pol[k];
+        v2 += v[i][k] * v[i][k] - vold * vold;
+      }
+      local += 0.5 * m * v2 * force->mvv2e;
+    }
+    double given;
+    MPI_Allreduce(&local, &given, 1, MPI_DOUBLE, MPI_SUM, world);
+    work += given;
+    kicked = 1;
+    return;
+  }
+  u_last = displacement(waveform, amplitude, param, tau);
+  place_source(u_last, displacement_rate(waveform, amplitude, param, tau));
+}
+
+void FixGranwaveWaveSource::setup(int)
+{
+  if (waveform != VELOCITY) hold_source(0);
+}
+
+void FixGranwaveWaveSource::initial_integrate(int)
+{
+  if (waveform == VELOCITY) return;
+  const double tau = current_time() - start;
+  const double u = displacement(waveform, amplitude, param, tau);
+  du = u - u_last;
+  u_last = u;
+  place_source(u, displacement_rate(waveform, amplitude, param, tau));
+}
+
+void FixGranwaveWaveSource::post_force(int)
+{
+  if (waveform != VELOCITY) hold_source(1);
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixGranwaveWaveSource::compute_scalar()
+{
+  return work;
+}
+
+double FixGranwaveWaveSource::compute_vector(int n)
+{
+  if (waveform == VELOCITY) return n == 1 ? amplitude * kicked : 0.0;
+  const double tau = current_time() - start;
+  if (n == 0) return u_last;
+  if (n == 1) return displacement_rate(waveform, amplitude, param, tau);
+  return force_p;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGranwaveWaveSource::write_restart(FILE *fp)
+{
+  double list[5] = {start, u_last, work, (double) kicked, (double) waveform};
+  int size = 5 * sizeof(double);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), 5, fp);
+}
+
+void FixGranwaveWaveSource::restart(char *buf)
+{
+  auto list = (double *) buf;
+  if ((int) list[4] != waveform)
+    error->all(FLERR, "{} {}: the restart file holds another waveform for this fix", STYLE, id);
+  start = list[0];
+  u_last = list[1];
+  work = list[2];
+  kicked = (int) list[3];
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixGranwaveWaveSource::memory_usage()
+{
+  return (double) atom->nmax * NPERATOM * sizeof(double);
+}
+
+void FixGranwaveWaveSource::grow_arrays(int nmax)
+{
+  memory->grow(reference, nmax, NPERATOM, "wave/source:reference");
+}
+
+void FixGranwaveWaveSource::copy_arrays(int i, int j, int)
+{
+  for (int k = 0; k < NPERATOM; k++) reference[j][k] = reference[i][k];
+}
+
+int FixGranwaveWaveSource::pack_exchange(int i, double *buf)
+{
+  for (int k = 0; k < NPERATOM; k++) buf[k] = reference[i][k];
+  return NPERATOM;
+}
+
+int FixGranwaveWaveSource::unpack_exchange(int nlocal, double *buf)
+{
+  for (int k = 0; k < NPERATOM; k++) reference[nlocal][k] = buf[k];
+  return NPERATOM;
+}
+
+int FixGranwaveWaveSource::pack_restart(int i, double *buf)
+{
+  buf[0] = NPERATOM + 1;    // LAMMPS convention: first value is the count
+  for (int k = 0; k < NPERATOM; k++) buf[k + 1] = reference[i][k];
+  return NPERATOM + 1;
+}
+
+void FixGranwaveWaveSource::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  for (int k = 0; k < NPERATOM; k++) reference[nlocal][k] = extra[nlocal][m++];
+}
+
+int FixGranwaveWaveSource::size_restart(int)
+{
+  return NPERATOM + 1;
+}
+
+int FixGranwaveWaveSource::maxsize_restart()
+{
+  return NPERATOM + 1;
+}

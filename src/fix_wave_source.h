@@ -1,0 +1,65 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   granwave - sound propagation in granular materials
+   fix wave/source: excite a plane wave by moving a layer (paper section 2.2 B).
+------------------------------------------------------------------------- */
+
+#ifndef GRANWAVE_FIX_WAVE_SOURCE_H
+#define GRANWAVE_FIX_WAVE_SOURCE_H
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+class FixGranwaveWaveSource : public Fix {
+ public:
+  FixGranwaveWaveSource(class LAMMPS *, int, char **);
+  ~FixGranwaveWaveSource() override;
+  int setmask() override;
+  void init() override;
+  void setup_pre_force(int) override;
+  void setup(int) override;
+  void pre_force(int) override {}
+  void initial_integrate(int) override;
+  void post_force(int) override;
+  double compute_scalar() override;
+  double compute_vector(int) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+  double memory_usage() override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+
+  enum Waveform { STEP, RAMP, HALFSINE, RICKER, VELOCITY };
+
+  // Prescribed displacement u(tau) (length) and its rate, tau = t - start.
+  static double displacement(int waveform, double amplitude, double param, double tau);
+  static double displacement_rate(int waveform, double amplitude, double param, double tau);
+
+ protected:
+  int waveform;
+  double amplitude;    // displacement (length), or velocity for VELOCITY
+  double param;        // T (time) for ramp/halfsine, f0 (1/time) for ricker
+  double pol[3];       // unit polarisation vector
+  double start;        // simulation time at which the waveform starts
+  double u_last;       // displacement applied at the last step
+  double du;           // displacement increment of this step
+  double work;         // work done on the packing (energy)
+  double force_p;      // force of the packing on the source along pol
+  int kicked;          // VELOCITY: initial velocity given
+
+  double **reference;    // per atom: reference position (3) and last force along pol (1)
+
+  double current_time() const;
+  void place_source(double u, double udot);
+  void hold_source(int accumulate);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
