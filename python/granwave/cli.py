@@ -306,11 +306,7 @@ def _cmd_lattice(args) -> int:
     wmax = lat.omega_max_formula(args.kn, args.kt, m)
     print(f"omega_max = {wmax:.8g} 1/s, dt_crit = 2/omega_max = {lat.dt_crit(args.kn, args.kt, m):.6g} s")
     if args.check_max:
-        from tqdm import tqdm
-
-        with tqdm(total=1, desc="Brillouin zone", disable=not _progress(args)) as bar:
-            num = lat.omega_max_numeric(args.kn, args.kt, m, args.a)
-            bar.update(1)
+        num = lat.omega_max_numeric(args.kn, args.kt, m, args.a, progress=_progress(args))
         print(f"omega_max numeric (12^3 mesh) = {num:.8g} 1/s")
     if args.plot:
         import matplotlib

@@ -184,20 +184,27 @@ def omega_max_formula(kn: float, kt: float, m: float) -> float:
     return float(np.sqrt(max(8.0 * (kn + kt) / m, 40.0 * kt / m)))
 
 
-def omega_max_numeric(kn: float, kt: float, m: float, a: float, n_grid: int = 12) -> float:
+def omega_max_numeric(kn: float, kt: float, m: float, a: float, n_grid: int = 12,
+                      progress: bool = False) -> float:
     """Largest branch frequency on an n_grid^3 mesh of the Brillouin zone (1/s).
 
     The mesh covers the box [0, 2pi/d)^2 x [0, 2pi/l0], a fundamental domain
     of the reciprocal lattice (reciprocal vectors are (2pi h/d, 2pi p/d,
     pi (2 q - h - p)/l0)); the z range is closed so that the zone boundary
-    k_z = pi/l0 is always on the mesh when n_grid is even.
+    k_z = pi/l0 is always on the mesh when n_grid is even. ``progress``
+    shows a tqdm bar (n_grid = 12 takes a few seconds).
     """
     d = 2.0 * a
     l0 = d / np.sqrt(2.0)
     g = np.arange(n_grid) / n_grid
     gz = np.arange(n_grid + 1) / n_grid
     best = 0.0
-    for fx in g:
+    outer = g
+    if progress:
+        from tqdm import tqdm
+
+        outer = tqdm(g, desc="Brillouin zone", unit="plane")
+    for fx in outer:
         for fy in g:
             for fz in gz:
                 k = (2 * np.pi * fx / d, 2 * np.pi * fy / d, 2 * np.pi * fz / l0)
@@ -247,12 +254,16 @@ def frictional_s_branches(k: np.ndarray, kn: float, kt: float, m: float, a: floa
     x-polarised S wave is the lower eigenvalue of the {u_x, theta_y} block
     (column 0); the upper one (column 1) is the rotational branch that
     starts at omega^2 = 40 kt/m at k = 0, the second branch of the
-    frictional S wave (section 3.5, figure 7).
+    frictional S wave (section 3.5, figure 7). For kt = 0 the rotation has
+    no stiffness: column 0 is then the shear branch and column 1 is zero.
     """
     kk = np.asarray(k, dtype=float)
     out = np.empty((kk.size, 2))
     idx = [0, 4]
     for i, kz in enumerate(kk.ravel()):
         D = dynamical_matrix((0.0, 0.0, kz), kn, kt, m, a)
-        out[i] = np.sqrt(np.clip(np.linalg.eigvalsh(D[np.ix_(idx, idx)]), 0.0, None))
+        if kt == 0.0:
+            out[i] = (np.sqrt(max(D[0, 0].real, 0.0)), 0.0)
+        else:
+            out[i] = np.sqrt(np.clip(np.linalg.eigvalsh(D[np.ix_(idx, idx)]), 0.0, None))
     return out

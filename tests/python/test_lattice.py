@@ -163,3 +163,20 @@ def test_rotational_branch_and_long_wave_limit(paper_params):
     # eq. 10 as written (t t -> 1 - n n, no rotations) overestimates it: rho V^2 = (kn + 3 kt)/(sqrt2 d)
     v_lit = st.wave_speeds(C, rho, (0, 0, 1)).speeds[1]
     assert v_lit == pytest.approx(p["d"] * np.sqrt((p["k"] + 3 * kt) / (2 * p["m"])), rel=1e-12)
+
+
+def test_rotational_branch_is_a_backward_wave_for_kt_2kn(paper_params):
+    # section 3.5, figure 7 (kt/kn = 2): the new S branch shows up at k of the other sign than
+    # the shear branch with a "positive trend". The rotational branch falls monotonically from
+    # sqrt(40 kt/m) at k = 0 to the zone boundary, so its group velocity has the sign opposite
+    # to its phase velocity: energy travelling with the S wave sits at the other sign of k.
+    p = paper_params
+    kt = 2 * p["k"]
+    k = np.linspace(0, np.pi / p["l0"], 33)
+    br = lat.frictional_s_branches(k, p["k"], kt, p["m"], p["a"])
+    assert np.all(np.diff(br[:, 1]) < 0)
+    assert np.all(np.diff(br[:, 0]) > 0)
+    # the acoustic branch deviates from the sine towards higher frequencies (section 3.5):
+    # above the frictionless layer chain omega0 sin(k l0/2) with omega0 = 2 sqrt(k/m)
+    chain = lat.layer_chain_omega(k[1:], lat.layer_chain_omega0(p["k"], p["m"], "S"), p["l0"])
+    assert np.all(br[1:, 0] > chain)

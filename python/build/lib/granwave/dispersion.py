@@ -194,7 +194,7 @@ def dispersion_pipeline(u: np.ndarray, dt: float, dz: float, l0: Optional[float]
 
 def plot_map(spec: Spectrum, ax=None, theory: Sequence[Tuple[np.ndarray, np.ndarray, str]] = (),
              ridge_omega: Optional[np.ndarray] = None, fit: Optional[SineFit] = None,
-             omega_range: Optional[Tuple[float, float]] = None, gamma: float = 0.25):
+             omega_range: Optional[Tuple[float, float]] = None, decades: float = 3.0):
     """Grey-scale map of |F(omega, k)| like the paper's figures 5, 7 and 9.
 
     Parameters
@@ -204,23 +204,29 @@ def plot_map(spec: Spectrum, ax=None, theory: Sequence[Tuple[np.ndarray, np.ndar
     ridge_omega : ridge omega_max(k) on spec.k to overlay as points (NaN hides a point).
     fit : SineFit to overlay (dashed).
     omega_range : y limits (1/s); default (0, max omega).
-    gamma : the map shows (|F|/max)^gamma to make weak branches visible.
+    decades : grey scale is log10(|F|/max) over this many decades, taking the
+        maximum over omega > 0 excluding k = 0 and omega = 0 (the static
+        offset would otherwise dominate).
     """
     import matplotlib.pyplot as plt
 
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 4.5))
-    amp = spec.amplitude / max(float(spec.amplitude.max()), np.finfo(float).tiny)
+    inner = spec.amplitude[(spec.omega > 0)][:, spec.k != 0]
+    top = float(inner.max()) if inner.size else float(spec.amplitude.max())
+    with np.errstate(divide="ignore"):
+        level = np.log10(spec.amplitude / max(top, np.finfo(float).tiny))
+    img = np.clip(level, -decades, 0.0)
     ext = (spec.k[0] - spec.d_k / 2, spec.k[-1] + spec.d_k / 2,
            spec.omega[0] - spec.d_omega / 2, spec.omega[-1] + spec.d_omega / 2)
-    ax.imshow(amp**gamma, origin="lower", aspect="auto", extent=ext, cmap="gray_r", interpolation="nearest")
+    ax.imshow(img, origin="lower", aspect="auto", extent=ext, cmap="gray_r", interpolation="nearest")
     for kk, ww, label in theory:
         ax.plot(kk, ww, "-", lw=1.2, label=label)
     if ridge_omega is not None:
-        ax.plot(spec.k, ridge_omega, ".", ms=3, color="tab:red", label="ridge (phi=4)")
+        ax.plot(spec.k, ridge_omega, ".", ms=2, color="tab:red", label="ridge (phi=4)")
     if fit is not None:
         kk = np.linspace(0, np.pi / fit.l0, 200)
-        ax.plot(kk, fit.curve(kk), "--", color="tab:orange", label=f"fit omega0={fit.omega0:.6g} 1/s")
+        ax.plot(kk, fit.curve(kk), "--", lw=0.8, color="tab:orange", label=f"fit omega0={fit.omega0:.6g} 1/s")
     lo, hi = (0.0, float(spec.omega[-1])) if omega_range is None else omega_range
     ax.set_ylim(lo, hi)
     ax.set_xlabel("k (1/m)")

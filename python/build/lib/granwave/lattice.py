@@ -247,12 +247,16 @@ def frictional_s_branches(k: np.ndarray, kn: float, kt: float, m: float, a: floa
     x-polarised S wave is the lower eigenvalue of the {u_x, theta_y} block
     (column 0); the upper one (column 1) is the rotational branch that
     starts at omega^2 = 40 kt/m at k = 0, the second branch of the
-    frictional S wave (section 3.5, figure 7).
+    frictional S wave (section 3.5, figure 7). For kt = 0 the rotation has
+    no stiffness: column 0 is then the shear branch and column 1 is zero.
     """
     kk = np.asarray(k, dtype=float)
     out = np.empty((kk.size, 2))
     idx = [0, 4]
     for i, kz in enumerate(kk.ravel()):
         D = dynamical_matrix((0.0, 0.0, kz), kn, kt, m, a)
-        out[i] = np.sqrt(np.clip(np.linalg.eigvalsh(D[np.ix_(idx, idx)]), 0.0, None))
+        if kt == 0.0:
+            out[i] = (np.sqrt(max(D[0, 0].real, 0.0)), 0.0)
+        else:
+            out[i] = np.sqrt(np.clip(np.linalg.eigvalsh(D[np.ix_(idx, idx)]), 0.0, None))
     return out

@@ -191,6 +191,7 @@ class RunAnalysis:
     signal_sign: float
     wavelengths: List[Tuple[float, float, float, float]] = field(default_factory=list)
     note: str = ""
+    field_kind: str = "displacement"
 
 
 def _signal(run: RunData, kind: str) -> np.ndarray:
@@ -291,7 +292,7 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
             wl.append((zl, v, lam_T / l0, lam_k / l0))
     return RunAnalysis(theory=th, layers=sel, peaks=peaks, profile=prof, linear=lin, spectrum=spec,
                        ridge=om, fit=fit, fit_paper=fit_p, t_window=float(t_window), signal_sign=sign,
-                       wavelengths=wl, note=note)
+                       wavelengths=wl, note=note, field_kind=field_kind)
 
 
 def _same_as_paper(meta: Mapping[str, object]) -> bool:
@@ -378,7 +379,7 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
         f"m = {run.meta['m']} kg, l0 = {l0} m, {run.z.size} layers, sample interval {run.meta['dt']} s, "
         f"{run.t.size} samples.",
         f"Peak tracking on layers {res.layers[0]}..{res.layers[-1]} (stress signal, sign {res.signal_sign:+.0f}); "
-        f"FFT window {res.t_window:.6g} s ({res.spectrum.omega.size} samples), field from run.",
+        f"FFT of the {res.field_kind} field over {res.t_window:.6g} s ({res.spectrum.omega.size} samples).",
         "",
         "| quantity | measured | theory | measured vs theory | paper | measured vs paper |",
         "| --- | --- | --- | --- | --- | --- |",
