@@ -77,17 +77,24 @@ inline Vec3 tangential_velocity(const Vec3 &vi, const Vec3 &vj, const Vec3 &wi, 
 // Eqs. 5-8: Coulomb friction with a persistent stick/slip state.
 // spring must already lie in the tangential plane (rotate_spring).
 // normal_force_abs = |f_n| (the Coulomb limits use |f_n|).
+// In the sliding state the spring was set by eq. 7 so that eq. 5 returns exactly
+// mud |f_n| again ("f_o ~ fd t"), whatever the surfaces did since: a tie that
+// round-off would decide.  Sliding lasts "as long as, in the next steps, the test
+// force remains > fd", so the test uses the spring moved on with the surfaces over
+// this step (eq. 6): a driven contact keeps sliding, one whose drive turns back
+// re-sticks at once.
 inline TangentialResult tangential_force(const ContactParams &p, const TangentialState &state,
                                          const Vec3 &vt, double normal_force_abs, double dt)
 {
-  const Vec3 test = -1.0 * (p.kt * state.spring + p.gammat * vt);    // eq. 5
+  const Vec3 spring = state.sliding ? state.spring + dt * vt : state.spring;
+  const Vec3 test = -1.0 * (p.kt * spring + p.gammat * vt);    // eq. 5
   const double test2 = norm2(test);
   // static state has the limit mus |f_n|; sliding stays while |f_o| > mud |f_n|
   const double limit = (state.sliding ? p.mud : p.mus) * normal_force_abs;
   TangentialResult out;
   if (test2 <= limit * limit) {
     out.force = test;                                                // case (1)
-    out.next.spring = state.spring + dt * vt;                        // eq. 6
+    out.next.spring = spring + dt * vt;                              // eq. 6
     out.next.sliding = false;
   } else {
     const double fd = p.mud * normal_force_abs;                      // case (2)
