@@ -1,0 +1,124 @@
+"""Helpers for the LAMMPS-level tests of pair_style gran/hooke/stickslip.
+
+- read_dump(): LAMMPS text dumps (custom or local) as numpy arrays per snapshot.
+- ReferenceContact: an independent Python version of the tangential law of
+  Mouraille & Luding 2006, eqs. 2-8 (written from the paper, not from
+  src/contact_law.h), stepped over the same kinematics as a LAMMPS run.
+- thermo(): the thermo table of the last run in a LAMMPS log text.
+"""
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+
+def read_dump(path):
+    """Snapshots of a LAMMPS text dump: a list of (timestep, {column: array}).
+
+    Works for `dump custom` (ITEM: ATOMS ...) and `dump local` (ITEM: ENTRIES ...);
+    rows are kept in file order (use dump_modify sort id for atoms)."""
+    text = Path(path).read_text()
+    snaps = []
+    for block in text.split("ITEM: TIMESTEP\n")[1:]:
+        lines = block.splitlines()
+        step = int(lines[0])
+        count = int(lines[2])
+        head = next(i for i, l in enumerate(lines) if l.startswith("ITEM: ATOMS")
+                    or l.startswith("ITEM: ENTRIES"))
+        names = lines[head].split()[2:]
+        rows = [l.split() for l in lines[head + 1:head + 1 + count]]
+        data = np.array(rows, dtype=float).reshape(count, len(names))
+        snaps.append((step, {name: data[:, k] for k, name in enumerate(names)}))
+    return snaps
+
+
+def thermo(log_text, run_index=-1):
+    """Thermo table of one run in a LAMMPS log/screen text: {column: array}."""
+    tables = []
+    lines = log_text.splitlines()
+    i = 0
+    while i < len(lines):
+        if lines[i].split()[:1] == ["Step"]:
+            names = lines[i].split()
+            rows = []
+            i += 1
+            while i < len(lines) and not lines[i].startswith("Loop time"):
+                parts = lines[i].split()
+                if len(parts) == len(names):
+                    try:
+                        rows.append([float(p) for p in parts])
+                    except ValueError:
+                        pass    # a warning line inside the table
+                i += 1
+            arr = np.array(rows)
+            tables.append({name: arr[:, k] for k, name in enumerate(names)})
+        i += 1
+    return tables[run_index]
+
+
+def _norm(v):
+    return math.sqrt(float(np.dot(v, v)))
+
+
+@dataclass
+class ReferenceContact:
+    """One contact stepped with the paper's tangential law (eqs. 2-8).
+
+    The force and the spring refer to particle i of the pair (n from j to i).
+    kt, gammat, mus, mud as in pair_coeff (gammat absolute, kg/s).
+
+    Order of one step, as in the paper: rotate the stored spring into the
+    tangential plane keeping its length (eq. 2); test force
+    f_o = -kt xi - gammat v_t (eq. 5); static while |f_o| <= mus |f_n|, sliding
+    while |f_o| > mud |f_n| (selection rules after eq. 5); static: f_t = f_o and
+    xi' = xi + v_t dt (eq. 6); sliding: f_t = mud |f_n| t, t = f_o/|f_o|,
+    xi' = -(mud |f_n| t + gammat v_t)/kt (eqs. 7, 8).
+
+    One reading is needed where the paper leaves a tie: after a sliding step
+    eq. 7 sets the spring so that eq. 5 returns exactly mud |f_n| again
+    (paper: "inserting xi' into eq. (5) leads to f_o ~ fd t"), whatever the
+    surfaces did since.  Sliding is kept "as long as, in the next steps, the
+    test force remains > fd", so in the sliding state the test uses the
+    spring moved with the surfaces over this step (xi + v_t dt, eq. 6); this
+    is what keeps a steadily driven contact sliding at mud |f_n| and lets it
+    re-stick as soon as the drive turns back.
+    """
+
+    kt: float
+    gammat: float
+    mus: float
+    mud: float
+    dt: float
+    spring: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    sliding: bool = False
+    margin: float = math.inf    # closest relative approach of |f_o| to its limit
+
+    def step(self, n, vt, fn, update=True):
+        """Force on i for unit normal n, tangential velocity vt, normal force fn.
+        update=False (LAMMPS setup, run 0) leaves the spring and state alone."""
+        n = np.asarray(n, float)
+        vt = np.asarray(vt, float)
+        xi = self.spring
+        length = _norm(xi)
+        if length > 0.0:
+            star = xi - n * np.dot(n, xi)                     # eq. 2
+            xi = star * (length / _norm(star)) if _norm(star) > 0 else np.zeros(3)
+        if self.sliding:
+            xi = xi + vt * self.dt                            # surfaces moved on (see above)
+        f_o = -self.kt * xi - self.gammat * vt                # eq. 5
+        limit = (self.mud if self.sliding else self.mus) * abs(fn)
+        size = _norm(f_o)
+        if limit > 0:
+            self.margin = min(self.margin, abs(size - limit) / limit)
+        if size <= limit:                                     # case (1), static
+            force, sliding, nxt = f_o, False, xi + vt * self.dt    # eq. 6
+        else:                                                 # case (2), sliding
+            fd = self.mud * abs(fn)
+            t = f_o / size
+            force, sliding = fd * t, True                     # eq. 8
+            nxt = -(fd * t + self.gammat * vt) / self.kt if self.kt > 0 else np.zeros(3)  # eq. 7
+        if update:
+            self.spring, self.sliding = nxt, sliding
+        return force, sliding
