@@ -108,8 +108,8 @@ def load_run(run_dir: str, columns: Optional[Mapping[str, Union[int, str]]] = No
     missing = [key for key in _REQUIRED if key not in meta]
     if missing:
         raise ValueError(f"{meta_path}: missing key(s) {missing}")
-    if meta["direction"] != "z":
-        raise ValueError(f"{meta_path}: only direction 'z' is supported, got {meta['direction']!r}")
+    if meta["direction"] not in ("x", "y", "z"):
+        raise ValueError(f"{meta_path}: direction must be x, y or z, got {meta['direction']!r}")
     if meta["polarisation"] not in ("x", "y", "z"):
         raise ValueError(f"{meta_path}: polarisation must be x, y or z, got {meta['polarisation']!r}")
     mapping = dict(DEFAULT_LAYER_COLUMNS)
@@ -138,40 +138,58 @@ class Theory:
     v_continuum_sym: float      # minor-symmetrised C (= lattice limit with rotations)
     omega0: float               # zone-boundary frequency of the acoustic branch along z
     v_omega: float              # omega0 l0 / 2
+    v_long: float               # long-wavelength slope of the lattice branch (m/s)
     k_axis: np.ndarray
     lattice_branches: np.ndarray   # (n_k, n_branch) branches for the map
     branch_labels: Tuple[str, ...]
 
 
+def _pick_branch(direction: np.ndarray, k_axis: np.ndarray, kn: float, kt: float, m: float, a: float,
+                 pol: int) -> np.ndarray:
+    """Branch whose eigenvector has the largest u_pol component, per k, shape (n_k,)."""
+    br = lattice.branches_along(direction, k_axis, kn, kt, m, a)
+    pick = np.argmax(np.abs(br.modes[:, pol, :]), axis=1)
+    return br.omega[np.arange(k_axis.size), pick]
+
+
 def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
-    """Continuum (eq. 10) and lattice predictions for the run's parameters."""
+    """Continuum (eq. 10) and lattice predictions for the run's parameters.
+
+    The lattice branches are computed along the run's direction for
+    0 <= k <= pi/l0 (l0: the layer spacing of the run). Along z the layers
+    form a nearest-neighbour chain and omega(k) = omega0 sin(k l0/2) exactly
+    for kt = 0; along x or y (layers d/2 apart, also coupled to the
+    next-nearest layer) the sine form is only approximate.
+    """
     a = float(meta["a"]); kn = float(meta["k"]); m = float(meta["m"])
     kt = float(meta.get("kt", 0.0)); l0 = float(meta["l0"])
     d = 2 * a
     mode = "P" if meta["polarisation"] == meta["direction"] else "S"
+    axes = {"x": 0, "y": 1, "z": 2}
+    e = np.zeros(3)
+    e[axes[str(meta["direction"])]] = 1.0
+    pol = axes[str(meta["polarisation"])]
     fab = stiffness.fcc_fabric(d)
     rho = m / fab.volume
     C = stiffness.stiffness_tensor(fab.normals, fab.lengths, kn, fab.volume, kt=kt)
-    pol = {"x": 0, "y": 1, "z": 2}[str(meta["polarisation"])]
-    G = stiffness.christoffel(C, rho, (0, 0, 1))
-    Gs = stiffness.christoffel(stiffness.symmetrize_minor(C), rho, (0, 0, 1))
+    G = stiffness.christoffel(C, rho, e)
+    Gs = stiffness.christoffel(stiffness.symmetrize_minor(C), rho, e)
     k_axis = np.linspace(0, np.pi / l0, n_k)
-    if mode == "P":
-        om = lattice.branches_along((0, 0, 1), k_axis, kn, kt, m, a).omega
-        # u_z branch: the one whose eigenvector is on u_z (index 2)
-        modes = lattice.branches_along((0, 0, 1), k_axis, kn, kt, m, a).modes
-        pick = np.argmax(np.abs(modes[:, 2, :]), axis=1)
-        br = om[np.arange(n_k), pick][:, None]
-        labels = ("lattice P",)
-    else:
-        br = lattice.frictional_s_branches(k_axis, kn, kt, m, a)
+    if mode == "S" and e[2] == 1.0:
+        br = lattice.frictional_s_branches(k_axis, kn, kt, m, a)  # same for pol x and y
         labels = ("lattice S", "lattice rotational") if kt > 0 else ("lattice S",)
         if kt == 0:
             br = br[:, :1]
+    else:
+        br = _pick_branch(e, k_axis, kn, kt, m, a, pol)[:, None]
+        labels = (f"lattice {mode}",)
     omega0 = float(br[-1, 0])
+    k_small = 1e-4 * np.pi / l0
+    v_long = float(_pick_branch(e, np.array([k_small]), kn, kt, m, a, pol)[0] / k_small)
     return Theory(mode=mode, rho=rho, v_continuum=float(np.sqrt(G[pol, pol])),
                   v_continuum_sym=float(np.sqrt(Gs[pol, pol])), omega0=omega0,
-                  v_omega=omega0 * l0 / 2, k_axis=k_axis, lattice_branches=br, branch_labels=labels)
+                  v_omega=omega0 * l0 / 2, v_long=v_long, k_axis=k_axis, lattice_branches=br,
+                  branch_labels=labels)
 
 
 @dataclass(frozen=True)
@@ -197,7 +215,7 @@ class RunAnalysis:
 def _signal(run: RunData, kind: str) -> np.ndarray:
     pol = str(run.meta["polarisation"])
     if kind == "stress":
-        name = {"z": "szz", "x": "sxz", "y": "syz"}[pol]
+        name = "s" + "".join(sorted(pol + str(run.meta["direction"])))
     elif kind == "displacement":
         name = "u" + pol
     elif kind == "velocity":
@@ -215,7 +233,7 @@ def default_layers(run: RunData, skip: int = 2, v_front: Optional[float] = None)
     default the lattice long-wavelength speed) reaches within 80 % of the
     record, and at most n_layers - skip.
     """
-    v = theory(run.meta, n_k=2).v_omega if v_front is None else v_front
+    v = theory(run.meta, n_k=2).v_long if v_front is None else v_front
     reach = (run.z - run.z[0]) / v < 0.8 * run.t[-1]
     last = int(np.nonzero(reach)[0][-1]) + 1 if np.any(reach) else 0
     return skip, min(last, run.z.size - skip)
@@ -248,7 +266,7 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
     l0 = float(run.meta["l0"])
     dt = float(run.meta["dt"])
     s = _signal(run, "stress")
-    v_front = th.v_omega
+    v_front = th.v_long
     if layers is None:
         layers = default_layers(run, skip=skip, v_front=v_front)
     lo, hi = layers
@@ -315,8 +333,10 @@ def report_rows(run: RunData, res: RunAnalysis) -> List[Tuple[str, float, Option
     paper = PAPER[th.mode] if _same_as_paper(run.meta) else None
     mode = th.mode
     pick = (lambda key: paper[key]) if paper else (lambda key: None)
+    if run.meta["direction"] != "z":
+        pick = lambda key: None  # noqa: E731 - the paper's numbers are for z
     return [
-        (f"V{mode.lower()}1 linear fit of peak z(t) (m/s)", res.linear.velocity, th.v_continuum_sym, pick("V_1")),
+        (f"V{mode.lower()}1 linear fit of peak z(t) (m/s)", res.linear.velocity, th.v_long, pick("V_1")),
         (f"omega0 {mode} sine fit, spacing fft (1/s)", res.fit.omega0, th.omega0, pick("omega0")),
         (f"omega0 {mode} sine fit, spacing paper (1/s)", res.fit_paper.omega0, th.omega0, pick("omega0")),
         (f"V_omega {mode} = omega0 l0/2, spacing fft (m/s)", res.fit.velocity, th.v_omega, pick("V_omega")),
@@ -334,7 +354,7 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
     os.makedirs(out_dir, exist_ok=True)
     th = res.theory
     l0 = float(run.meta["l0"])
-    paper = PAPER[th.mode] if _same_as_paper(run.meta) else None
+    paper = PAPER[th.mode] if _same_as_paper(run.meta) and run.meta["direction"] == "z" else None
     files = []
 
     # figure 2 analogue: stress signals at three positions
@@ -355,7 +375,7 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
     fig, ax = plt.subplots(figsize=(6, 4))
     res.profile.plot(ax=ax, l0=l0)
     ax.axhline(res.linear.velocity, ls="--", color="k", label=f"linear fit {res.linear.velocity:.4g} m/s")
-    ax.axhline(th.v_continuum_sym, ls="-", color="tab:green", label=f"theory {th.v_continuum_sym:.4g} m/s")
+    ax.axhline(th.v_long, ls="-", color="tab:green", label=f"theory {th.v_long:.4g} m/s")
     ax.legend()
     files.append(os.path.join(out_dir, "speed.png"))
     fig.savefig(files[-1], dpi=120, bbox_inches="tight")
@@ -377,7 +397,7 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
     plt.close(fig)
 
     lines = [
-        f"# granwave report: {th.mode} wave along z, polarisation {run.meta['polarisation']}",
+        f"# granwave report: {th.mode} wave along {run.meta['direction']}, polarisation {run.meta['polarisation']}",
         "",
         f"Parameters: a = {run.meta['a']} m, k = {run.meta['k']} N/m, kt = {run.meta.get('kt', 0.0)} N/m, "
         f"m = {run.meta['m']} kg, l0 = {l0} m, {run.z.size} layers, sample interval {run.meta['dt']} s, "
@@ -392,15 +412,19 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
         lines.append(f"| {name} | {_fmt(meas)} | {_fmt(thv)} | {_rel(meas, thv)} | {_fmt(pap)} | {_rel(meas, pap)} |")
     lines += [
         "",
-        "Theory: continuum speed from eq. 10 with the ideal FCC fabric "
-        f"(V = {th.v_continuum:.6g} m/s literal, {th.v_continuum_sym:.6g} m/s with the minor-symmetrised tensor, "
-        "equal for kt = 0); omega0 = zone-boundary frequency of the exact lattice branch along z; "
+        "Theory: V1 is compared with the long-wavelength speed of the exact lattice branch "
+        f"({th.v_long:.6g} m/s); eq. 10 with the ideal FCC fabric gives {th.v_continuum:.6g} m/s as written and "
+        f"{th.v_continuum_sym:.6g} m/s with the minor-symmetrised tensor (equal for kt = 0; with kt > 0 the "
+        "S wave needs the rotations, section 3.5); omega0 = frequency of the lattice branch at k = pi/l0; "
         f"bulk density {th.rho:.6g} kg/m^3.",
     ]
     if paper is not None:
         lines.append(f"Paper (sections 3.3, 3.4): V{th.mode.lower()}z = {paper['V_theory']} m/s from eq. 10.")
     else:
-        lines.append("Paper column: n/a, the run's parameters differ from the paper's (a, k, m, kt).")
+        lines.append("Paper column: n/a, the run's parameters or direction differ from the paper's (a, k, m, kt, z).")
+    if run.meta["direction"] != "z":
+        lines.append("Along x or y the layer chain has next-nearest-layer coupling: the sine fit is an "
+                     "approximation there; compare omega0 with the lattice branch.")
     if res.wavelengths:
         lines += ["", "Wavelengths (section 3.4):", "",
                   "| z/l0 | V(z) (m/s) | lambda = V T (l0) | lambda from k(V) (l0) |", "| --- | --- | --- | --- |"]

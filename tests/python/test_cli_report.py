@@ -140,3 +140,23 @@ def test_stiffness_from_dump_local(tmp_path, capsys):
     assert cli.main(["stiffness", "--contacts", str(p), "--branch", "1,2,3", "--rho", repr(rho)]) == 0
     out = capsys.readouterr().out
     assert "Cxxxx/Czzzz = 1.25" in out and "speeds 218.51, 154.51, 154.51 m/s" in out
+
+
+@pytest.mark.parametrize("direction, pol", [("z", "z"), ("z", "x"), ("x", "x"), ("x", "y"), ("x", "z")])
+@pytest.mark.parametrize("kt_over_kn", [0.0, 0.5])
+def test_theory_long_waves_match_continuum(direction, pol, kt_over_kn):
+    # long waves of the exact lattice = Christoffel speeds of the minor-symmetrised eq. 10
+    # tensor in every direction (rotations relax its antisymmetric part; for kt = 0 the tensor is
+    # already symmetric). k l0 = pi 1e-4: dispersion correction (k l0)^2/24 ~ 4e-9, tolerance 1e-6.
+    a, k = 1e-3, 1e5
+    m = 2000 * 4 / 3 * np.pi * a**3
+    l0 = 2 * a / np.sqrt(2) if direction == "z" else a  # layer spacing d/sqrt2 along z, d/2 along x
+    meta = {"a": a, "k": k, "kt": kt_over_kn * k, "m": m, "l0": l0, "direction": direction, "polarisation": pol}
+    th = report.theory(meta, n_k=3)
+    assert th.v_long == pytest.approx(th.v_continuum_sym, rel=1e-6)
+    if kt_over_kn == 0:
+        # section 3.3: Vpz = 218.51, Vsz = 154.51; Cxxxx = 1.25 Czzzz; Cyxyx = Czxzx / 2
+        vpz = 2 * a * np.sqrt(k / m)
+        expect = {("z", "z"): vpz, ("z", "x"): vpz / np.sqrt(2), ("x", "x"): vpz * np.sqrt(1.25),
+                  ("x", "y"): vpz / 2, ("x", "z"): vpz / np.sqrt(2)}[(direction, pol)]
+        assert th.v_continuum == pytest.approx(expect, rel=1e-12)
