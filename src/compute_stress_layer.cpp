@@ -8,10 +8,14 @@
 #include "atom.h"
 #include "comm.h"
 #include "domain.h"
+#include "bond.h"
 #include "error.h"
+#include "fix.h"
+#include "force.h"
 #include "group.h"
 #include "memory.h"
 #include "modify.h"
+#include "pair.h"
 #include "update.h"
 
 #include "granwave_lammps_compat.h"
@@ -39,8 +43,8 @@ static const int NSUM = 13;    // count, stress (6), displacement (3), velocity 
 ------------------------------------------------------------------------- */
 
 ComputeGranwaveStressLayer::ComputeGranwaveStressLayer(LAMMPS *lmp, int narg, char **arg) :
-    Compute(lmp, narg, arg), dim(-1), spacing(0.0), origin(NAN), nlayers(0), stress_atom(nullptr),
-    store(nullptr), warned_outside(0)
+    Compute(lmp, narg, arg), dim(-1), spacing(0.0), origin(NAN), nlayers(0), store(nullptr),
+    warned_outside(0), virial(nullptr), nmax(0)
 {
   for (int iarg = 3; iarg < narg; iarg += 2) {
     const std::string key = arg[iarg];
@@ -93,9 +97,10 @@ ComputeGranwaveStressLayer::ComputeGranwaveStressLayer(LAMMPS *lmp, int narg, ch
   local.assign((size_t) nlayers * NSUM, 0.0);
   global.assign((size_t) nlayers * NSUM, 0.0);
 
-  // per-atom stress (pair, bond, ..., kinetic; each contact split half-half)
-  id_stress = std::string(id) + "_GW_STRESS_ATOM";
-  stress_atom = modify->add_compute(fmt::format("{} {} stress/atom NULL", id_stress, group->names[igroup]));
+  // the per-atom virial splits each contact half-half between its particles
+  pressatomflag = 1;
+  timeflag = 1;
+  comm_reverse = 6;
 
   // reference positions, set at the first invocation, kept in restart files
   id_store = std::string(id) + "_GW_STORE";
@@ -114,17 +119,14 @@ ComputeGranwaveStressLayer::~ComputeGranwaveStressLayer()
 {
   if (copymode) return;
   memory->destroy(array);
-  if (modify->find_compute(id_stress) >= 0) modify->delete_compute(id_stress);
+  memory->destroy(virial);
   if (granwave_compat::fix_by_id(modify, id_store)) modify->delete_fix(id_store);
 }
 
 void ComputeGranwaveStressLayer::init()
 {
-  stress_atom = nullptr;
-  int icompute = modify->find_compute(id_stress);
-  if (icompute >= 0) stress_atom = modify->compute[icompute];
   store = granwave_compat::fix_by_id(modify, id_store);
-  if (!stress_atom || !store) error->all(FLERR, "{} {}: its internal compute or fix was deleted", STYLE, id);
+  if (!store) error->all(FLERR, "{} {}: its internal fix {} was deleted", STYLE, id, id_store);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -132,19 +134,46 @@ void ComputeGranwaveStressLayer::init()
 void ComputeGranwaveStressLayer::compute_array()
 {
   invoked_array = update->ntimestep;
-  if (!(stress_atom->invoked_flag & Compute::INVOKED_PERATOM)) {
-    stress_atom->compute_peratom();
-    stress_atom->invoked_flag |= Compute::INVOKED_PERATOM;
+  if (update->vflag_atom != invoked_array)
+    error->all(FLERR, "{} {}: per-atom virial was not tallied on step {}; invoke it through "
+               "fix ave/time or thermo output", STYLE, id, update->ntimestep);
+
+  // per-atom virial of pair, bond and fixes (as compute stress/atom), ghosts summed back
+  if (atom->nmax > nmax) {
+    memory->destroy(virial);
+    nmax = atom->nmax;
+    memory->create(virial, nmax, 6, "stress/layer:virial");
   }
-  double **stress = stress_atom->array_atom;    // -(m v v + virial), pressure*volume
+  const int nlocal = atom->nlocal;
+  const int npair = force->newton ? nlocal + atom->nghost : nlocal;
+  const int nbond = force->newton_bond ? nlocal + atom->nghost : nlocal;
+  for (int i = 0; i < MAX(npair, nbond); i++)
+    for (int k = 0; k < 6; k++) virial[i][k] = 0.0;
+  if (force->pair && force->pair->compute_flag && force->pair->vatom)
+    for (int i = 0; i < npair; i++)
+      for (int k = 0; k < 6; k++) virial[i][k] += force->pair->vatom[i][k];
+  if (force->bond && force->bond->vatom)
+    for (int i = 0; i < nbond; i++)
+      for (int k = 0; k < 6; k++) virial[i][k] += force->bond->vatom[i][k];
+  for (int ifix = 0; ifix < modify->nfix; ifix++) {
+    Fix *fix = modify->fix[ifix];
+    if (fix->virial_peratom_flag && fix->thermo_virial && fix->vatom)
+      for (int i = 0; i < nlocal; i++)
+        for (int k = 0; k < 6; k++) virial[i][k] += fix->vatom[i][k];
+  }
+  if (force->newton) granwave_compat::reverse_comm_compute(comm, this);
+
   double **reference = dynamic_cast<GranwaveFixStore *>(store)->astore;
   double **x = atom->x, **v = atom->v;
+  const double *rmass = atom->rmass_flag ? atom->rmass : nullptr;
+  const double *mass = atom->mass;
+  const int *type = atom->type;
   const imageint *image = atom->image;
   const int *mask = atom->mask;
 
   std::fill(local.begin(), local.end(), 0.0);
   int outside = 0;
-  for (int i = 0; i < atom->nlocal; i++) {
+  for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     double unwrapped[3];
     domain->unmap(x[i], image[i], unwrapped);
@@ -159,7 +188,11 @@ void ComputeGranwaveStressLayer::compute_array()
     }
     double *sum = &local[(size_t) NSUM * layer];
     sum[0] += 1.0;
-    for (int k = 0; k < 6; k++) sum[1 + k] -= stress[i][k];
+    // sigma = (sum m v v + virial)/V: positive in compression, as LAMMPS' pressure
+    const double m = (rmass ? rmass[i] : mass[type[i]]) * force->mvv2e;
+    const double kinetic[6] = {m * v[i][0] * v[i][0], m * v[i][1] * v[i][1], m * v[i][2] * v[i][2],
+                               m * v[i][0] * v[i][1], m * v[i][0] * v[i][2], m * v[i][1] * v[i][2]};
+    for (int k = 0; k < 6; k++) sum[1 + k] += (kinetic[k] + virial[i][k]) * force->nktv2p;
     for (int k = 0; k < 3; k++) {
       sum[7 + k] += unwrapped[k] - reference[i][k];
       sum[10 + k] += v[i][k];
@@ -193,7 +226,22 @@ void ComputeGranwaveStressLayer::compute_array()
   }
 }
 
+int ComputeGranwaveStressLayer::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int k = 0; k < 6; k++) buf[m++] = virial[i][k];
+  return m;
+}
+
+void ComputeGranwaveStressLayer::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++)
+    for (int k = 0; k < 6; k++) virial[list[i]][k] += buf[m++];
+}
+
 double ComputeGranwaveStressLayer::memory_usage()
 {
-  return (double) (nlayers * NCOLUMNS + 2 * local.size()) * sizeof(double);
+  return (double) (nlayers * NCOLUMNS + 2 * local.size() + 6 * nmax) * sizeof(double);
 }

@@ -20,6 +20,8 @@ class ComputeGranwaveStressLayer : public Compute {
   ~ComputeGranwaveStressLayer() override;
   void init() override;
   void compute_array() override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
   double memory_usage() override;
 
   enum Column { INDEX, POSITION, COUNT, SXX, SYY, SZZ, SXY, SXZ, SYZ, UX, UY, UZ, VX, VY, VZ, NCOLUMNS };
@@ -29,10 +31,11 @@ class ComputeGranwaveStressLayer : public Compute {
   double spacing;      // layer distance l0 (length)
   double origin;       // position of layer 0
   int nlayers;
-  std::string id_stress, id_store;
-  class Compute *stress_atom;
+  std::string id_store;
   class Fix *store;    // per-atom reference position (3) + set flag (1), kept in restarts
   std::vector<double> local, global;
+  double **virial;    // per-atom virial (owned + ghost), energy
+  int nmax;
   int warned_outside;
 };
 

@@ -65,6 +65,15 @@ template <class T> inline void forward_comm_fix(LAMMPS_NS::Comm *comm, T *fix)
 #endif
 }
 
+template <class T> inline void reverse_comm_compute(LAMMPS_NS::Comm *comm, T *compute)
+{
+#if LAMMPS_VERSION_NUMBER >= 20220324
+  comm->reverse_comm(compute);
+#else
+  comm->reverse_comm_compute(compute);
+#endif
+}
+
 inline LAMMPS_NS::Fix *fix_by_id(LAMMPS_NS::Modify *modify, const std::string &id)
 {
   int ifix = modify->find_fix(id);
