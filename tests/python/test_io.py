@@ -147,5 +147,5 @@ def test_dump_local_errors(tmp_path, text, line):
 def test_dump_local_unknown_column(tmp_path):
     p = write(tmp_path, "c.local", DUMP)
     # the ENTRIES header is line 9; the message names the missing column
-    with pytest.raises(ValueError, match=rf"line 9\b.*'bx'"):
+    with pytest.raises(ValueError, match=r"line 9\b.*'bx'"):
         gio.read_dump_local(p, columns={"branch": ("bx", "by", "bz")})
