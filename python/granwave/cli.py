@@ -58,7 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Analyse RUN_DIR (layers.dat + run.json) and write report.md and PNG figures.")
     r.add_argument("run_dir")
     r.add_argument("--out", help="output directory (default RUN_DIR/report)")
-    r.add_argument("--columns", help="JSON object (or file) mapping fields (z, szz, uz, ...) to columns")
+    r.add_argument("--columns", type=_columns_arg,
+                   help="JSON object (or file) mapping fields (z, szz, uz, ...) to columns")
     r.add_argument("--field", choices=("displacement", "velocity", "stress"), default="displacement",
                    help="signal for the 2D FFT (default displacement)")
     r.add_argument("--layers", type=_range_arg, help="FIRST:STOP layers (0-based) for peak tracking")
@@ -168,7 +169,7 @@ def _load_series(args, default_kind: str):
 def _cmd_report(args) -> int:
     from . import report
 
-    run = report.load_run(args.run_dir, columns=_columns_arg(args.columns), progress=_progress(args))
+    run = report.load_run(args.run_dir, columns=args.columns, progress=_progress(args))
     res = report.analyse_run(run, layers=args.layers, field_kind=args.field, window_fraction=args.window_fraction)
     out = args.out or os.path.join(args.run_dir, "report")
     for f in report.write_report(run, res, out):
@@ -353,7 +354,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return _COMMANDS[args.command](args)
-    except (ValueError, OSError) as exc:
+    except (ValueError, KeyError, OSError) as exc:
         print(f"granwave {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

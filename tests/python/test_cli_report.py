@@ -160,3 +160,10 @@ def test_theory_long_waves_match_continuum(direction, pol, kt_over_kn):
         expect = {("z", "z"): vpz, ("z", "x"): vpz / np.sqrt(2), ("x", "x"): vpz * np.sqrt(1.25),
                   ("x", "y"): vpz / 2, ("x", "z"): vpz / np.sqrt(2)}[(direction, pol)]
         assert th.v_continuum == pytest.approx(expect, rel=1e-12)
+
+
+def test_bad_columns_option_is_a_usage_error(p_run, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["report", str(p_run), "--columns", "{not json"])
+    assert exc.value.code == 2
+    assert "--columns is not valid JSON" in capsys.readouterr().err

@@ -129,3 +129,19 @@ def test_numpy_fallback_warns_and_agrees():
     assert disp.fft_backend() == "pyfftw"
     # same transform, two libraries: agreement to round-off (1e-12 of the largest value)
     np.testing.assert_allclose(disp.spectrum(u, 1e-6, 1e-3).amplitude, ref, rtol=0, atol=1e-12 * ref.max())
+
+
+def test_plots_return_axes():
+    # style guide: plot(ax=None) creates and returns the Axes; Agg backend, nothing shown
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    k0, w0, u = plane_wave(5, 17)
+    spec = disp.spectrum(u, DT, DZ)
+    ax = spec.plot(theory=[(spec.k, np.abs(spec.k) * w0 / k0, "linear")])
+    assert isinstance(ax, matplotlib.axes.Axes)
+    _, given = plt.subplots()
+    assert spec.plot(ax=given) is given
+    plt.close("all")

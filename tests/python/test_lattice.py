@@ -5,6 +5,7 @@ import itertools
 import numpy as np
 import pytest
 
+from conftest import readonly
 from granwave import lattice as lat
 from granwave import stiffness as st
 
@@ -85,8 +86,8 @@ def test_frictionless_zone_boundary_omega0(paper_params):
 def test_frictionless_branches_are_the_layer_chain(paper_params):
     # along z with kt = 0 every branch is omega0 sin(k l0/2) (section 3.4), exactly
     p = paper_params
-    k = np.linspace(0, np.pi / p["l0"], 9)
-    om = lat.branches_along((0, 0, 1), k, p["k"], 0.0, p["m"], p["a"]).omega
+    k = readonly(np.linspace(0, np.pi / p["l0"], 9))
+    om = lat.branches_along(readonly([0, 0, 1]), k, p["k"], 0.0, p["m"], p["a"]).omega
     for pol, col in (("S", 3), ("P", 5)):
         expect = lat.layer_chain_omega(k, lat.layer_chain_omega0(p["k"], p["m"], pol), p["l0"])
         # atol: omega at k = 0 is the sqrt of round-off in omega^2 (1e-16 * 1e11 1/s^2)
