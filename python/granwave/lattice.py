@@ -246,7 +246,8 @@ def layer_chain_omega(k: np.ndarray, omega0: float, l0: float) -> np.ndarray:
     return omega0 * np.abs(np.sin(np.asarray(k, dtype=float) * l0 / 2.0))
 
 
-def frictional_s_branches(k: np.ndarray, kn: float, kt: float, m: float, a: float) -> np.ndarray:
+def frictional_s_branches(k: np.ndarray, kn: float, kt: float, m: float, a: float,
+                          d: Optional[float] = None) -> np.ndarray:
     """Shear (u_x) and rotational (theta_y) branches along z, shape (n_k, 2), 1/s.
 
     Along z the 6x6 problem splits by the mirror symmetries x -> -x and
@@ -261,7 +262,7 @@ def frictional_s_branches(k: np.ndarray, kn: float, kt: float, m: float, a: floa
     out = np.empty((kk.size, 2))
     idx = [0, 4]
     for i, kz in enumerate(kk.ravel()):
-        D = dynamical_matrix((0.0, 0.0, kz), kn, kt, m, a)
+        D = dynamical_matrix((0.0, 0.0, kz), kn, kt, m, a, d)
         if kt == 0.0:
             out[i] = (np.sqrt(max(D[0, 0].real, 0.0)), 0.0)
         else:

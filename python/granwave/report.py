@@ -38,6 +38,7 @@ __all__ = [
     "RunData",
     "RunAnalysis",
     "load_run",
+    "read_run_metadata",
     "default_layers",
     "theory",
     "analyse_run",
@@ -94,17 +95,49 @@ def _column_index(columns: Sequence[str], ref: Union[int, str], name: str) -> in
     return list(columns).index(ref)
 
 
+def _scalar(text: str) -> object:
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            continue
+    return text
+
+
+def read_run_metadata(run_dir: str) -> Tuple[Dict[str, object], str]:
+    """Metadata of a run: ``run.json``, or else ``run.txt`` with one ``key value`` per line.
+
+    ``run.txt`` is what a LAMMPS input can write with ``print ... file``;
+    values are read as int, float or string. Returns (metadata, path).
+    Raises ValueError on a malformed run.txt line, OSError if neither file exists.
+    """
+    js = os.path.join(run_dir, "run.json")
+    txt = os.path.join(run_dir, "run.txt")
+    if os.path.exists(js) or not os.path.exists(txt):
+        with open(js, "r", encoding="utf-8") as fh:
+            return json.load(fh), js
+    meta: Dict[str, object] = {}
+    with open(txt, "r", encoding="utf-8") as fh:
+        for lineno, raw in enumerate(fh, start=1):
+            line = raw.strip()
+            if not line or line.startswith("#"):
+                continue
+            words = line.split(None, 1)
+            if len(words) != 2:
+                raise ValueError(f"{txt}, line {lineno}: expected 'key value', got {line!r}")
+            meta[words[0]] = _scalar(words[1].strip())
+    return meta, txt
+
+
 def load_run(run_dir: str, columns: Optional[Mapping[str, Union[int, str]]] = None,
              progress: bool = False) -> RunData:
-    """Read ``run.json`` and ``layers.dat`` of a run directory.
+    """Read the metadata (``run.json`` or ``run.txt``) and ``layers.dat`` of a run directory.
 
     Raises ValueError when metadata keys are missing, the number of rows
     differs from ``n_layers``, the output time steps are not equally
     spaced, or a mapped column does not exist.
     """
-    meta_path = os.path.join(run_dir, "run.json")
-    with open(meta_path, "r", encoding="utf-8") as fh:
-        meta = json.load(fh)
+    meta, meta_path = read_run_metadata(run_dir)
     missing = [key for key in _REQUIRED if key not in meta]
     if missing:
         raise ValueError(f"{meta_path}: missing key(s) {missing}")
@@ -145,9 +178,9 @@ class Theory:
 
 
 def _pick_branch(direction: np.ndarray, k_axis: np.ndarray, kn: float, kt: float, m: float, a: float,
-                 pol: int) -> np.ndarray:
+                 pol: int, d: float) -> np.ndarray:
     """Branch whose eigenvector has the largest u_pol component, per k, shape (n_k,)."""
-    br = lattice.branches_along(direction, k_axis, kn, kt, m, a)
+    br = lattice.branches_along(direction, k_axis, kn, kt, m, a, d=d)
     pick = np.argmax(np.abs(br.modes[:, pol, :]), axis=1)
     return br.omega[np.arange(k_axis.size), pick]
 
@@ -159,12 +192,16 @@ def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
     0 <= k <= pi/l0 (l0: the layer spacing of the run). Along z the layers
     form a nearest-neighbour chain and omega(k) = omega0 sin(k l0/2) exactly
     for kt = 0; along x or y (layers d/2 apart, also coupled to the
-    next-nearest layer) the sine form is only approximate.
+    next-nearest layer) the sine form is only approximate. The contact
+    distance d is taken from l0 (d = sqrt(2) l0 along z, 2 l0 along x, y),
+    so a pre-compressed packing (overlap delta) gets its own geometry.
     """
     a = float(meta["a"]); kn = float(meta["k"]); m = float(meta["m"])
     kt = float(meta.get("kt", 0.0)); l0 = float(meta["l0"])
-    d = 2 * a
     mode = "P" if meta["polarisation"] == meta["direction"] else "S"
+    # contact distance of the (pre-compressed) packing from the layer spacing:
+    # l0 = d/sqrt(2) along z, d/2 along x and y; a stays the lever arm of eq. 4
+    d = l0 * np.sqrt(2.0) if meta["direction"] == "z" else 2.0 * l0
     axes = {"x": 0, "y": 1, "z": 2}
     e = np.zeros(3)
     e[axes[str(meta["direction"])]] = 1.0
@@ -176,16 +213,16 @@ def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
     Gs = stiffness.christoffel(stiffness.symmetrize_minor(C), rho, e)
     k_axis = np.linspace(0, np.pi / l0, n_k)
     if mode == "S" and e[2] == 1.0:
-        br = lattice.frictional_s_branches(k_axis, kn, kt, m, a)  # same for pol x and y
+        br = lattice.frictional_s_branches(k_axis, kn, kt, m, a, d=d)  # same for pol x and y
         labels = ("lattice S", "lattice rotational") if kt > 0 else ("lattice S",)
         if kt == 0:
             br = br[:, :1]
     else:
-        br = _pick_branch(e, k_axis, kn, kt, m, a, pol)[:, None]
+        br = _pick_branch(e, k_axis, kn, kt, m, a, pol, d)[:, None]
         labels = (f"lattice {mode}",)
     omega0 = float(br[-1, 0])
     k_small = 1e-4 * np.pi / l0
-    v_long = float(_pick_branch(e, np.array([k_small]), kn, kt, m, a, pol)[0] / k_small)
+    v_long = float(_pick_branch(e, np.array([k_small]), kn, kt, m, a, pol, d)[0] / k_small)
     return Theory(mode=mode, rho=rho, v_continuum=float(np.sqrt(G[pol, pol])),
                   v_continuum_sym=float(np.sqrt(Gs[pol, pol])), omega0=omega0,
                   v_omega=omega0 * l0 / 2, v_long=v_long, k_axis=k_axis, lattice_branches=br,

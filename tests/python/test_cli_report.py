@@ -167,3 +167,33 @@ def test_bad_columns_option_is_a_usage_error(p_run, capsys):
         cli.main(["report", str(p_run), "--columns", "{not json"])
     assert exc.value.code == 2
     assert "--columns is not valid JSON" in capsys.readouterr().err
+
+
+def test_run_txt_metadata(p_run, tmp_path):
+    # run.txt: 'key value' lines as written by a LAMMPS 'print ... file' (examples/p_wave)
+    meta = json.loads((p_run / "run.json").read_text())
+    d = tmp_path / "txt"
+    d.mkdir()
+    (d / "layers.dat").write_text((p_run / "layers.dat").read_text())
+    lines = [f"{key} {meta[key]!r}" if isinstance(meta[key], float) else f"{key} {meta[key]}"
+             for key in ("dt", "l0", "direction", "polarisation", "k", "m", "a", "n_layers", "z_source")]
+    (d / "run.txt").write_text("\n".join(lines + ["kt 0", "waveform step"]) + "\n")
+    run = report.load_run(str(d))
+    assert run.meta["waveform"] == "step" and run.meta["n_layers"] == 80
+    assert run.meta["dt"] == meta["dt"]  # repr round-trips floats exactly
+    (d / "run.txt").write_text("dt\n")
+    with pytest.raises(ValueError, match=r"run.txt, line 1: expected 'key value'"):
+        report.load_run(str(d))
+
+
+def test_theory_uses_precompressed_contact_distance():
+    # examples/common/fcc_packing.lmp: contacts at d_c = d (1 - 1e-3), l0 = d_c/sqrt(2);
+    # Vpz = d_c sqrt(k/m) (eq. 10 with l = d_c), 0.1 % below the paper's 218.51 m/s
+    a, k = 1e-3, 1e5
+    m = 2000 * 4 / 3 * np.pi * a**3
+    dc = 2 * a * (1 - 1e-3)
+    meta = {"a": a, "k": k, "m": m, "l0": dc / np.sqrt(2), "direction": "z", "polarisation": "z"}
+    th = report.theory(meta, n_k=3)
+    assert th.v_continuum == pytest.approx(dc * np.sqrt(k / m), rel=1e-12)
+    assert th.v_long == pytest.approx(dc * np.sqrt(k / m), rel=1e-6)
+    assert th.omega0 == pytest.approx(2 * np.sqrt(2 * k / m), rel=1e-12)  # independent of d
