@@ -1,0 +1,102 @@
+"""Shared helpers of the granwave benchmarks: LAMMPS environments, running a
+deck (serial or under mpirun) and parsing LAMMPS' own timings."""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, Optional
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLES = REPO / "examples"
+BENCH_DECK = EXAMPLES / "benchmark" / "in.bench"
+
+
+@dataclass
+class Env:
+    name: str           # "new" / "old"
+    lmp: str
+    plugin: str
+    version: str        # LAMMPS version string printed at start
+    environ: Dict[str, str]
+
+
+def read_env(name: str, path: str) -> Env:
+    """Environment file written by tools/build.sh (lines 'export K="V"')."""
+    environ = dict(os.environ)
+    for line in Path(path).read_text().splitlines():
+        m = re.match(r'export (.*)', line.strip())
+        if not m:
+            continue
+        for part in re.findall(r'(\w+)=("[^"]*"|\S+)', m.group(1)):
+            key, val = part[0], part[1].strip('"')
+            val = val.replace("$PATH", environ.get("PATH", ""))
+            environ[key] = val
+    environ.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+                   OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
+    lmp, plugin = environ["GRANWAVE_LMP"], environ["GRANWAVE_PLUGIN"]
+    out = subprocess.run([lmp, "-h"], capture_output=True, text=True, env=environ).stdout
+    m = re.search(r"Large-scale Atomic/Molecular Massively Parallel Simulator - (.*?)\n", out)
+    version = m.group(1).strip() if m else name
+    return Env(name, lmp, plugin, version, environ)
+
+
+_LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+_TIMER_NAMES = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
+
+
+def parse_timing(text: str) -> dict:
+    """Timings of the last run in a LAMMPS screen text: loop time, procs,
+    steps, atoms and the avg column of the timer breakdown (s)."""
+    loops = list(_LOOP.finditer(text))
+    if not loops:
+        raise RuntimeError(f"no 'Loop time' in LAMMPS output:\n{text[-2000:]}")
+    last = loops[-1]
+    out = {"loop": float(last.group(1)), "procs": int(last.group(2)), "steps": int(last.group(3)),
+           "atoms": int(last.group(4))}
+    for line in text[last.end():].splitlines():
+        cells = [c.strip() for c in line.split("|")]
+        if len(cells) >= 3 and cells[0] in _TIMER_NAMES and cells[0] not in out:
+            # columns: name | min | avg | max | %varavg | %total ("Other" has only avg)
+            out[cells[0]] = float(cells[2]) if cells[2] else 0.0
+        if line.startswith("Nlocal"):
+            break
+    return out
+
+
+def run_deck(env: Env, deck: Path, workdir: Path, variables: Dict[str, object], nprocs: int = 1,
+             timeout: float = 3600, check: bool = True) -> str:
+    """Run `deck` with -var plugin/examples/outdir set; returns screen text."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    cmd = [env.lmp, "-in", str(deck), "-log", str(workdir / "log.lammps"), "-nocite",
+           "-var", "plugin", env.plugin, "-var", "examples", str(EXAMPLES), "-var", "outdir", str(workdir)]
+    for k, v in variables.items():
+        cmd += ["-var", k, str(v)]
+    if nprocs > 1:
+        cmd = [shutil.which("mpirun", path=env.environ.get("PATH")) or "mpirun", "-np", str(nprocs),
+               "--oversubscribe", "--bind-to", "none"] + cmd
+    proc = subprocess.run(cmd, cwd=workdir, env=env.environ, capture_output=True, text=True,
+                          timeout=timeout)
+    out = proc.stdout + proc.stderr
+    if check and (proc.returncode != 0 or "ERROR" in out):
+        raise RuntimeError(f"LAMMPS failed (exit {proc.returncode}) in {workdir}:\n{out[-3000:]}")
+    return out
+
+
+def bench_value(text: str, key: str) -> Optional[float]:
+    m = None
+    for m in re.finditer(rf"BENCH .*?\b{key} ([0-9.eE+-]+)", text):
+        pass
+    return float(m.group(1)) if m else None
+
+
+def git_state() -> str:
+    def git(*a):
+        return subprocess.run(["git", *a], cwd=REPO, capture_output=True, text=True).stdout.strip()
+    head = git("rev-parse", "--short", "HEAD")
+    dirty = git("status", "--porcelain", "src")
+    return head + (" + uncommitted changes in src/ (" + ", ".join(l.split()[-1] for l in dirty.splitlines()) + ")"
+                   if dirty else "")

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# One command for the granwave benchmarks (issue 5, section 1):
+#   bash bench/run.sh [--large] [--quick] [--repeats N] [--lammps new|old|both] [...]
+# Builds (cached) and sources the LAMMPS environments itself, then runs
+# bench/run.py, which writes bench/results/, doc/performance.png and the
+# generated tables of doc/performance.md.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+repo=$(dirname "$here")
+which=both
+args=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --lammps) which=$2; shift 2 ;;
+    *) args+=("$1"); shift ;;
+  esac
+done
+envs=()
+case "$which" in
+  both) list="new old" ;;
+  new|old) list=$which ;;
+  *) echo "bench/run.sh: --lammps must be new, old or both" >&2; exit 2 ;;
+esac
+for v in $list; do
+  envs+=(--env "$v=$(bash "$repo/tools/build.sh" "$v" | tail -n1)")
+done
+source "$(echo "${envs[1]}" | cut -d= -f2-)"
+exec "$GRANWAVE_VENV/bin/python" "$here/run.py" "${envs[@]}" "${args[@]}"
