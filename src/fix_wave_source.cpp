@@ -310,7 +310,8 @@ double FixGranwaveWaveSource::compute_vector(int n)
 
 void FixGranwaveWaveSource::write_restart(FILE *fp)
 {
-  double list[5] = {start, u_last, work, (double) kicked, (double) waveform};
+  // elapsed time, not start: LAMMPS before 2022 resets the simulation time on read_restart
+  double list[5] = {current_time() - start, u_last, work, (double) kicked, (double) waveform};
   int size = 5 * sizeof(double);
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list, sizeof(double), 5, fp);
@@ -321,7 +322,7 @@ void FixGranwaveWaveSource::restart(char *buf)
   auto list = (double *) buf;
   if ((int) list[4] != waveform)
     error->all(FLERR, "{} {}: the restart file holds another waveform for this fix", STYLE, id);
-  start = list[0];
+  start = current_time() - list[0];
   u_last = list[1];
   work = list[2];
   kicked = (int) list[3];
