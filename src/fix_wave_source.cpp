@@ -66,7 +66,7 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
   }
 
   pol[0] = 0.0, pol[1] = 0.0, pol[2] = 1.0;
-  start = current_time();
+  double start = current_time();
   while (iarg < narg) {
     const std::string key = arg[iarg];
     if (key == "polarisation" || key == "polarization") {
@@ -84,6 +84,7 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
       error->all(FLERR, "{}: unknown keyword '{}'", STYLE, key);
     }
   }
+  elapsed = current_time() - start;
   if (domain->dimension == 2 && pol[2] != 0.0)
     error->all(FLERR, "{}: polarisation must lie in the x-y plane for a 2d simulation", STYLE);
 
@@ -243,7 +244,7 @@ void FixGranwaveWaveSource::hold_source(int accumulate)
 
 void FixGranwaveWaveSource::setup_pre_force(int)
 {
-  const double tau = current_time() - start;
+  const double tau = elapsed;
   if (waveform == VELOCITY) {
     if (kicked || tau < 0.0) return;
     // paper section 3.1: drive by an initial velocity, then let the layer move freely
@@ -277,8 +278,9 @@ void FixGranwaveWaveSource::setup(int)
 
 void FixGranwaveWaveSource::initial_integrate(int)
 {
+  elapsed += update->dt;
   if (waveform == VELOCITY) return;
-  const double tau = current_time() - start;
+  const double tau = elapsed;
   const double u = displacement(waveform, amplitude, param, tau);
   du = u - u_last;
   u_last = u;
@@ -300,7 +302,7 @@ double FixGranwaveWaveSource::compute_scalar()
 double FixGranwaveWaveSource::compute_vector(int n)
 {
   if (waveform == VELOCITY) return n == 1 ? amplitude * kicked : 0.0;
-  const double tau = current_time() - start;
+  const double tau = elapsed;
   if (n == 0) return u_last;
   if (n == 1) return displacement_rate(waveform, amplitude, param, tau);
   return force_p;
@@ -310,8 +312,8 @@ double FixGranwaveWaveSource::compute_vector(int n)
 
 void FixGranwaveWaveSource::write_restart(FILE *fp)
 {
-  // elapsed time, not start: LAMMPS before 2022 resets the simulation time on read_restart
-  double list[5] = {current_time() - start, u_last, work, (double) kicked, (double) waveform};
+  // own clock: LAMMPS 29 Sep 2021 resets the simulation time on read_restart
+  double list[5] = {elapsed, u_last, work, (double) kicked, (double) waveform};
   int size = 5 * sizeof(double);
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list, sizeof(double), 5, fp);
@@ -322,7 +324,7 @@ void FixGranwaveWaveSource::restart(char *buf)
   auto list = (double *) buf;
   if ((int) list[4] != waveform)
     error->all(FLERR, "{} {}: the restart file holds another waveform for this fix", STYLE, id);
-  start = current_time() - list[0];
+  elapsed = list[0];
   u_last = list[1];
   work = list[2];
   kicked = (int) list[3];

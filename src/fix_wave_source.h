@@ -46,7 +46,7 @@ class FixGranwaveWaveSource : public Fix {
   double amplitude;    // displacement (length), or velocity for VELOCITY
   double param;        // T (time) for ramp/halfsine, f0 (1/time) for ricker
   double pol[3];       // unit polarisation vector
-  double start;        // simulation time at which the waveform starts
+  double elapsed;      // time since the waveform started (own clock, advanced by dt)
   double u_last;       // displacement applied at the last step
   double du;           // displacement increment of this step
   double work;         // work done on the packing (energy)
