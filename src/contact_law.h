@@ -107,6 +107,22 @@ inline TangentialResult tangential_force(const ContactParams &p, const Tangentia
   return out;
 }
 
+// The same law for an integrator that evaluates forces at time t with the
+// half-step velocities v(t - dt/2) of velocity Verlet (LAMMPS): v_t then belongs
+// to the step that ends at t, so its eq. 6 increment is added to the stored
+// spring (already rotated by eq. 2) before eq. 5, and next.spring is the spring
+// at t (after eq. 7 when sliding).  Adding it after eq. 5 instead would give the
+// force of the spring one step late, a lag that pumps energy into every stuck
+// contact (growth rate ~ dt omega^2).  dt = 0 gives the force of the stored
+// spring, as at the setup of a run (full-step velocities, nothing to add).
+inline TangentialResult tangential_force_half_step(const ContactParams &p,
+                                                   const TangentialState &stored, const Vec3 &vt,
+                                                   double normal_force_abs, double dt)
+{
+  const TangentialState now = {stored.spring + dt * vt, stored.sliding};    // eq. 6 of this step
+  return tangential_force(p, now, vt, normal_force_abs, 0.0);               // eqs. 5, 7, 8
+}
+
 // Two-particle contact duration and restitution (paper section 2.1).
 struct CollisionTimes {
   double omega;          // sqrt(k/m_ij - eta0^2), 0 if overdamped

@@ -365,7 +365,8 @@ template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::ev
           state.spring = {0.0, 0.0, 0.0};
         state.sliding = h[stride - 1] != 0.0;
         const granwave::TangentialResult res =
-            granwave::tangential_force(p, state, vt, fabs(fn), dt);    // eqs. 5-8
+            granwave::tangential_force_half_step(p, state, vt, fabs(fn),
+                                                 history_update ? dt : 0.0);    // eqs. 5-8
         if (history_update) {
           if (MODEL == SPRING_FRICTION) {
             h[0] = res.next.spring.x;
@@ -375,7 +376,7 @@ template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::ev
           h[stride - 1] = res.next.sliding ? 1.0 : 0.0;
         }
         if (EVFLAG && MODEL == SPRING_FRICTION)
-          espring = 0.5 * p.kt * granwave::norm2(state.spring);
+          espring = 0.5 * p.kt * granwave::norm2(res.next.spring);    // the spring at t
         fpair = fpair + res.force;
 
         // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
@@ -602,7 +603,9 @@ double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, do
     const Vec3 vt = granwave::tangential_velocity(
         vrel, {0, 0, 0}, {omega[i][0], omega[i][1], omega[i][2]},
         {omega[j][0], omega[j][1], omega[j][2]}, radi, radj, n);
-    const granwave::TangentialResult res = granwave::tangential_force(p, state, vt, fabs(fn), dt);
+    // the stored spring is the one of the last force evaluation: no further increment
+    const granwave::TangentialResult res =
+        granwave::tangential_force_half_step(p, state, vt, fabs(fn), 0.0);
     svector[2] = res.force.x;
     svector[3] = res.force.y;
     svector[4] = res.force.z;
