@@ -69,21 +69,18 @@ class ReferenceContact:
     The force and the spring refer to particle i of the pair (n from j to i).
     kt, gammat, mus, mud as in pair_coeff (gammat absolute, kg/s).
 
-    Order of one step, as in the paper: rotate the stored spring into the
-    tangential plane keeping its length (eq. 2); test force
-    f_o = -kt xi - gammat v_t (eq. 5); static while |f_o| <= mus |f_n|, sliding
-    while |f_o| > mud |f_n| (selection rules after eq. 5); static: f_t = f_o and
-    xi' = xi + v_t dt (eq. 6); sliding: f_t = mud |f_n| t, t = f_o/|f_o|,
-    xi' = -(mud |f_n| t + gammat v_t)/kt (eqs. 7, 8).
-
-    One reading is needed where the paper leaves a tie: after a sliding step
-    eq. 7 sets the spring so that eq. 5 returns exactly mud |f_n| again
-    (paper: "inserting xi' into eq. (5) leads to f_o ~ fd t"), whatever the
-    surfaces did since.  Sliding is kept "as long as, in the next steps, the
-    test force remains > fd", so in the sliding state the test uses the
-    spring moved with the surfaces over this step (xi + v_t dt, eq. 6); this
-    is what keeps a steadily driven contact sliding at mud |f_n| and lets it
-    re-stick as soon as the drive turns back.
+    One step at time t, with v_t the surface velocity LAMMPS has at that force
+    evaluation (velocity Verlet: the half-step velocity v(t - dt/2), i.e. the
+    velocity of the step that ends at t):
+    rotate the stored spring into the tangential plane keeping its length
+    (eq. 2) and move it on with the surfaces over that step (eq. 6), giving the
+    spring xi at t; test force f_o = -kt xi - gammat v_t (eq. 5); static while
+    |f_o| <= mus |f_n|, sliding while |f_o| > mud |f_n| (selection rules after
+    eq. 5); static: f_t = f_o and xi is stored; sliding: f_t = mud |f_n| t with
+    t = f_o/|f_o| (eq. 8) and xi' = -(mud |f_n| t + gammat v_t)/kt is stored
+    (eq. 7).  Adding the eq. 6 increment before eq. 5, rather than after it for
+    the next step, is what the half-step velocities require (the spring force is
+    not one step late) and it settles the tie eq. 7 leaves after a sliding step.
     """
 
     kt: float
@@ -97,7 +94,9 @@ class ReferenceContact:
 
     def step(self, n, vt, fn, update=True):
         """Force on i for unit normal n, tangential velocity vt, normal force fn.
-        update=False (LAMMPS setup, run 0) leaves the spring and state alone."""
+        update=False is a LAMMPS setup (run 0, start of a run): the velocities
+        are full-step ones, no step ends here, and the spring and state are
+        left alone."""
         n = np.asarray(n, float)
         vt = np.asarray(vt, float)
         xi = self.spring
@@ -105,15 +104,15 @@ class ReferenceContact:
         if length > 0.0:
             star = xi - n * np.dot(n, xi)                     # eq. 2
             xi = star * (length / _norm(star)) if _norm(star) > 0 else np.zeros(3)
-        if self.sliding:
-            xi = xi + vt * self.dt                            # surfaces moved on (see above)
+        if update:
+            xi = xi + vt * self.dt                            # eq. 6, the step ending at t
         f_o = -self.kt * xi - self.gammat * vt                # eq. 5
         limit = (self.mud if self.sliding else self.mus) * abs(fn)
         size = _norm(f_o)
         if limit > 0:
             self.margin = min(self.margin, abs(size - limit) / limit)
         if size <= limit:                                     # case (1), static
-            force, sliding, nxt = f_o, False, xi + vt * self.dt    # eq. 6
+            force, sliding, nxt = f_o, False, xi
         else:                                                 # case (2), sliding
             fd = self.mud * abs(fn)
             t = f_o / size

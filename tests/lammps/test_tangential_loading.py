@@ -145,14 +145,14 @@ def test_stick_slip_hysteresis(lmp, tmp_path, gammat):
     assert np.all(np.abs(ft[~sliding]) <= fs + tiny), "static contact above mus f_n"
     np.testing.assert_allclose(np.abs(ft[sliding]), fd, rtol=1e-12)    # slides at mud f_n
 
-    # Loading from rest: static, |f_t| = kt (k-1) V dt + gammat V at step k >= 1
-    # (the spring starts at zero and the step-1 force uses it before eq. 6), so the
-    # first slip is at the first k where this exceeds mus F.
-    k_slip = 1 + math.floor((fs - gammat * SPEED) / (KT * SPEED * DT)) + 1
+    # Loading from rest: static, |f_t| = kt k V dt + gammat V at step k (the spring
+    # is zero at the setup, step 0, and each step adds its own V dt before eq. 5),
+    # so the first slip is at the first k where this exceeds mus F.
+    k_slip = math.floor((fs - gammat * SPEED) / (KT * SPEED * DT)) + 1
     first = int(np.argmax(sliding))
     assert step[first] == k_slip
-    ramp = np.arange(1, k_slip)
-    np.testing.assert_allclose(-ft[ramp], KT * (ramp - 1) * SPEED * DT + gammat * SPEED,
+    ramp = np.arange(0, k_slip)
+    np.testing.assert_allclose(-ft[ramp], KT * ramp * SPEED * DT + gammat * SPEED,
                                rtol=1e-9)    # 1e-9: round-off of the summed spring (above)
 
     # Each half-wave: the contact slides without interruption (no stick-slip
