@@ -24,6 +24,7 @@ the BENCH-TABLES markers; the hand-written text around them is kept).
 from __future__ import annotations
 
 import argparse
+import hashlib
 import csv
 import json
 import statistics
@@ -254,6 +255,8 @@ def main(argv=None):
     cases = [(env, size, model, r) for env in envs for size in sizes for model in MODELS for r in ranks]
     total = sum(len(STYLES[m]) for _, _, m, _ in cases) * repeats
     done = 0
+    partial = workroot / f"{args.tag}.partial.json"
+    workroot.mkdir(parents=True, exist_ok=True)
     for rep in range(repeats):
         for env, size, model, r in cases:
             steps = nsteps_for(SIZES[size][0] ** 2 * SIZES[size][1] * 2, args.scale)
@@ -261,6 +264,7 @@ def main(argv=None):
                 rec = one_run(env, size, model, style, r, steps, workroot)
                 rec["repeat"] = rep
                 records.append(rec)
+                partial.write_text(json.dumps(records))
                 done += 1
                 print(f"[bench {done}/{total}] {env.name} {size} {model:12s} np{r} {style:14s} "
                       f"{rec['atom_steps_per_s'] / 1e6:7.3f} M atom-steps/s  Pair {rec['timers']['Pair']:.3f} s "
@@ -276,7 +280,9 @@ def main(argv=None):
     except OSError:
         pass
     meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "host": platform.node(), "cpu": cpu,
-            "repeats": repeats, "git": git_state(), "argv": sys.argv[1:]}
+            "repeats": repeats, "git": git_state(), "argv": sys.argv[1:],
+            "plugins": {e.name: {"path": e.plugin, "sha1": hashlib.sha1(Path(e.plugin).read_bytes()).hexdigest()[:12]}
+                        for e in envs}}
     rows = summarise(records)
     outdir = REPO / "bench" / "results"
     outdir.mkdir(parents=True, exist_ok=True)
