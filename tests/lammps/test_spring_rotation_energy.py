@@ -133,12 +133,12 @@ timestep {dt}
 compute ke all ke
 compute erot all erotate/sphere
 compute pe all pe
-compute contact all pair/local p7
-compute slid all reduce sum c_contact inputs local
+compute contact all pair/local p1 p7
 variable energy equal c_ke+c_erot+c_pe
 thermo_style custom step c_ke c_erot c_pe
 """
     import lammps
+    from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
     from conftest import PLUGIN
 
@@ -162,7 +162,10 @@ thermo_style custom step c_ke c_erot c_pe
         for _ in range(samples):
             lmp.command(f"run {steps // samples} pre no post no")
             errors.append(abs(lmp.extract_variable("energy") - e0) / k0)
-            slid += lmp.extract_compute("slid", 0, 0)
+            # p7 of every contact (2021: no compute reduce of local data, and the
+            # numpy wrapper reads local data only as arrays, hence p1 p7)
+            slid += float(np.sum(lmp.numpy.extract_compute("contact", LMP_STYLE_LOCAL,
+                                                           LMP_TYPE_ARRAY)[:, 1]))
     finally:
         lmp.close()
     length = np.array(box[1]) - np.array(box[0])
