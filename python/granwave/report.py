@@ -249,6 +249,58 @@ class RunAnalysis:
     field_kind: str = "displacement"
 
 
+def _stress_name(run: RunData) -> str:
+    return "s" + "".join(sorted(str(run.meta["polarisation"]) + str(run.meta["direction"])))
+
+
+def _raw_stress(run: RunData) -> np.ndarray:
+    return run.fields[_stress_name(run)]
+
+
+def signal_layers(run: RunData, positions=(10, 80, 150)) -> List[int]:
+    """Layers at z/l0 = 10, 80, 150 from the source (figure 2), those present."""
+    l0 = float(run.meta["l0"])
+    out = []
+    for zl in positions:
+        j = int(np.argmin(np.abs(run.z - run.z[0] - zl * l0)))
+        if abs(run.z[j] - run.z[0] - zl * l0) <= 0.5 * l0:
+            out.append(j)
+    return out
+
+
+@dataclass(frozen=True)
+class SignalSummary:
+    """First arrival (1 % of the first peak), first-peak time and height of the
+    stress signal at one layer (figure 2); height relative to sigma0 when that
+    is non-zero, else in Pa."""
+
+    z_over_l0: float
+    arrival: float
+    peak_time: float
+    peak_height: float
+    relative: bool
+
+
+def summarise_signals(run: RunData) -> List[SignalSummary]:
+    raw = _raw_stress(run)
+    dt = float(run.meta["dt"])
+    l0 = float(run.meta["l0"])
+    layers = signal_layers(run)
+    if not layers:
+        return []
+    s = raw[:, layers] - raw[0, layers]
+    sign = 1.0 if np.max(s) >= -np.min(s) else -1.0
+    dur = speed.pulse_duration(sign * s, dt, level=0.01)
+    peaks = speed.first_peaks(sign * s, dt)
+    out = []
+    for n, j in enumerate(layers):
+        relative = bool(raw[0, j] != 0.0)
+        height = sign * peaks.amplitude[n] / (raw[0, j] if relative else 1.0)
+        out.append(SignalSummary((run.z[j] - run.z[0]) / l0, float(dur.arrival[n]), float(peaks.time[n]),
+                                 float(height), relative))
+    return out
+
+
 def _signal(run: RunData, kind: str) -> np.ndarray:
     pol = str(run.meta["polarisation"])
     if kind == "stress":
@@ -394,15 +446,18 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
     paper = PAPER[th.mode] if _same_as_paper(run.meta) and run.meta["direction"] == "z" else None
     files = []
 
-    # figure 2 analogue: stress signals at three positions
+    # figure 2 analogue: stress signals at three positions, scaled by the static
+    # stress where it is non-zero (sigma_zz/sigma0_zz for a P wave)
     fig, ax = plt.subplots(figsize=(6, 4))
-    s = _signal(run, "stress")
-    for zl in (10, 80, 150):
-        j = int(np.argmin(np.abs(run.z - zl * l0)))
-        if abs(run.z[j] - zl * l0) <= l0:
-            ax.plot(run.t * 1e3, s[:, j], label=f"z = {run.z[j] / l0:.0f} l0")
+    raw = _raw_stress(run)
+    sigma0 = raw[0]
+    scaled = bool(np.all(np.abs(sigma0[2:-2]) > 0))
+    for j in signal_layers(run):
+        y = raw[:, j] / sigma0[j] if scaled else raw[:, j] - sigma0[j]
+        ax.plot(run.t * 1e3, y, label=f"z = {(run.z[j] - run.z[0]) / l0:.0f} l0")
     ax.set_xlabel("t (ms)")
-    ax.set_ylabel("stress - stress(t=0) (Pa)")
+    comp = _stress_name(run)[1:]
+    ax.set_ylabel(f"sigma_{comp} / sigma0_{comp}" if scaled else f"sigma_{comp} - sigma_{comp}(t=0) (Pa)")
     ax.legend()
     files.append(os.path.join(out_dir, "signals.png"))
     fig.savefig(files[-1], dpi=120, bbox_inches="tight")
@@ -462,6 +517,28 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
     if run.meta["direction"] != "z":
         lines.append("Along x or y the layer chain has next-nearest-layer coupling: the sine fit is an "
                      "approximation there; compare omega0 with the lattice branch.")
+    summary = summarise_signals(run)
+    if summary:
+        lines += ["", "Signals of figure 2 (stress of the polarisation; arrival at 1 % of the first peak):", "",
+                  "| z/l0 | first arrival (ms) | first peak (ms) | first-peak height |", "| --- | --- | --- | --- |"]
+        for row in summary:
+            height = f"{row.peak_height:+.4g} sigma0" if row.relative else f"{row.peak_height:.4g} Pa"
+            lines.append(f"| {row.z_over_l0:.0f} | {row.arrival * 1e3:.4f} | {row.peak_time * 1e3:.4f} | {height} |")
+        for a, b in zip(summary[:-1], summary[1:]):
+            dz = (b.z_over_l0 - a.z_over_l0) * l0
+            lines.append(f"Between z/l0 = {a.z_over_l0:.0f} and {b.z_over_l0:.0f}: peak speed "
+                         f"{dz / (b.peak_time - a.peak_time):.5g} m/s, arrival speed "
+                         f"{dz / (b.arrival - a.arrival):.5g} m/s.")
+    amplitude = float(run.meta.get("amplitude", 0.0))
+    if amplitude > 0 and str(run.meta.get("waveform", "step")) == "step":
+        u = _signal(run, "displacement")[:, res.layers[0]:res.layers[-1] + 1]
+        try:
+            front = speed.front_speed(run.z[res.layers[0]:res.layers[-1] + 1], u, float(run.meta["dt"]), amplitude)
+            lines.append(f"Front speed (arrivals at 5 % of the source shift, fit z = z0 + V t + b t^(1/3), "
+                         f"the Airy head of a dispersive front): {front.velocity:.5g} m/s "
+                         f"({_rel(front.velocity, th.v_long)} vs the lattice long-wave speed).")
+        except ValueError as exc:
+            lines.append(f"Front speed: not measured ({exc}).")
     if res.wavelengths:
         lines += ["", "Wavelengths (section 3.4):", "",
                   "| z/l0 | V(z) (m/s) | lambda = V T (l0) | lambda from k(V) (l0) |", "| --- | --- | --- | --- |"]

@@ -25,6 +25,8 @@ __all__ = [
     "wavelength_from_duration",
     "wavenumber_from_speed",
     "wavelength_from_speed",
+    "FrontFit",
+    "front_speed",
 ]
 
 #: Centre-weighted average over five layers (section 3.3, figure 4). The
@@ -262,3 +264,45 @@ def wavelength_from_speed(speed: np.ndarray, v0: float, l0: float) -> np.ndarray
     k = wavenumber_from_speed(speed, v0, l0)
     with np.errstate(divide="ignore"):
         return 2.0 * np.pi / k
+
+
+@dataclass(frozen=True)
+class FrontFit:
+    """Front speed from first-arrival times, z = z0 + V t + b t^(1/3).
+
+    velocity : V (m/s), the speed of the front's centre; z0 (m), b (m/s^(1/3));
+    arrival : the first-arrival times (s) used, one per layer; rms : rms
+    residual of the fit (m).
+    """
+
+    velocity: float
+    z0: float
+    b: float
+    arrival: np.ndarray
+    rms: float
+
+
+def front_speed(z: np.ndarray, u: np.ndarray, dt: float, amplitude: float, fraction: float = 0.05) -> FrontFit:
+    """Front speed of a step-like signal u[t, layer] (e.g. layer displacement).
+
+    The arrival time of each layer is the first up-crossing of ``fraction``
+    times ``amplitude`` (linear interpolation). A dispersive lattice front is
+    an Airy head centred at z = V t whose width grows as t^(1/3), so a
+    fixed-fraction arrival leads the centre by b t^(1/3): the fit
+    z = z0 + V t + b t^(1/3) returns the long-wavelength speed V, which a
+    linear fit of the arrivals overestimates (by 2.6 % at 1 % level over
+    200 layers of the paper's packing).
+    """
+    a = _signals(u) / amplitude
+    times = np.empty(a.shape[1])
+    for j in range(a.shape[1]):
+        above = np.nonzero(a[:, j] > fraction)[0]
+        if above.size == 0 or above[0] == 0:
+            raise ValueError(f"layer {j}: signal never crosses {fraction} of the amplitude from below")
+        i = int(above[0])
+        times[j] = (i - 1 + (fraction - a[i - 1, j]) / (a[i, j] - a[i - 1, j])) * dt
+    z = np.asarray(z, dtype=float)
+    design = np.vstack([np.ones_like(times), times, np.cbrt(times)]).T
+    coef, *_ = np.linalg.lstsq(design, z, rcond=None)
+    rms = float(np.sqrt(np.mean((design @ coef - z) ** 2)))
+    return FrontFit(velocity=float(coef[1]), z0=float(coef[0]), b=float(coef[2]), arrival=times, rms=rms)

@@ -7,6 +7,7 @@ import pytest
 
 from conftest import DENSITY, KN, MASS, RADIUS, REPO, run_lammps, lammps_error
 from granwave.io import read_ave_time_vector
+from granwave.speed import front_speed
 
 PACKING = REPO / "examples" / "common" / "fcc_packing.lmp"
 OVERLAP = 1e-3                       # delta/d of every contact (section 2.2)
@@ -140,27 +141,6 @@ run 1500
         assert w[-1] == pytest.approx(linear + quad, rel=2e-3)
 
 
-def arrival_speed(t, z, u, amplitude, fraction=0.05):
-    """Front speed from first-arrival times of the layer displacement at
-    `fraction` of the source amplitude, fitted with z = z0 + V t + b t^(1/3):
-    a dispersive lattice front is an Airy head centred at z = V t whose width
-    grows as t^(1/3), so a fixed-fraction arrival leads the head by b t^(1/3)."""
-    times, positions = [], []
-    for layer in range(u.shape[1]):
-        sig = u[:, layer] / amplitude
-        above = np.nonzero(sig > fraction)[0]
-        if len(above) == 0 or above[0] == 0:
-            continue
-        i = above[0]
-        ti = t[i - 1] + (fraction - sig[i - 1]) / (sig[i] - sig[i - 1]) * (t[i] - t[i - 1])
-        times.append(ti)
-        positions.append(z[layer])
-    times, positions = np.array(times), np.array(positions)
-    design = np.vstack([np.ones_like(times), times, np.cbrt(times)]).T
-    coef, *_ = np.linalg.lstsq(design, positions, rcond=None)
-    return coef[1]
-
-
 @pytest.mark.parametrize("direction,pol,expected,nlayers,fit_layers", [
     ("z", "z", VPZ, 100, (10, 70)),    # P along z (section 3.3)
     ("z", "x", VSZ, 100, (10, 50)),    # S along z polarised x (section 3.3)
@@ -175,9 +155,9 @@ def test_front_speed_matches_micro_macro_theory(tmp_path, direction, pol, expect
     axis = "xyz".index(pol)
     u = col(10 + axis)                     # mean displacement along pol
     z = col(2)[0]
-    t = np.arange(u.shape[0]) * 1e-6
     lo, hi = fit_layers
-    speed = arrival_speed(t, z[lo:hi], u[:, lo:hi], 1e-4 * D)
+    # first arrival at 5% of the source shift, Airy-head fit (granwave.speed.front_speed)
+    speed = front_speed(z[lo:hi], u[:, lo:hi], 1e-6, 1e-4 * D).velocity
     # 1% (issue): the lattice's long-wave speed differs from eq. 10 by -0.1% (contact
     # distance d(1 - delta/d)) and the Airy-head fit resolves the front to ~0.1%.
     assert speed == pytest.approx(expected, rel=0.01)

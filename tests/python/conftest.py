@@ -11,11 +11,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 
-def readonly(a):
-    """Copy of a as a read-only array (to prove inputs are not modified)."""
-    b = np.array(a, dtype=float, copy=True)
-    b.setflags(write=False)
-    return b
+from pyhelpers import readonly  # noqa: E402,F401  (kept importable for fixtures)
 
 
 @pytest.fixture

@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from conftest import readonly
+from pyhelpers import readonly
 from granwave import chain, dispersion as disp
 
 NT, NZ = 240, 64

@@ -5,7 +5,7 @@ import itertools
 import numpy as np
 import pytest
 
-from conftest import readonly
+from pyhelpers import readonly
 from granwave import lattice as lat
 from granwave import stiffness as st
 

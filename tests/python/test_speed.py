@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import readonly
+from pyhelpers import readonly
 from granwave import speed
 
 V = 216.0          # m/s, pulse speed (the paper's Vp1)
@@ -87,3 +87,35 @@ def test_wavenumber_from_group_velocity():
     assert speed.wavelength_from_speed(np.array([208.0]), v0, L0)[0] / L0 == pytest.approx(10.1, abs=0.05)
     # faster than V0: no solution, NaN (documented)
     assert np.isnan(speed.wavenumber_from_speed(np.array([220.0]), v0, L0)[0])
+
+
+def test_front_speed_recovers_chain_long_wave_speed():
+    """Step response of a fixed-end mass-spring chain: the front centre moves at
+    c = l sqrt(K/m); the Airy-head fit recovers it where a linear fit of
+    fixed-level arrivals does not (the head leads by b t^(1/3))."""
+    from granwave.speed import front_speed
+
+    n, k, m, l = 240, 2e5, 8.3776e-6, 1.4128e-3
+    c = l * np.sqrt(k / m)
+    dt_md = 0.05 * 2 / np.sqrt(4 * k / m)  # 1/20 of the Verlet limit: O((w dt)^2) = 2e-3 phase error at most
+    u = np.zeros(n)
+    v = np.zeros(n)
+    amp = 1e-7
+    every = 10
+    record = []
+    for step in range(4000):
+        u[0] = amp  # source shifted at t = 0 and held
+        f = np.zeros(n)
+        f[1:-1] = k * (u[:-2] - 2 * u[1:-1] + u[2:])
+        v += 0.5 * dt_md * f / m
+        u[1:-1] += dt_md * v[1:-1]
+        f[1:-1] = k * (u[:-2] - 2 * u[1:-1] + u[2:])
+        v += 0.5 * dt_md * f / m
+        if step % every == 0:
+            record.append(u.copy())
+    record = np.array(record)
+    z = np.arange(n) * l
+    fit = front_speed(z[20:150], record[:, 20:150], every * dt_md, amp)
+    # dispersion errors of the integrator are O((omega dt)^2) ~ 1e-3 at the front's
+    # long wavelengths far below that: 0.3 % covers the fit over 130 layers.
+    assert fit.velocity == pytest.approx(c, rel=3e-3)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import readonly
+from pyhelpers import readonly
 from granwave import stiffness as st
 
 
