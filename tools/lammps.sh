@@ -12,16 +12,17 @@ which=${1:-new}
 cache=${GRANWAVE_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/granwave}
 mkdir -p "$cache/src"
 
-# Source package versions come from apt, never hard-coded: 'old' is the
-# bookworm package (29Sep2021 stable), 'new' the highest version (trixie).
-versions=$(apt-cache showsrc lammps 2>/dev/null | awk '/^Version:/{print $2}' | sort -uV)
-[ -n "$versions" ] || die "apt knows no lammps source package; run tools/provision.sh (deb-src entries + apt-get update)"
+# Source package versions come from apt, never hard-coded: 'old' is the source
+# package of this machine's suite (bookworm: 29 Sep 2021 Update 2), 'new' trixie's.
+. /etc/os-release
+madison=$(apt-cache madison lammps 2>/dev/null || true)
+pick() { awk -F'|' -v s="$1/" '$3 ~ s && $3 ~ /Sources/ {gsub(/ /, "", $2); print $2; exit}' <<<"$madison"; }
 case "$which" in
-  old) ver=$(printf '%s\n' $versions | grep '^2022' | head -n1) ;;   # 29 Sep 2021 Update 2 is packaged as 20220106.git...
-  new) ver=$(printf '%s\n' $versions | tail -n1) ;;
+  old) ver=$(pick "${VERSION_CODENAME:-bookworm}") ;;
+  new) ver=$(pick trixie) ;;
   *) die "unknown LAMMPS choice '$which' (expected old or new)" ;;
 esac
-[ -n "$ver" ] || die "no lammps source version for '$which' among: $versions"
+[ -n "$ver" ] || die "no lammps source package for '$which' in apt (run tools/provision.sh: deb-src entries + apt-get update)"
 upstream=${ver%-*}
 
 srcdir="$cache/src/lammps-$upstream"

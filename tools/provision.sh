@@ -20,7 +20,8 @@ fi
 
 missing=()
 for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [ "$status" = "install ok installed" ] || missing+=("$p")
 done
 
 $sudo bash "$here/apt-sources.sh"
@@ -37,4 +38,5 @@ if [ "${#missing[@]}" -gt 0 ]; then
 else
   say "all Debian packages present"
 fi
-apt-cache showsrc lammps 2>/dev/null | grep -q '^Version:' || die "no lammps source package visible to apt after update"
+sources=$(apt-cache showsrc lammps 2>/dev/null || true)
+case "$sources" in *Version:*) ;; *) die "no lammps source package visible to apt after update" ;; esac
