@@ -121,3 +121,39 @@ class ReferenceContact:
         if update:
             self.spring, self.sliding = nxt, sliding
         return force, sliding
+
+
+def write_sphere_data(path, x, diameter, density, box, v=None, omega=None, ntypes=1,
+                      types=None):
+    """A LAMMPS data file for atom_style sphere (orthogonal box [lo, hi] per
+    axis), positions, diameters, and optionally velocities and angular
+    velocities, written at full precision."""
+    count = len(x)
+    types = np.ones(count, int) if types is None else types
+    lines = ["granwave test configuration", "", f"{count} atoms", f"{ntypes} atom types", ""]
+    for k, name in enumerate("xyz"):
+        lines.append(f"{box[k][0]!r} {box[k][1]!r} {name}lo {name}hi")
+    lines += ["", "Atoms # sphere", ""]
+    for i in range(count):
+        lines.append(f"{i + 1} {types[i]} {diameter[i]!r} {density!r} "
+                     f"{x[i, 0]!r} {x[i, 1]!r} {x[i, 2]!r}")
+    if v is not None:
+        lines += ["", "Velocities", ""]
+        w = np.zeros_like(v) if omega is None else omega
+        for i in range(count):
+            lines.append(f"{i + 1} " + " ".join(repr(float(c)) for c in (*v[i], *w[i])))
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def fcc_positions(cells, spacing):
+    """FCC lattice with square x-y layers: cubic cells of side sqrt(2) spacing
+    (nearest-neighbour distance `spacing`, layer distance spacing/sqrt(2)).
+    Returns (positions, box) for a periodic block of cells = (nx, ny, nz)."""
+    side = math.sqrt(2) * spacing
+    basis = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])
+    cells = np.array(cells)
+    grid = np.array([(i, j, k) for i in range(cells[0]) for j in range(cells[1])
+                     for k in range(cells[2])], float)
+    x = ((grid[:, None, :] + basis[None, :, :]).reshape(-1, 3) + 0.25) * side
+    box = [(0.0, float(c * side)) for c in cells]
+    return x, box
