@@ -257,6 +257,13 @@ def _raw_stress(run: RunData) -> np.ndarray:
     return run.fields[_stress_name(run)]
 
 
+def _has_static_stress(run: RunData, j: int) -> bool:
+    """True when the stress of the polarisation has a static value at layer j
+    (normal stress of a P wave), not just round-off (shear stress of an S wave)."""
+    scale = max(abs(float(run.fields[c][0, j])) for c in ("sxx", "syy", "szz") if c in run.fields)
+    return abs(float(_raw_stress(run)[0, j])) > 1e-8 * scale
+
+
 def signal_layers(run: RunData, positions=(10, 80, 150)) -> List[int]:
     """Layers at z/l0 = 10, 80, 150 from the source (figure 2), those present."""
     l0 = float(run.meta["l0"])
@@ -290,13 +297,17 @@ def summarise_signals(run: RunData) -> List[SignalSummary]:
         return []
     s = raw[:, layers] - raw[0, layers]
     sign = 1.0 if np.max(s) >= -np.min(s) else -1.0
-    dur = speed.pulse_duration(sign * s, dt, level=0.01)
-    peaks = speed.first_peaks(sign * s, dt)
     out = []
     for n, j in enumerate(layers):
-        relative = bool(raw[0, j] != 0.0)
-        height = sign * peaks.amplitude[n] / (raw[0, j] if relative else 1.0)
-        out.append(SignalSummary((run.z[j] - run.z[0]) / l0, float(dur.arrival[n]), float(peaks.time[n]),
+        column = sign * s[:, n:n + 1]
+        try:
+            dur = speed.pulse_duration(column, dt, level=0.01)
+            peaks = speed.first_peaks(column, dt)
+        except ValueError:
+            continue  # the pulse has not arrived (or not passed) within the record
+        relative = _has_static_stress(run, j)
+        height = sign * peaks.amplitude[0] / (raw[0, j] if relative else 1.0)
+        out.append(SignalSummary((run.z[j] - run.z[0]) / l0, float(dur.arrival[0]), float(peaks.time[0]),
                                  float(height), relative))
     return out
 
@@ -451,7 +462,7 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
     fig, ax = plt.subplots(figsize=(6, 4))
     raw = _raw_stress(run)
     sigma0 = raw[0]
-    scaled = bool(np.all(np.abs(sigma0[2:-2]) > 0))
+    scaled = all(_has_static_stress(run, j) for j in signal_layers(run))
     for j in signal_layers(run):
         y = raw[:, j] / sigma0[j] if scaled else raw[:, j] - sigma0[j]
         ax.plot(run.t * 1e3, y, label=f"z = {(run.z[j] - run.z[0]) / l0:.0f} l0")
