@@ -242,6 +242,7 @@ def main(argv=None):
     ap.add_argument("--tag", default="bench")
     ap.add_argument("--no-doc", action="store_true", help="do not touch doc/performance.*")
     ap.add_argument("--work", default="/tmp/granwave-bench")
+    ap.add_argument("--resume", action="store_true", help="keep the runs of an interrupted bench (same arguments)")
     args = ap.parse_args(argv)
 
     envs = [read_env(*e.split("=", 1)) for e in args.env]
@@ -257,10 +258,16 @@ def main(argv=None):
     done = 0
     partial = workroot / f"{args.tag}.partial.json"
     workroot.mkdir(parents=True, exist_ok=True)
+    if args.resume and partial.exists():
+        records = json.loads(partial.read_text())
+    have = {(r["repeat"], r["lammps"], r["size"], r["model"], r["style"], r["ranks"]) for r in records}
     for rep in range(repeats):
         for env, size, model, r in cases:
             steps = nsteps_for(SIZES[size][0] ** 2 * SIZES[size][1] * 2, args.scale)
             for style in STYLES[model]:
+                if (rep, env.name, size, model, style, r) in have:
+                    done += 1
+                    continue
                 rec = one_run(env, size, model, style, r, steps, workroot)
                 rec["repeat"] = rep
                 records.append(rec)

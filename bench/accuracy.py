@@ -1,0 +1,335 @@
+#!/usr/bin/env python3
+"""granwave accuracy-cost chart (issue 5, section 2).
+
+    bash bench/accuracy.sh [--quick]
+
+The P-wave scene of examples/p_wave (4x4x200 particles, step source
+Delta/d = 1e-4, deck examples/benchmark/in.accuracy) is run with
+dt = G/n for a common output interval G (frictionless 6.4e-6 s = 0.989
+dt_crit, frictional 2e-6 s = 0.977 dt_crit; both below the Nyquist limit
+pi/omega_max of the P branch) and n = 1 ... 512, so that every run writes
+the layer signals at the same times t = i G (no interpolation), plus runs
+just past the stability limit.  Frictionless (kt = 0) and frictional (kt/k = 2,
+mu = 0.5: the rotational mode lowers dt_crit 3.2x) scenes.
+
+Measured for each dt:
+ (a) signal error: ||u_z(t) - u_ref(t)||_2 / ||u_ref||_2 of layer 80
+     (z/l0 = 80) over all samples (t <= 1.197 ms, before the front
+     reaches the far end), u_ref = Richardson extrapolation
+     (4 u_{G/2N} - u_{G/N})/3 of the two finest runs;
+ (b) omega0 and V(k->0) = omega0 l0/2 of the sine fit of the dispersion
+     ridge (granwave.dispersion, fft spacing, phi = 4) against the exact
+     lattice values (granwave.lattice at the contact distance of the
+     packing).  The ridge at the smallest k is not usable for V: in the
+     1.2 ms window omega(k_1) = V k_1 is below one frequency bin;
+ (c) energy error max_t |E(t) - W(t) - E(0)| / W, E = ke + erot + pe,
+     W = work of the source (fix wave/source, accounted on the first step:
+     the shift against the pre-loaded contacts), thermo every sample;
+ (d) wall time (LAMMPS loop time, 1 rank) and atom-steps.
+
+Writes bench/results/accuracy.json, doc/accuracy.png and the generated
+tables of doc/accuracy.md (between the ACCURACY-TABLES markers).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from lmprun import EXAMPLES, REPO, git_state, parse_timing, read_env, run_deck  # noqa: E402
+
+from granwave import dispersion as gdisp  # noqa: E402
+from granwave import io as gio  # noqa: E402
+from granwave import lattice  # noqa: E402
+
+DECK = EXAMPLES / "benchmark" / "in.accuracy"
+KN, RADIUS, DENSITY, OVERLAP = 1e5, 1e-3, 2000.0, 1e-3
+MASS = DENSITY * 4.0 / 3.0 * math.pi * RADIUS ** 3
+TC = math.pi / math.sqrt(KN / (MASS / 2))          # two-particle contact duration, 2.0333e-5 s
+T_END = 1.1968e-3                                   # simulated time (s): before the front reaches the far end
+NLAYERS = 200
+LAYER = 80                                          # z/l0 = 80 (issue 5)
+# G: common output interval (s), just below dt_crit and below the Nyquist limit
+# pi/omega_max of the P branch; ns: dt = G/n, the last two make the reference;
+# beyond: dt/dt_crit of the runs past the limit (1.56: between the rotational
+# and the translational limit of the frictional lattice)
+CASES = {
+    "frictionless": {"kt": 0.0, "mus": 0.0, "G": 6.4e-6,
+                     "ns": [1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 256, 512], "beyond": [1.02, 1.2]},
+    "frictional": {"kt": 2 * KN, "mus": 0.5, "G": 2.0e-6,
+                   "ns": [1, 2, 3, 4, 5, 6, 8, 12, 16, 24, 32, 48, 96, 192], "beyond": [1.02, 1.2, 1.56]},
+}
+LMP_VARS = ("kt", "mus")
+COLS = {"uz": 11}                                    # data column of layers.dat (Row excluded)
+
+
+def exact(kt):
+    dc = 2 * RADIUS * (1 - OVERLAP)
+    l0 = dc / math.sqrt(2)
+    w0 = lattice.layer_chain_omega0(KN, MASS, "P", kt)
+    return {"omega0": w0, "V": w0 * l0 / 2, "l0": l0, "dt_crit": lattice.dt_crit(KN, kt, MASS)}
+
+
+def run_one(env, case, sample, n, nsamples, work):
+    var = {"nlayers": NLAYERS, "sample": sample, "steps_per_sample": n, "nsamples": nsamples,
+           "thermo_every": 1, **{k: CASES[case][k] for k in LMP_VARS}}
+    t0 = time.time()
+    out = run_deck(env, DECK, work, var, check=False)
+    wall = time.time() - t0
+    rec = {"case": case, "n": n, "sample": sample, "dt": sample / n, "nsamples": nsamples, "process_wall": wall,
+           "error": next((l for l in out.splitlines() if "ERROR" in l), None)}
+    try:
+        t = parse_timing(out)
+        rec["loop"], rec["atom_steps"] = t["loop"], t["atoms"] * t["steps"]
+        rec["pair"] = t.get("Pair")
+    except RuntimeError:
+        rec["loop"], rec["atom_steps"] = wall, None
+    return rec, work
+
+
+def analyse(rec, work, ex):
+    """Energy error, dispersion fit; returns the uz field (n_t, n_layers) or None."""
+    try:
+        log = gio.read_log(work / "log.lammps")[-1]
+        srcwork = log["f_source"]
+        e = log["v_etotal"] - srcwork          # conserved: energy minus the source's work
+        ke = log["KinEng"] + log["c_rot"]
+        finite = np.all(np.isfinite(e))
+        scale = np.max(np.abs(srcwork)) if np.max(np.abs(srcwork)) > 0 else np.max(ke)
+        rec["energy_error"] = float(np.max(np.abs(e - e[0])) / scale) if finite else math.inf
+        rec["ke_growth"] = float(np.max(ke) / max(ke[1], 1e-300)) if finite else math.inf
+    except (ValueError, OSError, KeyError) as exc:
+        rec["energy_error"], rec["ke_growth"] = math.inf, math.inf
+        rec["log_problem"] = str(exc)
+    try:
+        data = gio.read_ave_time_vector(work / "layers.dat")
+    except (ValueError, OSError) as exc:
+        rec["layers_problem"] = str(exc)
+        return None
+    uz = data.data[:, :, COLS["uz"]]
+    if uz.shape[0] < rec["nsamples"] + 1 or not np.all(np.isfinite(uz)):
+        rec["layers_problem"] = f"{uz.shape[0]} samples, finite: {bool(np.all(np.isfinite(uz)))}"
+        return None
+    try:
+        spec, ridge, fit = gdisp.dispersion_pipeline(uz[1:], rec["sample"], ex["l0"])
+        rec["omega0"] = fit.omega0
+        rec["V"] = fit.velocity
+        rec["omega0_error"] = abs(fit.omega0 / ex["omega0"] - 1)
+        rec["V_error"] = abs(fit.velocity / ex["V"] - 1)
+    except ValueError as exc:
+        rec["dispersion_problem"] = str(exc)
+    return uz
+
+
+def sweep(env, case, workroot, ns, beyond, log=print):
+    ex = exact(CASES[case]["kt"])
+    G = CASES[case]["G"]
+    nsamples = int(round(T_END / G))
+    recs, fields = [], {}
+    for n in ns:
+        rec, work = run_one(env, case, G, n, nsamples, workroot / f"{case}-n{n}")
+        fields[n] = analyse(rec, work, ex)
+        rec["dt_over_tc"] = rec["dt"] / TC
+        rec["dt_over_crit"] = rec["dt"] / ex["dt_crit"]
+        recs.append(rec)
+        log(f"[accuracy] {case:12s} n={n:4d} dt={rec['dt']:.4g} s = tc/{TC / rec['dt']:.1f} = "
+            f"{rec['dt_over_crit']:.3f} dt_crit  loop {rec['loop']:.2f} s  E err {rec.get('energy_error', math.nan):.3g}"
+            f"  omega0 err {rec.get('omega0_error', math.nan):.3g}  {rec['error'] or ''}")
+    for f in beyond:
+        dt = f * ex["dt_crit"]
+        nsamp = int(round(T_END / dt))
+        rec, work = run_one(env, case, dt, 1, nsamp, workroot / f"{case}-beyond{f}")
+        analyse(rec, work, ex)
+        rec["dt_over_tc"], rec["dt_over_crit"], rec["beyond"] = dt / TC, f, True
+        recs.append(rec)
+        log(f"[accuracy] {case:12s} beyond dt = {f} dt_crit: KE growth {rec.get('ke_growth', math.nan):.3g} "
+            f"E err {rec.get('energy_error', math.nan):.3g} {rec['error'] or ''}")
+    # signal error against the Richardson-extrapolated reference of the two finest runs
+    n1, n2 = ns[-2], ns[-1]
+    ref = None
+    if fields.get(n1) is not None and fields.get(n2) is not None:
+        ref = (4 * fields[n2] - fields[n1]) / 3
+        uref = ref[:, LAYER]
+        for rec in recs:
+            u = fields.get(rec["n"]) if not rec.get("beyond") else None
+            rec["ns_ref"] = [n1, n2]
+            if u is None or u.shape != ref.shape:
+                rec["signal_error"] = math.inf if not rec.get("beyond") else None
+                continue
+            rec["signal_error"] = float(np.linalg.norm(u[:, LAYER] - uref) / np.linalg.norm(uref))
+        rec_fine = next(r for r in recs if r["n"] == n2 and not r.get("beyond"))
+        rec_fine["signal_error_note"] = "part of the reference"
+    return recs, ex
+
+
+def usable(recs):
+    """Stable sweep runs that are not part of the reference."""
+    return [r for r in recs if not r.get("beyond") and r["dt_over_crit"] < 1 and r["n"] < r.get("ns_ref", [1e9])[0]]
+
+
+def cost_to_reach(recs, key, target):
+    """Interpolated (log-log) wall time at which `key` first drops below target."""
+    pts = sorted([(r["loop"], r[key]) for r in usable(recs) if r.get(key) not in (None, math.inf)
+                  and np.isfinite(r[key]) and r[key] > 0], key=lambda p: p[0])
+    for (c0, e0), (c1, e1) in zip(pts, pts[1:]):
+        if e0 > target >= e1:
+            s = (math.log(target) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            return math.exp(math.log(c0) + s * (math.log(c1) - math.log(c0)))
+    if pts and pts[0][1] <= target:
+        return pts[0][0]
+    return None
+
+
+def order(recs, key):
+    """Least-squares slope of log(error) vs log(dt) over the stable runs in the
+    asymptotic range (dt <= 0.25 dt_crit, error above 1e-9 and below 0.1)."""
+    pts = [(math.log(r["dt"]), math.log(r[key])) for r in usable(recs) if r.get(key)
+           and np.isfinite(r[key]) and 1e-9 < r[key] < 0.1 and r["dt_over_crit"] <= 0.25]
+    if len(pts) < 3:
+        return None
+    x, y = np.array(pts).T
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def markdown(results, meta):
+    lines = [f"Measured {meta['date']}, LAMMPS {meta['version']}, 1 rank, plugin from {meta['git']}. "
+             f"Per scene one output interval G for every run, dt = G/n, {T_END * 1e3:.4g} ms simulated; "
+             f"tc = {TC:.5g} s; paper: dt = tc/50 = {TC / 50:.4g} s.", ""]
+    for case, (recs, ex) in results.items():
+        lines += [f"### {case} (kt = {CASES[case]['kt']:g} N/m, mu = {CASES[case]['mus']:g}): "
+                  f"dt_crit = {ex['dt_crit']:.4g} s = tc/{TC / ex['dt_crit']:.3g}; exact omega0 = {ex['omega0']:.6g} 1/s, "
+                  f"V = {ex['V']:.6g} m/s; G = {CASES[case]['G']:g} s; reference: Richardson extrapolation of "
+                  f"n = {CASES[case]['ns'][-2]} and {CASES[case]['ns'][-1]}", "",
+                  "| n | dt (s) | tc/dt | dt/dt_crit | wall (s) | signal error z/l0=80 | omega0 error | V(k->0) error | energy error | note |",
+                  "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
+
+        def f(x, d=3):
+            if x is None:
+                return "-"
+            if isinstance(x, float) and not np.isfinite(x):
+                return "unstable"
+            return f"{x:.{d}g}"
+        for r in recs:
+            note = "unstable: " + (r["error"][:60] if r["error"] else f"KE grew x{r.get('ke_growth', math.nan):.2g}") \
+                if (r.get("beyond") or r["dt_over_crit"] > 1) else r.get("signal_error_note", "")
+            if r.get("beyond") and r["dt_over_crit"] > 1 and (r.get("ke_growth") or 0) < 10 and not r["error"]:
+                note = f"past dt_crit, KE growth only x{r.get('ke_growth', math.nan):.2g} in this window"
+            lines.append(f"| {r['n'] if not r.get('beyond') else '-'} | {r['dt']:.4g} | {TC / r['dt']:.1f} | {r['dt_over_crit']:.3f} "
+                         f"| {f(r['loop'])} | {f(r.get('signal_error'))} | {f(r.get('omega0_error'))} | {f(r.get('V_error'))} "
+                         f"| {f(r.get('energy_error'))} | {note} |")
+        lines.append("")
+        paper = min((r for r in recs if not r.get("beyond")), key=lambda r: abs(math.log(r["dt"] / (TC / 50))))
+        summary = [f"- convergence order (slope of log error vs log dt, dt <= dt_crit/4): signal "
+                   f"{f(order(recs, 'signal_error'))}, energy {f(order(recs, 'energy_error'))}, omega0 {f(order(recs, 'omega0_error'))}"]
+        for target in (1e-3, 1e-4):
+            c = cost_to_reach(recs, "signal_error", target)
+            summary.append(f"- wall time to reach a signal error of {target:g}: "
+                           + (f"{c:.3g} s" if c else "not reached in the sweep"))
+        summary.append(f"- nearest run to the paper's dt = tc/50: n = {paper['n']} (tc/{TC / paper['dt']:.1f}), signal error "
+                       f"{f(paper.get('signal_error'))}, omega0 error {f(paper.get('omega0_error'))}, energy error "
+                       f"{f(paper.get('energy_error'))}, wall {f(paper['loop'])} s")
+        lines += summary + [""]
+    return "\n".join(lines)
+
+
+def plot(results, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    marks = {"frictionless": "o", "frictional": "s"}
+    for case, (recs, ex) in results.items():
+        ok = [r for r in usable(recs) if r.get("signal_error") and np.isfinite(r["signal_error"])]
+        for key, color, label in (("signal_error", "tab:red", "signal z/l0=80"), ("omega0_error", "tab:blue", "omega0"),
+                                  ("V_error", "tab:green", "V(k->0)"), ("energy_error", "tab:purple", "energy")):
+            pts = [(r["loop"], r["dt"], r[key]) for r in ok if r.get(key) and np.isfinite(r[key]) and r[key] > 0]
+            if not pts:
+                continue
+            c, dt, e = np.array(pts).T
+            axes[0].loglog(c, e, marks[case] + "-", color=color, ms=4, label=f"{case}: {label}",
+                           alpha=1 if case == "frictionless" else 0.6)
+            axes[1].loglog(TC / dt, e, marks[case] + "-", color=color, ms=4, label=f"{case}: {label}",
+                           alpha=1 if case == "frictionless" else 0.6)
+        unstable = [r for r in recs if (r.get("beyond") or r["dt_over_crit"] > 1)]
+        for r in unstable:
+            axes[1].axvline(TC / r["dt"], color="k" if case == "frictionless" else "gray", lw=0.6, ls=":")
+        axes[1].axvline(TC / ex["dt_crit"], color="k" if case == "frictionless" else "gray", lw=1.2, ls="--")
+        # measured omega0 against the velocity-Verlet prediction
+        pts = [(r["dt"], r["omega0"]) for r in recs if not r.get("beyond") and r.get("omega0") and r["dt_over_crit"] < 1]
+        if pts:
+            dt, w = np.array(pts).T
+            axes[2].semilogx(TC / dt, w / ex["omega0"] - 1, marks[case], label=f"{case}: measured fit")
+            dd = np.geomspace(dt.min(), dt.max(), 100)
+            x = np.clip(ex["omega0"] * dd / 2, 0, 1)
+            axes[2].semilogx(TC / dd, 2 / dd * np.arcsin(x) / ex["omega0"] - 1, "-", lw=0.8,
+                             label=f"{case}: (2/dt) asin(omega0 dt/2)")
+    x = np.geomspace(20, 800, 10)
+    axes[1].loglog(x, 1e-2 * (50 / x) ** 2, "k-", lw=0.8, label="slope -2 (dt^2)")
+    axes[1].axvline(50, color="tab:orange", lw=1.5, label="paper: dt = tc/50")
+    axes[0].axhline(1e-3, color="gray", lw=0.5)
+    axes[0].axhline(1e-4, color="gray", lw=0.5)
+    axes[0].set_xlabel("wall time (s, 1 rank, 3,200 particles, 1.2 ms)")
+    axes[0].set_ylabel("relative error")
+    axes[0].set_title("error against cost")
+    axes[1].set_xlabel("tc/dt")
+    axes[1].set_ylabel("relative error")
+    axes[1].set_title("second order of velocity Verlet; dashed: dt_crit, dotted: unstable runs", fontsize=8)
+    axes[2].set_xlabel("tc/dt")
+    axes[2].set_ylabel("omega0_fit/omega0_exact - 1")
+    axes[2].set_title("dispersion fit: omega0 (sine fit of the ridge)")
+    for ax in axes:
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def write_doc(tables, doc):
+    begin, end = "<!-- ACCURACY-TABLES:BEGIN (generated by bash bench/accuracy.sh) -->", "<!-- ACCURACY-TABLES:END -->"
+    text = doc.read_text() if doc.exists() else f"# Accuracy against cost\n\n{begin}\n{end}\n"
+    if begin not in text:
+        text += f"\n{begin}\n{end}\n"
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    doc.write_text(head + begin + "\n" + tables + "\n" + end + tail)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--env", required=True, help="NAME=path of a tools/build.sh env file")
+    ap.add_argument("--quick", action="store_true", help="few dt values (smoke test), no doc")
+    ap.add_argument("--ns", default=None, help="comma list of n (dt = G/n); the last two make the reference")
+    ap.add_argument("--cases", default="frictionless,frictional")
+    ap.add_argument("--work", default="/tmp/granwave-accuracy")
+    args = ap.parse_args(argv)
+    env = read_env(*args.env.split("=", 1))
+    results = {}
+    for case in args.cases.split(","):
+        ns, beyond = CASES[case]["ns"], CASES[case]["beyond"]
+        if args.quick:
+            ns, beyond = [1, 4, 16, 32], [1.2]
+        if args.ns:
+            ns = [int(x) for x in args.ns.split(",")]
+        results[case] = sweep(env, case, Path(args.work), ns, beyond)
+    meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "version": env.version, "git": git_state()}
+    tables = markdown(results, meta)
+    print(tables)
+    if args.quick:
+        return
+    out = REPO / "bench" / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "accuracy.json").write_text(json.dumps({"meta": meta, "results": {c: {"runs": r, "exact": e} for c, (r, e) in results.items()}},
+                                                  indent=1, default=lambda x: None))
+    plot(results, REPO / "doc" / "accuracy.png")
+    write_doc(tables, REPO / "doc" / "accuracy.md")
+    print("wrote doc/accuracy.md, doc/accuracy.png, bench/results/accuracy.json")
+
+
+if __name__ == "__main__":
+    main()
