@@ -20,7 +20,7 @@ doc="$repo/doc/reproduction.md"
   echo "with friction the S branch is not a sine (section 3.5), and along x the layer chain has next-nearest"
   echo "coupling, so there the sine-fit rows are not a test; the front speed and Vp1 are."
 } >"$doc"
-for scene in p_wave s_wave damping friction anisotropy; do
+for scene in p_wave s_wave damping friction anisotropy polydisperse; do
   dir="$out/$scene"
   mkdir -p "$dir"
   echo "[granwave scenes] $scene"

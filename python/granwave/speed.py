@@ -305,4 +305,8 @@ def front_speed(z: np.ndarray, u: np.ndarray, dt: float, amplitude: float, fract
     design = np.vstack([np.ones_like(times), times, np.cbrt(times)]).T
     coef, *_ = np.linalg.lstsq(design, z, rcond=None)
     rms = float(np.sqrt(np.mean((design @ coef - z) ** 2)))
+    spacing = float(np.median(np.abs(np.diff(z)))) if z.size > 1 else 0.0
+    if not coef[1] > 0 or rms > 0.5 * spacing:
+        raise ValueError(f"arrivals do not follow a dispersive front z = z0 + V t + b t^(1/3) "
+                         f"(V = {coef[1]:.4g} m/s, rms residual {rms:.3g} m vs layer spacing {spacing:.3g} m)")
     return FrontFit(velocity=float(coef[1]), z0=float(coef[0]), b=float(coef[2]), arrival=times, rms=rms)

@@ -119,3 +119,16 @@ def test_front_speed_recovers_chain_long_wave_speed():
     # dispersion errors of the integrator are O((omega dt)^2) ~ 1e-3 at the front's
     # long wavelengths far below that: 0.3 % covers the fit over 130 layers.
     assert fit.velocity == pytest.approx(c, rel=3e-3)
+
+
+def test_front_speed_rejects_arrivals_that_are_no_front():
+    """Arrival times in random order are no travelling front: a clear error,
+    not a (negative or wild) speed."""
+    from granwave.speed import front_speed
+
+    rng = np.random.default_rng(7)
+    n_t, n_l = 400, 30
+    onsets = rng.permutation(np.arange(20, 20 + 10 * n_l, 10))
+    u = (np.arange(n_t)[:, None] >= onsets[None, :]).astype(float)
+    with pytest.raises(ValueError, match="dispersive front"):
+        front_speed(np.arange(n_l) * 1e-3, u, 1e-6, 1.0)
