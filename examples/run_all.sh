@@ -30,6 +30,8 @@ for scene in p_wave s_wave damping friction anisotropy polydisperse; do
   { echo; echo "## $scene ($(head -n 1 "$here/$scene/in.$scene" | sed 's/^# granwave: //'))"; echo
     sed -n '3,$p' "$dir/report/report.md" | sed 's/^# /### /' \
       | sed "s|^Figures: .*|Figures: ![figure 2](figures/${scene}_signals.png) ![figure 4](figures/${scene}_speed.png) ![dispersion](figures/${scene}_dispersion.png)|"; } >>"$doc"
+  relaxed=$(grep -h "granwave polydisperse: relaxed" "$dir/lmp.out" || true)
+  [ -n "$relaxed" ] && printf '\n%s\n' "${relaxed#granwave polydisperse: }" >>"$doc"
   mkdir -p "$repo/doc/figures"
   for f in signals speed dispersion; do cp "$dir/report/$f.png" "$repo/doc/figures/${scene}_$f.png"; done
 done
