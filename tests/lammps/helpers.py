@@ -7,7 +7,6 @@
 - thermo(): the thermo table of the last run in a LAMMPS log text.
 """
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 

@@ -28,7 +28,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import DENSITY, PLUGIN, RADIUS, run_lammps
+from conftest import DENSITY, RADIUS, run_lammps
 from helpers import fcc_positions, read_dump, write_sphere_data
 
 STEPS = 1500

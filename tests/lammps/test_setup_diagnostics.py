@@ -13,7 +13,6 @@
   sum_c r_ij (x) F_ij / V computed here from the contacts.
 """
 import math
-import os
 import re
 from pathlib import Path
 

@@ -29,7 +29,6 @@ sliding.
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from conftest import KN, MASS, PLUGIN, RADIUS
 from helpers import thermo
