@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <unordered_map>
 
 using namespace LAMMPS_NS;
 using granwave::ContactParams;
@@ -32,6 +33,29 @@ static const char *STYLE = "pair_style gran/hooke/stickslip";
 static const int NCOEFF = 6;
 static const char *COEFF_NAMES[NCOEFF] = {"kn", "gamman", "kt", "gammat", "mus", "mud"};
 static const int NSTIFF = 12;    // per-atom translational and rotational 3x3 sums
+
+// instability guard: a contact overlapping by more than this fraction of the
+// smaller radius means the integration has gone unstable (issue 5, section 3)
+static const double UNSTABLE_OVERLAP = 0.5;
+// critical time step estimate of the last setup report, per instance (0: none)
+static std::unordered_map<const void *, double> dtcrit_estimate;
+
+static void unstable_contact(LAMMPS *lmp, const void *pair, int i, int j, double overlap, double radi,
+                             double radj, double dt)
+{
+  const auto it = dtcrit_estimate.find(pair);
+  const double dtcrit = it == dtcrit_estimate.end() ? 0.0 : it->second;
+  const std::string why = dtcrit > 0.0
+      ? fmt::format("timestep dt = {:.6g} = {:.4g} x the critical time step estimate 2/omega_max = {:.6g} "
+                    "of the setup contacts", dt, dt / dtcrit, dtcrit)
+      : fmt::format("timestep dt = {:.6g} (no critical time step estimate: no contacts at setup)", dt);
+  lmp->error->one(FLERR,
+                  "{}: particles {} and {} overlap by {:.4g} = {:.3g} of the smaller radius at step {}: the "
+                  "integration went unstable. Likely cause: the {}; velocity Verlet needs dt < 2/omega_max "
+                  "(reduce the timestep; friction lowers the limit through the rotations)",
+                  STYLE, lmp->atom->tag[i], lmp->atom->tag[j], overlap, overlap / MIN(radi, radj),
+                  lmp->update->ntimestep, why);
+}
 
 /* ---------------------------------------------------------------------- */
 
@@ -61,6 +85,7 @@ PairGranwaveHookeStickslip::PairGranwaveHookeStickslip(LAMMPS *lmp) :
 PairGranwaveHookeStickslip::~PairGranwaveHookeStickslip()
 {
   if (copymode) return;
+  dtcrit_estimate.erase(this);
   delete[] svector;
   if (!fix_history)
     modify->delete_fix("NEIGH_HISTORY_GWSS_DUMMY" + std::to_string(instance_me));
@@ -347,6 +372,8 @@ template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::ev
       const Vec3 n = {delx * rinv, dely * rinv, delz * rinv};
       const ContactParams &p = lawrow[type[j]];
       const double overlap = radsum - r;
+      if (overlap > UNSTABLE_OVERLAP * MIN(radi, radj))
+        unstable_contact(lmp, this, i, j, overlap, radi, radj, dt);
       const Vec3 vrel = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
       const double fn = granwave::normal_force(p, overlap, -granwave::dot(vrel, n));    // eq. 1
       Vec3 fpair = fn * n;
@@ -491,6 +518,7 @@ void PairGranwaveHookeStickslip::report_timescales()
   double w2all[2];
   MPI_Allreduce(w2max, w2all, 2, MPI_DOUBLE, MPI_MAX, world);
   const double w2 = MAX(w2all[0], w2all[1]);
+  dtcrit_estimate[this] = w2 > 0.0 ? 2.0 / sqrt(w2) : 0.0;
 
   if (comm->me == 0) {
     std::string mesg = fmt::format("{}: model {}\n", STYLE,
