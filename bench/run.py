@@ -252,6 +252,7 @@ def main(argv=None):
     if args.quick:
         sizes, ranks, repeats = ["3200"], [1], 1
     workroot = Path(args.work)
+    git_at_start = git_state()    # the plugin was built from this tree by bench/run.sh
     records = []
     cases = [(env, size, model, r) for env in envs for size in sizes for model in MODELS for r in ranks]
     total = sum(len(STYLES[m]) for _, _, m, _ in cases) * repeats
@@ -287,7 +288,7 @@ def main(argv=None):
     except OSError:
         pass
     meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "host": platform.node(), "cpu": cpu,
-            "repeats": repeats, "git": git_state(), "argv": sys.argv[1:],
+            "repeats": repeats, "git": git_at_start, "argv": sys.argv[1:],
             "plugins": {e.name: {"path": e.plugin, "sha1": hashlib.sha1(Path(e.plugin).read_bytes()).hexdigest()[:12]}
                         for e in envs}}
     rows = summarise(records)

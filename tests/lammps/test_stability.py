@@ -34,6 +34,14 @@ LAMMPS stops the run with an error about the instability / critical time
 step.  The unstable runs saturate nonlinearly once contacts slide (Coulomb
 limit, friction) or open (frictionless): with a perturbation of 1e-6 of the
 overlap that happens only after a growth by 1e7-1e12, far above 1e4.
+
+Further past the limit (1.1 dt_crit, 3000 steps) the frictionless block
+blows up until an overlap exceeds half the smaller radius, where the
+plugin's guard stops the run with an error naming the instability and the
+critical time step estimate.  The frictional (rotational) instability
+saturates at the Coulomb limit instead (kinetic energy x1e7-1e8, overlaps
+stay small): the overlap guard does not see it, the setup warning
+(dt above the critical time step estimate) does.
 """
 import math
 import re
@@ -156,3 +164,17 @@ def test_unstable_just_above_dt_crit(tmp_path, case):
     steps, e = kinetic_energy(out)
     growth = np.nanmax(np.where(np.isfinite(e), e, np.inf)) / e[0]
     assert growth > 1e4, f"{case}: energy grew only by {growth:.3g} at dt = {ABOVE} dt_crit"
+
+
+def test_guard_names_the_cause_and_dt_crit(tmp_path):
+    """Past the limit the frictionless block blows up; the plugin stops the run
+    (overlap beyond half the smaller radius) with an error that names the
+    instability and the critical time step estimate of the setup report."""
+    dt = 1.1 * dt_crit(KN, 0.0, MASS)
+    out = run_lammps(block_script(0.0, 0.0, dt).replace(f"run {STEPS}", "run 3000"), tmp_path, check=False)
+    guard = unstable_error(out)
+    assert guard is not None, out[-2000:]
+    assert "went unstable" in guard and "critical time step estimate" in guard, guard
+    m = re.search(r"critical time step estimate 2/omega_max = ([0-9.eE+-]+)", guard)
+    assert m and float(m.group(1)) == pytest.approx(dt_crit(KN, 0.0, MASS), rel=2e-3), guard
+    assert "1.1 x" in guard, guard
