@@ -64,8 +64,17 @@ CASES = {
                      "ns": [1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 256, 512], "beyond": [1.02, 1.2]},
     "frictional": {"kt": 2 * KN, "mus": 0.5, "G": 2.0e-6,
                    "ns": [1, 2, 3, 4, 5, 6, 8, 12, 16, 24, 32, 48, 96, 192], "beyond": [1.02, 1.2, 1.56]},
+    # the same scenes with a smooth source (Ricker pulse, f0 = 10 kHz, well inside the
+    # P band): the step source jumps between t = 0 and t = dt, an O(dt) timing error
+    # that hides the second order of velocity Verlet in the signal error
+    "frictionless-ricker": {"kt": 0.0, "mus": 0.0, "G": 6.4e-6, "waveform": "ricker", "wave_param": 1e4,
+                                    "ns": [1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 256, 512],
+                                    "beyond": [], "dispersion": False},
+    "frictional-ricker": {"kt": 2 * KN, "mus": 0.5, "G": 2.0e-6, "waveform": "ricker", "wave_param": 1e4,
+                                  "ns": [1, 2, 3, 4, 5, 6, 8, 12, 16, 24, 48, 96], "beyond": [],
+                                  "dispersion": False},
 }
-LMP_VARS = ("kt", "mus")
+LMP_VARS = ("kt", "mus", "waveform", "wave_param")
 COLS = {"uz": 11}                                    # data column of layers.dat (Row excluded)
 
 
@@ -78,7 +87,7 @@ def exact(kt):
 
 def run_one(env, case, sample, n, nsamples, work):
     var = {"nlayers": NLAYERS, "sample": sample, "steps_per_sample": n, "nsamples": nsamples,
-           "thermo_every": 1, **{k: CASES[case][k] for k in LMP_VARS}}
+           "thermo_every": 1, **{k: CASES[case][k] for k in LMP_VARS if k in CASES[case]}}
     t0 = time.time()
     out = run_deck(env, DECK, work, var, check=False)
     wall = time.time() - t0
@@ -116,6 +125,8 @@ def analyse(rec, work, ex):
     if uz.shape[0] < rec["nsamples"] + 1 or not np.all(np.isfinite(uz)):
         rec["layers_problem"] = f"{uz.shape[0]} samples, finite: {bool(np.all(np.isfinite(uz)))}"
         return None
+    if not CASES[rec["case"]].get("dispersion", True):
+        return uz
     try:
         spec, ridge, fit = gdisp.dispersion_pipeline(uz[1:], rec["sample"], ex["l0"])
         rec["omega0"] = fit.omega0
@@ -243,49 +254,53 @@ def plot(results, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    fig, axes = plt.subplots(2, 3, figsize=(15, 9))
     marks = {"frictionless": "o", "frictional": "s"}
+    colors = {"signal_error": "tab:red", "omega0_error": "tab:blue", "energy_error": "tab:purple"}
+    labels = {"signal_error": "signal z/l0=80", "omega0_error": "omega0 = 2V/l0 (fit)", "energy_error": "energy"}
     for case, (recs, ex) in results.items():
-        ok = [r for r in usable(recs) if r.get("signal_error") and np.isfinite(r["signal_error"])]
-        for key, color, label in (("signal_error", "tab:red", "signal z/l0=80"), ("omega0_error", "tab:blue", "omega0"),
-                                  ("V_error", "tab:green", "V(k->0)"), ("energy_error", "tab:purple", "energy")):
+        row = 1 if case.endswith("ricker") else 0
+        base = case.split("-")[0]
+        ok = [r for r in usable(recs)]
+        for key in ("signal_error", "omega0_error", "energy_error"):
             pts = [(r["loop"], r["dt"], r[key]) for r in ok if r.get(key) and np.isfinite(r[key]) and r[key] > 0]
             if not pts:
                 continue
             c, dt, e = np.array(pts).T
-            axes[0].loglog(c, e, marks[case] + "-", color=color, ms=4, label=f"{case}: {label}",
-                           alpha=1 if case == "frictionless" else 0.6)
-            axes[1].loglog(TC / dt, e, marks[case] + "-", color=color, ms=4, label=f"{case}: {label}",
-                           alpha=1 if case == "frictionless" else 0.6)
-        unstable = [r for r in recs if (r.get("beyond") or r["dt_over_crit"] > 1)]
-        for r in unstable:
-            axes[1].axvline(TC / r["dt"], color="k" if case == "frictionless" else "gray", lw=0.6, ls=":")
-        axes[1].axvline(TC / ex["dt_crit"], color="k" if case == "frictionless" else "gray", lw=1.2, ls="--")
-        # measured omega0 against the velocity-Verlet prediction
+            style = dict(color=colors[key], ms=4, alpha=1 if base == "frictionless" else 0.55,
+                         ls="-" if base == "frictionless" else "--", label=f"{base}: {labels[key]}")
+            axes[row, 0].loglog(c, e, marks[base], **style)
+            axes[row, 1].loglog(TC / dt, e, marks[base], **style)
+        axes[row, 1].axvline(TC / ex["dt_crit"], color="k" if base == "frictionless" else "gray", lw=1.2, ls=":",
+                             label=f"{base}: dt_crit")
         pts = [(r["dt"], r["omega0"]) for r in recs if not r.get("beyond") and r.get("omega0") and r["dt_over_crit"] < 1]
-        if pts:
+        if pts and row == 0:
             dt, w = np.array(pts).T
-            axes[2].semilogx(TC / dt, w / ex["omega0"] - 1, marks[case], label=f"{case}: measured fit")
+            axes[0, 2].loglog(TC / dt, np.abs(w / ex["omega0"] - 1), marks[base], label=f"{base}: sine fit of the ridge")
             dd = np.geomspace(dt.min(), dt.max(), 100)
             x = np.clip(ex["omega0"] * dd / 2, 0, 1)
-            axes[2].semilogx(TC / dd, 2 / dd * np.arcsin(x) / ex["omega0"] - 1, "-", lw=0.8,
-                             label=f"{case}: (2/dt) asin(omega0 dt/2)")
-    x = np.geomspace(20, 800, 10)
-    axes[1].loglog(x, 1e-2 * (50 / x) ** 2, "k-", lw=0.8, label="slope -2 (dt^2)")
-    axes[1].axvline(50, color="tab:orange", lw=1.5, label="paper: dt = tc/50")
-    axes[0].axhline(1e-3, color="gray", lw=0.5)
-    axes[0].axhline(1e-4, color="gray", lw=0.5)
-    axes[0].set_xlabel("wall time (s, 1 rank, 3,200 particles, 1.2 ms)")
-    axes[0].set_ylabel("relative error")
-    axes[0].set_title("error against cost")
-    axes[1].set_xlabel("tc/dt")
-    axes[1].set_ylabel("relative error")
-    axes[1].set_title("second order of velocity Verlet; dashed: dt_crit, dotted: unstable runs", fontsize=8)
-    axes[2].set_xlabel("tc/dt")
-    axes[2].set_ylabel("omega0_fit/omega0_exact - 1")
-    axes[2].set_title("dispersion fit: omega0 (sine fit of the ridge)")
-    for ax in axes:
-        ax.legend(fontsize=6)
+            axes[0, 2].loglog(TC / dd, 2 / dd * np.arcsin(x) / ex["omega0"] - 1, "-", lw=0.8,
+                                label=f"{base}: Verlet (2/dt) asin(omega0 dt/2)")
+    for row, title in ((0, "step source (the paper's scene)"), (1, "Ricker source f0 = 10 kHz (smooth)")):
+        x = np.geomspace(20, 1000, 10)
+        axes[row, 1].loglog(x, 3e-3 * (50 / x) ** 2, "k-", lw=0.8, label="slope 2 (dt^2)")
+        axes[row, 1].loglog(x, 3e-3 * (50 / x), "k-.", lw=0.6, label="slope 1 (dt)")
+        axes[row, 1].axvline(50, color="tab:orange", lw=1.5, label="paper: dt = tc/50")
+        for ax in axes[row, :2]:
+            ax.axhline(1e-3, color="gray", lw=0.4)
+            ax.axhline(1e-4, color="gray", lw=0.4)
+            ax.set_ylabel("relative error")
+        axes[row, 0].set_xlabel("wall time (s, 1 rank, 3,200 particles, 1.2 ms simulated)")
+        axes[row, 0].set_title(f"error against cost: {title}", fontsize=9)
+        axes[row, 1].set_xlabel("tc/dt")
+        axes[row, 1].set_title(f"convergence: {title}", fontsize=9)
+    axes[0, 2].set_xlabel("tc/dt")
+    axes[0, 2].set_ylabel("|omega0_fit/omega0_exact - 1|")
+    axes[0, 2].set_title("dispersion fit against the exact lattice", fontsize=9)
+    axes[1, 2].axis("off")
+    for ax in axes.ravel():
+        if ax.has_data():
+            ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -305,7 +320,7 @@ def main(argv=None):
     ap.add_argument("--env", required=True, help="NAME=path of a tools/build.sh env file")
     ap.add_argument("--quick", action="store_true", help="few dt values (smoke test), no doc")
     ap.add_argument("--ns", default=None, help="comma list of n (dt = G/n); the last two make the reference")
-    ap.add_argument("--cases", default="frictionless,frictional")
+    ap.add_argument("--cases", default=",".join(CASES), help="comma list of " + ", ".join(CASES))
     ap.add_argument("--work", default="/tmp/granwave-accuracy")
     args = ap.parse_args(argv)
     env = read_env(*args.env.split("=", 1))
@@ -316,7 +331,7 @@ def main(argv=None):
             ns, beyond = [1, 4, 16, 32], [1.2]
         if args.ns:
             ns = [int(x) for x in args.ns.split(",")]
-        results[case] = sweep(env, case, Path(args.work), ns, beyond)
+        results[case] = sweep(env, case, Path(args.work) / case.replace(" ", "_").replace(",", ""), ns, beyond)
     meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "version": env.version, "git": git_state()}
     tables = markdown(results, meta)
     print(tables)
