@@ -54,7 +54,12 @@ if(EXISTS ${LAMMPS_SOURCE_DIR}/src/fix_store_atom.h)
   target_compile_definitions(granwaveplugin PRIVATE GRANWAVE_HAVE_FIX_STORE_ATOM=1)
 endif()
 target_link_libraries(granwaveplugin PRIVATE MPI::MPI_CXX)
-target_compile_options(granwaveplugin PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# no errno from sqrt: the force loop has no checks to keep for it
+target_compile_options(granwaveplugin PRIVATE -Wall -Wextra -Wno-unused-parameter -fno-math-errno)
+option(GRANWAVE_NATIVE "Optimise for this machine's CPU (-march=native); not for other CPUs" OFF)
+if(GRANWAVE_NATIVE)
+  target_compile_options(granwaveplugin PRIVATE -march=native)
+endif()
 # plugin.so suffix: LAMMPS auto-loads *plugin.so files from LAMMPS_PLUGIN_PATH
 set_target_properties(granwaveplugin PROPERTIES PREFIX "" SUFFIX ".so" LINK_FLAGS "-rdynamic")
 install(TARGETS granwaveplugin LIBRARY DESTINATION lib/granwave)

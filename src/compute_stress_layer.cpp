@@ -44,7 +44,7 @@ static const int NSUM = 13;    // count, stress (6), displacement (3), velocity 
 
 ComputeGranwaveStressLayer::ComputeGranwaveStressLayer(LAMMPS *lmp, int narg, char **arg) :
     Compute(lmp, narg, arg), dim(-1), spacing(0.0), origin(NAN), nlayers(0), store(nullptr),
-    warned_outside(0), virial(nullptr), nmax(0)
+    virial(nullptr), nmax(0), warned_outside(0)
 {
   for (int iarg = 3; iarg < narg; iarg += 2) {
     const std::string key = arg[iarg];

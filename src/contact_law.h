@@ -58,10 +58,18 @@ inline double normal_force(const ContactParams &p, double overlap, double overla
 inline Vec3 rotate_spring(const Vec3 &spring, const Vec3 &n)
 {
   const double len2 = norm2(spring);
-  if (len2 == 0.0) return spring;
-  const Vec3 proj = spring - dot(n, spring) * n;
+  const double s = dot(n, spring);
+  const Vec3 proj = spring - s * n;
+  const double s2 = s * s;
+  if (s2 <= 1e-6 * len2) {
+    // sqrt(len2/|proj|^2) = (1 - c)^(-1/2) = 1 + c/2 + 3c^2/8 + O(c^3), c = s^2/len2 <= 1e-6:
+    // the neglected 5c^3/16 < 1e-18 is below double precision (no sqrt, no division by |proj|)
+    if (len2 == 0.0) return spring;
+    const double c = s2 * (1.0 / len2);    // 1/len2 does not wait for n
+    return (1.0 + c * (0.5 + 0.375 * c)) * proj;
+  }
   const double proj2 = norm2(proj);
-  if (proj2 <= 1e-300 * len2 || proj2 == 0.0) return {0.0, 0.0, 0.0};
+  if (proj2 <= 1e-24 * len2) return {0.0, 0.0, 0.0};
   return std::sqrt(len2 / proj2) * proj;
 }
 

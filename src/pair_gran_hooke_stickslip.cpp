@@ -22,12 +22,17 @@
 #include <cmath>
 #include <cstring>
 #include <string>
-#include <unordered_map>
 
 using namespace LAMMPS_NS;
 using granwave::ContactParams;
 using granwave::TangentialState;
 using granwave::Vec3;
+
+#if defined(__GNUC__)
+#define _noalias __restrict
+#else
+#define _noalias
+#endif
 
 static const char *STYLE = "pair_style gran/hooke/stickslip";
 static const int NCOEFF = 6;
@@ -37,26 +42,6 @@ static const int NSTIFF = 12;    // per-atom translational and rotational 3x3 su
 // instability guard: a contact overlapping by more than this fraction of the
 // smaller radius means the integration has gone unstable (issue 5, section 3)
 static const double UNSTABLE_OVERLAP = 0.5;
-// critical time step estimate of the last setup report, per instance (0: none)
-static std::unordered_map<const void *, double> dtcrit_estimate;
-
-static void unstable_contact(LAMMPS *lmp, const void *pair, int i, int j, double overlap, double radi,
-                             double radj, double dt)
-{
-  const auto it = dtcrit_estimate.find(pair);
-  const double dtcrit = it == dtcrit_estimate.end() ? 0.0 : it->second;
-  const std::string why = dtcrit > 0.0
-      ? fmt::format("timestep dt = {:.6g} = {:.4g} x the critical time step estimate 2/omega_max = {:.6g} "
-                    "of the setup contacts", dt, dt / dtcrit, dtcrit)
-      : fmt::format("timestep dt = {:.6g} (no critical time step estimate: no contacts at setup)", dt);
-  lmp->error->one(FLERR,
-                  "{}: particles {} and {} overlap by {:.4g} = {:.3g} of the smaller radius at step {}: the "
-                  "integration went unstable. Likely cause: the {}; velocity Verlet needs dt < 2/omega_max "
-                  "(reduce the timestep; friction lowers the limit through the rotations)",
-                  STYLE, lmp->atom->tag[i], lmp->atom->tag[j], overlap, overlap / MIN(radi, radj),
-                  lmp->update->ntimestep, why);
-}
-
 /* ---------------------------------------------------------------------- */
 
 PairGranwaveHookeStickslip::PairGranwaveHookeStickslip(LAMMPS *lmp) :
@@ -85,7 +70,6 @@ PairGranwaveHookeStickslip::PairGranwaveHookeStickslip(LAMMPS *lmp) :
 PairGranwaveHookeStickslip::~PairGranwaveHookeStickslip()
 {
   if (copymode) return;
-  dtcrit_estimate.erase(this);
   delete[] svector;
   if (!fix_history)
     modify->delete_fix("NEIGH_HISTORY_GWSS_DUMMY" + std::to_string(instance_me));
@@ -277,6 +261,31 @@ double PairGranwaveHookeStickslip::init_one(int i, int j)
 
 /* ---------------------------------------------------------------------- */
 
+/* ----------------------------------------------------------------------
+   Cold paths of the force loop: coincident particles, and an overlap that
+   only an unstable integration produces (issue 5, section 3).
+------------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::coincident(int i, int j)
+{
+  error->one(FLERR, "{}: particles {} and {} are at the same position", STYLE, atom->tag[i],
+             atom->tag[j]);
+}
+
+void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
+{
+  const double radi = atom->radius[i], radj = atom->radius[j];
+  const std::string why = dtcrit_estimate > 0.0
+      ? fmt::format("timestep dt = {:.6g} = {:.4g} x the critical time step estimate 2/omega_max = {:.6g} "
+                    "of the setup contacts", dt, dt / dtcrit_estimate, dtcrit_estimate)
+      : fmt::format("timestep dt = {:.6g} (no critical time step estimate: no contacts at setup)", dt);
+  error->one(FLERR,
+             "{}: particles {} and {} overlap by {:.4g} = {:.3g} of the smaller radius at step {}: the "
+             "integration went unstable. Likely cause: the {}; velocity Verlet needs dt < 2/omega_max "
+             "(reduce the timestep; friction lowers the limit through the rotations)",
+             STYLE, atom->tag[i], atom->tag[j], overlap, overlap / MIN(radi, radj), update->ntimestep, why);
+}
+
 void PairGranwaveHookeStickslip::reset_dt()
 {
   dt = update->dt;
@@ -289,11 +298,14 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   ev_init(eflag, vflag);
   const int newton = force->newton_pair;
 
-#define GW_DISPATCH(M)                                     \
-  if (evflag) {                                            \
-    if (newton) eval<M, 1, 1>(); else eval<M, 0, 1>();     \
-  } else {                                                 \
-    if (newton) eval<M, 1, 0>(); else eval<M, 0, 0>();     \
+  const int onetype = atom_ntypes == 1;
+#define GW_DISPATCH(M)                                                         \
+  if (evflag) {                                                                \
+    if (newton) eval<M, 1, 1, 0>(); else eval<M, 0, 1, 0>();                  \
+  } else if (onetype) {                                                        \
+    if (newton) eval<M, 1, 0, 1>(); else eval<M, 0, 0, 1>();                  \
+  } else {                                                                     \
+    if (newton) eval<M, 1, 0, 0>(); else eval<M, 0, 0, 0>();                  \
   }
   if (model == FRICTIONLESS) {
     GW_DISPATCH(FRICTIONLESS)
@@ -314,13 +326,16 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
    SPRING_FRICTION: eqs. 1-8, history = spring xi (3) + state.
 ------------------------------------------------------------------------- */
 
-template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::eval()
+template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> void PairGranwaveHookeStickslip::eval()
 {
-  double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
-  double **omega = atom->omega;
-  double **torque = atom->torque;
+  if (list->inum == 0) return;
+  // LAMMPS stores per-atom 3-vectors contiguously: index them directly
+  const Vec3 *_noalias const x = reinterpret_cast<const Vec3 *>(atom->x[0]);
+  const Vec3 *_noalias const v = reinterpret_cast<const Vec3 *>(atom->v[0]);
+  Vec3 *_noalias const f = reinterpret_cast<Vec3 *>(atom->f[0]);
+  const Vec3 *_noalias const omega = MODEL ? reinterpret_cast<const Vec3 *>(atom->omega[0]) : nullptr;
+  Vec3 *_noalias const torque = MODEL ? reinterpret_cast<Vec3 *>(atom->torque[0]) : nullptr;
+  const ContactParams onelaw = coeffs[1 * (atom_ntypes + 1) + 1];    // one atom type: hoisted
   const double *radius = atom->radius;
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
@@ -336,7 +351,7 @@ template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::ev
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double xi = x[i].x, yi = x[i].y, zi = x[i].z;
     const double radi = radius[i];
     const int itype = type[i];
     const ContactParams *lawrow = &coeffs[itype * (atom_ntypes + 1)];
@@ -345,12 +360,13 @@ template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::ev
     int *touch = MODEL ? firsttouch[i] : nullptr;
     double *allhistory = MODEL ? firsthistory[i] : nullptr;
     double fxi = 0.0, fyi = 0.0, fzi = 0.0;
+    double txi = 0.0, tyi = 0.0, tzi = 0.0;
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double delx = xi - x[j][0];
-      const double dely = yi - x[j][1];
-      const double delz = zi - x[j][2];
+      const double delx = xi - x[j].x;
+      const double dely = yi - x[j].y;
+      const double delz = zi - x[j].z;
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double radj = radius[j];
       const double radsum = radi + radj;
@@ -363,28 +379,27 @@ template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::ev
         }
         continue;
       }
-      if (rsq == 0.0)
-        error->one(FLERR, "{}: particles {} and {} are at the same position", STYLE, atom->tag[i],
-                   atom->tag[j]);
+      if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
 
+      const double rsqinv = 1.0 / rsq;    // in parallel with the square root
       const double r = sqrt(rsq);
-      const double rinv = 1.0 / r;
+      const double rinv = r * rsqinv;
       const Vec3 n = {delx * rinv, dely * rinv, delz * rinv};
-      const ContactParams &p = lawrow[type[j]];
+      const ContactParams &p = ONETYPE ? onelaw : lawrow[type[j]];
       const double overlap = radsum - r;
-      if (overlap > UNSTABLE_OVERLAP * MIN(radi, radj))
-        unstable_contact(lmp, this, i, j, overlap, radi, radj, dt);
-      const Vec3 vrel = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
-      const double fn = granwave::normal_force(p, overlap, -granwave::dot(vrel, n));    // eq. 1
+      if (__builtin_expect(overlap > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
+        unstable_contact(i, j, overlap);
+      const Vec3 vrel = v[i] - v[j];
+      const double vn = granwave::dot(vrel, n);
+      const double fn = granwave::normal_force(p, overlap, -vn);    // eq. 1
       Vec3 fpair = fn * n;
       double espring = 0.0;
 
       if (MODEL) {
         touch[jj] = 1;
         double *h = &allhistory[stride * jj];
-        const Vec3 wi = {omega[i][0], omega[i][1], omega[i][2]};
-        const Vec3 wj = {omega[j][0], omega[j][1], omega[j][2]};
-        const Vec3 vt = granwave::tangential_velocity(vrel, {0, 0, 0}, wi, wj, radi, radj, n);
+        // eqs. 3-4; n x (a_i w_i + a_j w_j) is already tangential
+        const Vec3 vt = (vrel - vn * n) + granwave::cross(n, radi * omega[i] + radj * omega[j]);
         TangentialState state;
         if (MODEL == SPRING_FRICTION)
           state.spring = granwave::rotate_spring({h[0], h[1], h[2]}, n);    // eq. 2
@@ -408,13 +423,13 @@ template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::ev
 
         // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
         const Vec3 nxf = granwave::cross(n, res.force);
-        torque[i][0] -= radi * nxf.x;
-        torque[i][1] -= radi * nxf.y;
-        torque[i][2] -= radi * nxf.z;
+        txi -= radi * nxf.x;
+        tyi -= radi * nxf.y;
+        tzi -= radi * nxf.z;
         if (NEWTON || j < nlocal) {
-          torque[j][0] -= radj * nxf.x;
-          torque[j][1] -= radj * nxf.y;
-          torque[j][2] -= radj * nxf.z;
+          torque[j].x -= radj * nxf.x;
+          torque[j].y -= radj * nxf.y;
+          torque[j].z -= radj * nxf.z;
         }
       }
 
@@ -422,18 +437,23 @@ template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHookeStickslip::ev
       fyi += fpair.y;
       fzi += fpair.z;
       if (NEWTON || j < nlocal) {
-        f[j][0] -= fpair.x;
-        f[j][1] -= fpair.y;
-        f[j][2] -= fpair.z;
+        f[j].x -= fpair.x;
+        f[j].y -= fpair.y;
+        f[j].z -= fpair.z;
       }
       if (EVFLAG) {
         const double evdwl = eflag_either ? 0.5 * p.kn * overlap * overlap + espring : 0.0;
         ev_tally_xyz(i, j, nlocal, NEWTON, evdwl, 0.0, fpair.x, fpair.y, fpair.z, delx, dely, delz);
       }
     }
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
+    f[i].x += fxi;
+    f[i].y += fyi;
+    f[i].z += fzi;
+    if (MODEL) {
+      torque[i].x += txi;
+      torque[i].y += tyi;
+      torque[i].z += tzi;
+    }
   }
 }
 
@@ -518,7 +538,7 @@ void PairGranwaveHookeStickslip::report_timescales()
   double w2all[2];
   MPI_Allreduce(w2max, w2all, 2, MPI_DOUBLE, MPI_MAX, world);
   const double w2 = MAX(w2all[0], w2all[1]);
-  dtcrit_estimate[this] = w2 > 0.0 ? 2.0 / sqrt(w2) : 0.0;
+  dtcrit_estimate = w2 > 0.0 ? 2.0 / sqrt(w2) : 0.0;
 
   if (comm->me == 0) {
     std::string mesg = fmt::format("{}: model {}\n", STYLE,

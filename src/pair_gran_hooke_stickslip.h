@@ -62,8 +62,11 @@ class PairGranwaveHookeStickslip : public Pair {
 
   void allocate();
   int choose_model() const;
-  template <int MODEL, int NEWTON, int EVFLAG> void eval();
+  template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> void eval();
   void report_timescales();
+  double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none
+  __attribute__((noinline, cold)) void coincident(int, int);
+  __attribute__((noinline, cold)) void unstable_contact(int, int, double);
   void parse_coeffs(int, char **, granwave::ContactParams &);
 };
 
