@@ -28,6 +28,15 @@ using granwave::ContactParams;
 using granwave::TangentialState;
 using granwave::Vec3;
 
+#if GRANWAVE_X86_64_V3
+static bool cpu_has_avx2_fma()
+{
+  __builtin_cpu_init();    // may run before libgcc's own constructor
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
+static const bool use_v3 = cpu_has_avx2_fma();
+#endif
+
 #if defined(__GNUC__)
 #define _noalias __restrict
 #else
@@ -299,14 +308,24 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   const int newton = force->newton_pair;
 
   const int onetype = atom_ntypes == 1;
-#define GW_DISPATCH(M)                                                         \
+#define GW_DISPATCH_ISA(E, M)                                                  \
   if (evflag) {                                                                \
-    if (newton) eval<M, 1, 1, 0>(); else eval<M, 0, 1, 0>();                  \
+    if (newton) E<M, 1, 1, 0>(); else E<M, 0, 1, 0>();                        \
   } else if (onetype) {                                                        \
-    if (newton) eval<M, 1, 0, 1>(); else eval<M, 0, 0, 1>();                  \
+    if (newton) E<M, 1, 0, 1>(); else E<M, 0, 0, 1>();                        \
   } else {                                                                     \
-    if (newton) eval<M, 1, 0, 0>(); else eval<M, 0, 0, 0>();                  \
+    if (newton) E<M, 1, 0, 0>(); else E<M, 0, 0, 0>();                        \
   }
+#if GRANWAVE_X86_64_V3
+#define GW_DISPATCH(M)                                                         \
+  if (use_v3) {                                                                \
+    GW_DISPATCH_ISA(eval_v3, M)                                                \
+  } else {                                                                     \
+    GW_DISPATCH_ISA(eval, M)                                                   \
+  }
+#else
+#define GW_DISPATCH(M) GW_DISPATCH_ISA(eval, M)
+#endif
   if (model == FRICTIONLESS) {
     GW_DISPATCH(FRICTIONLESS)
   } else if (model == DASHPOT_FRICTION) {
@@ -315,147 +334,25 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
     GW_DISPATCH(SPRING_FRICTION)
   }
 #undef GW_DISPATCH
+#undef GW_DISPATCH_ISA
 
   if (update->setupflag && dt != reported_dt) report_timescales();
 }
 
-/* ----------------------------------------------------------------------
-   One pass over the half list.  MODEL fixes at compile time what is done:
-   FRICTIONLESS: eq. 1 only, no history, no rotations.
-   DASHPOT_FRICTION: eqs. 3-8 with kt = 0, history = stick/slip state.
-   SPRING_FRICTION: eqs. 1-8, history = spring xi (3) + state.
-------------------------------------------------------------------------- */
-
-template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> void PairGranwaveHookeStickslip::eval()
-{
-  if (list->inum == 0) return;
-  // LAMMPS stores per-atom 3-vectors contiguously: index them directly
-  const Vec3 *_noalias const x = reinterpret_cast<const Vec3 *>(atom->x[0]);
-  const Vec3 *_noalias const v = reinterpret_cast<const Vec3 *>(atom->v[0]);
-  Vec3 *_noalias const f = reinterpret_cast<Vec3 *>(atom->f[0]);
-  const Vec3 *_noalias const omega = MODEL ? reinterpret_cast<const Vec3 *>(atom->omega[0]) : nullptr;
-  Vec3 *_noalias const torque = MODEL ? reinterpret_cast<Vec3 *>(atom->torque[0]) : nullptr;
-  const ContactParams onelaw = coeffs[1 * (atom_ntypes + 1) + 1];    // one atom type: hoisted
-  const double *radius = atom->radius;
-  const int *type = atom->type;
-  const int nlocal = atom->nlocal;
-  const int history_update = (update->setupflag == 0);    // run 0 leaves the springs alone
-  const int stride = size_history;
-
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-  int **firsttouch = MODEL ? fix_history->firstflag : nullptr;
-  double **firsthistory = MODEL ? fix_history->firstvalue : nullptr;
-
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const double xi = x[i].x, yi = x[i].y, zi = x[i].z;
-    const double radi = radius[i];
-    const int itype = type[i];
-    const ContactParams *lawrow = &coeffs[itype * (atom_ntypes + 1)];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    int *touch = MODEL ? firsttouch[i] : nullptr;
-    double *allhistory = MODEL ? firsthistory[i] : nullptr;
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
-    double txi = 0.0, tyi = 0.0, tzi = 0.0;
-
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double delx = xi - x[j].x;
-      const double dely = yi - x[j].y;
-      const double delz = zi - x[j].z;
-      const double rsq = delx * delx + dely * dely + delz * delz;
-      const double radj = radius[j];
-      const double radsum = radi + radj;
-
-      if (rsq >= radsum * radsum) {
-        if (MODEL) {
-          touch[jj] = 0;
-          double *h = &allhistory[stride * jj];
-          for (int m = 0; m < stride; m++) h[m] = 0.0;
-        }
-        continue;
-      }
-      if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
-
-      const double rsqinv = 1.0 / rsq;    // in parallel with the square root
-      const double r = sqrt(rsq);
-      const double rinv = r * rsqinv;
-      const Vec3 n = {delx * rinv, dely * rinv, delz * rinv};
-      const ContactParams &p = ONETYPE ? onelaw : lawrow[type[j]];
-      const double overlap = radsum - r;
-      if (__builtin_expect(overlap > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
-        unstable_contact(i, j, overlap);
-      const Vec3 vrel = v[i] - v[j];
-      const double vn = granwave::dot(vrel, n);
-      const double fn = granwave::normal_force(p, overlap, -vn);    // eq. 1
-      Vec3 fpair = fn * n;
-      double espring = 0.0;
-
-      if (MODEL) {
-        touch[jj] = 1;
-        double *h = &allhistory[stride * jj];
-        // eqs. 3-4; n x (a_i w_i + a_j w_j) is already tangential
-        const Vec3 vt = (vrel - vn * n) + granwave::cross(n, radi * omega[i] + radj * omega[j]);
-        TangentialState state;
-        if (MODEL == SPRING_FRICTION)
-          state.spring = granwave::rotate_spring({h[0], h[1], h[2]}, n);    // eq. 2
-        else
-          state.spring = {0.0, 0.0, 0.0};
-        state.sliding = h[stride - 1] != 0.0;
-        const granwave::TangentialResult res =
-            granwave::tangential_force_half_step(p, state, vt, fabs(fn),
-                                                 history_update ? dt : 0.0);    // eqs. 5-8
-        if (history_update) {
-          if (MODEL == SPRING_FRICTION) {
-            h[0] = res.next.spring.x;
-            h[1] = res.next.spring.y;
-            h[2] = res.next.spring.z;
-          }
-          h[stride - 1] = res.next.sliding ? 1.0 : 0.0;
-        }
-        if (EVFLAG && MODEL == SPRING_FRICTION)
-          espring = 0.5 * p.kt * granwave::norm2(res.next.spring);    // the spring at t
-        fpair = fpair + res.force;
-
-        // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
-        const Vec3 nxf = granwave::cross(n, res.force);
-        txi -= radi * nxf.x;
-        tyi -= radi * nxf.y;
-        tzi -= radi * nxf.z;
-        if (NEWTON || j < nlocal) {
-          torque[j].x -= radj * nxf.x;
-          torque[j].y -= radj * nxf.y;
-          torque[j].z -= radj * nxf.z;
-        }
-      }
-
-      fxi += fpair.x;
-      fyi += fpair.y;
-      fzi += fpair.z;
-      if (NEWTON || j < nlocal) {
-        f[j].x -= fpair.x;
-        f[j].y -= fpair.y;
-        f[j].z -= fpair.z;
-      }
-      if (EVFLAG) {
-        const double evdwl = eflag_either ? 0.5 * p.kn * overlap * overlap + espring : 0.0;
-        ev_tally_xyz(i, j, nlocal, NEWTON, evdwl, 0.0, fpair.x, fpair.y, fpair.z, delx, dely, delz);
-      }
-    }
-    f[i].x += fxi;
-    f[i].y += fyi;
-    f[i].z += fzi;
-    if (MODEL) {
-      torque[i].x += txi;
-      torque[i].y += tyi;
-      torque[i].z += tzi;
-    }
-  }
-}
+// The force loop, compiled for baseline x86-64 and, where the compiler can,
+// for CPUs with AVX2 and FMA, chosen at run time.
+#define GW_EVAL eval
+#define GW_TARGET
+#include "pair_gran_hooke_stickslip_kernel.inc"
+#undef GW_EVAL
+#undef GW_TARGET
+#if GRANWAVE_X86_64_V3
+#define GW_EVAL eval_v3
+#define GW_TARGET GRANWAVE_TARGET_AVX2
+#include "pair_gran_hooke_stickslip_kernel.inc"
+#undef GW_EVAL
+#undef GW_TARGET
+#endif
 
 /* ----------------------------------------------------------------------
    Largest eigenvalue of a symmetric 3x3 matrix (xx yy zz xy xz yz).

@@ -11,6 +11,15 @@
 
 #include <vector>
 
+// A second force loop for CPUs with AVX2 and FMA (GCC on x86-64), chosen at run time.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(GRANWAVE_NO_DISPATCH)
+#define GRANWAVE_X86_64_V3 1
+#define GRANWAVE_TARGET_AVX2 __attribute__((target("avx2,fma")))
+#else
+#define GRANWAVE_X86_64_V3 0
+#define GRANWAVE_TARGET_AVX2
+#endif
+
 namespace LAMMPS_NS {
 
 class PairGranwaveHookeStickslip : public Pair {
@@ -63,6 +72,8 @@ class PairGranwaveHookeStickslip : public Pair {
   void allocate();
   int choose_model() const;
   template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> void eval();
+  template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE>
+  GRANWAVE_TARGET_AVX2 void eval_v3();    // AVX2 + FMA, chosen at run time
   void report_timescales();
   double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none
   __attribute__((noinline, cold)) void coincident(int, int);

@@ -138,20 +138,25 @@ def test_run0_forces_torques_stress(tmp_path):
     vdrop = np.array([virial[0, 0], virial[1, 1], virial[2, 2], virial[0, 1], virial[0, 2],
                       virial[1, 2]]) / length**3
 
-    # round-off of sums of ~6 contacts and of the 860-term virial: 1e-12 of the largest
-    fscale, tscale, pscale = (np.abs(ours[k]).max() for k in ("f", "torque", "stress"))
+    # Round-off: the overlap radsum - r is known to ~2 ulps of r (the square root and
+    # the coordinate differences), so each contact force to df = 2 eps kn 2a whatever
+    # the order of evaluation (our loop may use FMA); a particle sums <= 12 contacts,
+    # a torque carries at most mu of that on the lever arm a, the virial sums all
+    # contacts with branch vectors <= 2a.
+    fscale = np.abs(ours["f"]).max()
+    df = 2 * np.finfo(float).eps * KN * 2 * RADIUS
+    ncontact = len(fn)
     assert np.abs(drop).max() > 1e-6 * fscale    # difference 1 matters here
     for name in ("gran/hooke/history", "granular"):
         other = results[name]
-        np.testing.assert_allclose(other["f"], ours["f"] - drop, rtol=0, atol=1e-12 * fscale,
-                                   err_msg=name)
+        np.testing.assert_allclose(other["f"], ours["f"] - drop, rtol=0, atol=12 * df, err_msg=name)
         expected = ours["torque"] - tdrop + (lever if name == "granular" else 0.0)
-        np.testing.assert_allclose(other["torque"], expected, rtol=0, atol=1e-12 * tscale,
+        np.testing.assert_allclose(other["torque"], expected, rtol=0, atol=12 * MU * RADIUS * df,
                                    err_msg=name)
         np.testing.assert_allclose(other["stress"], ours["stress"] - vdrop, rtol=0,
-                                   atol=1e-12 * pscale, err_msg=name)
+                                   atol=ncontact * 2 * RADIUS * df / length**3, err_msg=name)
     # difference 2 is visible at this precision (delta/2a ~ 1e-3)
-    assert np.abs(lever).max() > 1e-6 * tscale
+    assert np.abs(lever).max() > 1e3 * 12 * MU * RADIUS * df
 
 
 def test_sheared_sample_stress_history(tmp_path):
