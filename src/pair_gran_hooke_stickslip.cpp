@@ -400,6 +400,7 @@ void PairGranwaveHookeStickslip::report_timescales()
   MPI_Allreduce(msum.data(), mall.data(), (int) msum.size(), MPI_DOUBLE, MPI_SUM, world);
 
   stiffness_sum.assign((size_t) NSTIFF * MAX(nall, 1), 0.0);
+  double w2max[3] = {0.0, 0.0, 0.0};    // translation, rotation, single contact
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
@@ -412,6 +413,10 @@ void PairGranwaveHookeStickslip::report_timescales()
       const double n[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
       const ContactParams &p = law(type[i], type[j]);
       const double kt = (model != FRICTIONLESS && p.mus > 0.0) ? p.kt : 0.0;
+      // a contact alone: kn (1/m_i + 1/m_j), and kt (1/m_i + 1/m_j + a_i^2/I_i + a_j^2/I_j)
+      // = 3.5 kt (1/m_i + 1/m_j) for spheres (I = 0.4 m a^2): exact for two particles
+      const double minv = 1.0 / rmass[i] + 1.0 / rmass[j];
+      w2max[2] = MAX(w2max[2], MAX(p.kn, 3.5 * kt) * minv);
       const int a[6] = {0, 1, 2, 0, 0, 1}, b[6] = {0, 1, 2, 1, 2, 2};
       for (int m = 0; m < 6; m++) {
         const double nn = n[a[m]] * n[b[m]], delta = m < 3 ? 1.0 : 0.0;
@@ -426,15 +431,14 @@ void PairGranwaveHookeStickslip::report_timescales()
   }
   if (force->newton_pair) granwave_compat::reverse_comm_pair(comm, this);
 
-  double w2max[2] = {0.0, 0.0};
   for (int i = 0; i < nlocal; i++) {
     const double inertia = 0.4 * rmass[i] * radius[i] * radius[i];
     w2max[0] = MAX(w2max[0], 2.0 * max_eigenvalue_sym3(&stiffness_sum[NSTIFF * i]) / rmass[i]);
     w2max[1] = MAX(w2max[1], max_eigenvalue_sym3(&stiffness_sum[NSTIFF * i + 6]) / inertia);
   }
-  double w2all[2];
-  MPI_Allreduce(w2max, w2all, 2, MPI_DOUBLE, MPI_MAX, world);
-  const double w2 = MAX(w2all[0], w2all[1]);
+  double w2all[3];
+  MPI_Allreduce(w2max, w2all, 3, MPI_DOUBLE, MPI_MAX, world);
+  const double w2 = MAX(w2all[2], MAX(w2all[0], w2all[1]));
   dtcrit_estimate = w2 > 0.0 ? 2.0 / sqrt(w2) : 0.0;
 
   if (comm->me == 0) {
@@ -458,8 +462,8 @@ void PairGranwaveHookeStickslip::report_timescales()
     if (w2 > 0.0) {
       const double dtcrit = 2.0 / sqrt(w2);
       mesg += fmt::format("  critical time step estimate 2/omega_max = {:.6g} (omega_max^2: "
-                          "translation {:.6g}, rotation {:.6g}); dt = {:.6g} = {:.4g} dt_crit\n",
-                          dtcrit, w2all[0], w2all[1], dt, dt / dtcrit);
+                          "translation {:.6g}, rotation {:.6g}, single contact {:.6g}); dt = {:.6g} = {:.4g} dt_crit\n",
+                          dtcrit, w2all[0], w2all[1], w2all[2], dt, dt / dtcrit);
       utils::logmesg(lmp, mesg);
       if (dt > dtcrit)
         error->warning(FLERR, "{}: timestep {:.6g} exceeds the critical time step estimate {:.6g} "

@@ -99,7 +99,8 @@ run 0
 """
 
 
-ESTIMATE = r"critical time step estimate 2/omega_max = (\S+) \(omega_max\^2: translation (\S+), rotation (\S+)\)"
+ESTIMATE = (r"critical time step estimate 2/omega_max = (\S+) \(omega_max\^2: translation (\S+), "
+            r"rotation (\S+), single contact (\S+)\)")
 WARNING = "exceeds the critical time step estimate"
 
 
@@ -107,10 +108,11 @@ def test_fcc_critical_time_step_estimate(tmp_path):
     # square x-y layers at distance d(1-eps)/sqrt(2): 12 touching neighbours each
     expected = 2 / math.sqrt(8 * KN / MASS)    # 6.472e-6 s
     out = run_lammps(fcc_script(0.99 * expected), tmp_path / "below")
-    dtcrit, w2_translation, w2_rotation = printed(ESTIMATE, out)
+    dtcrit, w2_translation, w2_rotation, w2_contact = printed(ESTIMATE, out)
     assert dtcrit == pytest.approx(expected, rel=5e-6)        # 6 significant digits
     assert w2_translation == pytest.approx(8 * KN / MASS, rel=5e-6)
     assert w2_rotation == 0.0                                 # frictionless: no torques
+    assert w2_contact == pytest.approx(2 * KN / MASS, rel=5e-6)  # one contact: k (1/m + 1/m)
     assert "no history, no rotations" in out
     assert WARNING not in out
     out = run_lammps(fcc_script(1.01 * expected), tmp_path / "above")
@@ -269,3 +271,15 @@ def test_virial_newton_on_off_and_from_contacts(tmp_path):
     assert np.abs(expected[3:]).max() > 1e-6 * np.abs(expected[:3]).max()
     # same sums in another order and the dump's %.17g: 1e-12 of |P|
     np.testing.assert_allclose(p, expected, rtol=0, atol=1e-12 * np.abs(p).max())
+
+
+def test_two_sphere_frictional_critical_time_step_is_exact(tmp_path):
+    """One frictional contact alone: the tangential spring couples u_1, u_2, theta_1,
+    theta_2 through s = u_1 - u_2 + a (theta_1 + theta_2), so omega^2 = kt (1/m + 1/m
+    + a^2/I + a^2/I) = 7 kt/m for equal spheres (I = 0.4 m a^2); with kt = kn this
+    exceeds the normal 2 kn/m, and the estimate must be this exact value."""
+    script = two_sphere_script(2 * RADIUS * (1 - 1e-3), coeffs=f"kn {KN} kt {KN} mu 0.5") + "run 0\n"
+    out = run_lammps(script, tmp_path)
+    dtcrit, _, _, w2_contact = printed(ESTIMATE, out)
+    assert w2_contact == pytest.approx(7 * KN / MASS, rel=5e-6)    # 6 printed digits
+    assert dtcrit == pytest.approx(2 / math.sqrt(7 * KN / MASS), rel=5e-6)
