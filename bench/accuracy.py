@@ -22,9 +22,11 @@ Measured for each dt:
      lattice values (granwave.lattice at the contact distance of the
      packing).  The ridge at the smallest k is not usable for V: in the
      1.2 ms window omega(k_1) = V k_1 is below one frequency bin;
- (c) energy error max_t |E(t) - W(t) - E(0)| / W, E = ke + erot + pe,
-     W = work of the source (fix wave/source, accounted on the first step:
-     the shift against the pre-loaded contacts), thermo every sample;
+ (c) energy error max_t |E(t) - W(t) - E(0)| / max |W|, E = ke + erot + pe,
+     W = work of the source (fix wave/source; for the step it is done on the
+     first step, the shift against the pre-loaded contacts), thermo every
+     sample; for the Ricker source at the end only (the moving source
+     layer's kinetic energy is not part of W);
  (d) wall time (LAMMPS loop time, 1 rank) and atom-steps.
 
 Writes bench/results/accuracy.json, doc/accuracy.png and the generated
@@ -75,6 +77,7 @@ CASES = {
                                   "dispersion": False},
 }
 LMP_VARS = ("kt", "mus", "waveform", "wave_param")
+REANALYSE = False    # --reanalyse: read the logs of an earlier sweep instead of running LAMMPS
 COLS = {"uz": 11}                                    # data column of layers.dat (Row excluded)
 
 
@@ -89,7 +92,10 @@ def run_one(env, case, sample, n, nsamples, work):
     var = {"nlayers": NLAYERS, "sample": sample, "steps_per_sample": n, "nsamples": nsamples,
            "thermo_every": 1, **{k: CASES[case][k] for k in LMP_VARS if k in CASES[case]}}
     t0 = time.time()
-    out = run_deck(env, DECK, work, var, check=False)
+    if REANALYSE and (work / "log.lammps").exists():
+        out = (work / "log.lammps").read_text(errors="replace")    # the log holds the screen text
+    else:
+        out = run_deck(env, DECK, work, var, check=False)
     wall = time.time() - t0
     rec = {"case": case, "n": n, "sample": sample, "dt": sample / n, "nsamples": nsamples, "process_wall": wall,
            "error": next((l for l in out.splitlines() if "ERROR" in l), None)}
@@ -111,7 +117,13 @@ def analyse(rec, work, ex):
         ke = log["KinEng"] + log["c_rot"]
         finite = np.all(np.isfinite(e))
         scale = np.max(np.abs(srcwork)) if np.max(np.abs(srcwork)) > 0 else np.max(ke)
-        rec["energy_error"] = float(np.max(np.abs(e - e[0])) / scale) if finite else math.inf
+        if CASES[rec["case"]].get("waveform", "step") == "step":
+            # the source is at rest after the first step: E - W is conserved at every sample
+            rec["energy_error"] = float(np.max(np.abs(e - e[0])) / scale) if finite else math.inf
+        else:
+            # a moving source layer carries kinetic energy that is not in W: compare at the end,
+            # after the pulse, when the source is at rest again
+            rec["energy_error"] = float(abs(e[-1] - e[0]) / scale) if finite else math.inf
         rec["ke_growth"] = float(np.max(ke) / max(ke[1], 1e-300)) if finite else math.inf
     except (ValueError, OSError, KeyError) as exc:
         rec["energy_error"], rec["ke_growth"] = math.inf, math.inf
@@ -322,8 +334,11 @@ def main(argv=None):
     ap.add_argument("--ns", default=None, help="comma list of n (dt = G/n); the last two make the reference")
     ap.add_argument("--cases", default=",".join(CASES), help="comma list of " + ", ".join(CASES))
     ap.add_argument("--work", default="/tmp/granwave-accuracy")
+    ap.add_argument("--reanalyse", action="store_true", help="re-read the logs and layer files of an earlier sweep")
     args = ap.parse_args(argv)
     env = read_env(*args.env.split("=", 1))
+    global REANALYSE
+    REANALYSE = args.reanalyse
     results = {}
     for case in args.cases.split(","):
         ns, beyond = CASES[case]["ns"], CASES[case]["beyond"]
