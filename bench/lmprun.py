@@ -2,6 +2,7 @@
 deck (serial or under mpirun) and parsing LAMMPS' own timings."""
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import shutil
@@ -24,6 +25,20 @@ class Env:
     environ: Dict[str, str]
 
 
+def snapshot_plugin(name: str, plugin: str) -> str:
+    """Private copy of the plugin for the whole benchmark: the shared build
+    directory may be rebuilt by someone else while the runs go on."""
+    data = Path(plugin).read_bytes()
+    sha = hashlib.sha1(data).hexdigest()[:12]
+    dest = Path(os.environ.get("TMPDIR", "/tmp")) / "granwave-bench-plugins" / f"{name}-{sha}-granwaveplugin.so"
+    if not dest.exists():
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        tmp = dest.with_suffix(".tmp")
+        tmp.write_bytes(data)
+        tmp.replace(dest)
+    return str(dest)
+
+
 def read_env(name: str, path: str) -> Env:
     """Environment file written by tools/build.sh (lines 'export K="V"')."""
     environ = dict(os.environ)
@@ -37,7 +52,7 @@ def read_env(name: str, path: str) -> Env:
             environ[key] = val
     environ.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                    OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
-    lmp, plugin = environ["GRANWAVE_LMP"], environ["GRANWAVE_PLUGIN"]
+    lmp, plugin = environ["GRANWAVE_LMP"], snapshot_plugin(name, environ["GRANWAVE_PLUGIN"])
     out = subprocess.run([lmp, "-h"], capture_output=True, text=True, env=environ).stdout
     m = re.search(r"Large-scale Atomic/Molecular Massively Parallel Simulator - (.*?)\n", out)
     version = m.group(1).strip() if m else name
