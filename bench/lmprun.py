@@ -109,9 +109,11 @@ def bench_value(text: str, key: str) -> Optional[float]:
 
 
 def git_state() -> str:
+    """HEAD (the runners build the plugin from a clean export of HEAD, see
+    bench/env.sh); with GRANWAVE_BENCH_WORKTREE=1 also the uncommitted src/ files."""
     def git(*a):
         return subprocess.run(["git", *a], cwd=REPO, capture_output=True, text=True).stdout.strip()
     head = git("rev-parse", "--short", "HEAD")
-    dirty = git("status", "--porcelain", "src")
+    dirty = git("status", "--porcelain", "src") if os.environ.get("GRANWAVE_BENCH_WORKTREE") == "1" else ""
     return head + (" + uncommitted changes in src/ (" + ", ".join(l.split()[-1] for l in dirty.splitlines()) + ")"
                    if dirty else "")

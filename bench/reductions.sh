@@ -3,6 +3,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(dirname "$here")
+source "$here/env.sh"
 which=new
 args=()
 while [ $# -gt 0 ]; do
@@ -11,6 +12,6 @@ while [ $# -gt 0 ]; do
     *) args+=("$1"); shift ;;
   esac
 done
-envfile=$(bash "$repo/tools/build.sh" "$which" | tail -n1)
+envfile=$(bench_env "$which")
 source "$envfile"
 exec "$GRANWAVE_VENV/bin/python" "$here/reductions.py" --env "$which=$envfile" "${args[@]}"

@@ -7,6 +7,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(dirname "$here")
+source "$here/env.sh"
 which=both
 args=()
 while [ $# -gt 0 ]; do
@@ -22,7 +23,7 @@ case "$which" in
   *) echo "bench/run.sh: --lammps must be new, old or both" >&2; exit 2 ;;
 esac
 for v in $list; do
-  envs+=(--env "$v=$(bash "$repo/tools/build.sh" "$v" | tail -n1)")
+  envs+=(--env "$v=$(bench_env "$v")")
 done
 source "$(echo "${envs[1]}" | cut -d= -f2-)"
 exec "$GRANWAVE_VENV/bin/python" "$here/run.py" "${envs[@]}" "${args[@]}"
