@@ -239,6 +239,7 @@ def main(argv=None):
     ap.add_argument("--ranks", default="1,2")
     ap.add_argument("--sizes", default=None, help="comma list among 3200,51200,409600")
     ap.add_argument("--scale", type=float, default=1.0, help="scale the number of steps")
+    ap.add_argument("--styles", default=None, help="comma list among stickslip,hooke_history,granular,hooke")
     ap.add_argument("--tag", default="bench")
     ap.add_argument("--no-doc", action="store_true", help="do not touch doc/performance.*")
     ap.add_argument("--work", default="/tmp/granwave-bench")
@@ -255,7 +256,8 @@ def main(argv=None):
     git_at_start = git_state()    # the plugin was built from this tree by bench/run.sh
     records = []
     cases = [(env, size, model, r) for env in envs for size in sizes for model in MODELS for r in ranks]
-    total = sum(len(STYLES[m]) for _, _, m, _ in cases) * repeats
+    total = sum(len([s for s in STYLES[m] if not args.styles or s in args.styles.split(",")])
+                for _, _, m, _ in cases) * repeats
     done = 0
     partial = workroot / f"{args.tag}.partial.json"
     workroot.mkdir(parents=True, exist_ok=True)
@@ -266,6 +268,8 @@ def main(argv=None):
         for env, size, model, r in cases:
             steps = nsteps_for(SIZES[size][0] ** 2 * SIZES[size][1] * 2, args.scale)
             for style in STYLES[model]:
+                if args.styles and style not in args.styles.split(","):
+                    continue
                 if (rep, env.name, size, model, style, r) in have:
                     done += 1
                     continue
