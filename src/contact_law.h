@@ -82,53 +82,41 @@ inline Vec3 tangential_velocity(const Vec3 &vi, const Vec3 &vj, const Vec3 &wi, 
   return vij - dot(n, vij) * n;
 }
 
-// Eqs. 5-8: Coulomb friction with a persistent stick/slip state.
-// spring must already lie in the tangential plane (rotate_spring).
-// normal_force_abs = |f_n| (the Coulomb limits use |f_n|).
-// In the sliding state the spring was set by eq. 7 so that eq. 5 returns exactly
-// mud |f_n| again ("f_o ~ fd t"), whatever the surfaces did since: a tie that
-// round-off would decide.  Sliding lasts "as long as, in the next steps, the test
-// force remains > fd", so the test uses the spring moved on with the surfaces over
-// this step (eq. 6): a driven contact keeps sliding, one whose drive turns back
-// re-sticks at once.
-inline TangentialResult tangential_force(const ContactParams &p, const TangentialState &state,
-                                         const Vec3 &vt, double normal_force_abs, double dt)
+// Eqs. 5, 7, 8: Coulomb friction with a persistent stick/slip state, for the
+// spring at the time of the force (rotated by eq. 2, incremented by eq. 6).
+// normal_force_abs = |f_n| (the Coulomb limits use |f_n|).  A static contact
+// keeps its spring; a sliding one gets eq. 7's, which returns exactly mud |f_n|
+// from eq. 5, so the next step's increment decides: a driven contact keeps
+// sliding, one whose drive turns back re-sticks at once (paper: sliding lasts
+// "as long as the test force remains > fd").
+inline TangentialResult tangential_force(const ContactParams &p, const TangentialState &now,
+                                         const Vec3 &vt, double normal_force_abs)
 {
-  const Vec3 spring = state.sliding ? state.spring + dt * vt : state.spring;
-  const Vec3 test = -1.0 * (p.kt * spring + p.gammat * vt);    // eq. 5
+  const Vec3 test = -1.0 * (p.kt * now.spring + p.gammat * vt);    // eq. 5
   const double test2 = norm2(test);
   // static state has the limit mus |f_n|; sliding stays while |f_o| > mud |f_n|
-  const double limit = (state.sliding ? p.mud : p.mus) * normal_force_abs;
-  TangentialResult out;
-  if (test2 <= limit * limit) {
-    out.force = test;                                                // case (1)
-    out.next.spring = spring + dt * vt;                              // eq. 6
-    out.next.sliding = false;
-  } else {
-    const double fd = p.mud * normal_force_abs;                      // case (2)
-    const Vec3 t = (1.0 / std::sqrt(test2)) * test;
-    out.force = fd * t;                                              // eq. 8
-    out.next.spring = p.kt > 0.0 ? (-1.0 / p.kt) * (fd * t + p.gammat * vt)    // eq. 7
+  const double limit = (now.sliding ? p.mud : p.mus) * normal_force_abs;
+  if (test2 <= limit * limit) return {test, {now.spring, false}};    // case (1)
+  const double fd = p.mud * normal_force_abs;                        // case (2)
+  const Vec3 t = (1.0 / std::sqrt(test2)) * test;
+  const Vec3 spring = p.kt > 0.0 ? (-1.0 / p.kt) * (fd * t + p.gammat * vt)    // eq. 7
                                  : Vec3{0.0, 0.0, 0.0};
-    out.next.sliding = true;
-  }
-  return out;
+  return {fd * t, {spring, true}};                                   // eq. 8
 }
 
-// The same law for an integrator that evaluates forces at time t with the
-// half-step velocities v(t - dt/2) of velocity Verlet (LAMMPS): v_t then belongs
-// to the step that ends at t, so its eq. 6 increment is added to the stored
-// spring (already rotated by eq. 2) before eq. 5, and next.spring is the spring
-// at t (after eq. 7 when sliding).  Adding it after eq. 5 instead would give the
-// force of the spring one step late, a lag that pumps energy into every stuck
-// contact (growth rate ~ dt omega^2).  dt = 0 gives the force of the stored
-// spring, as at the setup of a run (full-step velocities, nothing to add).
+// One step for an integrator that evaluates forces at time t with the
+// half-step velocities v(t - dt/2) of velocity Verlet (LAMMPS): v_t belongs to
+// the step that ends at t, so its eq. 6 increment is added to the stored spring
+// (already rotated by eq. 2) before eq. 5; next.spring is the spring at t (eq. 7
+// when sliding).  Adding it after eq. 5, in the order the paper lists the
+// equations, would give the force of the spring one step late, a lag that pumps
+// energy into every stuck contact (growth rate ~ dt omega^2).  dt = 0 gives the
+// force of the stored spring, as at the setup of a run (full-step velocities).
 inline TangentialResult tangential_force_half_step(const ContactParams &p,
                                                    const TangentialState &stored, const Vec3 &vt,
                                                    double normal_force_abs, double dt)
 {
-  const TangentialState now = {stored.spring + dt * vt, stored.sliding};    // eq. 6 of this step
-  return tangential_force(p, now, vt, normal_force_abs, 0.0);               // eqs. 5, 7, 8
+  return tangential_force(p, {stored.spring + dt * vt, stored.sliding}, vt, normal_force_abs);
 }
 
 // Two-particle contact duration and restitution (paper section 2.1).

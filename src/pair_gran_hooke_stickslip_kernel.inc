@@ -19,12 +19,17 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
   Vec3 *_noalias const f = reinterpret_cast<Vec3 *>(atom->f[0]);
   const Vec3 *_noalias const omega = MODEL ? reinterpret_cast<const Vec3 *>(atom->omega[0]) : nullptr;
   Vec3 *_noalias const torque = MODEL ? reinterpret_cast<Vec3 *>(atom->torque[0]) : nullptr;
-  const ContactParams onelaw = coeffs[1 * (atom_ntypes + 1) + 1];    // one atom type: hoisted
+  // members read once: the history stores below may alias them for the compiler
+  const ContactParams *const coeff_table = coeffs.data();
+  const int ntypes1 = atom_ntypes + 1;
+  const ContactParams onelaw = coeff_table[1 * ntypes1 + 1];    // one atom type: hoisted
   const double *radius = atom->radius;
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int history_update = (update->setupflag == 0);    // run 0 leaves the springs alone
   const int stride = size_history;
+  const double dt_step = history_update ? dt : 0.0;    // setup: no increment
+  const int energy = eflag_either;
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -38,7 +43,7 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
     const double xi = x[i].x, yi = x[i].y, zi = x[i].z;
     const double radi = radius[i];
     const int itype = type[i];
-    const ContactParams *lawrow = &coeffs[itype * (atom_ntypes + 1)];
+    const ContactParams *lawrow = &coeff_table[itype * ntypes1];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     int *touch = MODEL ? firsttouch[i] : nullptr;
@@ -92,7 +97,7 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
         state.sliding = h[stride - 1] != 0.0;
         const granwave::TangentialResult res =
             granwave::tangential_force_half_step(p, state, vt, fabs(fn),
-                                                 history_update ? dt : 0.0);    // eqs. 5-8
+                                                 dt_step);    // eqs. 5-8
         if (history_update) {
           if (MODEL == SPRING_FRICTION) {
             h[0] = res.next.spring.x;
@@ -126,7 +131,7 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
         f[j].z -= fpair.z;
       }
       if (EVFLAG) {
-        const double evdwl = eflag_either ? 0.5 * p.kn * overlap * overlap + espring : 0.0;
+        const double evdwl = energy ? 0.5 * p.kn * overlap * overlap + espring : 0.0;
         ev_tally_xyz(i, j, nlocal, NEWTON, evdwl, 0.0, fpair.x, fpair.y, fpair.z, delx, dely, delz);
       }
     }

@@ -80,14 +80,21 @@ TEST(TangentialVelocity, Eq4SurfaceVelocity)
 
 TEST(TangentialForce, StaticCaseEq5Eq6)
 {
+  // eq. 6 first (the spring at the time of the force), then eq. 5
   const ContactParams p = params(2e4, 0.01, 0.5, 0.3);
   const TangentialState s = {{1e-6, 0.0, 0.0}, false};
   const Vec3 vt = {0.0, 1e-3, 0.0};
-  const TangentialResult r = tangential_force(p, s, vt, 1.0, 4e-7);
+  const double dt = 4e-7;
+  const TangentialResult r = tangential_force_half_step(p, s, vt, 1.0, dt);
   EXPECT_FALSE(r.next.sliding);
   EXPECT_DOUBLE_EQ(r.force.x, -2e4 * 1e-6);
-  EXPECT_DOUBLE_EQ(r.force.y, -0.01 * 1e-3);
-  EXPECT_DOUBLE_EQ(r.next.spring.y, 4e-7 * 1e-3);
+  EXPECT_DOUBLE_EQ(r.force.y, -2e4 * (dt * 1e-3) - 0.01 * 1e-3);
+  EXPECT_DOUBLE_EQ(r.next.spring.x, 1e-6);
+  EXPECT_DOUBLE_EQ(r.next.spring.y, dt * 1e-3);
+  // dt = 0 (setup of a run): the force of the stored spring, the spring kept
+  const TangentialResult r0 = tangential_force_half_step(p, s, vt, 1.0, 0.0);
+  EXPECT_DOUBLE_EQ(r0.force.y, -0.01 * 1e-3);
+  EXPECT_DOUBLE_EQ(r0.next.spring.y, 0.0);
 }
 
 TEST(TangentialForce, SlidingCaseEq7Eq8)
@@ -96,7 +103,7 @@ TEST(TangentialForce, SlidingCaseEq7Eq8)
   const double fn = 1.0;
   const TangentialState s = {{-1e-4, 0.0, 0.0}, false};    // |f_o| = 2 N > mus fn = 0.5 N
   const Vec3 vt = {0.0, 2.0, 0.0};
-  const TangentialResult r = tangential_force(p, s, vt, fn, 4e-7);
+  const TangentialResult r = tangential_force_half_step(p, s, vt, fn, 4e-7);
   EXPECT_TRUE(r.next.sliding);
   EXPECT_NEAR(std::sqrt(norm2(r.force)), 0.3 * fn, kEps);    // mud fn, not mus fn
   // eq. 7: inserting xi' into eq. 5 returns exactly the dynamic limit along t
@@ -114,7 +121,7 @@ TEST(TangentialForce, StickSlipHysteresis)
   const double fn = 2.0;
   auto at = [&](double spring_force, bool sliding) {
     TangentialState st = {{-spring_force / p.kt, 0, 0}, sliding};
-    return tangential_force(p, st, {0, 0, 0}, fn, 1e-7);
+    return tangential_force(p, st, {0, 0, 0}, fn);
   };
   EXPECT_FALSE(at(0.99, false).next.sliding);          // below mus fn = 1.0
   EXPECT_DOUBLE_EQ(at(0.99, false).force.x, 0.99);
@@ -132,19 +139,19 @@ TEST(TangentialForce, CornerCasesStayFinite)
   const double nan_check_dt = 4e-7;
   const Vec3 zero = {0, 0, 0};
   // |f_n| = 0 with a stretched spring: slides with zero force
-  TangentialResult r = tangential_force(params(1e4, 0.1, 0.5, 0.5), {{1e-6, 0, 0}, false}, {1, 0, 0}, 0.0, nan_check_dt);
+  TangentialResult r = tangential_force_half_step(params(1e4, 0.1, 0.5, 0.5), {{1e-6, 0, 0}, false}, {1, 0, 0}, 0.0, nan_check_dt);
   EXPECT_TRUE(std::isfinite(r.next.spring.x) && std::isfinite(r.force.x));
   EXPECT_EQ(r.force.x, 0.0);
   // mu = 0, kt = 0 (the paper's friction sweep has kt = 0): no force, spring zero
-  r = tangential_force(params(0.0, 0.0, 0.0, 0.0), {zero, false}, {1, 0, 0}, 1.0, nan_check_dt);
+  r = tangential_force_half_step(params(0.0, 0.0, 0.0, 0.0), {zero, false}, {1, 0, 0}, 1.0, nan_check_dt);
   EXPECT_EQ(norm2(r.force), 0.0);
   // kt = 0 sliding: no division by kt
-  r = tangential_force(params(0.0, 1.0, 0.1, 0.1), {zero, false}, {1, 0, 0}, 1.0, nan_check_dt);
+  r = tangential_force_half_step(params(0.0, 1.0, 0.1, 0.1), {zero, false}, {1, 0, 0}, 1.0, nan_check_dt);
   EXPECT_TRUE(r.next.sliding);
   EXPECT_EQ(norm2(r.next.spring), 0.0);
   EXPECT_NEAR(r.force.x, -0.1, kEps);
   // zero relative velocity and zero spring: static, zero force
-  r = tangential_force(params(1e4, 1.0, 0.5, 0.5), {zero, false}, zero, 0.0, nan_check_dt);
+  r = tangential_force_half_step(params(1e4, 1.0, 0.5, 0.5), {zero, false}, zero, 0.0, nan_check_dt);
   EXPECT_FALSE(r.next.sliding);
   EXPECT_EQ(norm2(r.force), 0.0);
 }
