@@ -135,7 +135,8 @@ def main(argv=None):
         needed = gio.read_ave_time_vector(workdir[f"{model}/needed"] / "layers.dat").data[:, :, 0]
         evidence[f"{model}: needed vs all (u_z, every 10th layer)"] = rel_diff(needed, full[:, ::10][:, :needed.shape[1]])
         disp = read_chunks(workdir[f"{model}/displacement"] / "layers.dat")
-        evidence[f"{model}: displace/atom+ave/chunk vs stress/layer (u_z, all layers)"] = rel_diff(disp, full)
+        # bin/1d may add an empty last bin at the box top (round-off of (hi - lo)/l0)
+        evidence[f"{model}: displace/atom+ave/chunk vs stress/layer (u_z, all layers)"] = rel_diff(disp[:, :full.shape[1]], full)
     stock = uz_field(workdir["full machinery at mu=kt=0 (gran/hooke/history + nve/sphere)/all"] / "layers.dat")
     evidence["frictionless model vs full machinery at mu = kt = 0 (u_z, all layers)"] = \
         rel_diff(uz_field(workdir["frictionless/all"] / "layers.dat"), stock)
