@@ -125,6 +125,7 @@ int FixGranwaveWaveSource::setmask()
 {
   int mask = 0;
   mask |= INITIAL_INTEGRATE;
+  mask |= FINAL_INTEGRATE;
   mask |= PRE_FORCE;    // for setup_pre_force(): place the source before the first forces
   mask |= POST_FORCE;
   return mask;
@@ -284,7 +285,22 @@ void FixGranwaveWaveSource::initial_integrate(int)
   const double u = displacement(waveform, amplitude, param, tau);
   du = u - u_last;
   u_last = u;
-  place_source(u, displacement_rate(waveform, amplitude, param, tau));
+  // velocity Verlet: the forces of this step see the half-step velocity, which
+  // for a prescribed motion is the step's displacement over dt (a step shift
+  // thus stretches the tangential springs by its tangential part)
+  place_source(u, du / update->dt);
+}
+
+void FixGranwaveWaveSource::final_integrate()
+{
+  if (waveform == VELOCITY) return;
+  // full-step velocity at the end of the step (kinetic energy, output)
+  const double rate = displacement_rate(waveform, amplitude, param, elapsed);
+  double **v = atom->v;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mask[i] & groupbit)
+      for (int k = 0; k < 3; k++) v[i][k] = rate * pol[k];
 }
 
 void FixGranwaveWaveSource::post_force(int)

@@ -20,6 +20,7 @@ class FixGranwaveWaveSource : public Fix {
   void setup(int) override;
   void pre_force(int) override {}
   void initial_integrate(int) override;
+  void final_integrate() override;
   void post_force(int) override;
   double compute_scalar() override;
   double compute_vector(int) override;

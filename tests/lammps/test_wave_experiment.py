@@ -242,3 +242,21 @@ COMPUTE_ERRORS = [
 def test_compute_stress_layer_errors(tmp_path, command, message):
     line = lammps_error(packing(nlayers=6, outdir=".") + command + "\n", tmp_path)
     assert message in line
+
+
+def test_step_source_stretches_tangential_springs(lmp, tmp_path):
+    """A step shift Delta along x of the source layer shears its 64 contacts with
+    layer 1 (n = (+-1/2, +-1/2, -1/sqrt 2) from layer 1): each pushes back along x by
+    kn n_x^2 Delta + kt (1 - n_x^2) Delta (normal spring + tangential spring on the
+    tangential part), so after the step the packing's force on the source is
+    F_x = -64 (kn/4 + 3 kt/4) Delta.  The tangential part needs the source's half-step
+    velocity Delta/dt (velocity Verlet), not its full-step velocity 0."""
+    kt = 0.2 * KN
+    delta = 1e-4 * D
+    lmp.commands_string(packing(nlayers=12, pol="x", kt=kt, mus=0.5, outdir=tmp_path))
+    lmp.command("run 1")
+    force_x = lmp.extract_fix("source", 0, 1, 2)    # f_source[3]
+    expected = -64 * (KN / 4 + 3 * kt / 4) * delta
+    # neglected: the rotation of the 0.2 N static forces by Delta/d = 1e-4 (~0.5 % of
+    # the result) and layer 1's motion within one step (a dt^2/2 ~ 1e-10 m = 5e-4 Delta)
+    assert force_x == pytest.approx(expected, rel=1e-2)
