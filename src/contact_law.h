@@ -38,7 +38,8 @@ struct ContactParams {
 // Persistent tangential state of one contact.
 struct TangentialState {
   Vec3 spring;     // tangential spring xi (length)
-  bool sliding;    // false: static case (1), true: sliding case (2)
+  double sliding;    // 0: static case (1), 1: sliding case (2); a double, so the
+                     // state is 4 doubles that the compiler keeps in registers
 };
 
 // What the tangential law returns for one step.
@@ -82,26 +83,47 @@ inline Vec3 tangential_velocity(const Vec3 &vi, const Vec3 &vj, const Vec3 &wi, 
   return vij - dot(n, vij) * n;
 }
 
-// Eqs. 5, 7, 8: Coulomb friction with a persistent stick/slip state, for the
-// spring at the time of the force (rotated by eq. 2, incremented by eq. 6).
-// normal_force_abs = |f_n| (the Coulomb limits use |f_n|).  A static contact
-// keeps its spring; a sliding one gets eq. 7's, which returns exactly mud |f_n|
-// from eq. 5, so the next step's increment decides: a driven contact keeps
-// sliding, one whose drive turns back re-sticks at once (paper: sliding lasts
-// "as long as the test force remains > fd").
+// Eq. 5: tangential test force of the spring and the dashpot.
+inline Vec3 test_force(const ContactParams &p, const Vec3 &spring, const Vec3 &vt)
+{
+  return -1.0 * (p.kt * spring + p.gammat * vt);
+}
+
+// The Coulomb limit of a state: mus |f_n| when static (1), mud |f_n| when
+// sliding (2): sliding lasts while |f_o| > mud |f_n|, after which the static
+// limit applies again (stick-slip).  The limits use |f_n|.
+inline double coulomb_limit(const ContactParams &p, double sliding, double normal_force_abs)
+{
+  return (sliding != 0.0 ? p.mud : p.mus) * normal_force_abs;
+}
+
+// Eqs. 7, 8, the sliding case: f_t = mud |f_n| t with t = f_o/|f_o|, and the
+// spring that gives back exactly that force in eq. 5 (none when kt = 0).
+inline void slide(const ContactParams &p, const Vec3 &test, double test2, const Vec3 &vt,
+                  double normal_force_abs, Vec3 &force, Vec3 &spring)
+{
+  const double fd = p.mud * normal_force_abs;
+  const Vec3 t = (1.0 / std::sqrt(test2)) * test;
+  force = fd * t;                                                        // eq. 8
+  spring = p.kt > 0.0 ? (-1.0 / p.kt) * (fd * t + p.gammat * vt) : Vec3{0.0, 0.0, 0.0};    // eq. 7
+}
+
+// Eqs. 5, 7, 8 together, for the spring at the time of the force (rotated by
+// eq. 2, incremented by eq. 6).  A static contact keeps its spring; a sliding
+// one gets eq. 7's, which returns exactly mud |f_n| from eq. 5, so the next
+// step's increment decides: a driven contact keeps sliding, one whose drive
+// turns back re-sticks at once.
 inline TangentialResult tangential_force(const ContactParams &p, const TangentialState &now,
                                          const Vec3 &vt, double normal_force_abs)
 {
-  const Vec3 test = -1.0 * (p.kt * now.spring + p.gammat * vt);    // eq. 5
+  const Vec3 test = test_force(p, now.spring, vt);
   const double test2 = norm2(test);
-  // static state has the limit mus |f_n|; sliding stays while |f_o| > mud |f_n|
-  const double limit = (now.sliding ? p.mud : p.mus) * normal_force_abs;
-  if (test2 <= limit * limit) return {test, {now.spring, false}};    // case (1)
-  const double fd = p.mud * normal_force_abs;                        // case (2)
-  const Vec3 t = (1.0 / std::sqrt(test2)) * test;
-  const Vec3 spring = p.kt > 0.0 ? (-1.0 / p.kt) * (fd * t + p.gammat * vt)    // eq. 7
-                                 : Vec3{0.0, 0.0, 0.0};
-  return {fd * t, {spring, true}};                                   // eq. 8
+  const double limit = coulomb_limit(p, now.sliding, normal_force_abs);
+  if (test2 <= limit * limit) return {test, {now.spring, 0.0}};    // case (1)
+  TangentialResult out;
+  slide(p, test, test2, vt, normal_force_abs, out.force, out.next.spring);    // case (2)
+  out.next.sliding = 1.0;
+  return out;
 }
 
 // One step for an integrator that evaluates forces at time t with the

@@ -543,10 +543,10 @@ double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, do
         h = &fix_history->firstvalue[i][size_history * jj];
         break;
       }
-    TangentialState state = {{0.0, 0.0, 0.0}, false};
+    TangentialState state = {{0.0, 0.0, 0.0}, 0.0};
     if (h) {
       if (model == SPRING_FRICTION) state.spring = granwave::rotate_spring({h[0], h[1], h[2]}, n);
-      state.sliding = h[size_history - 1] != 0.0;
+      state.sliding = h[size_history - 1];
     }
     double **omega = atom->omega;
     const Vec3 vt = granwave::tangential_velocity(
@@ -559,7 +559,7 @@ double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, do
     svector[3] = res.force.y;
     svector[4] = res.force.z;
     svector[5] = sqrt(granwave::norm2(res.force));
-    svector[6] = state.sliding ? 1.0 : 0.0;
+    svector[6] = state.sliding;
     energy += 0.5 * p.kt * granwave::norm2(state.spring);
   }
   return energy;

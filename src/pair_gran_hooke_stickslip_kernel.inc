@@ -89,29 +89,34 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
         double *h = &allhistory[stride * jj];
         // eqs. 3-4; n x (a_i w_i + a_j w_j) is already tangential
         const Vec3 vt = (vrel - vn * n) + granwave::cross(n, radi * omega[i] + radj * omega[j]);
-        TangentialState state;
+        // the law of tangential_force_half_step(), in scalars the compiler keeps in registers
+        Vec3 spring = {0.0, 0.0, 0.0};
         if (MODEL == SPRING_FRICTION)
-          state.spring = granwave::rotate_spring({h[0], h[1], h[2]}, n);    // eq. 2
-        else
-          state.spring = {0.0, 0.0, 0.0};
-        state.sliding = h[stride - 1] != 0.0;
-        const granwave::TangentialResult res =
-            granwave::tangential_force_half_step(p, state, vt, fabs(fn),
-                                                 dt_step);    // eqs. 5-8
+          spring = granwave::rotate_spring({h[0], h[1], h[2]}, n) + dt_step * vt;    // eqs. 2, 6
+        const double fn_abs = fabs(fn);
+        const Vec3 test = granwave::test_force(p, spring, vt);    // eq. 5
+        const double test2 = granwave::norm2(test);
+        const double limit = granwave::coulomb_limit(p, h[stride - 1], fn_abs);
+        Vec3 ft = test;
+        double sliding = 0.0;
+        if (__builtin_expect(test2 > limit * limit, 0)) {
+          granwave::slide(p, test, test2, vt, fn_abs, ft, spring);    // eqs. 7, 8
+          sliding = 1.0;
+        }
         if (history_update) {
           if (MODEL == SPRING_FRICTION) {
-            h[0] = res.next.spring.x;
-            h[1] = res.next.spring.y;
-            h[2] = res.next.spring.z;
+            h[0] = spring.x;
+            h[1] = spring.y;
+            h[2] = spring.z;
           }
-          h[stride - 1] = res.next.sliding ? 1.0 : 0.0;
+          h[stride - 1] = sliding;
         }
         if (EVFLAG && MODEL == SPRING_FRICTION)
-          espring = 0.5 * p.kt * granwave::norm2(res.next.spring);    // the spring at t
-        fpair = fpair + res.force;
+          espring = 0.5 * p.kt * granwave::norm2(spring);    // the spring at t
+        fpair = fpair + ft;
 
         // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
-        const Vec3 nxf = granwave::cross(n, res.force);
+        const Vec3 nxf = granwave::cross(n, ft);
         txi -= radi * nxf.x;
         tyi -= radi * nxf.y;
         tzi -= radi * nxf.z;

@@ -119,7 +119,7 @@ TEST(TangentialForce, StickSlipHysteresis)
   // |f_o| > mud fn, re-stick once |f_o| <= mud fn with the limit mus fn again.
   const ContactParams p = params(1e4, 0.0, 0.5, 0.3);
   const double fn = 2.0;
-  auto at = [&](double spring_force, bool sliding) {
+  auto at = [&](double spring_force, double sliding) {
     TangentialState st = {{-spring_force / p.kt, 0, 0}, sliding};
     return tangential_force(p, st, {0, 0, 0}, fn);
   };
