@@ -19,3 +19,20 @@ bench_env() {
   echo "[granwave bench] plugin from a clean export of HEAD $sha in $src" >&2
   bash "$src/tools/build.sh" "$which" | tail -n1
 }
+
+# bench_exec SCRIPT.py [--lammps new|old] [ARGS...]: run one bench script against one LAMMPS
+bench_exec() {
+  local script=$1 which=new envfile
+  shift
+  local args=()
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --lammps) which=$2; shift 2 ;;
+      *) args+=("$1"); shift ;;
+    esac
+  done
+  envfile=$(bench_env "$which")
+  # shellcheck disable=SC1090
+  source "$envfile"
+  exec "$GRANWAVE_VENV/bin/python" "$script" --env "$which=$envfile" "${args[@]}"
+}
