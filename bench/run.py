@@ -24,6 +24,7 @@ the BENCH-TABLES markers; the hand-written text around them is kept).
 from __future__ import annotations
 
 import argparse
+import os
 import hashlib
 import csv
 import json
@@ -282,7 +283,7 @@ def main(argv=None):
     except OSError:
         pass
     meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "host": platform.node(), "cpu": cpu,
-            "repeats": repeats, "git": git_at_start, "argv": sys.argv[1:],
+            "repeats": repeats, "git": git_at_start, "argv": [a.replace(os.path.expanduser("~"), "~") for a in sys.argv[1:]],
             "plugins": {e.name: {"path": e.plugin, "sha1": hashlib.sha1(Path(e.plugin).read_bytes()).hexdigest()[:12]}
                         for e in envs}}
     rows = summarise(records)
