@@ -121,3 +121,11 @@ def test_valid_input_runs(tmp_path):
 
     out = run_lammps(two_sphere_script(X2, coeffs=GOOD) + "\nrun 10\n", tmp_path)
     assert "gran/hooke/stickslip: model friction with tangential spring" in out
+
+
+def test_coincident_particles_stop_with_a_clear_error(tmp_path):
+    """Two particles at the same position have no contact normal (eq. 1 divides by
+    |r_i - r_j|): the run stops naming both atoms instead of producing NaN."""
+    from conftest import lammps_error, two_sphere_script
+    line = lammps_error(two_sphere_script(0.0) + "run 1\n", tmp_path)
+    assert "particles 1 and 2 are at the same position" in line
