@@ -275,10 +275,23 @@ double PairGranwaveHookeStickslip::init_one(int i, int j)
    only an unstable integration produces (issue 5, section 3).
 ------------------------------------------------------------------------- */
 
+// error->one on one rank; flush the message before the abort that follows,
+// which LAMMPS 29 Sep 2021 with exceptions does not do (piped output was lost)
+void PairGranwaveHookeStickslip::error_one(const std::string &mesg)
+{
+  try {
+    error->one(FLERR, mesg);
+  } catch (...) {
+    if (screen) fflush(screen);
+    if (logfile) fflush(logfile);
+    throw;
+  }
+}
+
 void PairGranwaveHookeStickslip::coincident(int i, int j)
 {
-  error->one(FLERR, "{}: particles {} and {} are at the same position", STYLE, atom->tag[i],
-             atom->tag[j]);
+  error_one(fmt::format("{}: particles {} and {} are at the same position", STYLE, atom->tag[i],
+                        atom->tag[j]));
 }
 
 void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
@@ -288,11 +301,11 @@ void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
       ? fmt::format("timestep dt = {:.6g} = {:.4g} x the critical time step estimate 2/omega_max = {:.6g} "
                     "of the setup contacts", dt, dt / dtcrit_estimate, dtcrit_estimate)
       : fmt::format("timestep dt = {:.6g} (no critical time step estimate: no contacts at setup)", dt);
-  error->one(FLERR,
-             "{}: particles {} and {} overlap by {:.4g} = {:.3g} of the smaller radius at step {}: the "
-             "integration went unstable. Likely cause: the {}; velocity Verlet needs dt < 2/omega_max "
-             "(reduce the timestep; friction lowers the limit through the rotations)",
-             STYLE, atom->tag[i], atom->tag[j], overlap, overlap / MIN(radi, radj), update->ntimestep, why);
+  error_one(fmt::format(
+      "{}: particles {} and {} overlap by {:.4g} = {:.3g} of the smaller radius at step {}: the "
+      "integration went unstable. Likely cause: the {}; velocity Verlet needs dt < 2/omega_max "
+      "(reduce the timestep; friction lowers the limit through the rotations)",
+      STYLE, atom->tag[i], atom->tag[j], overlap, overlap / MIN(radi, radj), update->ntimestep, why));
 }
 
 void PairGranwaveHookeStickslip::reset_dt()

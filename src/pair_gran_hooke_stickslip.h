@@ -9,6 +9,7 @@
 #include "contact_law.h"
 #include "pair.h"
 
+#include <string>
 #include <vector>
 
 // A second force loop for CPUs with AVX2 and FMA (GCC on x86-64), chosen at run time.
@@ -76,6 +77,7 @@ class PairGranwaveHookeStickslip : public Pair {
   GRANWAVE_TARGET_AVX2 void eval_v3();    // AVX2 + FMA, chosen at run time
   void report_timescales();
   double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none
+  void error_one(const std::string &);
   __attribute__((noinline, cold)) void coincident(int, int);
   __attribute__((noinline, cold)) void unstable_contact(int, int, double);
   void parse_coeffs(int, char **, granwave::ContactParams &);

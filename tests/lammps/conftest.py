@@ -100,7 +100,12 @@ def run_lammps(script, workdir, nprocs=1, variables=None, timeout=600, check=Tru
 def lammps_error(script, workdir, **kw):
     """Run a script that must fail; return LAMMPS' error line."""
     out = run_lammps(script, workdir, check=False, **kw)
-    lines = [l for l in out.splitlines() if "ERROR" in l]
+    log = Path(workdir) / "log.lammps"
+    if log.exists():    # an MPI_Abort (error->one) can lose the unflushed screen output
+        out += "\n" + log.read_text(errors="replace")
+    # LAMMPS' own line ("ERROR: ..." or "ERROR on proc N: ..."), not MPI's abort chatter
+    lines = [l for l in out.splitlines() if l.startswith("ERROR")]
+    lines = lines or [l for l in out.splitlines() if "ERROR" in l]
     assert lines, f"expected a LAMMPS error, got:\n{out[-2000:]}"
     return lines[0]
 
