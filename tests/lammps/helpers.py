@@ -156,3 +156,28 @@ def fcc_positions(cells, spacing):
     x = ((grid[:, None, :] + basis[None, :, :]).reshape(-1, 3) + 0.25) * side
     box = [(0.0, float(c * side)) for c in cells]
     return x, box
+
+
+def fcc_block_script(coeffs, eps=1e-3, radius=None, density=None):
+    """Input lines of a fully periodic cubic FCC block (2x2x2 cells, 32 spheres)
+    whose 12 neighbours touch at the contact distance d (1 - eps), with
+    pair_style gran/hooke/stickslip and the given pair_coeff arguments."""
+    from conftest import DENSITY, RADIUS
+    radius = RADIUS if radius is None else radius
+    density = DENSITY if density is None else density
+    return f"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p p
+comm_modify vel yes
+lattice custom {math.sqrt(2) * 2 * radius * (1 - eps)!r} a1 1 0 0 a2 0 1 0 a3 0 0 1 &
+    basis 0 0 0 basis 0.5 0.5 0 basis 0.5 0 0.5 basis 0 0.5 0.5
+region box block 0 2 0 2 0 2
+create_box 1 box
+create_atoms 1 box
+set atom * diameter {2 * radius} density {density}
+pair_style gran/hooke/stickslip
+pair_coeff * * {coeffs}
+neighbor {0.2 * radius} bin
+"""

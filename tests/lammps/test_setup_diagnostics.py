@@ -21,7 +21,7 @@ import pytest
 
 from conftest import (DENSITY, KN, MASS, PLUGIN, RADIUS, lammps_version, run_lammps,
                       two_sphere_script)
-from helpers import fcc_positions, read_dump, write_sphere_data
+from helpers import fcc_block_script, fcc_positions, read_dump, write_sphere_data
 
 GAMMA0 = 0.1    # kg/s, the paper's gamma0 (section 3.2)
 
@@ -78,26 +78,11 @@ def test_setup_reports_contact_duration_and_restitution(tmp_path, radius2):
 
 
 def fcc_script(dt, coeffs=f"kn {KN}"):
-    return f"""
-units si
-atom_style sphere
-atom_modify map array
-boundary p p p
-comm_modify vel yes
-lattice custom {math.sqrt(2) * 2 * RADIUS * (1 - 1e-3)!r} a1 1 0 0 a2 0 1 0 a3 0 0 1 &
-    basis 0 0 0 basis 0.5 0.5 0 basis 0.5 0 0.5 basis 0 0.5 0.5
-region box block 0 2 0 2 0 2
-create_box 1 box
-create_atoms 1 box
-set atom * diameter {2 * RADIUS} density {DENSITY}
-pair_style gran/hooke/stickslip
-pair_coeff * * {coeffs}
-neighbor {0.2 * RADIUS} bin
+    return fcc_block_script(coeffs) + f"""
 fix integrate all nve/sphere
 timestep {dt!r}
 run 0
 """
-
 
 ESTIMATE = (r"critical time step estimate 2/omega_max = (\S+) \(omega_max\^2: translation (\S+), "
             r"rotation (\S+), single contact (\S+)\)")

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from conftest import DENSITY, KN, MASS, RADIUS
-from helpers import read_dump
+from helpers import fcc_block_script, read_dump
 
 
 def test_rigid_rotation_keeps_spring_length(lmp, tmp_path):
@@ -112,21 +112,7 @@ def fcc_energy_run(dt, duration, tmp_path):
     # the error oscillates at the contact frequencies (periods of ~30-60 steps at
     # dt = 4e-7 s): sample it every 10 steps (20 at dt/2) to catch its maxima
     samples = 1000
-    script = f"""
-units si
-atom_style sphere
-atom_modify map array
-boundary p p p
-comm_modify vel yes
-lattice custom {math.sqrt(2) * 2 * RADIUS * (1 - eps)!r} a1 1 0 0 a2 0 1 0 a3 0 0 1 &
-    basis 0 0 0 basis 0.5 0.5 0 basis 0.5 0 0.5 basis 0 0.5 0.5
-region box block 0 2 0 2 0 2
-create_box 1 box
-create_atoms 1 box
-set atom * diameter {2 * RADIUS} density {DENSITY}
-pair_style gran/hooke/stickslip
-pair_coeff * * kn {KN} gamman 0 kt {kt!r} gammat 0 mus 0.5 mud 0.5
-neighbor {0.2 * RADIUS} bin
+    script = fcc_block_script(f"kn {KN} gamman 0 kt {kt!r} gammat 0 mus 0.5 mud 0.5", eps=eps) + f"""
 velocity all create 1 4928459 dist gaussian mom yes rot no loop geom
 fix integrate all nve/sphere
 timestep {dt}
