@@ -17,6 +17,19 @@ _PAPER_RHO0 = 2000.0  # kg/m^3
 _PAPER_K = 1e5        # N/m
 
 
+
+def _save_plot(path: str, draw, figsize=None) -> None:
+    """Draw into a new Axes with draw(ax) and write the figure to path (Agg, no window)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=figsize)
+    draw(ax)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
 def _columns_arg(text: Optional[str]) -> Optional[Dict[str, Union[int, str]]]:
     """Parse --columns: a JSON object or a path to a JSON file."""
     if text is None:
@@ -194,16 +207,9 @@ def _cmd_dispersion(args) -> int:
     print(f"V(k->0)          {fit.velocity:.8g} m/s")
     print(f"rms residual     {fit.rms:.4g} 1/s")
     if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(6, 4.5))
-        spec.plot(ax=ax, ridge_omega=np.where(spec.k > 0, om, np.nan), fit=fit,
-                  omega_range=(0, min(1.3 * fit.omega0, float(spec.omega[-1]))))
-        fig.savefig(args.plot, dpi=120, bbox_inches="tight")
-        plt.close(fig)
+        _save_plot(args.plot, lambda ax: spec.plot(
+            ax=ax, ridge_omega=np.where(spec.k > 0, om, np.nan), fit=fit,
+            omega_range=(0, min(1.3 * fit.omega0, float(spec.omega[-1])))), figsize=(6, 4.5))
         print(args.plot)
     return 0
 
@@ -229,15 +235,7 @@ def _cmd_speed(args) -> int:
     for zz, vv in zip(prof.z, prof.speed):
         print(f"{zz:<16.8g} {vv:.6g}")
     if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots()
-        prof.plot(ax=ax, l0=l0)
-        fig.savefig(args.plot, dpi=120, bbox_inches="tight")
-        plt.close(fig)
+        _save_plot(args.plot, lambda ax: prof.plot(ax=ax, l0=l0))
         print(args.plot)
     return 0
 
@@ -310,15 +308,7 @@ def _cmd_lattice(args) -> int:
         num = lat.omega_max_numeric(args.kn, args.kt, m, args.a, progress=_progress(args))
         print(f"omega_max numeric (12^3 mesh) = {num:.8g} 1/s")
     if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots()
-        br.plot(ax=ax, k_axis=k)
-        fig.savefig(args.plot, dpi=120, bbox_inches="tight")
-        plt.close(fig)
+        _save_plot(args.plot, lambda ax: br.plot(ax=ax, k_axis=k))
         print(args.plot)
     return 0
 

@@ -112,8 +112,12 @@ def test_dispersion_and_speed_commands(p_run, capsys, tmp_path):
     assert cli.main(["--no-progress", "dispersion", str(p_run), "--plot", str(png)]) == 0
     out = capsys.readouterr().out
     assert "omega0" in out and png.stat().st_size > 0
-    assert cli.main(["--no-progress", "speed", str(p_run)]) == 0
-    assert "V1 (linear fit)" in capsys.readouterr().out
+    speed_png = tmp_path / "speed.png"
+    assert cli.main(["--no-progress", "speed", str(p_run), "--plot", str(speed_png)]) == 0
+    assert "V1 (linear fit)" in capsys.readouterr().out and speed_png.stat().st_size > 0
+    lattice_png = tmp_path / "lattice.png"
+    assert cli.main(["--no-progress", "lattice", "--plot", str(lattice_png)]) == 0
+    assert "dt_crit" in capsys.readouterr().out and lattice_png.stat().st_size > 0
 
 
 def test_lattice_command(capsys):
