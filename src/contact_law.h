@@ -62,16 +62,16 @@ inline Vec3 rotate_spring(const Vec3 &spring, const Vec3 &n)
   const double s = dot(n, spring);
   const Vec3 proj = spring - s * n;
   const double s2 = s * s;
-  if (s2 <= 1e-6 * len2) {
-    // sqrt(len2/|proj|^2) = (1 - c)^(-1/2) = 1 + c/2 + 3c^2/8 + O(c^3), c = s^2/len2 <= 1e-6:
-    // the neglected 5c^3/16 < 1e-18 is below double precision (no sqrt, no division by |proj|)
-    if (len2 == 0.0) return spring;
-    const double c = s2 * (1.0 / len2);    // 1/len2 does not wait for n
-    return (1.0 + c * (0.5 + 0.375 * c)) * proj;
-  }
+  // Branch-free, so that a loop over contacts vectorises; each scale is computed
+  // with guarded operands and only the one that applies is kept.
+  // Small tilt: sqrt(len2/|proj|^2) = (1 - c)^(-1/2) = 1 + c/2 + 3c^2/8 + O(c^3),
+  // c = s^2/len2 <= 1e-6: the neglected 5c^3/16 < 1e-18 is below double precision.
+  const double c = s2 * (1.0 / (len2 > 0.0 ? len2 : 1.0));    // len2 = 0: proj = 0
+  const double series = 1.0 + c * (0.5 + 0.375 * c);
   const double proj2 = norm2(proj);
-  if (proj2 <= 1e-24 * len2) return {0.0, 0.0, 0.0};
-  return std::sqrt(len2 / proj2) * proj;
+  const double exact = std::sqrt(len2 / (proj2 > 0.0 ? proj2 : 1.0));
+  const double scale = s2 <= 1e-6 * len2 ? series : (proj2 <= 1e-24 * len2 ? 0.0 : exact);
+  return scale * proj;
 }
 
 // Eq. 4 then eq. 3: relative surface velocity at the contact and its tangential part.
@@ -139,6 +139,73 @@ inline TangentialResult tangential_force_half_step(const ContactParams &p,
                                                    double normal_force_abs, double dt)
 {
   return tangential_force(p, {stored.spring + dt * vt, stored.sliding}, vt, normal_force_abs);
+}
+
+// A batch of contacts in structure-of-arrays form, for evaluating the law of
+// tangential_force_half_step() over many contacts in one vectorised loop.
+template <int N> struct ContactBatch {
+  // in: branch x_i - x_j, a_i + a_j, v_i - v_j, w = a_i omega_i + a_j omega_j
+  alignas(64) double dx[N], dy[N], dz[N], radsum[N];
+  alignas(64) double vx[N], vy[N], vz[N], wx[N], wy[N], wz[N];
+  // in: stored spring and state; out: spring at t and state for the next step
+  alignas(64) double sx[N], sy[N], sz[N], sliding[N];
+  // out: overlap, total force on i (eq. 1 + eq. 5 or 8), n x f_t (torques, eq. 4)
+  alignas(64) double overlap[N], fx[N], fy[N], fz[N], tx[N], ty[N], tz[N];
+};
+
+// Eqs. 1-8 for contacts [0, count) of a batch, one set of coefficients, with
+// the half-step order of tangential_force_half_step(); spring = false: kt = 0,
+// no spring (the dashpot law).  Both Coulomb cases are computed and one kept.
+// Inlined always, so that it is compiled for the instruction set of its caller.
+#if defined(__GNUC__)
+#define GRANWAVE_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define GRANWAVE_ALWAYS_INLINE inline
+#endif
+template <bool SPRING, int N>
+GRANWAVE_ALWAYS_INLINE void batch_force(const ContactParams &law, ContactBatch<N> &b, int count, double dt)
+{
+  const ContactParams p = law;    // a local copy: its fields stay in registers
+  // vectorised by GCC -O3 with -fno-trapping-math (the guarded operands above
+  // make the unused case harmless, so it may be computed for every contact)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC ivdep
+#endif
+  for (int k = 0; k < count; k++) {
+    const double rsq = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
+    const double rsqinv = 1.0 / rsq;
+    const double r = std::sqrt(rsq);
+    const double rinv = r * rsqinv;
+    const Vec3 n = {b.dx[k] * rinv, b.dy[k] * rinv, b.dz[k] * rinv};
+    const double overlap = b.radsum[k] - r;
+    const Vec3 vrel = {b.vx[k], b.vy[k], b.vz[k]};
+    const double vn = dot(vrel, n);
+    const double fn = normal_force(p, overlap, -vn);    // eq. 1
+    const Vec3 vt = (vrel - vn * n) + cross(n, {b.wx[k], b.wy[k], b.wz[k]});    // eqs. 3-4
+    const Vec3 spring = SPRING ? rotate_spring({b.sx[k], b.sy[k], b.sz[k]}, n) + dt * vt
+                               : Vec3{0.0, 0.0, 0.0};    // eqs. 2, 6
+    const double fn_abs = std::fabs(fn);
+    const Vec3 test = test_force(p, spring, vt);    // eq. 5
+    const double test2 = norm2(test);
+    const double limit = coulomb_limit(p, b.sliding[k], fn_abs);
+    const bool sliding = test2 > limit * limit;
+    Vec3 fslide, sslide;
+    slide(p, test, sliding ? test2 : 1.0, vt, fn_abs, fslide, sslide);    // eqs. 7, 8
+    const Vec3 ft = {sliding ? fslide.x : test.x, sliding ? fslide.y : test.y,
+                     sliding ? fslide.z : test.z};
+    b.overlap[k] = overlap;
+    b.fx[k] = fn * n.x + ft.x;
+    b.fy[k] = fn * n.y + ft.y;
+    b.fz[k] = fn * n.z + ft.z;
+    const Vec3 nxf = cross(n, ft);
+    b.tx[k] = nxf.x;
+    b.ty[k] = nxf.y;
+    b.tz[k] = nxf.z;
+    b.sx[k] = sliding ? sslide.x : spring.x;
+    b.sy[k] = sliding ? sslide.y : spring.y;
+    b.sz[k] = sliding ? sslide.z : spring.z;
+    b.sliding[k] = sliding ? 1.0 : 0.0;
+  }
 }
 
 // Two-particle contact duration and restitution (paper section 2.1).

@@ -321,13 +321,21 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   const int newton = force->newton_pair;
 
   const int onetype = atom_ntypes == 1;
-#define GW_DISPATCH_ISA(E, M)                                                  \
-  if (evflag) {                                                                \
-    if (newton) E<M, 1, 1, 0>(); else E<M, 0, 1, 0>();                        \
-  } else if (onetype) {                                                        \
-    if (newton) E<M, 1, 0, 1>(); else E<M, 0, 0, 1>();                        \
+  // per-atom virial only (compute stress/layer, stress/atom): tallied inside the loop
+  const int vatom_only = evflag && vflag_atom && !eflag_either && !vflag_global && !cvflag_atom;
+#define GW_DISPATCH_TYPES(E, M, T)                                             \
+  if (onetype) {                                                               \
+    if (newton) E<M, 1, T, 1>(); else E<M, 0, T, 1>();                        \
   } else {                                                                     \
-    if (newton) E<M, 1, 0, 0>(); else E<M, 0, 0, 0>();                        \
+    if (newton) E<M, 1, T, 0>(); else E<M, 0, T, 0>();                        \
+  }
+#define GW_DISPATCH_ISA(E, M)                                                  \
+  if (!evflag) {                                                               \
+    GW_DISPATCH_TYPES(E, M, EV_NONE)                                           \
+  } else if (vatom_only) {                                                     \
+    GW_DISPATCH_TYPES(E, M, EV_VATOM)                                          \
+  } else {                                                                     \
+    GW_DISPATCH_TYPES(E, M, EV_GENERIC)                                        \
   }
 #if GRANWAVE_X86_64_V3
 #define GW_DISPATCH(M)                                                         \
@@ -348,6 +356,7 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   }
 #undef GW_DISPATCH
 #undef GW_DISPATCH_ISA
+#undef GW_DISPATCH_TYPES
 
   if (update->setupflag && dt != reported_dt) report_timescales();
 }
@@ -355,15 +364,19 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
 // The force loop, compiled for baseline x86-64 and, where the compiler can,
 // for CPUs with AVX2 and FMA, chosen at run time.
 #define GW_EVAL eval
+#define GW_BATCH eval_batch
 #define GW_TARGET
 #include "pair_gran_hooke_stickslip_kernel.inc"
 #undef GW_EVAL
+#undef GW_BATCH
 #undef GW_TARGET
 #if GRANWAVE_X86_64_V3
 #define GW_EVAL eval_v3
+#define GW_BATCH eval_batch_v3
 #define GW_TARGET GRANWAVE_TARGET_AVX2
 #include "pair_gran_hooke_stickslip_kernel.inc"
 #undef GW_EVAL
+#undef GW_BATCH
 #undef GW_TARGET
 #endif
 

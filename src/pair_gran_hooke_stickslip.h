@@ -53,6 +53,8 @@ class PairGranwaveHookeStickslip : public Pair {
 
   // Model chosen from the coefficients: what the scene needs, no more.
   enum Model { FRICTIONLESS = 0, DASHPOT_FRICTION = 1, SPRING_FRICTION = 2 };
+  // What a force pass tallies besides forces and torques.
+  enum Tally { EV_NONE = 0, EV_GENERIC = 1, EV_VATOM = 2 };
 
  protected:
   std::vector<granwave::ContactParams> coeffs;    // (ntypes+1)^2, symmetric after init_one
@@ -75,6 +77,8 @@ class PairGranwaveHookeStickslip : public Pair {
   template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> void eval();
   template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE>
   GRANWAVE_TARGET_AVX2 void eval_v3();    // AVX2 + FMA, chosen at run time
+  template <int MODEL, int NEWTON, int EVFLAG> void eval_batch();    // frictional, one type
+  template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX2 void eval_batch_v3();
   void report_timescales();
   double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none
   void error_one(const std::string &);

@@ -8,11 +8,17 @@
    FRICTIONLESS: eq. 1 only, no history, no rotations.
    DASHPOT_FRICTION: eqs. 3-8 with kt = 0, history = stick/slip state.
    SPRING_FRICTION: eqs. 1-8, history = spring xi (3) + state.
+   EVFLAG: EV_NONE, EV_GENERIC (Pair::ev_tally_xyz) or EV_VATOM (only the
+   per-atom virial, as compute stress/layer asks: tallied inline).
 ------------------------------------------------------------------------- */
 
 template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL()
 {
   if (list->inum == 0) return;
+  if constexpr (MODEL != FRICTIONLESS && ONETYPE && EVFLAG != EV_GENERIC) {
+    GW_BATCH<MODEL, NEWTON, EVFLAG>();    // the vectorised frictional law
+    return;
+  }
   // LAMMPS stores per-atom 3-vectors contiguously: index them directly
   const Vec3 *_noalias const x = reinterpret_cast<const Vec3 *>(atom->x[0]);
   const Vec3 *_noalias const v = reinterpret_cast<const Vec3 *>(atom->v[0]);
@@ -30,6 +36,7 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
   const int stride = size_history;
   const double dt_step = history_update ? dt : 0.0;    // setup: no increment
   const int energy = eflag_either;
+  double (*const vatom_)[6] = EVFLAG == EV_VATOM ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -50,6 +57,7 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
     double *allhistory = MODEL ? firsthistory[i] : nullptr;
     double fxi = 0.0, fyi = 0.0, fzi = 0.0;
     double txi = 0.0, tyi = 0.0, tzi = 0.0;
+    double vi[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};    // EV_VATOM: 2 x virial of atom i
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -111,7 +119,7 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
           }
           h[stride - 1] = sliding;
         }
-        if (EVFLAG && MODEL == SPRING_FRICTION)
+        if (EVFLAG == EV_GENERIC && MODEL == SPRING_FRICTION)
           espring = 0.5 * p.kt * granwave::norm2(spring);    // the spring at t
         fpair = fpair + ft;
 
@@ -135,7 +143,14 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
         f[j].y -= fpair.y;
         f[j].z -= fpair.z;
       }
-      if (EVFLAG) {
+      if (EVFLAG == EV_VATOM) {
+        // the pair virial r_ij (x) f_ij, half to each atom (as Pair::ev_tally_xyz)
+        const double w[6] = {delx * fpair.x, dely * fpair.y, delz * fpair.z,
+                             delx * fpair.y, delx * fpair.z, dely * fpair.z};
+        for (int m = 0; m < 6; m++) vi[m] += w[m];
+        if (NEWTON || j < nlocal)
+          for (int m = 0; m < 6; m++) vatom_[j][m] += 0.5 * w[m];
+      } else if (EVFLAG == EV_GENERIC) {
         const double evdwl = energy ? 0.5 * p.kn * overlap * overlap + espring : 0.0;
         ev_tally_xyz(i, j, nlocal, NEWTON, evdwl, 0.0, fpair.x, fpair.y, fpair.z, delx, dely, delz);
       }
@@ -148,5 +163,155 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
       torque[i].y += tyi;
       torque[i].z += tzi;
     }
+    if (EVFLAG == EV_VATOM)
+      for (int m = 0; m < 6; m++) vatom_[i][m] += 0.5 * vi[m];
   }
+}
+
+/* ----------------------------------------------------------------------
+   The frictional laws for one atom type in batches: gather the inputs of up
+   to BATCH contacts (whole neighbour lists) into arrays, evaluate eqs. 1-8
+   over them in one vectorised loop (granwave::batch_force), then scatter the
+   forces, torques and history.  Same results as GW_EVAL to round-off.
+------------------------------------------------------------------------- */
+
+template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH()
+{
+  constexpr int BATCH = 64;
+  granwave::ContactBatch<BATCH> b;
+  int bi[BATCH], bj[BATCH];
+  double *bh[BATCH];    // history of each contact
+
+  const Vec3 *_noalias const x = reinterpret_cast<const Vec3 *>(atom->x[0]);
+  const Vec3 *_noalias const v = reinterpret_cast<const Vec3 *>(atom->v[0]);
+  Vec3 *_noalias const f = reinterpret_cast<Vec3 *>(atom->f[0]);
+  const Vec3 *_noalias const omega = reinterpret_cast<const Vec3 *>(atom->omega[0]);
+  Vec3 *_noalias const torque = reinterpret_cast<Vec3 *>(atom->torque[0]);
+  double (*const vatom_)[6] = EVFLAG == EV_VATOM ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
+  const ContactParams law1 = coeffs[1 * (atom_ntypes + 1) + 1];
+  const double *radius = atom->radius;
+  const int nlocal = atom->nlocal;
+  const int history_update = (update->setupflag == 0);
+  const int stride = size_history;
+  const double dt_step = history_update ? dt : 0.0;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  int **firsttouch = fix_history->firstflag;
+  double **firsthistory = fix_history->firstvalue;
+
+  int count = 0;
+  // inlined: a lambda does not inherit GW_TARGET
+  auto flush = [&]() __attribute__((always_inline)) {
+    granwave::batch_force<MODEL == SPRING_FRICTION>(law1, b, count, dt_step);
+    // scatter; consecutive contacts of one atom i are summed first, as in GW_EVAL
+    int k = 0;
+    while (k < count) {
+      const int i = bi[k];
+      const double radi = radius[i];
+      double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+      double vi[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+      for (; k < count && bi[k] == i; k++) {
+        const int j = bj[k];
+        const double radj = radius[j];
+        if (__builtin_expect(b.overlap[k] > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
+          unstable_contact(i, j, b.overlap[k]);
+        if (history_update) {
+          double *h = bh[k];
+          if (MODEL == SPRING_FRICTION) {
+            h[0] = b.sx[k];
+            h[1] = b.sy[k];
+            h[2] = b.sz[k];
+          }
+          h[stride - 1] = b.sliding[k];
+        }
+        fxi += b.fx[k];
+        fyi += b.fy[k];
+        fzi += b.fz[k];
+        // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
+        txi -= radi * b.tx[k];
+        tyi -= radi * b.ty[k];
+        tzi -= radi * b.tz[k];
+        if (NEWTON || j < nlocal) {
+          f[j].x -= b.fx[k];
+          f[j].y -= b.fy[k];
+          f[j].z -= b.fz[k];
+          torque[j].x -= radj * b.tx[k];
+          torque[j].y -= radj * b.ty[k];
+          torque[j].z -= radj * b.tz[k];
+        }
+        if (EVFLAG == EV_VATOM) {
+          const double w[6] = {b.dx[k] * b.fx[k], b.dy[k] * b.fy[k], b.dz[k] * b.fz[k],
+                               b.dx[k] * b.fy[k], b.dx[k] * b.fz[k], b.dy[k] * b.fz[k]};
+          for (int m = 0; m < 6; m++) vi[m] += w[m];
+          if (NEWTON || j < nlocal)
+            for (int m = 0; m < 6; m++) vatom_[j][m] += 0.5 * w[m];
+        }
+      }
+      f[i].x += fxi;
+      f[i].y += fyi;
+      f[i].z += fzi;
+      torque[i].x += txi;
+      torque[i].y += tyi;
+      torque[i].z += tzi;
+      if (EVFLAG == EV_VATOM)
+        for (int m = 0; m < 6; m++) vatom_[i][m] += 0.5 * vi[m];
+    }
+    count = 0;
+  };
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi = x[i].x, yi = x[i].y, zi = x[i].z;
+    const double radi = radius[i];
+    const Vec3 vi = v[i];
+    const Vec3 wi = radi * omega[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    int *touch = firsttouch[i];
+    double *allhistory = firsthistory[i];
+    if (count + jnum > BATCH && count > 0) flush();    // keep an atom's contacts together
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double delx = xi - x[j].x;
+      const double dely = yi - x[j].y;
+      const double delz = zi - x[j].z;
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double radj = radius[j];
+      const double radsum = radi + radj;
+      double *h = &allhistory[stride * jj];
+      if (rsq >= radsum * radsum) {
+        touch[jj] = 0;
+        for (int m = 0; m < stride; m++) h[m] = 0.0;
+        continue;
+      }
+      if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
+      touch[jj] = 1;
+      if (count == BATCH) flush();    // only for atoms with more than BATCH neighbours
+      const int k = count++;
+      b.dx[k] = delx;
+      b.dy[k] = dely;
+      b.dz[k] = delz;
+      b.radsum[k] = radsum;
+      b.vx[k] = vi.x - v[j].x;
+      b.vy[k] = vi.y - v[j].y;
+      b.vz[k] = vi.z - v[j].z;
+      b.wx[k] = wi.x + radj * omega[j].x;
+      b.wy[k] = wi.y + radj * omega[j].y;
+      b.wz[k] = wi.z + radj * omega[j].z;
+      if (MODEL == SPRING_FRICTION) {
+        b.sx[k] = h[0];
+        b.sy[k] = h[1];
+        b.sz[k] = h[2];
+      }
+      b.sliding[k] = h[stride - 1];
+      bi[k] = i;
+      bj[k] = j;
+      bh[k] = h;
+    }
+  }
+  if (count > 0) flush();
 }

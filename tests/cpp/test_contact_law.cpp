@@ -155,3 +155,113 @@ TEST(TangentialForce, CornerCasesStayFinite)
   EXPECT_FALSE(r.next.sliding);
   EXPECT_EQ(norm2(r.force), 0.0);
 }
+
+// The batched, branch-free law (used by the frictional force loop) against the
+// scalar one: eq. 1 + tangential_force_half_step() for each contact, including
+// sliding and static states, degenerate springs and a zero normal force.
+namespace {
+constexpr int kBatch = 64;
+using BatchFn = void (*)(bool, const ContactParams &, ContactBatch<kBatch> &, int, double);
+void batch_baseline(bool spring, const ContactParams &p, ContactBatch<kBatch> &b, int n, double dt)
+{
+  if (spring) batch_force<true>(p, b, n, dt); else batch_force<false>(p, b, n, dt);
+}
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+// the instruction set of the plugin's run-time chosen force loop (eval_v3)
+__attribute__((target("avx2,fma"))) void batch_avx2(bool spring, const ContactParams &p,
+                                                    ContactBatch<kBatch> &b, int n, double dt)
+{
+  if (spring) batch_force<true>(p, b, n, dt); else batch_force<false>(p, b, n, dt);
+}
+#endif
+
+void expect_batch_equals_scalar_law(BatchFn batch)
+{
+  const int count = 61;    // not a multiple of a vector width: the remainder loop too
+  const double dt = 3e-7;
+  const double dc = 2.0 * kRadius * (1.0 - 1e-3);
+  for (const bool spring_law : {true, false}) {
+    const ContactParams p = spring_law ? ContactParams{kStiff, 0.05, 2e4, 0.01, 0.5, 0.4}
+                                       : ContactParams{kStiff, 0.05, 0.0, 10.0, 0.5, 0.4};
+    ContactBatch<kBatch> b;
+    unsigned seed = 12345u;
+    auto uniform = [&seed]() {    // LCG in [-1, 1)
+      seed = seed * 1664525u + 1013904223u;
+      return 2.0 * (seed >> 8) / 16777216.0 - 1.0;
+    };
+    for (int k = 0; k < count; k++) {
+      Vec3 dir = {uniform(), uniform(), uniform()};
+      dir = (1.0 / std::sqrt(norm2(dir))) * dir;
+      const double r = k == 7 ? 2.0 * kRadius : dc * (1.0 + 1e-4 * uniform());    // k = 7: f_n = 0
+      b.dx[k] = r * dir.x;
+      b.dy[k] = r * dir.y;
+      b.dz[k] = r * dir.z;
+      b.radsum[k] = 2.0 * kRadius;
+      b.vx[k] = 0.01 * uniform();
+      b.vy[k] = 0.01 * uniform();
+      b.vz[k] = 0.01 * uniform();
+      b.wx[k] = 1e-5 * uniform();
+      b.wy[k] = 1e-5 * uniform();
+      b.wz[k] = 1e-5 * uniform();
+      // springs up to ~2x the Coulomb length mus kn delta / kt = 5e-6, some tilted
+      Vec3 s = {1e-5 * uniform(), 1e-5 * uniform(), 1e-5 * uniform()};
+      if (k % 5 == 0) s = s - (dot(s, dir) - 1e-4 * std::sqrt(norm2(s))) * dir;    // series path
+      if (k == 11) s = {0.0, 0.0, 0.0};
+      if (k == 13) s = 1e-6 * dir;    // parallel to n: eq. 2 projection vanishes
+      b.sx[k] = s.x;
+      b.sy[k] = s.y;
+      b.sz[k] = s.z;
+      b.sliding[k] = (k % 3 == 0) ? 1.0 : 0.0;
+    }
+    const ContactBatch<kBatch> in = b;
+    batch(spring_law, p, b, count, dt);
+    int slid = 0, stuck = 0;
+    for (int k = 0; k < count; k++) {
+      const Vec3 del = {in.dx[k], in.dy[k], in.dz[k]};
+      const double r = std::sqrt(norm2(del));
+      const Vec3 n = (1.0 / r) * del;
+      const Vec3 vrel = {in.vx[k], in.vy[k], in.vz[k]};
+      const double vn = dot(vrel, n);
+      const double fn = normal_force(p, in.radsum[k] - r, -vn);
+      const Vec3 vt = (vrel - vn * n) + cross(n, {in.wx[k], in.wy[k], in.wz[k]});
+      const Vec3 stored = spring_law ? rotate_spring({in.sx[k], in.sy[k], in.sz[k]}, n) : Vec3{0, 0, 0};
+      // the dashpot law (kt = 0) keeps no spring: no eq. 6 increment
+      const TangentialResult t = tangential_force_half_step(p, {stored, in.sliding[k]}, vt,
+                                                            std::fabs(fn), spring_law ? dt : 0.0);
+      const Vec3 force = fn * n + t.force;
+      const Vec3 nxf = cross(n, t.force);
+      const double fscale = kStiff * 2e-6, sscale = 1e-5;
+      EXPECT_NEAR(b.overlap[k], in.radsum[k] - r, kEps * kRadius) << k;
+      EXPECT_NEAR(b.fx[k], force.x, kEps * fscale) << k;
+      EXPECT_NEAR(b.fy[k], force.y, kEps * fscale) << k;
+      EXPECT_NEAR(b.fz[k], force.z, kEps * fscale) << k;
+      EXPECT_NEAR(b.tx[k], nxf.x, kEps * fscale) << k;
+      EXPECT_NEAR(b.ty[k], nxf.y, kEps * fscale) << k;
+      EXPECT_NEAR(b.tz[k], nxf.z, kEps * fscale) << k;
+      EXPECT_NEAR(b.sx[k], t.next.spring.x, kEps * sscale) << k;
+      EXPECT_NEAR(b.sy[k], t.next.spring.y, kEps * sscale) << k;
+      EXPECT_NEAR(b.sz[k], t.next.spring.z, kEps * sscale) << k;
+      EXPECT_EQ(b.sliding[k], t.next.sliding) << k;
+      EXPECT_TRUE(std::isfinite(b.fx[k] + b.fy[k] + b.fz[k] + b.sx[k] + b.sy[k] + b.sz[k])) << k;
+      (t.next.sliding != 0.0 ? slid : stuck)++;
+    }
+    // both Coulomb cases are exercised
+    EXPECT_GT(slid, 5);
+    EXPECT_GT(stuck, 5);
+  }
+}
+}    // namespace
+
+TEST(BatchForce, EqualsScalarLawContactByContact) { expect_batch_equals_scalar_law(batch_baseline); }
+
+TEST(BatchForce, AVX2VariantEqualsScalarLaw)
+{
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+  __builtin_cpu_init();
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma"))
+    GTEST_SKIP() << "this CPU has no AVX2/FMA: the plugin uses the baseline loop";
+  expect_batch_equals_scalar_law(batch_avx2);
+#else
+  GTEST_SKIP() << "no AVX2 variant with this compiler";
+#endif
+}

@@ -181,6 +181,34 @@ run 200
     np.testing.assert_allclose(total, np.asarray(press) * volume, rtol=1e-12, atol=1e-12 * SIGMA0 * volume)
 
 
+def test_inline_per_atom_virial_equals_generic_tally(lmp, tmp_path):
+    """On steps where only the per-atom virial is asked for (compute stress/layer
+    alone), the force loop tallies it inline; where the global pressure is asked for
+    too (always at a run's setup), through Pair::ev_tally_xyz.  Both must give the
+    same layer stresses."""
+    # an S wave (source along x): the shear stress sigma_xz is carried by f_t
+    lmp.commands_string(packing(nlayers=40, kt=2e4, mus=0.5, pol="x", outdir=tmp_path))
+    lmp.commands_string("""
+thermo_style custom step c_layers[1][1]
+thermo 50
+run 200
+""")
+    inline = np.array(lmp.numpy.extract_compute("layers", 0, 2))
+    # run 0 recomputes the forces of the same state with the global virial; its spring
+    # increment is zero, so the tangential forces change only by the round-off of
+    # re-rotating an already tangential spring (1e-16 relative)
+    lmp.commands_string("""
+compute press all pressure thermo_temp
+thermo_style custom step c_press[1] c_layers[1][1]
+run 0
+""")
+    generic = np.array(lmp.numpy.extract_compute("layers", 0, 2))
+    stress = generic[:, 3:9]
+    assert np.abs(stress[:, 4]).max() > 1e-3 * SIGMA0    # sigma_xz of the S wave (1.7 %)
+    # sums of 12 contacts per particle in another rounding order: 1e-13 of sigma0
+    np.testing.assert_allclose(inline[:, 3:9], stress, rtol=0, atol=1e-13 * SIGMA0)
+
+
 def test_two_ranks_and_restart_give_the_same_signals(tmp_path):
     base = packing(nlayers=40, outdir=".")
     one = run_lammps(base + record() + "run 600\n", tmp_path / "np1")
