@@ -56,22 +56,26 @@ inline double normal_force(const ContactParams &p, double overlap, double overla
 
 // Eq. 2: rotate the old spring into the plane normal to n keeping its length;
 // zero when its projection vanishes.
+// Small tilt s^2 <= 1e-6 |xi|^2 (s = n.xi): sqrt(|xi|^2/|proj|^2) = (1 - c)^(-1/2)
+// = 1 + c/2 + 3c^2/8 + O(c^3), c = s^2/|xi|^2: the neglected 5c^3/16 < 1e-18 is
+// below double precision (no sqrt, no division by |proj|).  |xi| = 0 gives 1.
+inline double small_tilt_scale(double s2, double len2)
+{
+  const double c = s2 * (1.0 / (len2 > 0.0 ? len2 : 1.0));    // 1/len2 does not wait for n
+  return 1.0 + c * (0.5 + 0.375 * c);
+}
+inline bool small_tilt(double s2, double len2) { return s2 <= 1e-6 * len2; }
+
 inline Vec3 rotate_spring(const Vec3 &spring, const Vec3 &n)
 {
   const double len2 = norm2(spring);
   const double s = dot(n, spring);
   const Vec3 proj = spring - s * n;
   const double s2 = s * s;
-  // Branch-free, so that a loop over contacts vectorises; each scale is computed
-  // with guarded operands and only the one that applies is kept.
-  // Small tilt: sqrt(len2/|proj|^2) = (1 - c)^(-1/2) = 1 + c/2 + 3c^2/8 + O(c^3),
-  // c = s^2/len2 <= 1e-6: the neglected 5c^3/16 < 1e-18 is below double precision.
-  const double c = s2 * (1.0 / (len2 > 0.0 ? len2 : 1.0));    // len2 = 0: proj = 0
-  const double series = 1.0 + c * (0.5 + 0.375 * c);
+  if (small_tilt(s2, len2)) return small_tilt_scale(s2, len2) * proj;
   const double proj2 = norm2(proj);
-  const double exact = std::sqrt(len2 / (proj2 > 0.0 ? proj2 : 1.0));
-  const double scale = s2 <= 1e-6 * len2 ? series : (proj2 <= 1e-24 * len2 ? 0.0 : exact);
-  return scale * proj;
+  if (proj2 <= 1e-24 * len2) return {0.0, 0.0, 0.0};
+  return std::sqrt(len2 / proj2) * proj;
 }
 
 // Eq. 4 then eq. 3: relative surface velocity at the contact and its tangential part.
@@ -144,18 +148,71 @@ inline TangentialResult tangential_force_half_step(const ContactParams &p,
 // A batch of contacts in structure-of-arrays form, for evaluating the law of
 // tangential_force_half_step() over many contacts in one vectorised loop.
 template <int N> struct ContactBatch {
-  // in: branch x_i - x_j, a_i + a_j, v_i - v_j, w = a_i omega_i + a_j omega_j
+  // in: branch x_i - x_j, a_i + a_j, v_i - v_j, w = a_i omega_i + a_j omega_j,
+  // stored spring and state
   alignas(64) double dx[N], dy[N], dz[N], radsum[N];
   alignas(64) double vx[N], vy[N], vz[N], wx[N], wy[N], wz[N];
-  // in: stored spring and state; out: spring at t and state for the next step
   alignas(64) double sx[N], sy[N], sz[N], sliding[N];
-  // out: overlap, total force on i (eq. 1 + eq. 5 or 8), n x f_t (torques, eq. 4)
+  // out: overlap, total force on i (eq. 1 + eq. 5 or 8), n x f_t (torques, eq. 4),
+  // spring at t and state for the next step
   alignas(64) double overlap[N], fx[N], fy[N], fz[N], tx[N], ty[N], tz[N];
+  alignas(64) double next_sx[N], next_sy[N], next_sz[N], next_sliding[N];
+  alignas(64) int rare[N];    // work: tilted spring or sliding, done by the scalar law
 };
 
+// Eqs. 1, 3, 4 of contact k: normal, overlap, f_n and tangential velocity.
+struct ContactKinematics {
+  double nx, ny, nz, overlap, fn, vtx, vty, vtz;    // flat: the vectoriser splits it
+  Vec3 n() const { return {nx, ny, nz}; }
+  Vec3 vt() const { return {vtx, vty, vtz}; }
+};
+template <int N>
+inline ContactKinematics batch_normal(const ContactParams &p, const ContactBatch<N> &b, int k, double &vn)
+{
+  const double rsq = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
+  const double rsqinv = 1.0 / rsq;    // in parallel with the square root
+  const double r = std::sqrt(rsq);
+  const double rinv = r * rsqinv;
+  const Vec3 n = {b.dx[k] * rinv, b.dy[k] * rinv, b.dz[k] * rinv};
+  const double overlap = b.radsum[k] - r;
+  vn = dot(Vec3{b.vx[k], b.vy[k], b.vz[k]}, n);
+  return {n.x, n.y, n.z, overlap, normal_force(p, overlap, -vn), 0.0, 0.0, 0.0};    // eq. 1
+}
+template <int N>
+inline ContactKinematics batch_kinematics(const ContactParams &p, const ContactBatch<N> &b, int k)
+{
+  double vn;
+  ContactKinematics c = batch_normal(p, b, k, vn);
+  const Vec3 n = c.n(), vrel = {b.vx[k], b.vy[k], b.vz[k]};
+  const Vec3 vt = (vrel - vn * n) + cross(n, {b.wx[k], b.wy[k], b.wz[k]});    // eqs. 3-4
+  c.vtx = vt.x;
+  c.vty = vt.y;
+  c.vtz = vt.z;
+  return c;
+}
+
+template <int N>
+inline void batch_store(ContactBatch<N> &b, int k, const ContactKinematics &c, const Vec3 &ft,
+                        const Vec3 &spring, double sliding)
+{
+  b.overlap[k] = c.overlap;
+  b.fx[k] = c.fn * c.nx + ft.x;
+  b.fy[k] = c.fn * c.ny + ft.y;
+  b.fz[k] = c.fn * c.nz + ft.z;
+  const Vec3 nxf = cross(c.n(), ft);
+  b.tx[k] = nxf.x;
+  b.ty[k] = nxf.y;
+  b.tz[k] = nxf.z;
+  b.next_sx[k] = spring.x;
+  b.next_sy[k] = spring.y;
+  b.next_sz[k] = spring.z;
+  b.next_sliding[k] = sliding;
+}
+
 // Eqs. 1-8 for contacts [0, count) of a batch, one set of coefficients, with
-// the half-step order of tangential_force_half_step(); spring = false: kt = 0,
-// no spring (the dashpot law).  Both Coulomb cases are computed and one kept.
+// the half-step order of tangential_force_half_step(); SPRING = false: kt = 0,
+// no spring (the dashpot law).  One vectorised pass for the common contact (a
+// spring of small tilt that sticks), then the scalar law for the rare others.
 // Inlined always, so that it is compiled for the instruction set of its caller.
 #if defined(__GNUC__)
 #define GRANWAVE_ALWAYS_INLINE __attribute__((always_inline)) inline
@@ -163,48 +220,59 @@ template <int N> struct ContactBatch {
 #define GRANWAVE_ALWAYS_INLINE inline
 #endif
 template <bool SPRING, int N>
-GRANWAVE_ALWAYS_INLINE void batch_force(const ContactParams &law, ContactBatch<N> &b, int count, double dt)
+GRANWAVE_ALWAYS_INLINE void batch_force(const ContactParams &law, ContactBatch<N> &b, int count,
+                                        double dt)
 {
   const ContactParams p = law;    // a local copy: its fields stay in registers
-  // vectorised by GCC -O3 with -fno-trapping-math (the guarded operands above
-  // make the unused case harmless, so it may be computed for every contact)
+  int rare = 0;
+  // branch-free, vectorised by GCC -O3 with -fno-trapping-math
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    const double rsq = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
-    const double rsqinv = 1.0 / rsq;
-    const double r = std::sqrt(rsq);
-    const double rinv = r * rsqinv;
-    const Vec3 n = {b.dx[k] * rinv, b.dy[k] * rinv, b.dz[k] * rinv};
-    const double overlap = b.radsum[k] - r;
-    const Vec3 vrel = {b.vx[k], b.vy[k], b.vz[k]};
-    const double vn = dot(vrel, n);
-    const double fn = normal_force(p, overlap, -vn);    // eq. 1
-    const Vec3 vt = (vrel - vn * n) + cross(n, {b.wx[k], b.wy[k], b.wz[k]});    // eqs. 3-4
-    const Vec3 spring = SPRING ? rotate_spring({b.sx[k], b.sy[k], b.sz[k]}, n) + dt * vt
-                               : Vec3{0.0, 0.0, 0.0};    // eqs. 2, 6
-    const double fn_abs = std::fabs(fn);
-    const Vec3 test = test_force(p, spring, vt);    // eq. 5
-    const double test2 = norm2(test);
-    const double limit = coulomb_limit(p, b.sliding[k], fn_abs);
-    const bool sliding = test2 > limit * limit;
-    Vec3 fslide, sslide;
-    slide(p, test, sliding ? test2 : 1.0, vt, fn_abs, fslide, sslide);    // eqs. 7, 8
-    const Vec3 ft = {sliding ? fslide.x : test.x, sliding ? fslide.y : test.y,
-                     sliding ? fslide.z : test.z};
-    b.overlap[k] = overlap;
-    b.fx[k] = fn * n.x + ft.x;
-    b.fy[k] = fn * n.y + ft.y;
-    b.fz[k] = fn * n.z + ft.z;
-    const Vec3 nxf = cross(n, ft);
-    b.tx[k] = nxf.x;
-    b.ty[k] = nxf.y;
-    b.tz[k] = nxf.z;
-    b.sx[k] = sliding ? sslide.x : spring.x;
-    b.sy[k] = sliding ? sslide.y : spring.y;
-    b.sz[k] = sliding ? sslide.z : spring.z;
-    b.sliding[k] = sliding ? 1.0 : 0.0;
+    const ContactKinematics c = batch_kinematics(p, b, k);
+    Vec3 spring = {0.0, 0.0, 0.0};
+    bool tilted = false;
+    if (SPRING) {
+      const Vec3 stored = {b.sx[k], b.sy[k], b.sz[k]};
+      const double len2 = norm2(stored);
+      const double s = dot(c.n(), stored);
+      tilted = !small_tilt(s * s, len2);
+      spring = small_tilt_scale(s * s, len2) * (stored - s * c.n()) + dt * c.vt();    // eqs. 2, 6
+    }
+    const Vec3 test = test_force(p, spring, c.vt());    // eq. 5
+    const double limit = coulomb_limit(p, b.sliding[k], std::fabs(c.fn));
+    const bool sliding = norm2(test) > limit * limit;
+    b.rare[k] = tilted || sliding;
+    rare += b.rare[k];
+    batch_store(b, k, c, test, spring, 0.0);    // case (1)
+  }
+  if (rare == 0) return;
+  for (int k = 0; k < count; k++) {
+    if (!b.rare[k]) continue;
+    const ContactKinematics c = batch_kinematics(p, b, k);
+    const Vec3 stored = SPRING ? rotate_spring({b.sx[k], b.sy[k], b.sz[k]}, c.n()) : Vec3{0.0, 0.0, 0.0};
+    const TangentialResult t = tangential_force_half_step(p, {stored, b.sliding[k]}, c.vt(),
+                                                          std::fabs(c.fn), SPRING ? dt : 0.0);
+    batch_store(b, k, c, t.force, t.next.spring, t.next.sliding);
+  }
+}
+
+// Eq. 1 alone (frictionless contacts) for contacts [0, count): overlap and force on i.
+template <int N>
+GRANWAVE_ALWAYS_INLINE void batch_normal_force(const ContactParams &law, ContactBatch<N> &b, int count)
+{
+  const ContactParams p = law;
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC ivdep
+#endif
+  for (int k = 0; k < count; k++) {
+    double vn;
+    const ContactKinematics c = batch_normal(p, b, k, vn);
+    b.overlap[k] = c.overlap;
+    b.fx[k] = c.fn * c.nx;
+    b.fy[k] = c.fn * c.ny;
+    b.fz[k] = c.fn * c.nz;
   }
 }
 

@@ -77,7 +77,7 @@ class PairGranwaveHookeStickslip : public Pair {
   template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> void eval();
   template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE>
   GRANWAVE_TARGET_AVX2 void eval_v3();    // AVX2 + FMA, chosen at run time
-  template <int MODEL, int NEWTON, int EVFLAG> void eval_batch();    // frictional, one type
+  template <int MODEL, int NEWTON, int EVFLAG> void eval_batch();    // one type, batches
   template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX2 void eval_batch_v3();
   void report_timescales();
   double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none

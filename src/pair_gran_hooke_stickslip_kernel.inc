@@ -15,8 +15,8 @@
 template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL()
 {
   if (list->inum == 0) return;
-  if constexpr (MODEL != FRICTIONLESS && ONETYPE && EVFLAG != EV_GENERIC) {
-    GW_BATCH<MODEL, NEWTON, EVFLAG>();    // the vectorised frictional law
+  if constexpr (ONETYPE && EVFLAG != EV_GENERIC) {
+    GW_BATCH<MODEL, NEWTON, EVFLAG>();    // the vectorised law
     return;
   }
   // LAMMPS stores per-atom 3-vectors contiguously: index them directly
@@ -169,15 +169,17 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
 }
 
 /* ----------------------------------------------------------------------
-   The frictional laws for one atom type in batches: gather the inputs of up
-   to BATCH contacts (whole neighbour lists) into arrays, evaluate eqs. 1-8
-   over them in one vectorised loop (granwave::batch_force), then scatter the
-   forces, torques and history.  Same results as GW_EVAL to round-off.
+   The laws for one atom type in batches: gather the inputs of up to BATCH
+   contacts (whole neighbour lists) into arrays, evaluate eq. 1 or eqs. 1-8
+   over them in one vectorised loop (granwave::batch_normal_force,
+   granwave::batch_force), then scatter the forces, torques and history.
+   Same results as GW_EVAL to round-off.
 ------------------------------------------------------------------------- */
 
 template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH()
 {
   constexpr int BATCH = 64;
+  constexpr bool FRICTION = MODEL != FRICTIONLESS;
   granwave::ContactBatch<BATCH> b;
   int bi[BATCH], bj[BATCH];
   double *bh[BATCH];    // history of each contact
@@ -185,8 +187,8 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
   const Vec3 *_noalias const x = reinterpret_cast<const Vec3 *>(atom->x[0]);
   const Vec3 *_noalias const v = reinterpret_cast<const Vec3 *>(atom->v[0]);
   Vec3 *_noalias const f = reinterpret_cast<Vec3 *>(atom->f[0]);
-  const Vec3 *_noalias const omega = reinterpret_cast<const Vec3 *>(atom->omega[0]);
-  Vec3 *_noalias const torque = reinterpret_cast<Vec3 *>(atom->torque[0]);
+  const Vec3 *_noalias const omega = FRICTION ? reinterpret_cast<const Vec3 *>(atom->omega[0]) : nullptr;
+  Vec3 *_noalias const torque = FRICTION ? reinterpret_cast<Vec3 *>(atom->torque[0]) : nullptr;
   double (*const vatom_)[6] = EVFLAG == EV_VATOM ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
   const ContactParams law1 = coeffs[1 * (atom_ntypes + 1) + 1];
   const double *radius = atom->radius;
@@ -199,13 +201,16 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
-  int **firsttouch = fix_history->firstflag;
-  double **firsthistory = fix_history->firstvalue;
+  int **firsttouch = FRICTION ? fix_history->firstflag : nullptr;
+  double **firsthistory = FRICTION ? fix_history->firstvalue : nullptr;
 
   int count = 0;
   // inlined: a lambda does not inherit GW_TARGET
   auto flush = [&]() __attribute__((always_inline)) {
-    granwave::batch_force<MODEL == SPRING_FRICTION>(law1, b, count, dt_step);
+    if constexpr (FRICTION)
+      granwave::batch_force<MODEL == SPRING_FRICTION>(law1, b, count, dt_step);
+    else
+      granwave::batch_normal_force(law1, b, count);
     // scatter; consecutive contacts of one atom i are summed first, as in GW_EVAL
     int k = 0;
     while (k < count) {
@@ -218,29 +223,33 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
         const double radj = radius[j];
         if (__builtin_expect(b.overlap[k] > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
           unstable_contact(i, j, b.overlap[k]);
-        if (history_update) {
+        if (FRICTION && history_update) {
           double *h = bh[k];
           if (MODEL == SPRING_FRICTION) {
-            h[0] = b.sx[k];
-            h[1] = b.sy[k];
-            h[2] = b.sz[k];
+            h[0] = b.next_sx[k];
+            h[1] = b.next_sy[k];
+            h[2] = b.next_sz[k];
           }
-          h[stride - 1] = b.sliding[k];
+          h[stride - 1] = b.next_sliding[k];
         }
         fxi += b.fx[k];
         fyi += b.fy[k];
         fzi += b.fz[k];
-        // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
-        txi -= radi * b.tx[k];
-        tyi -= radi * b.ty[k];
-        tzi -= radi * b.tz[k];
+        if (FRICTION) {
+          // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
+          txi -= radi * b.tx[k];
+          tyi -= radi * b.ty[k];
+          tzi -= radi * b.tz[k];
+        }
         if (NEWTON || j < nlocal) {
           f[j].x -= b.fx[k];
           f[j].y -= b.fy[k];
           f[j].z -= b.fz[k];
-          torque[j].x -= radj * b.tx[k];
-          torque[j].y -= radj * b.ty[k];
-          torque[j].z -= radj * b.tz[k];
+          if (FRICTION) {
+            torque[j].x -= radj * b.tx[k];
+            torque[j].y -= radj * b.ty[k];
+            torque[j].z -= radj * b.tz[k];
+          }
         }
         if (EVFLAG == EV_VATOM) {
           const double w[6] = {b.dx[k] * b.fx[k], b.dy[k] * b.fy[k], b.dz[k] * b.fz[k],
@@ -253,9 +262,11 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
       f[i].x += fxi;
       f[i].y += fyi;
       f[i].z += fzi;
-      torque[i].x += txi;
-      torque[i].y += tyi;
-      torque[i].z += tzi;
+      if (FRICTION) {
+        torque[i].x += txi;
+        torque[i].y += tyi;
+        torque[i].z += tzi;
+      }
       if (EVFLAG == EV_VATOM)
         for (int m = 0; m < 6; m++) vatom_[i][m] += 0.5 * vi[m];
     }
@@ -267,11 +278,11 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
     const double xi = x[i].x, yi = x[i].y, zi = x[i].z;
     const double radi = radius[i];
     const Vec3 vi = v[i];
-    const Vec3 wi = radi * omega[i];
+    const Vec3 wi = FRICTION ? radi * omega[i] : Vec3{0.0, 0.0, 0.0};
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    int *touch = firsttouch[i];
-    double *allhistory = firsthistory[i];
+    int *touch = FRICTION ? firsttouch[i] : nullptr;
+    double *allhistory = FRICTION ? firsthistory[i] : nullptr;
     if (count + jnum > BATCH && count > 0) flush();    // keep an atom's contacts together
 
     for (int jj = 0; jj < jnum; jj++) {
@@ -282,14 +293,15 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double radj = radius[j];
       const double radsum = radi + radj;
-      double *h = &allhistory[stride * jj];
+      double *h = FRICTION ? &allhistory[stride * jj] : nullptr;
       if (rsq >= radsum * radsum) {
-        touch[jj] = 0;
-        for (int m = 0; m < stride; m++) h[m] = 0.0;
+        if (FRICTION) {
+          touch[jj] = 0;
+          for (int m = 0; m < stride; m++) h[m] = 0.0;
+        }
         continue;
       }
       if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
-      touch[jj] = 1;
       if (count == BATCH) flush();    // only for atoms with more than BATCH neighbours
       const int k = count++;
       b.dx[k] = delx;
@@ -299,18 +311,21 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
       b.vx[k] = vi.x - v[j].x;
       b.vy[k] = vi.y - v[j].y;
       b.vz[k] = vi.z - v[j].z;
-      b.wx[k] = wi.x + radj * omega[j].x;
-      b.wy[k] = wi.y + radj * omega[j].y;
-      b.wz[k] = wi.z + radj * omega[j].z;
-      if (MODEL == SPRING_FRICTION) {
-        b.sx[k] = h[0];
-        b.sy[k] = h[1];
-        b.sz[k] = h[2];
+      if (FRICTION) {
+        touch[jj] = 1;
+        b.wx[k] = wi.x + radj * omega[j].x;
+        b.wy[k] = wi.y + radj * omega[j].y;
+        b.wz[k] = wi.z + radj * omega[j].z;
+        if (MODEL == SPRING_FRICTION) {
+          b.sx[k] = h[0];
+          b.sy[k] = h[1];
+          b.sz[k] = h[2];
+        }
+        b.sliding[k] = h[stride - 1];
+        bh[k] = h;
       }
-      b.sliding[k] = h[stride - 1];
       bi[k] = i;
       bj[k] = j;
-      bh[k] = h;
     }
   }
   if (count > 0) flush();

@@ -205,7 +205,8 @@ void expect_batch_equals_scalar_law(BatchFn batch)
       b.wz[k] = 1e-5 * uniform();
       // springs up to ~2x the Coulomb length mus kn delta / kt = 5e-6, some tilted
       Vec3 s = {1e-5 * uniform(), 1e-5 * uniform(), 1e-5 * uniform()};
-      if (k % 5 == 0) s = s - (dot(s, dir) - 1e-4 * std::sqrt(norm2(s))) * dir;    // series path
+      // most tangential up to a tilt of 1e-4 rad (the vectorised pass), every 4th tilted
+      if (k % 4 != 1) s = s - (dot(s, dir) - 1e-4 * std::sqrt(norm2(s))) * dir;
       if (k == 11) s = {0.0, 0.0, 0.0};
       if (k == 13) s = 1e-6 * dir;    // parallel to n: eq. 2 projection vanishes
       b.sx[k] = s.x;
@@ -215,7 +216,7 @@ void expect_batch_equals_scalar_law(BatchFn batch)
     }
     const ContactBatch<kBatch> in = b;
     batch(spring_law, p, b, count, dt);
-    int slid = 0, stuck = 0;
+    int slid = 0, stuck = 0, vectorised = 0;
     for (int k = 0; k < count; k++) {
       const Vec3 del = {in.dx[k], in.dy[k], in.dz[k]};
       const double r = std::sqrt(norm2(del));
@@ -238,13 +239,17 @@ void expect_batch_equals_scalar_law(BatchFn batch)
       EXPECT_NEAR(b.tx[k], nxf.x, kEps * fscale) << k;
       EXPECT_NEAR(b.ty[k], nxf.y, kEps * fscale) << k;
       EXPECT_NEAR(b.tz[k], nxf.z, kEps * fscale) << k;
-      EXPECT_NEAR(b.sx[k], t.next.spring.x, kEps * sscale) << k;
-      EXPECT_NEAR(b.sy[k], t.next.spring.y, kEps * sscale) << k;
-      EXPECT_NEAR(b.sz[k], t.next.spring.z, kEps * sscale) << k;
-      EXPECT_EQ(b.sliding[k], t.next.sliding) << k;
-      EXPECT_TRUE(std::isfinite(b.fx[k] + b.fy[k] + b.fz[k] + b.sx[k] + b.sy[k] + b.sz[k])) << k;
+      EXPECT_NEAR(b.next_sx[k], t.next.spring.x, kEps * sscale) << k;
+      EXPECT_NEAR(b.next_sy[k], t.next.spring.y, kEps * sscale) << k;
+      EXPECT_NEAR(b.next_sz[k], t.next.spring.z, kEps * sscale) << k;
+      EXPECT_EQ(b.next_sliding[k], t.next.sliding) << k;
+      EXPECT_TRUE(std::isfinite(b.fx[k] + b.fy[k] + b.fz[k] + b.next_sx[k] + b.next_sy[k] + b.next_sz[k])) << k;
       (t.next.sliding != 0.0 ? slid : stuck)++;
+      vectorised += !b.rare[k];
     }
+    // both passes of batch_force are exercised
+    EXPECT_GT(vectorised, 5);
+    EXPECT_GT(count - vectorised, 5);
     // both Coulomb cases are exercised
     EXPECT_GT(slid, 5);
     EXPECT_GT(stuck, 5);

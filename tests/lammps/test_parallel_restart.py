@@ -15,6 +15,9 @@ must stay within 10x of it (the maximum over 256 atoms of a random growth
 scatters by ~2x between realisations).  A real error, such as a torque or a
 history value missing on a ghost pair, changes trajectories at 1e-6 or more.
 
+Two atom types with the same coefficients run the force loop for several types
+(scalar) instead of the batched, vectorised one-type loop: the same to round-off.
+
 Restart: write_restart at step 750 and read_restart in a new process equals
 the same run split at step 750 (`run 750` twice) bit for bit, positions,
 velocities, spins and every contact's stick/slip state, with sliding contacts
@@ -124,6 +127,12 @@ def runs(tmp_path_factory):
         "2 ranks newton off": go("n2off", HEAD.format(newton="off", data=root / "block.data")
                                  + COMMON + f"run {STEPS}\n" + FINAL, nprocs=2),
         "split": go("split", serial + f"run {HALF}\nrun {STEPS - HALF}\n" + FINAL),
+        # half the atoms of a second type with the same coefficients: the force loop
+        # for several types (scalar) instead of the batched one-type loop
+        "two types": go("types2", serial.replace(
+            "read_data " + str(root / "block.data"),
+            "read_data " + str(root / "block.data") + " extra/atom/types 1\n"
+            "set type 1 type/fraction 2 0.5 4242") + f"run {STEPS}\n" + FINAL),
     }
     first = go("restart1", serial + f"""
 dump contacts all local {HALF} contacts.dump c_ids[1] c_ids[2] c_contact
@@ -164,7 +173,8 @@ def test_scene_exercises_boundaries_and_friction(runs):
         assert 5 <= slid < len(contacts)
 
 
-@pytest.mark.parametrize("name", ["newton off", "2 ranks", "2 ranks newton off", "restarted"])
+@pytest.mark.parametrize("name", ["newton off", "2 ranks", "2 ranks newton off", "restarted",
+                                  "two types"])
 def test_trajectory_equals_serial_to_round_off(runs, name):
     states = runs[0]
     base, other, shuffled = states["base"], states[name], states["shuffled"]
