@@ -147,11 +147,13 @@ void ComputeGranwaveStressLayer::compute_array()
   const int nlocal = atom->nlocal;
   const int npair = force->newton ? nlocal + atom->nghost : nlocal;
   const int nbond = force->newton_bond ? nlocal + atom->nghost : nlocal;
-  for (int i = 0; i < MAX(npair, nbond); i++)
-    for (int k = 0; k < 6; k++) virial[i][k] = 0.0;
-  if (force->pair && force->pair->compute_flag && force->pair->vatom)
-    for (int i = 0; i < npair; i++)
-      for (int k = 0; k < 6; k++) virial[i][k] += force->pair->vatom[i][k];
+  const int nrows = MAX(npair, nbond);
+  int copied = 0;    // rows set from the pair virial (contiguous [n][6] arrays)
+  if (force->pair && force->pair->compute_flag && force->pair->vatom && npair > 0) {
+    std::memcpy(virial[0], force->pair->vatom[0], sizeof(double) * 6 * npair);
+    copied = npair;
+  }
+  if (nrows > copied) std::memset(virial[copied], 0, sizeof(double) * 6 * (nrows - copied));
   if (force->bond && force->bond->vatom)
     for (int i = 0; i < nbond; i++)
       for (int k = 0; k < 6; k++) virial[i][k] += force->bond->vatom[i][k];
@@ -173,10 +175,19 @@ void ComputeGranwaveStressLayer::compute_array()
 
   std::fill(local.begin(), local.end(), 0.0);
   int outside = 0;
+  const bool orthogonal = !domain->triclinic;
+  const double *prd = domain->prd;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     double unwrapped[3];
-    domain->unmap(x[i], image[i], unwrapped);
+    if (orthogonal) {    // domain->unmap, inlined
+      const imageint im = image[i];
+      unwrapped[0] = x[i][0] + prd[0] * (double) ((int) (im & IMGMASK) - IMGMAX);
+      unwrapped[1] = x[i][1] + prd[1] * (double) ((int) (im >> IMGBITS & IMGMASK) - IMGMAX);
+      unwrapped[2] = x[i][2] + prd[2] * (double) ((int) (im >> IMG2BITS) - IMGMAX);
+    } else {
+      domain->unmap(x[i], image[i], unwrapped);
+    }
     if (reference[i][3] == 0.0) {
       for (int k = 0; k < 3; k++) reference[i][k] = unwrapped[k];
       reference[i][3] = 1.0;
