@@ -154,7 +154,8 @@ def tables_markdown(rows, meta):
     lines = [f"Measured {meta['date']} on `{meta['host']}` ({meta['cpu']}), {meta['repeats']} repeats, "
              f"plugin built from {meta['git']}. Median (min-max over repeats). "
              "Throughput = atoms x steps / loop time (wall); core-ns = loop (or Pair) time x ranks; "
-             "speed-up = stock time / stickslip time of the same repeat (>1: stickslip faster).", ""]
+             "speed-up = stock time / stickslip time of the same repeat (>1: stickslip faster). "
+             f"Scene output (in.bench): {', '.join(sorted({r['output'] for r in rows}))}.", ""]
     for lammps in sorted({r["lammps"] for r in rows}, reverse=True):
         sub = [r for r in rows if r["lammps"] == lammps]
         lines += [f"### LAMMPS {sub[0]['version']} ({lammps})", "",
@@ -172,12 +173,13 @@ def tables_markdown(rows, meta):
               "| LAMMPS | particles | ranks | target | measured (loop) | measured (Pair only) | met? |",
               "| --- | ---: | ---: | --- | ---: | ---: | --- |"]
     for r in rows:
-        if r["style"] != "hooke_history" or r["output"] != "all":
+        if r["style"] != "hooke_history":
             continue
         target = 1.5 if r["model"] == "frictional" else 2.0
         lm, pm = r["speedup_loop"][0], r["speedup_pair"][0]
         verdict = "yes" if lm >= target else ("Pair only" if pm >= target else "no")
-        lines.append(f"| {r['lammps']} | {r['size']} | {r['ranks']} | {r['model']} >= {target}x gran/hooke/history "
+        scene = "" if r["output"] == "all" else f" (output {r['output']})"
+        lines.append(f"| {r['lammps']} | {r['size']} | {r['ranks']} | {r['model']} >= {target}x gran/hooke/history{scene} "
                      f"| {fmt(r['speedup_loop'])} | {fmt(r['speedup_pair'])} | {verdict} |")
     effs = [r for r in rows if r["ranks"] == 2 and r["style"] == "stickslip" and r.get("efficiency")]
     for r in effs:
@@ -231,6 +233,8 @@ def main(argv=None):
     ap.add_argument("--sizes", default=None, help="comma list among 3200,51200,409600")
     ap.add_argument("--scale", type=float, default=1.0, help="scale the number of steps")
     ap.add_argument("--styles", default=None, help="comma list among stickslip,hooke_history,granular,hooke")
+    ap.add_argument("--output", default="all", choices=["all", "needed", "displacement", "none"],
+                    help="what the scene records (in.bench): all = as examples/p_wave")
     ap.add_argument("--tag", default="bench")
     ap.add_argument("--no-doc", action="store_true", help="do not touch doc/performance.*")
     ap.add_argument("--work", default="/tmp/granwave-bench")
@@ -264,7 +268,7 @@ def main(argv=None):
                 if (rep, env.name, size, model, style, r) in have:
                     done += 1
                     continue
-                rec = one_run(env, size, model, style, r, steps, workroot)
+                rec = one_run(env, size, model, style, r, steps, workroot, output=args.output)
                 rec["repeat"] = rep
                 records.append(rec)
                 partial.write_text(json.dumps(records))
@@ -301,7 +305,7 @@ def main(argv=None):
                          "speedup_loop", "speedup_pair", "efficiency")])
     tables = tables_markdown(rows, meta)
     print(tables)
-    if not args.no_doc and not args.quick:
+    if not args.no_doc and not args.quick and args.output == "all":
         plot(rows, REPO / "doc" / "performance.png")
         write_marked_block(REPO / "doc" / "performance.md", "BENCH", "bench/run.sh", "Performance", tables)
         print(f"wrote doc/performance.md, doc/performance.png, bench/results/{args.tag}.json")
