@@ -1,0 +1,145 @@
+"""The batched one-type force loop against the scalar loop for several types.
+
+gran/hooke/stickslip evaluates one-type scenes in batches of 64 contacts (a
+vectorised pass, then the scalar law for tilted or sliding contacts); scenes
+with several atom types use the scalar loop.  Two types with identical
+coefficients are the same physics, so the trajectories must agree to
+round-off: the two loops differ only in the order of a few sums (the force
+and torque of an atom whose contacts span two batches) and in FMA
+contraction, ~1e-16 relative per step.  The dynamics amplifies round-off, so
+its scale is measured by the same one-type run with the atoms stored in
+another order (as in test_parallel_restart.py); the two-type run must stay
+within 10x of it.  A wrong or missing contact changes trajectories at 1e-6
+or more.
+
+Scenes (test_parallel_restart.py covers the spring-friction law):
+- dashpot friction (kt = 0, gammat > 0): the history is the stick/slip state
+  alone, and contacts slide and stick;
+- a big sphere (radius 8a) touching 200 small ones with friction: its
+  neighbour list holds more than 64 contacts, which the batched loop splits
+  across two batches.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from conftest import DENSITY, RADIUS, run_lammps
+from helpers import fcc_positions, read_dump, write_sphere_data
+
+SCRIPT = """
+units si
+atom_style sphere
+atom_modify map array sort 0 0.0
+boundary {boundary}
+newton {newton}
+comm_modify vel yes
+read_data {data}
+pair_style gran/hooke/stickslip
+pair_coeff * * {coeffs}
+neighbor 0.0002 bin
+timestep 2e-7
+fix integrate all nve/sphere
+{extra}
+compute contacts all contact/atom
+compute sliding all pair/local p7
+dump contacts all local 100 contacts.dump c_sliding
+run {steps}
+dump atoms all custom 1 atoms.dump id xu yu zu vx vy vz omegax omegay omegaz c_contacts
+dump_modify atoms format float %.17g sort id
+run 0
+"""
+FIELDS = ["xu", "yu", "zu", "vx", "vy", "vz", "omegax", "omegay", "omegaz"]
+
+
+def dashpot_scene():
+    """Periodic 4x4x4-cell FCC block, +-0.1 % polydisperse, random velocities and spins."""
+    rng = np.random.default_rng(7)
+    x, box = fcc_positions((4, 4, 4), 2 * RADIUS * (1 - 1e-3))
+    n = len(x)
+    diameter = 2 * RADIUS * (1 + 2e-3 * (rng.random(n) - 0.5))
+    v = rng.normal(size=(n, 3)) * 0.3 / np.sqrt(3)
+    w = rng.normal(size=(n, 3)) * 0.3 / RADIUS / np.sqrt(3)
+    return x, diameter, box, v, w, "p p p", "on", "kn 1e5 gamman 0 kt 0 gammat 0.05 mus 0.2 mud 0.1", ""
+
+
+def big_sphere_scene():
+    """A sphere of radius 8a at the centre, 200 spheres of radius a on a Fibonacci
+    shell overlapping it by 2e-6 m (the nearest two small ones are 2.1a apart).
+    With newton off a half list stores a pair of owned atoms with the lower
+    index, so the big sphere, atom 1, holds all 200 contacts in its list."""
+    rng = np.random.default_rng(11)
+    count = 200
+    k = np.arange(count) + 0.5
+    polar, azimuth = np.arccos(1 - 2 * k / count), math.pi * (1 + 5 ** 0.5) * k
+    shell = np.stack([np.sin(polar) * np.cos(azimuth), np.sin(polar) * np.sin(azimuth),
+                      np.cos(polar)], axis=1) * (9 * RADIUS - 2e-6)
+    x = np.vstack([[0.0, 0.0, 0.0], shell])
+    diameter = np.array([16 * RADIUS] + [2 * RADIUS] * count)
+    # tangential velocities (the contacts stay closed) and spins: the springs reach
+    # the Coulomb limit mus kn delta / kt = 3e-6 m after ~300 steps, then slide
+    radial = shell / np.linalg.norm(shell, axis=1, keepdims=True)
+    v = rng.normal(size=(count + 1, 3)) * 0.05
+    v[1:] -= np.sum(v[1:] * radial, axis=1, keepdims=True) * radial
+    v[0] = 0.0
+    w = rng.normal(size=(count + 1, 3)) * 0.05 / RADIUS
+    box = [(-0.015, 0.015)] * 3
+    # each small sphere pulled to the centre by kn delta = 0.2 N: the contacts stay closed
+    pull = """group small id 2:201
+variable r atom sqrt(x*x+y*y+z*z)
+variable fx atom -0.2*x/v_r
+variable fy atom -0.2*y/v_r
+variable fz atom -0.2*z/v_r
+fix pull small addforce v_fx v_fy v_fz"""
+    return x, diameter, box, v, w, "f f f", "off", "kn 1e5 gamman 0.01 kt 2e4 gammat 0 mus 0.3 mud 0.2", pull
+
+
+@pytest.fixture(scope="module", params=["dashpot friction", "big sphere"])
+def runs(request, tmp_path_factory):
+    root = tmp_path_factory.mktemp(request.param.replace(" ", "_"))
+    x, diameter, box, v, w, boundary, newton, coeffs, extra = (dashpot_scene if request.param == "dashpot friction"
+                                                else big_sphere_scene)()
+    n = len(x)
+    write_sphere_data(root / "one.data", x, diameter, DENSITY, box, v, w)
+    write_sphere_data(root / "two.data", x, diameter, DENSITY, box, v, w, ntypes=2,
+                      types=1 + np.arange(n) % 2)
+    # the one-type data with the Atoms lines in another order (ids kept)
+    lines = (root / "one.data").read_text().splitlines()
+    first = lines.index("Atoms # sphere") + 2
+    order = np.random.default_rng(3).permutation(n)
+    lines[first:first + n] = [lines[first + k] for k in order]
+    (root / "shuffled.data").write_text("\n".join(lines) + "\n")
+    out = {}
+    for name in ("one", "two", "shuffled"):
+        d = root / name
+        run_lammps(SCRIPT.format(boundary=boundary, newton=newton, data=root / f"{name}.data",
+                                 coeffs=coeffs, extra=extra, steps=1500), d)
+        atoms = read_dump(d / "atoms.dump")[-1][1]
+        out[name] = {"state": np.stack([atoms[c] for c in FIELDS], axis=1),
+                     "contacts": atoms["c_contacts"],
+                     "sliding": [snap["c_sliding"].sum() for _, snap in read_dump(d / "contacts.dump")]}
+    return request.param, out
+
+
+def test_scene_exercises_the_batched_paths(runs):
+    scene, out = runs
+    one = out["one"]
+    assert max(one["sliding"]) > 0, "no contact slid"
+    assert one["sliding"][-1] < one["contacts"].sum() / 2, "every contact slides"
+    if scene == "big sphere":
+        # the big sphere keeps (nearly) all its 200 contacts: more than 64 in its list
+        assert one["contacts"][0] > 2 * 64
+
+
+def test_two_types_equal_one_type_to_round_off(runs):
+    scene, out = runs
+    for group, cols in (("positions", slice(0, 3)), ("velocities", slice(3, 6)),
+                        ("spins", slice(6, 9))):
+        base = out["one"]["state"][:, cols]
+        reference = np.abs(out["shuffled"]["state"][:, cols] - base).max()
+        scale = np.abs(base).max()
+        assert reference < 1e-8 * scale, f"{scene} {group}: the shuffled run differs by more than round-off"
+        diff = np.abs(out["two"]["state"][:, cols] - base).max()
+        assert diff <= 10 * max(reference, 1e-15 * scale), (
+            f"{scene} {group}: {diff:.3g} vs round-off scale {reference:.3g}")
+    np.testing.assert_array_equal(out["two"]["contacts"], out["one"]["contacts"])
