@@ -54,11 +54,10 @@ inline double normal_force(const ContactParams &p, double overlap, double overla
   return p.kn * overlap + p.gamman * overlap_rate;
 }
 
-// Eq. 2: rotate the old spring into the plane normal to n keeping its length;
-// zero when its projection vanishes.
-// Small tilt s^2 <= 1e-6 |xi|^2 (s = n.xi): sqrt(|xi|^2/|proj|^2) = (1 - c)^(-1/2)
-// = 1 + c/2 + 3c^2/8 + O(c^3), c = s^2/|xi|^2: the neglected 5c^3/16 < 1e-18 is
-// below double precision (no sqrt, no division by |proj|).  |xi| = 0 gives 1.
+// Eq. 2 for a small tilt s^2 <= 1e-6 |xi|^2 (s = n.xi): the length factor
+// sqrt(|xi|^2/|proj|^2) = (1 - c)^(-1/2) = 1 + c/2 + 3c^2/8 + O(c^3), c = s^2/|xi|^2;
+// the neglected 5c^3/16 < 1e-18 is below double precision (no sqrt, no division
+// by |proj|).  |xi| = 0 gives 1.
 inline double small_tilt_scale(double s2, double len2)
 {
   const double c = s2 * (1.0 / (len2 > 0.0 ? len2 : 1.0));    // 1/len2 does not wait for n
@@ -66,6 +65,8 @@ inline double small_tilt_scale(double s2, double len2)
 }
 inline bool small_tilt(double s2, double len2) { return s2 <= 1e-6 * len2; }
 
+// Eq. 2: rotate the old spring into the plane normal to n keeping its length;
+// zero when its projection vanishes.
 inline Vec3 rotate_spring(const Vec3 &spring, const Vec3 &n)
 {
   const double len2 = norm2(spring);
