@@ -75,8 +75,18 @@ CASES = {
     "frictional-ricker": {"kt": 2 * KN, "mus": 0.5, "G": 2.0e-6, "waveform": "ricker", "wave_param": 1e4,
                                   "ns": [1, 2, 3, 4, 5, 6, 8, 12, 16, 24, 48, 96], "beyond": [],
                                   "dispersion": False},
+    # the stock style at equal physics beside it (smooth source): signal error against
+    # the gran/hooke/stickslip reference of the same scene; no pair energy is tallied
+    "frictionless-ricker-stock": {"kt": 0.0, "mus": 0.0, "G": 6.4e-6, "waveform": "ricker", "wave_param": 1e4,
+                                  "style": "hooke_history", "reference": "frictionless-ricker",
+                                  "ns": [1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128], "beyond": [],
+                                  "dispersion": False},
+    "frictional-ricker-stock": {"kt": 2 * KN, "mus": 0.5, "G": 2.0e-6, "waveform": "ricker", "wave_param": 1e4,
+                                "style": "hooke_history", "reference": "frictional-ricker",
+                                "ns": [1, 2, 3, 4, 5, 6, 8, 12, 16, 24], "beyond": [], "dispersion": False},
 }
-LMP_VARS = ("kt", "mus", "waveform", "wave_param")
+STOCK_NAME = {"hooke_history": "gran/hooke/history"}
+LMP_VARS = ("kt", "mus", "waveform", "wave_param", "style")
 REANALYSE = False    # --reanalyse: read the logs of an earlier sweep instead of running LAMMPS
 COLS = {"uz": 11}                                    # data column of layers.dat (Row excluded)
 
@@ -125,6 +135,8 @@ def analyse(rec, work, ex):
             # after the pulse, when the source is at rest again
             rec["energy_error"] = float(abs(e[-1] - e[0]) / scale) if finite else math.inf
         rec["ke_growth"] = float(np.max(ke) / max(ke[1], 1e-300)) if finite else math.inf
+        if "style" in CASES[rec["case"]]:
+            rec["energy_error"] = None    # the stock styles tally no pair energy
     except (ValueError, OSError, KeyError) as exc:
         rec["energy_error"], rec["ke_growth"] = math.inf, math.inf
         rec["log_problem"] = str(exc)
@@ -150,7 +162,25 @@ def analyse(rec, work, ex):
     return uz
 
 
-def sweep(env, case, workroot, ns, beyond, log=print):
+def num(x):
+    return "-" if x is None else f"{x:.3g}"
+
+
+def signal_errors(recs, fields, ref, ns_ref):
+    """Signal error of every run at z/l0 = LAYER against the reference field."""
+    uref = ref[:, LAYER]
+    for rec in recs:
+        u = fields.get(rec["n"]) if not rec.get("beyond") else None
+        rec["ns_ref"] = ns_ref
+        if u is None or u.shape != ref.shape:
+            rec["signal_error"] = math.inf if not rec.get("beyond") else None
+            continue
+        rec["signal_error"] = float(np.linalg.norm(u[:, LAYER] - uref) / np.linalg.norm(uref))
+
+
+def sweep(env, case, workroot, ns, beyond, log=print, reference=None):
+    """Runs of one case; `reference` = (field, ns) of another case's converged run
+    (the stock styles), else the Richardson extrapolation of the two finest runs."""
     ex = exact(CASES[case]["kt"])
     G = CASES[case]["G"]
     nsamples = int(round(T_END / G))
@@ -162,8 +192,8 @@ def sweep(env, case, workroot, ns, beyond, log=print):
         rec["dt_over_crit"] = rec["dt"] / ex["dt_crit"]
         recs.append(rec)
         log(f"[accuracy] {case:12s} n={n:4d} dt={rec['dt']:.4g} s = tc/{TC / rec['dt']:.1f} = "
-            f"{rec['dt_over_crit']:.3f} dt_crit  loop {rec['loop']:.2f} s  E err {rec.get('energy_error', math.nan):.3g}"
-            f"  omega0 err {rec.get('omega0_error', math.nan):.3g}  {rec['error'] or ''}")
+            f"{rec['dt_over_crit']:.3f} dt_crit  loop {rec['loop']:.2f} s  E err {num(rec.get('energy_error'))}"
+            f"  omega0 err {num(rec.get('omega0_error'))}  {rec['error'] or ''}")
     for f in beyond:
         dt = f * ex["dt_crit"]
         nsamp = int(round(T_END / dt))
@@ -171,24 +201,21 @@ def sweep(env, case, workroot, ns, beyond, log=print):
         analyse(rec, work, ex)
         rec["dt_over_tc"], rec["dt_over_crit"], rec["beyond"] = dt / TC, f, True
         recs.append(rec)
-        log(f"[accuracy] {case:12s} beyond dt = {f} dt_crit: KE growth {rec.get('ke_growth', math.nan):.3g} "
-            f"E err {rec.get('energy_error', math.nan):.3g} {rec['error'] or ''}")
+        log(f"[accuracy] {case:12s} beyond dt = {f} dt_crit: KE growth {num(rec.get('ke_growth'))} "
+            f"E err {num(rec.get('energy_error'))} {rec['error'] or ''}")
+    if reference is not None:
+        if reference[0] is not None:
+            signal_errors(recs, fields, reference[0], [math.inf, math.inf])
+        return recs, ex, None
     # signal error against the Richardson-extrapolated reference of the two finest runs
     n1, n2 = ns[-2], ns[-1]
     ref = None
     if fields.get(n1) is not None and fields.get(n2) is not None:
         ref = (4 * fields[n2] - fields[n1]) / 3
-        uref = ref[:, LAYER]
-        for rec in recs:
-            u = fields.get(rec["n"]) if not rec.get("beyond") else None
-            rec["ns_ref"] = [n1, n2]
-            if u is None or u.shape != ref.shape:
-                rec["signal_error"] = math.inf if not rec.get("beyond") else None
-                continue
-            rec["signal_error"] = float(np.linalg.norm(u[:, LAYER] - uref) / np.linalg.norm(uref))
+        signal_errors(recs, fields, ref, [n1, n2])
         rec_fine = next(r for r in recs if r["n"] == n2 and not r.get("beyond"))
         rec_fine["signal_error_note"] = "part of the reference"
-    return recs, ex
+    return recs, ex, ref
 
 
 def usable(recs):
@@ -225,10 +252,17 @@ def markdown(results, meta):
              f"Per scene one output interval G for every run, dt = G/n, {T_END * 1e3:.4g} ms simulated; "
              f"tc = {TC:.5g} s; paper: dt = tc/50 = {TC / 50:.4g} s.", ""]
     for case, (recs, ex) in results.items():
-        lines += [f"### {case} (kt = {CASES[case]['kt']:g} N/m, mu = {CASES[case]['mus']:g}): "
-                  f"dt_crit = {ex['dt_crit']:.4g} s = tc/{TC / ex['dt_crit']:.3g}; exact omega0 = {ex['omega0']:.6g} 1/s, "
-                  f"V = {ex['V']:.6g} m/s; G = {CASES[case]['G']:g} s; reference: Richardson extrapolation of "
-                  f"n = {CASES[case]['ns'][-2]} and {CASES[case]['ns'][-1]}", "",
+        spec = CASES[case]
+        if "reference" in spec:
+            title = (f"### {case}: pair_style {STOCK_NAME[spec['style']]} at equal physics (kt = {spec['kt']:g} N/m, "
+                     f"mu = {spec['mus']:g}); G = {spec['G']:g} s; reference: that of {spec['reference']} "
+                     f"(gran/hooke/stickslip)")
+        else:
+            title = (f"### {case} (kt = {spec['kt']:g} N/m, mu = {spec['mus']:g}): "
+                     f"dt_crit = {ex['dt_crit']:.4g} s = tc/{TC / ex['dt_crit']:.3g}; exact omega0 = {ex['omega0']:.6g} 1/s, "
+                     f"V = {ex['V']:.6g} m/s; G = {spec['G']:g} s; reference: Richardson extrapolation of "
+                     f"n = {spec['ns'][-2]} and {spec['ns'][-1]}")
+        lines += [title, "",
                   "| n | dt (s) | tc/dt | dt/dt_crit | wall (s) | signal error z/l0=80 | omega0 error | V(k->0) error | energy error | note |",
                   "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
 
@@ -257,6 +291,13 @@ def markdown(results, meta):
         summary.append(f"- nearest run to the paper's dt = tc/50: n = {paper['n']} (tc/{TC / paper['dt']:.1f}), signal error "
                        f"{f(paper.get('signal_error'))}, omega0 error {f(paper.get('omega0_error'))}, energy error "
                        f"{f(paper.get('energy_error'))}, wall {f(paper['loop'])} s")
+        if "reference" in spec and spec["reference"] in results:
+            ours = results[spec["reference"]][0]
+            for target in (1e-3, 1e-4):
+                a, b = cost_to_reach(ours, "signal_error", target), cost_to_reach(recs, "signal_error", target)
+                if a and b:
+                    summary.append(f"- cost of a signal error of {target:g}: {b:.3g} s against {a:.3g} s for "
+                                   f"gran/hooke/stickslip ({b / a:.2f}x)")
         lines += summary + [""]
     return "\n".join(lines)
 
@@ -271,18 +312,24 @@ def plot(results, path):
     colors = {"signal_error": "tab:red", "omega0_error": "tab:blue", "energy_error": "tab:purple"}
     labels = {"signal_error": "signal z/l0=80", "omega0_error": "omega0 = 2V/l0 (fit)", "energy_error": "energy"}
     for case, (recs, ex) in results.items():
-        row = 1 if case.endswith("ricker") else 0
+        row = 1 if "ricker" in case else 0
         base = case.split("-")[0]
+        stock = "reference" in CASES[case]
         ok = [r for r in usable(recs)]
         for key in ("signal_error", "omega0_error", "energy_error"):
             pts = [(r["loop"], r["dt"], r[key]) for r in ok if r.get(key) and np.isfinite(r[key]) and r[key] > 0]
             if not pts:
                 continue
             c, dt, e = np.array(pts).T
-            style = dict(color=colors[key], ms=4, alpha=1 if base == "frictionless" else 0.55,
-                         ls="-" if base == "frictionless" else "--", label=f"{base}: {labels[key]}")
-            axes[row, 0].loglog(c, e, marks[base], **style)
-            axes[row, 1].loglog(TC / dt, e, marks[base], **style)
+            style = dict(color="tab:green" if stock else colors[key], ms=4,
+                         alpha=1 if base == "frictionless" else 0.55,
+                         ls="-" if base == "frictionless" else "--",
+                         label=f"{base}: {labels[key]}" + (f" ({STOCK_NAME[CASES[case]['style']]})" if stock else ""))
+            axes[row, 0].loglog(c, e, "x" if stock else marks[base], **style)
+            if not stock:
+                axes[row, 1].loglog(TC / dt, e, marks[base], **style)
+        if stock:
+            continue
         axes[row, 1].axvline(TC / ex["dt_crit"], color="k" if base == "frictionless" else "gray", lw=1.2, ls=":",
                              label=f"{base}: dt_crit")
         pts = [(r["dt"], r["omega0"]) for r in recs if not r.get("beyond") and r.get("omega0") and r["dt_over_crit"] < 1]
@@ -329,14 +376,20 @@ def main(argv=None):
     env = read_env(*args.env.split("=", 1))
     global REANALYSE
     REANALYSE = args.reanalyse
-    results = {}
+    results, refs = {}, {}
     for case in args.cases.split(","):
         ns, beyond = CASES[case]["ns"], CASES[case]["beyond"]
         if args.quick:
             ns, beyond = [1, 4, 16, 32], [1.2]
         if args.ns:
             ns = [int(x) for x in args.ns.split(",")]
-        results[case] = sweep(env, case, Path(args.work) / case.replace(" ", "_").replace(",", ""), ns, beyond)
+        refcase = CASES[case].get("reference")
+        if refcase and refcase not in refs:
+            raise SystemExit(f"bench/accuracy.py: case {case} needs case {refcase} before it")
+        recs, ex, ref = sweep(env, case, Path(args.work) / case.replace(" ", "_").replace(",", ""), ns, beyond,
+                              reference=refs[refcase] if refcase else None)
+        results[case] = (recs, ex)
+        refs[case] = (ref, ns)
     meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "version": env.version, "git": git_state()}
     tables = markdown(results, meta)
     print(tables)
