@@ -261,7 +261,7 @@ def markdown(results, meta):
             title = (f"### {case} (kt = {spec['kt']:g} N/m, mu = {spec['mus']:g}): "
                      f"dt_crit = {ex['dt_crit']:.4g} s = tc/{TC / ex['dt_crit']:.3g}; exact omega0 = {ex['omega0']:.6g} 1/s, "
                      f"V = {ex['V']:.6g} m/s; G = {spec['G']:g} s; reference: Richardson extrapolation of "
-                     f"n = {spec['ns'][-2]} and {spec['ns'][-1]}")
+                     "n = {} and {}".format(*recs[0].get("ns_ref", ["-", "-"])))
         lines += [title, "",
                   "| n | dt (s) | tc/dt | dt/dt_crit | wall (s) | signal error z/l0=80 | omega0 error | V(k->0) error | energy error | note |",
                   "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
