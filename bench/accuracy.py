@@ -113,8 +113,8 @@ def run_one(env, case, sample, n, nsamples, work):
         t = parse_timing(out)
         rec["loop"], rec["atom_steps"] = t["loop"], t["atoms"] * t["steps"]
         rec["pair"] = t.get("Pair")
-    except RuntimeError:
-        rec["loop"], rec["atom_steps"] = wall, None
+    except RuntimeError:    # no timing (the run stopped): its process time, unknown when reanalysed
+        rec["loop"], rec["atom_steps"] = (None if REANALYSE else wall), None
     return rec, work
 
 
@@ -192,7 +192,7 @@ def sweep(env, case, workroot, ns, beyond, log=print, reference=None):
         rec["dt_over_crit"] = rec["dt"] / ex["dt_crit"]
         recs.append(rec)
         log(f"[accuracy] {case:12s} n={n:4d} dt={rec['dt']:.4g} s = tc/{TC / rec['dt']:.1f} = "
-            f"{rec['dt_over_crit']:.3f} dt_crit  loop {rec['loop']:.2f} s  E err {num(rec.get('energy_error'))}"
+            f"{rec['dt_over_crit']:.3f} dt_crit  loop {num(rec['loop'])} s  E err {num(rec.get('energy_error'))}"
             f"  omega0 err {num(rec.get('omega0_error'))}  {rec['error'] or ''}")
     for f in beyond:
         dt = f * ex["dt_crit"]
