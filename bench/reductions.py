@@ -17,8 +17,9 @@ that the results do not change:
     the per-layer signals;
  3. output: all 15 columns of all 200 layers every sample (as
     examples/p_wave) against only u_z of every 10th layer, against u_z of
-    every layer from stock compute displace/atom + ave/chunk (no stress, so
-    no per-atom virial in the pair style), against no output.
+    every layer from compute stress/layer with stress no or from stock
+    compute displace/atom + ave/chunk (no stress, so no per-atom virial in
+    the pair style), against no output.
 
 Writes bench/results/reductions.json and the generated section of
 doc/performance.md (between the REDUCTIONS markers).
@@ -99,10 +100,12 @@ def main(argv=None):
     variants = {
         "frictionless/all": dict(style="stickslip", output="all", **NOFRICTION),
         "frictionless/needed": dict(style="stickslip", output="needed", **NOFRICTION),
+        "frictionless/motion": dict(style="stickslip", output="motion", **NOFRICTION),
         "frictionless/displacement": dict(style="stickslip", output="displacement", **NOFRICTION),
         "frictionless/none": dict(style="stickslip", output="none", **NOFRICTION),
         "frictional/all": dict(style="stickslip", output="all", **FRICTION),
         "frictional/needed": dict(style="stickslip", output="needed", **FRICTION),
+        "frictional/motion": dict(style="stickslip", output="motion", **FRICTION),
         "frictional/displacement": dict(style="stickslip", output="displacement", **FRICTION),
         "frictional/none": dict(style="stickslip", output="none", **FRICTION),
         "full machinery at mu=kt=0 (gran/hooke/history + nve/sphere)/all":
@@ -134,6 +137,8 @@ def main(argv=None):
         full = uz_field(workdir[f"{model}/all"] / "layers.dat")
         needed = gio.read_ave_time_vector(workdir[f"{model}/needed"] / "layers.dat").data[:, :, 0]
         evidence[f"{model}: needed vs all (u_z, every 10th layer)"] = rel_diff(needed, full[:, ::10][:, :needed.shape[1]])
+        motion = gio.read_ave_time_vector(workdir[f"{model}/motion"] / "layers.dat").data[:, :, 0]
+        evidence[f"{model}: stress/layer stress no vs all (u_z, all layers)"] = rel_diff(motion, full)
         disp = read_chunks(workdir[f"{model}/displacement"] / "layers.dat")
         # bin/1d may add an empty last bin at the box top (round-off of (hi - lo)/l0)
         evidence[f"{model}: displace/atom+ave/chunk vs stress/layer (u_z, all layers)"] = rel_diff(disp[:, :full.shape[1]], full)

@@ -233,7 +233,7 @@ def main(argv=None):
     ap.add_argument("--sizes", default=None, help="comma list among 3200,51200,409600")
     ap.add_argument("--scale", type=float, default=1.0, help="scale the number of steps")
     ap.add_argument("--styles", default=None, help="comma list among stickslip,hooke_history,granular,hooke")
-    ap.add_argument("--output", default="all", choices=["all", "needed", "displacement", "none"],
+    ap.add_argument("--output", default="all", choices=["all", "needed", "motion", "displacement", "none"],
                     help="what the scene records (in.bench): all = as examples/p_wave")
     ap.add_argument("--tag", default="bench")
     ap.add_argument("--no-doc", action="store_true", help="do not touch doc/performance.*")

@@ -39,12 +39,12 @@ static const char *STYLE = "compute stress/layer";
 static const int NSUM = 13;    // count, stress (6), displacement (3), velocity (3)
 
 /* ----------------------------------------------------------------------
-   compute ID group stress/layer dim z spacing l0 [origin z0] [nlayers N]
+   compute ID group stress/layer dim z spacing l0 [origin z0] [nlayers N] [stress yes|no]
 ------------------------------------------------------------------------- */
 
 ComputeGranwaveStressLayer::ComputeGranwaveStressLayer(LAMMPS *lmp, int narg, char **arg) :
     Compute(lmp, narg, arg), dim(-1), spacing(0.0), origin(NAN), nlayers(0), store(nullptr),
-    virial(nullptr), nmax(0), warned_outside(0)
+    virial(nullptr), nmax(0), warned_outside(0), stress_flag(1)
 {
   for (int iarg = 3; iarg < narg; iarg += 2) {
     const std::string key = arg[iarg];
@@ -63,8 +63,13 @@ ComputeGranwaveStressLayer::ComputeGranwaveStressLayer(LAMMPS *lmp, int narg, ch
     } else if (key == "nlayers") {
       nlayers = utils::inumeric(FLERR, value.c_str(), false, lmp);
       if (nlayers < 1) error->all(FLERR, "{}: nlayers must be >= 1, got '{}'", STYLE, value);
+    } else if (key == "stress") {
+      if (value == "yes") stress_flag = 1;
+      else if (value == "no") stress_flag = 0;
+      else error->all(FLERR, "{}: stress must be yes or no, got '{}'", STYLE, value);
     } else {
-      error->all(FLERR, "{}: unknown keyword '{}' (expected dim, spacing, origin, nlayers)", STYLE, key);
+      error->all(FLERR, "{}: unknown keyword '{}' (expected dim, spacing, origin, nlayers, stress)",
+                 STYLE, key);
     }
   }
   if (dim < 0) error->all(FLERR, "{}: keyword dim is required", STYLE);
@@ -97,10 +102,11 @@ ComputeGranwaveStressLayer::ComputeGranwaveStressLayer(LAMMPS *lmp, int narg, ch
   local.assign((size_t) nlayers * NSUM, 0.0);
   global.assign((size_t) nlayers * NSUM, 0.0);
 
-  // the per-atom virial splits each contact half-half between its particles
-  pressatomflag = 1;
+  // the per-atom virial splits each contact half-half between its particles;
+  // stress no: none is asked for (the pair style skips its tally)
+  pressatomflag = stress_flag;
   timeflag = 1;
-  comm_reverse = 6;
+  comm_reverse = stress_flag ? 6 : 0;
 
   // reference positions, set at the first invocation, kept in restart files
   id_store = std::string(id) + "_GW_STORE";
@@ -131,14 +137,16 @@ void ComputeGranwaveStressLayer::init()
 
 /* ---------------------------------------------------------------------- */
 
-void ComputeGranwaveStressLayer::compute_array()
+/* ----------------------------------------------------------------------
+   per-atom virial of pair, bond and fixes (as compute stress/atom), ghosts
+   summed back to their owners
+------------------------------------------------------------------------- */
+
+void ComputeGranwaveStressLayer::sum_virial()
 {
-  invoked_array = update->ntimestep;
-  if (update->vflag_atom != invoked_array)
+  if (update->vflag_atom != update->ntimestep)
     error->all(FLERR, "{} {}: per-atom virial was not tallied on step {}; invoke it through "
                "fix ave/time or thermo output", STYLE, id, update->ntimestep);
-
-  // per-atom virial of pair, bond and fixes (as compute stress/atom), ghosts summed back
   if (atom->nmax > nmax) {
     memory->destroy(virial);
     nmax = atom->nmax;
@@ -164,7 +172,16 @@ void ComputeGranwaveStressLayer::compute_array()
         for (int k = 0; k < 6; k++) virial[i][k] += fix->vatom[i][k];
   }
   if (force->newton) granwave_compat::reverse_comm_compute(comm, this);
+}
 
+/* ---------------------------------------------------------------------- */
+
+void ComputeGranwaveStressLayer::compute_array()
+{
+  invoked_array = update->ntimestep;
+  if (stress_flag) sum_virial();
+
+  const int nlocal = atom->nlocal;
   double **reference = dynamic_cast<GranwaveFixStore *>(store)->astore;
   double **x = atom->x, **v = atom->v;
   const double *rmass = atom->rmass_flag ? atom->rmass : nullptr;
@@ -203,7 +220,8 @@ void ComputeGranwaveStressLayer::compute_array()
     const double m = (rmass ? rmass[i] : mass[type[i]]) * force->mvv2e;
     const double kinetic[6] = {m * v[i][0] * v[i][0], m * v[i][1] * v[i][1], m * v[i][2] * v[i][2],
                                m * v[i][0] * v[i][1], m * v[i][0] * v[i][2], m * v[i][1] * v[i][2]};
-    for (int k = 0; k < 6; k++) sum[1 + k] += (kinetic[k] + virial[i][k]) * force->nktv2p;
+    if (stress_flag)
+      for (int k = 0; k < 6; k++) sum[1 + k] += (kinetic[k] + virial[i][k]) * force->nktv2p;
     for (int k = 0; k < 3; k++) {
       sum[7 + k] += unwrapped[k] - reference[i][k];
       sum[10 + k] += v[i][k];
@@ -229,7 +247,7 @@ void ComputeGranwaveStressLayer::compute_array()
     array[l][INDEX] = l;
     array[l][POSITION] = origin + l * spacing;
     array[l][COUNT] = count;
-    for (int k = 0; k < 6; k++) array[l][SXX + k] = sum[1 + k] / volume;
+    for (int k = 0; k < 6; k++) array[l][SXX + k] = stress_flag ? sum[1 + k] / volume : NAN;
     for (int k = 0; k < 3; k++) {
       array[l][UX + k] = count > 0 ? sum[7 + k] / count : 0.0;
       array[l][VX + k] = count > 0 ? sum[10 + k] / count : 0.0;

@@ -37,6 +37,8 @@ class ComputeGranwaveStressLayer : public Compute {
   double **virial;    // per-atom virial (owned + ghost), energy
   int nmax;
   int warned_outside;
+  int stress_flag;    // 0: no per-atom virial asked for, stress columns NaN
+  void sum_virial();
 };
 
 }    // namespace LAMMPS_NS

@@ -1,6 +1,7 @@
 """The wave experiment (paper sections 2.2, 3.1, 3.3): the FCC packing of
 examples/common/fcc_packing.lmp, fix wave/source and compute stress/layer."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -209,6 +210,33 @@ run 0
     np.testing.assert_allclose(inline[:, 3:9], stress, rtol=0, atol=1e-13 * SIGMA0)
 
 
+def test_stress_no_records_the_same_motion_without_the_virial(tmp_path):
+    """stress no: no per-atom virial is asked for, the stress columns are NaN, and the
+    displacements and velocities are those of the full compute."""
+    tables = {}
+    for flag in ("yes", "no"):
+        d = tmp_path / flag
+        out = run_lammps(packing(nlayers=40, kt=2e4, mus=0.5, outdir=d) + f"""
+compute motion all stress/layer dim z spacing ${{layer_spacing}} origin 0 nlayers 40 stress {flag}
+fix record all ave/time 3 1 3 c_motion[*] mode vector file layers.dat format ' %.17g'
+""" + ("""variable u equal c_motion[5][12]
+fix peek all print 7 "U ${u}"
+""" if flag == "no" else "") + "run 300\n", d)
+        tables[flag] = read_ave_time_vector(d / "layers.dat").data
+    full, motion = tables["yes"], tables["no"]
+    # without the virial it may be invoked on any step (here every 7th, off the samples)
+    assert len(re.findall(r"^U \S+", out, re.M)) == 300 // 7 + 1    # steps 0, 7, ..., 294
+    assert np.all(np.isnan(motion[:, :, 3:9]))
+    assert np.all(np.isfinite(full[:, :, 3:9]))
+    # index, position, count exact; u and v of the same trajectory (the force loop
+    # without the virial tally computes the same forces): round-off of 1e-12
+    np.testing.assert_array_equal(motion[:, :, :3], full[:, :, :3])
+    for cols in (slice(9, 12), slice(12, 15)):
+        scale = np.abs(full[:, :, cols]).max()
+        assert scale > 0
+        np.testing.assert_allclose(motion[:, :, cols], full[:, :, cols], rtol=0, atol=1e-12 * scale)
+
+
 def test_two_ranks_and_restart_give_the_same_signals(tmp_path):
     base = packing(nlayers=40, outdir=".")
     one = run_lammps(base + record() + "run 600\n", tmp_path / "np1")
@@ -263,6 +291,7 @@ COMPUTE_ERRORS = [
     ("compute c all stress/layer dim z spacing -1", "spacing must be > 0, got '-1'"),
     ("compute c all stress/layer dim z spacing 1e-3 nlayers 0", "nlayers must be >= 1, got '0'"),
     ("compute c all stress/layer dim z spacing 1e-3 depth 2", "unknown keyword 'depth'"),
+    ("compute c all stress/layer dim z spacing 1e-3 stress maybe", "stress must be yes or no, got 'maybe'"),
 ]
 
 
