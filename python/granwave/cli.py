@@ -220,6 +220,9 @@ def _cmd_speed(args) -> int:
     from . import report
 
     x, z, dt, l0, run = _load_series(args, "stress")
+    if np.all(np.isnan(x)):
+        raise ValueError("the tracked column is NaN everywhere (stress recorded with compute "
+                         "stress/layer ... stress no?): choose a motion column, e.g. --column uz")
     layers = args.layers
     if layers is None and run is not None:
         layers = report.default_layers(run)

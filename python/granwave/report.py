@@ -366,6 +366,10 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
     l0 = float(run.meta["l0"])
     dt = float(run.meta["dt"])
     s = _signal(run, "stress")
+    if np.all(np.isnan(s)):
+        raise ValueError("the layer stress is NaN everywhere (recorded with compute stress/layer ... "
+                         "stress no?): the report tracks the stress pulse; 'granwave dispersion' and "
+                         "'granwave speed --column uz' need only the motion")
     v_front = th.v_long
     if layers is None:
         layers = default_layers(run, skip=skip, v_front=v_front)

@@ -2,6 +2,7 @@
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -201,3 +202,27 @@ def test_theory_uses_precompressed_contact_distance():
     assert th.v_continuum == pytest.approx(dc * np.sqrt(k / m), rel=1e-12)
     assert th.v_long == pytest.approx(dc * np.sqrt(k / m), rel=1e-6)
     assert th.omega0 == pytest.approx(2 * np.sqrt(2 * k / m), rel=1e-12)  # independent of d
+
+
+def test_run_without_stress_gives_clear_errors_and_motion_still_works(p_run, tmp_path, capsys):
+    # compute stress/layer ... stress no writes NaN stress columns (data columns 4-9)
+    d = tmp_path / "nostress"
+    shutil.copytree(p_run, d)
+    lines = []
+    for line in (d / "layers.dat").read_text().splitlines():
+        t = line.split()
+        if not line.startswith("#") and len(t) == 16:
+            t[4:10] = ["nan"] * 6
+            line = " ".join(t)
+        lines.append(line)
+    (d / "layers.dat").write_text("\n".join(lines) + "\n")
+    assert cli.main(["--no-progress", "report", str(d), "--out", str(tmp_path / "rep")]) == 2
+    assert "stress is NaN everywhere" in capsys.readouterr().err
+    assert cli.main(["--no-progress", "speed", str(d)]) == 2
+    assert "--column uz" in capsys.readouterr().err
+    # the motion alone: the same speed as from the full run's displacement
+    assert cli.main(["--no-progress", "speed", str(d), "--column", "uz"]) == 0
+    nostress = capsys.readouterr().out
+    assert cli.main(["--no-progress", "speed", str(p_run), "--column", "uz"]) == 0
+    assert nostress == capsys.readouterr().out
+    assert cli.main(["--no-progress", "dispersion", str(d)]) == 0
