@@ -216,12 +216,13 @@ void ComputeGranwaveStressLayer::compute_array()
     }
     double *sum = &local[(size_t) NSUM * layer];
     sum[0] += 1.0;
-    // sigma = (sum m v v + virial)/V: positive in compression, as LAMMPS' pressure
-    const double m = (rmass ? rmass[i] : mass[type[i]]) * force->mvv2e;
-    const double kinetic[6] = {m * v[i][0] * v[i][0], m * v[i][1] * v[i][1], m * v[i][2] * v[i][2],
-                               m * v[i][0] * v[i][1], m * v[i][0] * v[i][2], m * v[i][1] * v[i][2]};
-    if (stress_flag)
+    if (stress_flag) {
+      // sigma = (sum m v v + virial)/V: positive in compression, as LAMMPS' pressure
+      const double m = (rmass ? rmass[i] : mass[type[i]]) * force->mvv2e;
+      const double kinetic[6] = {m * v[i][0] * v[i][0], m * v[i][1] * v[i][1], m * v[i][2] * v[i][2],
+                                 m * v[i][0] * v[i][1], m * v[i][0] * v[i][2], m * v[i][1] * v[i][2]};
       for (int k = 0; k < 6; k++) sum[1 + k] += (kinetic[k] + virial[i][k]) * force->nktv2p;
+    }
     for (int k = 0; k < 3; k++) {
       sum[7 + k] += unwrapped[k] - reference[i][k];
       sum[10 + k] += v[i][k];

@@ -323,29 +323,33 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   const int onetype = atom_ntypes == 1;
   // per-atom virial only (compute stress/layer, stress/atom): tallied inside the loop
   const int vatom_only = evflag && vflag_atom && !eflag_either && !vflag_global && !cvflag_atom;
-#define GW_DISPATCH_TYPES(E, M, T)                                             \
-  if (onetype) {                                                               \
-    if (newton) E<M, 1, T, 1>(); else E<M, 0, T, 1>();                        \
-  } else {                                                                     \
-    if (newton) E<M, 1, T, 0>(); else E<M, 0, T, 0>();                        \
-  }
-#define GW_DISPATCH_ISA(E, M)                                                  \
-  if (!evflag) {                                                               \
-    GW_DISPATCH_TYPES(E, M, EV_NONE)                                           \
+#define GW_NEWTON(CALL_ON, CALL_OFF)                                           \
+  if (newton) CALL_ON; else CALL_OFF;
+  // one type without energy or global virial: the batched loop (GW_BATCH);
+  // otherwise the scalar loop, with hoisted coefficients for one type
+#define GW_DISPATCH_ISA(E, B, M)                                               \
+  if (onetype && !evflag) {                                                    \
+    GW_NEWTON((B<M, 1, EV_NONE>()), (B<M, 0, EV_NONE>()))                      \
+  } else if (onetype && vatom_only) {                                          \
+    GW_NEWTON((B<M, 1, EV_VATOM>()), (B<M, 0, EV_VATOM>()))                    \
+  } else if (!evflag) {                                                        \
+    GW_NEWTON((E<M, 1, EV_NONE, 0>()), (E<M, 0, EV_NONE, 0>()))                \
   } else if (vatom_only) {                                                     \
-    GW_DISPATCH_TYPES(E, M, EV_VATOM)                                          \
+    GW_NEWTON((E<M, 1, EV_VATOM, 0>()), (E<M, 0, EV_VATOM, 0>()))              \
+  } else if (onetype) {                                                        \
+    GW_NEWTON((E<M, 1, EV_GENERIC, 1>()), (E<M, 0, EV_GENERIC, 1>()))          \
   } else {                                                                     \
-    GW_DISPATCH_TYPES(E, M, EV_GENERIC)                                        \
+    GW_NEWTON((E<M, 1, EV_GENERIC, 0>()), (E<M, 0, EV_GENERIC, 0>()))          \
   }
 #if GRANWAVE_X86_64_V3
 #define GW_DISPATCH(M)                                                         \
   if (use_v3) {                                                                \
-    GW_DISPATCH_ISA(eval_v3, M)                                                \
+    GW_DISPATCH_ISA(eval_v3, eval_batch_v3, M)                                 \
   } else {                                                                     \
-    GW_DISPATCH_ISA(eval, M)                                                   \
+    GW_DISPATCH_ISA(eval, eval_batch, M)                                       \
   }
 #else
-#define GW_DISPATCH(M) GW_DISPATCH_ISA(eval, M)
+#define GW_DISPATCH(M) GW_DISPATCH_ISA(eval, eval_batch, M)
 #endif
   if (model == FRICTIONLESS) {
     GW_DISPATCH(FRICTIONLESS)
@@ -356,9 +360,22 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   }
 #undef GW_DISPATCH
 #undef GW_DISPATCH_ISA
-#undef GW_DISPATCH_TYPES
+#undef GW_NEWTON
 
   if (update->setupflag && dt != reported_dt) report_timescales();
+}
+
+// EV_VATOM: the pair virial r_ij (x) f_ij, summed for atom i (halved once at the
+// end) and half to atom j (vatom_j null: j is a ghost with newton off), as
+// Pair::ev_tally_xyz.  Inlined into the force loops of either instruction set.
+__attribute__((always_inline)) static inline void tally_pair_virial(double *vi, double *vatom_j,
+                                                                    double dx, double dy, double dz,
+                                                                    double fx, double fy, double fz)
+{
+  const double w[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dx * fz, dy * fz};
+  for (int m = 0; m < 6; m++) vi[m] += w[m];
+  if (vatom_j)
+    for (int m = 0; m < 6; m++) vatom_j[m] += 0.5 * w[m];
 }
 
 // The force loop, compiled for baseline x86-64 and, where the compiler can,

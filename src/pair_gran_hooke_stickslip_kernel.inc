@@ -15,10 +15,6 @@
 template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL()
 {
   if (list->inum == 0) return;
-  if constexpr (ONETYPE && EVFLAG != EV_GENERIC) {
-    GW_BATCH<MODEL, NEWTON, EVFLAG>();    // the vectorised law
-    return;
-  }
   // LAMMPS stores per-atom 3-vectors contiguously: index them directly
   const Vec3 *_noalias const x = reinterpret_cast<const Vec3 *>(atom->x[0]);
   const Vec3 *_noalias const v = reinterpret_cast<const Vec3 *>(atom->v[0]);
@@ -144,12 +140,8 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
         f[j].z -= fpair.z;
       }
       if (EVFLAG == EV_VATOM) {
-        // the pair virial r_ij (x) f_ij, half to each atom (as Pair::ev_tally_xyz)
-        const double w[6] = {delx * fpair.x, dely * fpair.y, delz * fpair.z,
-                             delx * fpair.y, delx * fpair.z, dely * fpair.z};
-        for (int m = 0; m < 6; m++) vi[m] += w[m];
-        if (NEWTON || j < nlocal)
-          for (int m = 0; m < 6; m++) vatom_[j][m] += 0.5 * w[m];
+        tally_pair_virial(vi, (NEWTON || j < nlocal) ? vatom_[j] : nullptr, delx, dely, delz,
+                          fpair.x, fpair.y, fpair.z);
       } else if (EVFLAG == EV_GENERIC) {
         const double evdwl = energy ? 0.5 * p.kn * overlap * overlap + espring : 0.0;
         ev_tally_xyz(i, j, nlocal, NEWTON, evdwl, 0.0, fpair.x, fpair.y, fpair.z, delx, dely, delz);
@@ -251,13 +243,9 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
             torque[j].z -= radj * b.tz[k];
           }
         }
-        if (EVFLAG == EV_VATOM) {
-          const double w[6] = {b.dx[k] * b.fx[k], b.dy[k] * b.fy[k], b.dz[k] * b.fz[k],
-                               b.dx[k] * b.fy[k], b.dx[k] * b.fz[k], b.dy[k] * b.fz[k]};
-          for (int m = 0; m < 6; m++) vi[m] += w[m];
-          if (NEWTON || j < nlocal)
-            for (int m = 0; m < 6; m++) vatom_[j][m] += 0.5 * w[m];
-        }
+        if (EVFLAG == EV_VATOM)
+          tally_pair_virial(vi, (NEWTON || j < nlocal) ? vatom_[j] : nullptr, b.dx[k], b.dy[k],
+                            b.dz[k], b.fx[k], b.fy[k], b.fz[k]);
       }
       f[i].x += fxi;
       f[i].y += fyi;
