@@ -181,3 +181,26 @@ pair_style gran/hooke/stickslip
 pair_coeff * * {coeffs}
 neighbor {0.2 * radius} bin
 """
+
+
+def write_shuffled_data(path, out_path, count, rng):
+    """The data file `path` with its `count` Atoms lines in the order of
+    rng.permutation (ids kept): the same physics with other floating-point sum
+    orders, the scale of round-off for a run."""
+    lines = Path(path).read_text().splitlines()
+    first = lines.index("Atoms # sphere") + 2
+    order = rng.permutation(count)
+    lines[first:first + count] = [lines[first + k] for k in order]
+    Path(out_path).write_text("\n".join(lines) + "\n")
+
+
+def assert_within_round_off(base, other, shuffled, label, floor=0.0):
+    """`other` differs from `base` by at most 10x the difference of the shuffled
+    run (the maximum over the atoms of a random growth scatters by ~2x), itself
+    below 1e-8 of the scale; `floor` (relative to the scale) stands in for a
+    shuffled difference below it."""
+    reference = np.abs(shuffled - base).max()
+    scale = np.abs(base).max()
+    assert reference < 1e-8 * scale, f"{label}: the shuffled run differs by more than round-off"
+    diff = np.abs(other - base).max()
+    assert diff <= 10 * max(reference, floor * scale), f"{label}: {diff:.3g} vs round-off scale {reference:.3g}"

@@ -25,7 +25,8 @@ import numpy as np
 import pytest
 
 from conftest import DENSITY, RADIUS, run_lammps
-from helpers import fcc_positions, read_dump, write_sphere_data
+from helpers import (assert_within_round_off, fcc_positions, read_dump, write_shuffled_data,
+                     write_sphere_data)
 
 SCRIPT = """
 units si
@@ -103,12 +104,7 @@ def runs(request, tmp_path_factory):
     write_sphere_data(root / "one.data", x, diameter, DENSITY, box, v, w)
     write_sphere_data(root / "two.data", x, diameter, DENSITY, box, v, w, ntypes=2,
                       types=1 + np.arange(n) % 2)
-    # the one-type data with the Atoms lines in another order (ids kept)
-    lines = (root / "one.data").read_text().splitlines()
-    first = lines.index("Atoms # sphere") + 2
-    order = np.random.default_rng(3).permutation(n)
-    lines[first:first + n] = [lines[first + k] for k in order]
-    (root / "shuffled.data").write_text("\n".join(lines) + "\n")
+    write_shuffled_data(root / "one.data", root / "shuffled.data", n, np.random.default_rng(3))
     out = {}
     for name in ("one", "two", "shuffled"):
         d = root / name
@@ -135,11 +131,6 @@ def test_two_types_equal_one_type_to_round_off(runs):
     scene, out = runs
     for group, cols in (("positions", slice(0, 3)), ("velocities", slice(3, 6)),
                         ("spins", slice(6, 9))):
-        base = out["one"]["state"][:, cols]
-        reference = np.abs(out["shuffled"]["state"][:, cols] - base).max()
-        scale = np.abs(base).max()
-        assert reference < 1e-8 * scale, f"{scene} {group}: the shuffled run differs by more than round-off"
-        diff = np.abs(out["two"]["state"][:, cols] - base).max()
-        assert diff <= 10 * max(reference, 1e-15 * scale), (
-            f"{scene} {group}: {diff:.3g} vs round-off scale {reference:.3g}")
+        assert_within_round_off(out["one"]["state"][:, cols], out["two"]["state"][:, cols],
+                                out["shuffled"]["state"][:, cols], f"{scene} {group}", floor=1e-15)
     np.testing.assert_array_equal(out["two"]["contacts"], out["one"]["contacts"])

@@ -32,7 +32,8 @@ import numpy as np
 import pytest
 
 from conftest import DENSITY, RADIUS, run_lammps
-from helpers import fcc_positions, read_dump, write_sphere_data
+from helpers import (assert_within_round_off, fcc_positions, read_dump, write_shuffled_data,
+                     write_sphere_data)
 
 STEPS = 1500
 HALF = STEPS // 2
@@ -79,12 +80,7 @@ def write_scene(directory):
     v -= v.mean(axis=0)
     w = rng.normal(size=(count, 3)) * 0.3 / RADIUS / np.sqrt(3)
     write_sphere_data(directory / "block.data", x, diameter, DENSITY, box, v, w)
-    lines = (directory / "block.data").read_text().splitlines()
-    first = lines.index("Atoms # sphere") + 2
-    last = first + count
-    order = rng.permutation(count)
-    lines[first:last] = [lines[first + k] for k in order]
-    (directory / "shuffled.data").write_text("\n".join(lines) + "\n")
+    write_shuffled_data(directory / "block.data", directory / "shuffled.data", count, rng)
     return box
 
 
@@ -179,12 +175,8 @@ def test_trajectory_equals_serial_to_round_off(runs, name):
     states = runs[0]
     base, other, shuffled = states["base"], states[name], states["shuffled"]
     for group in FIELDS:
-        reference = np.abs(shuffled[group] - base[group]).max()
-        scale = np.abs(base[group]).max()
-        assert reference > 0    # the shuffled run does differ in round-off
-        assert reference < 1e-8 * scale    # ... and only in round-off
-        diff = np.abs(other[group] - base[group]).max()
-        assert diff <= 10 * reference, f"{group}: {diff:.3g} vs round-off scale {reference:.3g}"
+        assert np.abs(shuffled[group] - base[group]).max() > 0    # the shuffled run does differ
+        assert_within_round_off(base[group], other[group], shuffled[group], f"{name} {group}")
     # the same contacts with the same stick/slip states (no decision was within
     # the ~1e-10 relative round-off of its Coulomb limit)
     assert other["contacts"] == base["contacts"]

@@ -218,8 +218,7 @@ def test_stress_no_records_the_same_motion_without_the_virial(tmp_path):
         d = tmp_path / flag
         out = run_lammps(packing(nlayers=40, kt=2e4, mus=0.5, outdir=d) + f"""
 compute motion all stress/layer dim z spacing ${{layer_spacing}} origin 0 nlayers 40 stress {flag}
-fix record all ave/time 3 1 3 c_motion[*] mode vector file layers.dat format ' %.17g'
-""" + ("""variable u equal c_motion[5][12]
+""" + record("c_motion[*]") + ("""variable u equal c_motion[5][12]
 fix peek all print 7 "U ${u}"
 """ if flag == "no" else "") + "run 300\n", d)
         tables[flag] = read_ave_time_vector(d / "layers.dat").data
@@ -278,12 +277,6 @@ FIX_ERRORS = [
 ]
 
 
-@pytest.mark.parametrize("command,message", FIX_ERRORS)
-def test_fix_wave_source_errors(tmp_path, command, message):
-    line = lammps_error(packing(nlayers=6, outdir=".") + "unfix source\n" + command + "\n", tmp_path)
-    assert message in line
-
-
 COMPUTE_ERRORS = [
     ("compute c all stress/layer spacing 1e-3", "keyword dim is required"),
     ("compute c all stress/layer dim w spacing 1e-3", "dim must be x, y or z, got 'w'"),
@@ -295,8 +288,9 @@ COMPUTE_ERRORS = [
 ]
 
 
-@pytest.mark.parametrize("command,message", COMPUTE_ERRORS)
-def test_compute_stress_layer_errors(tmp_path, command, message):
+@pytest.mark.parametrize("command,message", [("unfix source\n" + c, m) for c, m in FIX_ERRORS]
+                         + COMPUTE_ERRORS)
+def test_fix_and_compute_errors(tmp_path, command, message):
     line = lammps_error(packing(nlayers=6, outdir=".") + command + "\n", tmp_path)
     assert message in line
 
