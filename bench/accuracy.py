@@ -44,7 +44,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from lmprun import EXAMPLES, REPO, git_state, parse_timing, read_env, run_deck, write_marked_block  # noqa: E402
+from lmprun import EXAMPLES, REPO, STOCK_LABEL, git_state, parse_timing, read_env, run_deck, write_marked_block  # noqa: E402
 
 from granwave import dispersion as gdisp  # noqa: E402
 from granwave import io as gio  # noqa: E402
@@ -85,7 +85,6 @@ CASES = {
                                 "style": "hooke_history", "reference": "frictional-ricker",
                                 "ns": [1, 2, 3, 4, 5, 6, 8, 12, 16, 24], "beyond": [], "dispersion": False},
 }
-STOCK_NAME = {"hooke_history": "gran/hooke/history"}
 LMP_VARS = ("kt", "mus", "waveform", "wave_param", "style")
 REANALYSE = False    # --reanalyse: read the logs of an earlier sweep instead of running LAMMPS
 COLS = {"uz": 11}                                    # data column of layers.dat (Row excluded)
@@ -254,7 +253,7 @@ def markdown(results, meta):
     for case, (recs, ex) in results.items():
         spec = CASES[case]
         if "reference" in spec:
-            title = (f"### {case}: pair_style {STOCK_NAME[spec['style']]} at equal physics (kt = {spec['kt']:g} N/m, "
+            title = (f"### {case}: pair_style {STOCK_LABEL[spec['style']]} at equal physics (kt = {spec['kt']:g} N/m, "
                      f"mu = {spec['mus']:g}); G = {spec['G']:g} s; reference: that of {spec['reference']} "
                      f"(gran/hooke/stickslip)")
         else:
@@ -324,7 +323,7 @@ def plot(results, path):
             style = dict(color="tab:green" if stock else colors[key], ms=4,
                          alpha=1 if base == "frictionless" else 0.55,
                          ls="-" if base == "frictionless" else "--",
-                         label=f"{base}: {labels[key]}" + (f" ({STOCK_NAME[CASES[case]['style']]})" if stock else ""))
+                         label=f"{base}: {labels[key]}" + (f" ({STOCK_LABEL[CASES[case]['style']]})" if stock else ""))
             axes[row, 0].loglog(c, e, "x" if stock else marks[base], **style)
             if not stock:
                 axes[row, 1].loglog(TC / dt, e, marks[base], **style)

@@ -14,6 +14,13 @@ from typing import Dict, Optional
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "examples"
 BENCH_DECK = EXAMPLES / "benchmark" / "in.bench"
+# The pair styles of examples/benchmark/pair_style.lmp (variable style) and their names.
+STOCK_LABEL = {
+    "stickslip": "gran/hooke/stickslip",
+    "hooke_history": "gran/hooke/history",
+    "granular": "granular hooke+linear_history",
+    "hooke": "gran/hooke (no history)",
+}
 
 
 @dataclass

@@ -34,7 +34,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from lmprun import BENCH_DECK, REPO, bench_value, git_state, parse_timing, read_env, run_deck, write_marked_block  # noqa: E402
+from lmprun import BENCH_DECK, REPO, STOCK_LABEL, bench_value, git_state, parse_timing, read_env, run_deck, write_marked_block  # noqa: E402
 
 KN = 1e5
 SIZES = {  # name: (ncell, nlayers)
@@ -49,12 +49,6 @@ MODELS = {
 STYLES = {
     "frictionless": ["stickslip", "hooke_history", "granular", "hooke"],
     "frictional": ["stickslip", "hooke_history", "granular"],
-}
-STOCK_LABEL = {
-    "stickslip": "gran/hooke/stickslip",
-    "hooke_history": "gran/hooke/history",
-    "granular": "granular hooke+linear_history",
-    "hooke": "gran/hooke (no history)",
 }
 ATOM_STEPS = 6e6      # per run (about 1-3 s on one core)
 MIN_STEPS = 150
