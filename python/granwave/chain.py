@@ -4,8 +4,10 @@ The layer chain of section 3.4 (each layer of the FCC packing coupled to the
 next by an effective spring) reduced to a test signal generator: n masses m
 (kg) joined by springs K (N/m), both ends fixed to walls at index -1 and n;
 the left wall is displaced by a step of ``amplitude`` (m) at t = 0, as the
-source layer shift of section 3.1. Exact dispersion omega = 2 sqrt(K/m)
-|sin(k l/2)| for spacing l. Used by the tests and by ``granwave synth``.
+source layer shift of section 3.1, or follows one of the other waveforms of
+``fix wave/source`` (:func:`source_displacement`). Exact dispersion
+omega = 2 sqrt(K/m) |sin(k l/2)| for spacing l. Used by the tests and by
+``granwave synth``.
 """
 
 from __future__ import annotations
@@ -13,11 +15,11 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass
-from typing import Optional
+from typing import Mapping, Optional
 
 import numpy as np
 
-__all__ = ["ChainRun", "simulate_chain", "write_run_dir"]
+__all__ = ["ChainRun", "WAVEFORMS", "source_displacement", "simulate_chain", "write_run_dir"]
 
 
 @dataclass(frozen=True)
@@ -30,22 +32,60 @@ class ChainRun:
     displacement, velocity : ndarray (n_samples, n), per mass (m, m/s).
     force : ndarray (n_samples, n), mean compressive spring force on each
         mass, K (u_{i-1} - u_{i+1}) / 2 (N), positive in compression.
+    source : ndarray (n_samples,), displacement of the driven left wall (m).
     """
 
     t: np.ndarray
     displacement: np.ndarray
     velocity: np.ndarray
     force: np.ndarray
+    source: np.ndarray
+
+
+#: Displacement waveforms of ``fix wave/source`` that the chain's wall can follow.
+WAVEFORMS = ("step", "ramp", "halfsine", "ricker")
+
+
+def source_displacement(t: np.ndarray, waveform: str, amplitude: float, param: float = 0.0) -> np.ndarray:
+    """Source displacement u(t) (m) of doc/fix_wave_source.rst at times t (s).
+
+    step: A for t > 0; ramp: A t/T up to T (param = T, s); halfsine:
+    A sin(pi t/T) for t < T; ricker: A (1 - 2 s^2) exp(-s^2),
+    s = pi f0 (t - 1.5/f0), for t <= 3/f0 (param = f0, 1/s).
+    """
+    t = np.asarray(t, dtype=float)
+    if waveform == "step":
+        return np.where(t > 0, amplitude, 0.0)
+    if not param > 0:
+        raise ValueError(f"waveform {waveform!r} needs param > 0 (T in s or f0 in 1/s), got {param!r}")
+    if waveform == "ramp":
+        return amplitude * np.clip(t / param, 0.0, 1.0)
+    if waveform == "halfsine":
+        return np.where((t > 0) & (t < param), amplitude * np.sin(np.pi * t / param), 0.0)
+    if waveform == "ricker":
+        s = np.pi * param * (t - 1.5 / param)
+        return np.where((t > 0) & (t <= 3.0 / param), amplitude * (1 - 2 * s * s) * np.exp(-s * s), 0.0)
+    raise ValueError(f"waveform must be one of {WAVEFORMS}, got {waveform!r}")
 
 
 def simulate_chain(n: int, K: float, m: float, dt: float, n_steps: int, sample_every: int = 1,
-                   amplitude: float = 1e-7, progress: bool = False) -> ChainRun:
-    """Integrate the chain with velocity Verlet for n_steps steps of dt (s)."""
+                   amplitude: float = 1e-7, progress: bool = False, waveform: str = "step",
+                   param: float = 0.0) -> ChainRun:
+    """Integrate the chain with velocity Verlet for n_steps steps of dt (s).
+
+    The left wall follows :func:`source_displacement` (waveform, amplitude
+    in m, param), the right wall is held at 0.
+    """
     if dt * np.sqrt(K / m) * 2 >= 2:
         raise ValueError(f"dt={dt} s is above the Verlet limit 1/sqrt(K/m) = {np.sqrt(m / K)} s")
     u = np.zeros(n + 2)  # walls at 0 and n+1
     v = np.zeros(n + 2)
-    u[0] = amplitude
+
+    def wall(step: int) -> float:
+        return float(source_displacement(np.array([step * dt]), waveform, amplitude, param)[0])
+
+    # the step is at full height from t = 0 on (the paper's shift before the first step)
+    u[0] = amplitude if waveform == "step" else wall(0)
     w2 = K / m
 
     def acc(x):
@@ -57,7 +97,8 @@ def simulate_chain(n: int, K: float, m: float, dt: float, n_steps: int, sample_e
     n_samples = n_steps // sample_every + 1
     U = np.empty((n_samples, n))
     V = np.empty((n_samples, n))
-    U[0], V[0] = u[1:-1], v[1:-1]
+    W = np.empty(n_samples)
+    U[0], V[0], W[0] = u[1:-1], v[1:-1], u[0]
     steps = range(1, n_steps + 1)
     if progress:
         from tqdm import tqdm
@@ -67,27 +108,31 @@ def simulate_chain(n: int, K: float, m: float, dt: float, n_steps: int, sample_e
     for s in steps:
         v[1:-1] += 0.5 * dt * a[1:-1]
         u[1:-1] += dt * v[1:-1]
+        if waveform != "step":
+            u[0] = wall(s)
         a = acc(u)
         v[1:-1] += 0.5 * dt * a[1:-1]
         if s % sample_every == 0:
-            U[j], V[j] = u[1:-1], v[1:-1]
+            U[j], V[j], W[j] = u[1:-1], v[1:-1], u[0]
             j += 1
-    U, V = U[:j], V[:j]
-    full = np.hstack([np.full((j, 1), amplitude), U, np.zeros((j, 1))])
+    U, V, W = U[:j], V[:j], W[:j]
+    full = np.hstack([W[:, None], U, np.zeros((j, 1))])
     force = 0.5 * K * (full[:, :-2] - full[:, 2:])
     t = np.arange(j) * dt * sample_every
-    return ChainRun(t=t, displacement=U, velocity=V, force=force)
+    return ChainRun(t=t, displacement=U, velocity=V, force=force, source=W)
 
 
 def write_run_dir(path: str, run: ChainRun, l0: float, k: float, m: float, a: float,
-                  area: Optional[float] = None, polarisation: str = "z", timestep: float = 1.0) -> None:
+                  area: Optional[float] = None, polarisation: str = "z", timestep: float = 1.0,
+                  extra: Optional[Mapping[str, object]] = None) -> None:
     """Write ``layers.dat`` (fix ave/time mode vector layout) and ``run.json``.
 
     The chain's masses stand for layers with one particle each; the stress
     of a layer is the spring force divided by ``area`` (m^2, default d^2,
     the cross-section per particle of a square layer), placed in the
     component of the polarisation (zz for "z", xz for "x", yz for "y").
-    ``timestep`` is the MD step (s) used for the ``timestep`` column.
+    ``timestep`` is the MD step (s) used for the ``timestep`` column;
+    ``extra`` adds metadata keys (e.g. ``waveform``, ``amplitude``).
     """
     os.makedirs(path, exist_ok=True)
     nt, n = run.displacement.shape
@@ -126,5 +171,6 @@ def write_run_dir(path: str, run: ChainRun, l0: float, k: float, m: float, a: fl
         "z_source": 0.0,
         "source": "granwave.chain synthetic layer chain",
     }
+    meta.update(extra or {})
     with open(os.path.join(path, "run.json"), "w", encoding="utf-8") as fh:
         json.dump(meta, fh, indent=2)

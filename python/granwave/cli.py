@@ -54,6 +54,26 @@ def _range_arg(text: str) -> Tuple[int, int]:
     return lo, hi
 
 
+def _sign_arg(text: str) -> float:
+    try:
+        val = float(text)
+    except ValueError:
+        val = 0.0
+    if val not in (1.0, -1.0):
+        raise argparse.ArgumentTypeError(f"--sign must be +1 or -1, got {text!r}")
+    return val
+
+
+def _k_range_arg(text: str) -> Tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--k-range: expected K_LO:K_HI in 1/m, got {text!r}") from None
+    if not 0 <= lo < hi:
+        raise argparse.ArgumentTypeError(f"--k-range: need 0 <= K_LO < K_HI, got {text!r}")
+    return lo, hi
+
+
 def _mass(a: float, rho0: float) -> float:
     return rho0 * 4.0 / 3.0 * np.pi * a**3
 
@@ -78,6 +98,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--layers", type=_range_arg, help="FIRST:STOP layers (0-based) for peak tracking")
     r.add_argument("--window-fraction", type=float, default=0.85,
                    help="FFT window as fraction of the front's crossing time (default 0.85)")
+    r.add_argument("--t-max", type=float, help="use samples with t <= T_MAX (s) only")
+    r.add_argument("--sign", type=_sign_arg, default=None,
+                   help="+1 or -1: sign of the tracked stress pulse (default: that of its leading lobe)")
+    r.add_argument("--k-range", type=_k_range_arg,
+                   help="K_LO:K_HI (1/m) of the sine fit (default: the excited band of the spectrum)")
 
     d = sub.add_parser("dispersion", help="2D FFT dispersion relation and sine fit",
                        description="Dispersion relation of a run directory or of one column of a "
@@ -91,6 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--spacing", choices=("fft", "paper"), default="fft",
                    help="d_omega = 2pi/(N dt) (fft, default) or 2pi/((N-1) dt) (paper)")
     d.add_argument("--phi", type=float, default=4.0, help="ridge weight exponent (default 4)")
+    d.add_argument("--k-range", type=_k_range_arg,
+                   help="K_LO:K_HI (1/m) of the sine fit (default: the excited band of the spectrum)")
     d.add_argument("--plot", help="write the (k, omega) map to this PNG")
 
     s = sub.add_parser("speed", help="first-peak speed tracking",
@@ -99,8 +126,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--column", help="field (run dir) or column (file); default the stress of the polarisation")
     s.add_argument("--dt", type=float, help="sample interval (s); default from run.json")
     s.add_argument("--z-column", default=None, help="column with layer positions (file input; default 'z' field)")
-    s.add_argument("--layers", type=_range_arg, help="FIRST:STOP layers (0-based)")
-    s.add_argument("--negative", action="store_true", help="track a negative pulse")
+    s.add_argument("--layers", type=_range_arg, help="FIRST:STOP candidate layers (0-based)")
+    s.add_argument("--t-max", type=float, help="use samples with t <= T_MAX (s) only")
+    s.add_argument("--sign", type=_sign_arg, default=None,
+                   help="+1 or -1: sign of the tracked pulse (default: that of its leading lobe)")
+    s.add_argument("--negative", action="store_const", const=-1.0, dest="sign", help="same as --sign -1")
+    s.add_argument("--csv", metavar="DIR", help="write arrivals.csv (per layer) and speed.csv (V(z)) into DIR")
     s.add_argument("--plot", help="write V(z) to this PNG")
 
     t = sub.add_parser("stiffness", help="stiffness tensor of eq. 10 and wave speeds",
@@ -183,7 +214,10 @@ def _cmd_report(args) -> int:
     from . import report
 
     run = report.load_run(args.run_dir, columns=args.columns, progress=_progress(args))
-    res = report.analyse_run(run, layers=args.layers, field_kind=args.field, window_fraction=args.window_fraction)
+    res = report.analyse_run(run, layers=args.layers, field_kind=args.field, window_fraction=args.window_fraction,
+                             t_max=args.t_max, sign=args.sign, k_range=args.k_range)
+    for what, why in res.missing:
+        print(f"granwave report: not measured: {what}: {why}", file=sys.stderr)
     out = args.out or os.path.join(args.run_dir, "report")
     for f in report.write_report(run, res, out):
         print(f)
@@ -198,45 +232,67 @@ def _cmd_dispersion(args) -> int:
         raise SystemExit("granwave: --l0 is required for a layers file")
     if args.t_max is not None:
         x = x[: int(np.floor(args.t_max / dt)) + 1]
-    spec, om, fit = disp.dispersion_pipeline(x, dt, l0, spacing=args.spacing, phi=args.phi)
+    spec = disp.spectrum(x, dt, l0, spacing=args.spacing)
+    om = disp.ridge(spec, phi=args.phi)
+    if args.k_range is None:
+        band = disp.excited_band(spec, om)
+        k_range, how = band.k_range, f"excited band (ridge amplitude >= {band.threshold} of the strongest at its frequency)"
+    else:
+        k_range, how = args.k_range, "--k-range"
+    fit = disp.fit_sine(spec.k, om, l0, k_range=k_range)
     print(f"fft backend      {disp.fft_backend()}")
     print(f"samples          n_t = {x.shape[0]}, n_z = {x.shape[1]}")
     print(f"d_omega          {spec.d_omega:.8g} 1/s ({args.spacing})")
     print(f"d_k              {spec.d_k:.8g} 1/m")
+    print(f"fitted k         {fit.k.min():.6g} .. {fit.k.max():.6g} 1/m "
+          f"({fit.k.min() * l0 / np.pi:.3f} .. {fit.k.max() * l0 / np.pi:.3f} pi/l0, {fit.k.size} wavenumbers; {how})")
     print(f"omega0           {fit.omega0:.8g} 1/s")
     print(f"V(k->0)          {fit.velocity:.8g} m/s")
     print(f"rms residual     {fit.rms:.4g} 1/s")
     if args.plot:
         _save_plot(args.plot, lambda ax: spec.plot(
-            ax=ax, ridge_omega=np.where(spec.k > 0, om, np.nan), fit=fit,
+            ax=ax, ridge_omega=np.where((spec.k >= fit.k.min()) & (spec.k <= fit.k.max()), om, np.nan), fit=fit,
             omega_range=(0, min(1.3 * fit.omega0, float(spec.omega[-1])))), figsize=(6, 4.5))
         print(args.plot)
     return 0
 
 
 def _cmd_speed(args) -> int:
-    from . import speed
-
-    from . import report
+    from . import report, speed
 
     x, z, dt, l0, run = _load_series(args, "stress")
     if np.all(np.isnan(x)):
         raise ValueError("the tracked column is NaN everywhere (stress recorded with compute "
                          "stress/layer ... stress no?): choose a motion column, e.g. --column uz")
-    layers = args.layers
-    if layers is None and run is not None:
-        layers = report.default_layers(run)
-    if layers is not None:
-        x, z = x[:, layers[0]: layers[1]], z[layers[0]: layers[1]]
-    if args.negative:
-        x = -x
-    peaks = speed.first_peaks(x, dt)
-    lin = speed.linear_speed(z, peaks.time)
-    prof = speed.speed_profile(z, peaks.time)
+    if run is not None:
+        track, t_end = report.track_stress_pulse(run, layers=args.layers, t_max=args.t_max, sign=args.sign,
+                                                 field_name=args.column)
+        print("layers read until the far-end reflection could reach them (as granwave report)")
+    else:
+        lo, hi = args.layers if args.layers is not None else (0, x.shape[1])
+        t_end = np.full(x.shape[1], np.inf if args.t_max is None else args.t_max)
+        tr = speed.track_pulse(x[:, lo:hi], dt, t_end=t_end[lo:hi], sign=args.sign)
+        track = speed.PulseTrack(layers=tr.layers + lo, peaks=tr.peaks, sign=tr.sign,
+                                 sign_reason=tr.sign_reason, dropped=tuple((j + lo, w) for j, w in tr.dropped))
+    sel = track.layers
+    zt = z[sel]
+    arrival = speed.first_arrival(track.sign * x[:, sel], dt, track.peaks)
+    lin = speed.linear_speed(zt, track.peaks.time)
+    prof = speed.speed_profile(zt, track.peaks.time)
+    print(f"{track.sign_reason}")
+    print(f"tracked layers   {sel[0]}..{sel[-1]}" + (f" ({len(track.dropped)} candidate layers not tracked, "
+                                                      f"first {track.dropped[0][0]}: {track.dropped[0][1]})"
+                                                      if track.dropped else ""))
     print(f"V1 (linear fit)  {lin.velocity:.8g} m/s  (rms {lin.rms:.3g} m)")
+    print("layer  z (m)            first peak (s)   first arrival at 1 % (s)")
+    for j, zz, tp, ta in zip(sel, zt, track.peaks.time, arrival):
+        print(f"{j:<6d} {zz:<16.8g} {tp:<16.8g} {ta:.8g}")
     print("z (m)            V (m/s), centre-weighted over 5 layers")
     for zz, vv in zip(prof.z, prof.speed):
         print(f"{zz:<16.8g} {vv:.6g}")
+    if args.csv:
+        for f in report.write_speed_csv(args.csv, sel, zt, track.peaks.time, arrival, prof):
+            print(f)
     if args.plot:
         _save_plot(args.plot, lambda ax: prof.plot(ax=ax, l0=l0))
         print(args.plot)

@@ -30,6 +30,8 @@ __all__ = [
     "spectrum",
     "ridge",
     "fit_sine",
+    "ExcitedBand",
+    "excited_band",
     "dispersion_pipeline",
     "plot_map",
 ]
@@ -180,6 +182,71 @@ def fit_sine(k: np.ndarray, omega: np.ndarray, l0: float,
     w0 = float(np.sum(s * omega[sel]) / np.sum(s * s))
     rms = float(np.sqrt(np.mean((omega[sel] - w0 * s) ** 2)))
     return SineFit(omega0=w0, l0=l0, velocity=w0 * l0 / 2.0, k=k[sel], omega=omega[sel], rms=rms)
+
+
+@dataclass(frozen=True)
+class ExcitedBand:
+    """Forward wavenumbers whose ridge is a wave of its own (not leakage).
+
+    Attributes
+    ----------
+    k_lo, k_hi : float, first and last wavenumber of the band (1/m), k > 0.
+    dominance : ndarray (n_k,), for each k of the spectrum |F(omega_r, k)|
+        over the largest |F(omega_r, k')| at the same frequency, k' > 0,
+        where omega_r is the ridge at k (NaN for k <= 0 or no ridge).
+    threshold : float, the dominance a wavenumber needs to be in the band.
+    """
+
+    k_lo: float
+    k_hi: float
+    dominance: np.ndarray
+    threshold: float
+
+    @property
+    def k_range(self) -> Tuple[float, float]:
+        """The band as ``k_range`` of :func:`fit_sine` (which excludes its lower end)."""
+        return (self.k_lo * (1 - 1e-9), self.k_hi)
+
+
+def excited_band(spec: Spectrum, ridge_omega: np.ndarray, threshold: float = 0.4) -> ExcitedBand:
+    """Band of wavenumbers actually excited, for a fit of the ridge restricted to it.
+
+    A source that excites a band of frequencies leaves the other k columns
+    with spatial leakage of the band (a finite row of layers is a
+    rectangular window): the ridge there sits at the band's frequencies,
+    far below the branch. Leakage at frequency omega is weaker than the
+    wave at omega itself by at least the first sidelobe of the window,
+    0.217; a wave between two k bins keeps sinc(1/2) = 0.64 in each. A
+    column belongs to the band when its amplitude at its ridge frequency is
+    at least ``threshold`` (default 0.4, between the two) of the largest
+    amplitude at that frequency over k > 0. The band is the run of such
+    columns around the strongest column.
+    """
+    om = np.asarray(ridge_omega, dtype=float)
+    if om.shape != spec.k.shape:
+        raise ValueError(f"ridge_omega must have shape {spec.k.shape}, got {om.shape}")
+    pos_w = spec.omega > 0
+    w = spec.omega[pos_w]
+    F = spec.amplitude[pos_w]
+    fwd = np.nonzero(spec.k > 0)[0]
+    dom = np.full(spec.k.shape, np.nan)
+    for j in fwd:
+        if not np.isfinite(om[j]):
+            continue
+        i = int(np.clip(np.rint((om[j] - w[0]) / spec.d_omega), 0, w.size - 1))
+        top = float(np.max(F[i, fwd]))
+        dom[j] = F[i, j] / top if top > 0 else np.nan
+    ok = dom >= threshold
+    if not np.any(ok[fwd]):
+        raise ValueError(f"no wavenumber k > 0 whose ridge dominates its frequency (threshold {threshold})")
+    energy = np.where(ok, np.sum(F**2, axis=0), -np.inf)
+    j0 = int(np.argmax(energy))
+    lo = hi = j0
+    while lo - 1 >= 0 and ok[lo - 1]:
+        lo -= 1
+    while hi + 1 < spec.k.size and ok[hi + 1]:
+        hi += 1
+    return ExcitedBand(k_lo=float(spec.k[lo]), k_hi=float(spec.k[hi]), dominance=dom, threshold=threshold)
 
 
 def dispersion_pipeline(u: np.ndarray, dt: float, dz: float, l0: Optional[float] = None,

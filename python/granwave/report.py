@@ -39,7 +39,11 @@ __all__ = [
     "RunAnalysis",
     "load_run",
     "read_run_metadata",
-    "default_layers",
+    "usable_record",
+    "track_stress_pulse",
+    "pulse_theory",
+    "acoustic_branch",
+    "group_velocity",
     "theory",
     "analyse_run",
     "write_report",
@@ -169,12 +173,26 @@ class Theory:
     rho: float
     v_continuum: float          # eq. 10 (literal, kt term with t t -> 1 - n n)
     v_continuum_sym: float      # minor-symmetrised C (= lattice limit with rotations)
-    omega0: float               # zone-boundary frequency of the acoustic branch along z
+    omega0: float               # frequency of the acoustic branch at k = pi/l0 (1/s)
     v_omega: float              # omega0 l0 / 2
     v_long: float               # long-wavelength slope of the lattice branch (m/s)
     k_axis: np.ndarray
     lattice_branches: np.ndarray   # (n_k, n_branch) branches for the map
     branch_labels: Tuple[str, ...]
+    v_group_max: float = float("nan")  # largest |d omega/dk| of the branches on k_axis (m/s)
+
+
+def _geometry(meta: Mapping[str, object]):
+    """(kn, kt, m, a, l0, d, direction e, polarisation index) of a run."""
+    a = float(meta["a"]); kn = float(meta["k"]); m = float(meta["m"])
+    kt = float(meta.get("kt", 0.0)); l0 = float(meta["l0"])
+    # contact distance of the (pre-compressed) packing from the layer spacing:
+    # l0 = d/sqrt(2) along z, d/2 along x and y; a stays the lever arm of eq. 4
+    d = l0 * np.sqrt(2.0) if meta["direction"] == "z" else 2.0 * l0
+    axes = {"x": 0, "y": 1, "z": 2}
+    e = np.zeros(3)
+    e[axes[str(meta["direction"])]] = 1.0
+    return kn, kt, m, a, l0, d, e, axes[str(meta["polarisation"])]
 
 
 def _pick_branch(direction: np.ndarray, k_axis: np.ndarray, kn: float, kt: float, m: float, a: float,
@@ -183,6 +201,50 @@ def _pick_branch(direction: np.ndarray, k_axis: np.ndarray, kn: float, kt: float
     br = lattice.branches_along(direction, k_axis, kn, kt, m, a, d=d)
     pick = np.argmax(np.abs(br.modes[:, pol, :]), axis=1)
     return br.omega[np.arange(k_axis.size), pick]
+
+
+def acoustic_branch(meta: Mapping[str, object], k: np.ndarray) -> np.ndarray:
+    """omega(k) (1/s) of the lattice branch the run's source excites, at wavenumbers k (1/m).
+
+    Along z the S wave is the lower branch of the {u_x, theta_y} block
+    (:func:`lattice.frictional_s_branches`); otherwise the branch whose
+    eigenvector has the largest component along the polarisation.
+    """
+    kn, kt, m, a, l0, d, e, pol = _geometry(meta)
+    k = np.atleast_1d(np.asarray(k, dtype=float))
+    if pol != 2 and e[2] == 1.0:
+        return lattice.frictional_s_branches(k, kn, kt, m, a, d=d)[:, 0]
+    return _pick_branch(e, k, kn, kt, m, a, pol, d)
+
+
+def group_velocity(meta: Mapping[str, object], omega: float) -> Tuple[float, float]:
+    """(k, d omega/dk) of the run's acoustic branch at frequency omega (1/s), in (1/m, m/s).
+
+    k is the first wavenumber in (0, pi/l0] with omega(k) = omega (found
+    on 128 intervals, refined by bisection to 1e-12 of the zone); the
+    group velocity is a central difference over 1e-6 pi/l0 (truncation
+    error ~1e-12 relative). Raises ValueError if the branch never reaches omega.
+    """
+    l0 = float(meta["l0"])
+    kmax = np.pi / l0
+    grid = np.linspace(0.0, kmax, 129)
+    w = acoustic_branch(meta, grid)
+    above = np.nonzero(w >= omega)[0]
+    if not omega > 0 or above.size == 0:
+        raise ValueError(f"omega = {omega:.6g} 1/s is not on the acoustic branch (0, {w.max():.6g}] 1/s")
+    hi = grid[above[0]]
+    lo = grid[above[0] - 1] if above[0] > 0 else 0.0
+    while hi - lo > 1e-12 * kmax:
+        mid = 0.5 * (lo + hi)
+        if acoustic_branch(meta, np.array([mid]))[0] >= omega:
+            hi = mid
+        else:
+            lo = mid
+    kk = 0.5 * (lo + hi)
+    h = 1e-6 * kmax
+    pts = np.clip(np.array([kk - h, kk + h]), 0.0, kmax)
+    wp = acoustic_branch(meta, pts)
+    return float(kk), float((wp[1] - wp[0]) / (pts[1] - pts[0]))
 
 
 def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
@@ -196,16 +258,8 @@ def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
     distance d is taken from l0 (d = sqrt(2) l0 along z, 2 l0 along x, y),
     so a pre-compressed packing (overlap delta) gets its own geometry.
     """
-    a = float(meta["a"]); kn = float(meta["k"]); m = float(meta["m"])
-    kt = float(meta.get("kt", 0.0)); l0 = float(meta["l0"])
+    kn, kt, m, a, l0, d, e, pol = _geometry(meta)
     mode = "P" if meta["polarisation"] == meta["direction"] else "S"
-    # contact distance of the (pre-compressed) packing from the layer spacing:
-    # l0 = d/sqrt(2) along z, d/2 along x and y; a stays the lever arm of eq. 4
-    d = l0 * np.sqrt(2.0) if meta["direction"] == "z" else 2.0 * l0
-    axes = {"x": 0, "y": 1, "z": 2}
-    e = np.zeros(3)
-    e[axes[str(meta["direction"])]] = 1.0
-    pol = axes[str(meta["polarisation"])]
     fab = stiffness.fcc_fabric(d)
     rho = m / fab.volume
     C = stiffness.stiffness_tensor(fab.normals, fab.lengths, kn, fab.volume, kt=kt)
@@ -222,31 +276,66 @@ def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
         labels = (f"lattice {mode}",)
     omega0 = float(br[-1, 0])
     k_small = 1e-4 * np.pi / l0
-    v_long = float(_pick_branch(e, np.array([k_small]), kn, kt, m, a, pol, d)[0] / k_small)
+    v_long = float(acoustic_branch(meta, np.array([k_small]))[0] / k_small)
+    # fastest signal: the largest group velocity on the axis (chord slopes) or the long-wave speed
+    slopes = np.abs(np.diff(br, axis=0)) / np.diff(k_axis)[:, None] if n_k > 1 else np.zeros((1, 1))
+    v_gmax = max(v_long, float(np.max(slopes)))
     return Theory(mode=mode, rho=rho, v_continuum=float(np.sqrt(G[pol, pol])),
                   v_continuum_sym=float(np.sqrt(Gs[pol, pol])), omega0=omega0,
                   v_omega=omega0 * l0 / 2, v_long=v_long, k_axis=k_axis, lattice_branches=br,
-                  branch_labels=labels)
+                  branch_labels=labels, v_group_max=v_gmax)
+
+
+@dataclass(frozen=True)
+class PulseTheory:
+    """The lattice group velocity at the dominant frequency of a pulse.
+
+    omega : dominant angular frequency (1/s), the peak of the power
+        spectrum of the tracked stress at the first tracked layer;
+    k : wavenumber of the acoustic branch at omega (1/m);
+    v_group : d omega/dk there (m/s); layer : the layer whose signal was used.
+    """
+
+    omega: float
+    k: float
+    v_group: float
+    layer: int
 
 
 @dataclass(frozen=True)
 class RunAnalysis:
-    """Everything measured from one run."""
+    """Everything measured from one run; a quantity that could not be
+    measured is None and listed in ``missing`` as (quantity, reason)."""
 
     theory: Theory
-    layers: np.ndarray            # indices of the analysed layers
-    peaks: speed.PeakTimes
-    profile: speed.SpeedProfile
-    linear: speed.LinearFit
-    spectrum: disp.Spectrum
-    ridge: np.ndarray
-    fit: disp.SineFit
-    fit_paper: disp.SineFit
+    t_end: np.ndarray                       # (n_layers,) end of each layer's usable record (s)
+    track: Optional[speed.PulseTrack]       # layers indexed in the run
+    profile: Optional[speed.SpeedProfile]
+    linear: Optional[speed.LinearFit]
+    spectrum: Optional[disp.Spectrum]
+    ridge: Optional[np.ndarray]
+    band: Optional[disp.ExcitedBand]
+    fit: Optional[disp.SineFit]
+    fit_paper: Optional[disp.SineFit]
     t_window: float
-    signal_sign: float
+    pulse: Optional[PulseTheory] = None
     wavelengths: List[Tuple[float, float, float, float]] = field(default_factory=list)
-    note: str = ""
+    missing: Tuple[Tuple[str, str], ...] = ()
     field_kind: str = "displacement"
+    k_range_given: bool = False
+
+    @property
+    def layers(self) -> np.ndarray:
+        """Indices of the tracked layers (empty if the pulse was not tracked)."""
+        return self.track.layers if self.track is not None else np.zeros(0, dtype=np.int64)
+
+    @property
+    def peaks(self) -> Optional[speed.PeakTimes]:
+        return self.track.peaks if self.track is not None else None
+
+    @property
+    def signal_sign(self) -> float:
+        return self.track.sign if self.track is not None else float("nan")
 
 
 def _stress_name(run: RunData) -> str:
@@ -288,21 +377,27 @@ class SignalSummary:
     relative: bool
 
 
-def summarise_signals(run: RunData) -> List[SignalSummary]:
+def summarise_signals(run: RunData, t_end: Optional[np.ndarray] = None,
+                      sign: Optional[float] = None) -> List[SignalSummary]:
+    """Arrival, first peak and its height at the figure-2 layers, each before
+    its ``t_end`` (s); layers where the pulse is not inside the record are left out."""
     raw = _raw_stress(run)
     dt = float(run.meta["dt"])
     l0 = float(run.meta["l0"])
     layers = signal_layers(run)
-    if not layers:
+    if not layers or np.all(np.isnan(raw)):
         return []
     s = raw[:, layers] - raw[0, layers]
-    sign = 1.0 if np.max(s) >= -np.min(s) else -1.0
+    te = None if t_end is None else np.asarray(t_end)[layers]
+    if sign is None:
+        sign = speed.pulse_sign(s, dt, t_end=te)[0]
     out = []
     for n, j in enumerate(layers):
         column = sign * s[:, n:n + 1]
+        tj = None if te is None else te[n]
         try:
-            dur = speed.pulse_duration(column, dt, level=0.01)
-            peaks = speed.first_peaks(column, dt)
+            dur = speed.pulse_duration(column, dt, level=0.01, t_end=tj)
+            peaks = speed.first_peaks(column, dt, t_end=tj)
         except ValueError:
             continue  # the pulse has not arrived (or not passed) within the record
         relative = _has_static_stress(run, j)
@@ -326,95 +421,205 @@ def _signal(run: RunData, kind: str) -> np.ndarray:
     return x - x[0]
 
 
-def default_layers(run: RunData, skip: int = 2, v_front: Optional[float] = None) -> Tuple[int, int]:
-    """(first, stop) layers whose first peak is inside the record.
+#: The reflected front's Airy head is cut where Ai has fallen to 1e-3 of its
+#: peak (Ai(4) = 9.5e-4, peak 0.536 at -1.02): this many head widths.
+REFLECTION_MARGIN_WIDTHS = 4.0
 
-    From ``skip`` up to the last layer that a front at ``v_front`` (m/s,
-    default the lattice long-wavelength speed) reaches within 80 % of the
-    record, and at most n_layers - skip.
+
+def usable_record(run: RunData, th: Optional[Theory] = None, t_max: Optional[float] = None) -> np.ndarray:
+    """End of each layer's usable record (s), shape (n_layers,).
+
+    The part before the wave reflected at the far end arrives, and at most
+    ``t_max`` (s) and the record's end. The far end is taken at the last
+    layer (the held layers lie beyond it, so this is early by their
+    thickness); the fastest signal travels at the largest lattice group
+    velocity v. The reflected front reaches layer j at
+    t_r = (2 L - z_j)/v (z_j, L: distances of layer j and of the far end
+    from the source), led by its Airy head of width
+    X = (v l0^2 t_r / 8)^(1/3) (the k^3 term of omega = omega0 sin(k l0/2));
+    the record ends REFLECTION_MARGIN_WIDTHS X / v before t_r.
     """
-    v = theory(run.meta, n_k=2).v_long if v_front is None else v_front
-    reach = (run.z - run.z[0]) / v < 0.8 * run.t[-1]
-    last = int(np.nonzero(reach)[0][-1]) + 1 if np.any(reach) else 0
-    return skip, min(last, run.z.size - skip)
+    th = theory(run.meta, n_k=121) if th is None else th
+    l0 = float(run.meta["l0"])
+    v = th.v_group_max
+    z_src = float(run.meta.get("z_source", run.z[0]))
+    dist = np.abs(run.z - z_src)
+    t_r = (2.0 * dist.max() - dist) / v
+    width = np.cbrt(v * l0 * l0 * t_r / 8.0)
+    end = t_r - REFLECTION_MARGIN_WIDTHS * width / v
+    cap = float(run.t[-1]) if t_max is None else min(float(run.t[-1]), float(t_max))
+    if t_max is not None and not t_max > 0:
+        raise ValueError(f"t_max must be positive, got {t_max!r}")
+    return np.minimum(end, cap)
+
+
+def track_stress_pulse(run: RunData, th: Optional[Theory] = None, layers: Optional[Tuple[int, int]] = None,
+                       skip: int = 2, t_max: Optional[float] = None, sign: Optional[float] = None,
+                       field_name: Optional[str] = None) -> Tuple[speed.PulseTrack, np.ndarray]:
+    """First peaks of the stress of the polarisation (or ``field_name``) relative to t = 0.
+
+    Candidate layers are ``layers`` (first, stop) or skip .. n_layers - skip;
+    each is read up to its :func:`usable_record` end; the pulse is tracked
+    along the longest run of consecutive layers whose first peak is inside
+    its record (:func:`speed.track_pulse`), the sign being that of the
+    leading lobe unless given. Returns (track with layer indices of the
+    run, t_end of every layer).
+    """
+    th = theory(run.meta) if th is None else th
+    name = field_name or _stress_name(run)
+    if name not in run.fields:
+        raise ValueError(f"no field {name!r}; fields: {sorted(run.fields)}")
+    x = run.fields[name] - run.fields[name][0]
+    if np.all(np.isnan(x)):
+        raise ValueError(f"the layer {'stress' if name == _stress_name(run) else name} is NaN everywhere "
+                         "(recorded with compute stress/layer ... stress no?): the peak tracking needs it; "
+                         "'granwave dispersion' and 'granwave speed --column uz' need only the motion")
+    t_end = usable_record(run, th, t_max=t_max)
+    lo, hi = layers if layers is not None else (skip, run.z.size - skip)
+    if not 0 <= lo < hi <= run.z.size:
+        raise ValueError(f"layers {lo}:{hi} outside 0:{run.z.size}")
+    tr = speed.track_pulse(x[:, lo:hi], float(run.meta["dt"]), t_end=t_end[lo:hi], sign=sign)
+    track = speed.PulseTrack(layers=tr.layers + lo, peaks=tr.peaks, sign=tr.sign, sign_reason=tr.sign_reason,
+                             dropped=tuple((j + lo, why) for j, why in tr.dropped))
+    return track, t_end
+
+
+#: Waveforms whose stress pulse has no dominant frequency (white up to omega0).
+BROADBAND_WAVEFORMS = ("step", "velocity")
+
+
+def pulse_theory(run: RunData, track: speed.PulseTrack, t_end: np.ndarray) -> PulseTheory:
+    """Dominant frequency of the tracked pulse and the lattice group velocity there.
+
+    The power spectrum of the tracked stress at the first tracked layer (up
+    to its t_end, zero-padded 16 times: frequency resolution
+    2 pi/(16 T)) peaks at omega; v_group = d omega/dk of the acoustic
+    branch at that frequency (:func:`group_velocity`). A peak at omega = 0
+    (a low-pass pulse such as the stress of a ramp) gives v_group = the
+    long-wave speed.
+    """
+    dt = float(run.meta["dt"])
+    j = int(track.layers[0])
+    n = int(np.floor(t_end[j] / dt * (1 + 1e-12))) + 1
+    x = track.sign * (_raw_stress(run)[:n, j] - _raw_stress(run)[0, j])
+    power = np.abs(np.fft.rfft(x, n=16 * x.size)) ** 2
+    omega = 2 * np.pi * np.fft.rfftfreq(16 * x.size, dt)
+    w = float(omega[int(np.argmax(power))])
+    if w == 0.0:
+        th = theory(run.meta, n_k=2)
+        return PulseTheory(omega=0.0, k=0.0, v_group=th.v_long, layer=j)
+    k, vg = group_velocity(run.meta, w)
+    return PulseTheory(omega=w, k=k, v_group=vg, layer=j)
 
 
 def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_kind: str = "displacement",
-                window_fraction: float = 0.85, skip: int = 2) -> RunAnalysis:
+                window_fraction: float = 0.85, skip: int = 2, t_max: Optional[float] = None,
+                sign: Optional[float] = None, k_range: Optional[Tuple[float, float]] = None) -> RunAnalysis:
     """Measure speeds and dispersion of a run.
 
     Parameters
     ----------
-    layers : (first, stop) layer indices (0-based, stop exclusive) for the
-        peak tracking. Default: from ``skip`` up to the last layer that the
-        pulse reaches (at the lattice long-wavelength speed) within 80 % of
-        the record, and at most n_layers - skip.
+    layers : (first, stop) candidate layers (0-based, stop exclusive) for
+        the peak tracking, default skip .. n_layers - skip. Each layer is
+        read up to :func:`usable_record` (before the far-end reflection and
+        ``t_max``); the pulse is tracked along the longest run of
+        consecutive layers with a first peak there (:func:`track_stress_pulse`).
     field_kind : signal for the 2D FFT: "displacement" (default),
         "velocity" or "stress". Layer stress averages the two neighbouring
         contact planes, which multiplies the spectrum by |sin(k l0)| and
         erases the zone boundary, so it is a poor choice for the fit.
     window_fraction : the FFT window is this fraction of the time the
-        long-wavelength front needs to cross all layers (section 3.4: no
-        reflections in the window), capped by the record length.
+        fastest lattice signal needs to cross all layers (section 3.4: no
+        reflections in the window), capped by the record and ``t_max`` (s).
     skip : layers skipped at each end (source and fixed layers).
+    sign : +1 or -1 for the stress pulse, default the sign of its leading
+        lobe (:func:`speed.pulse_sign`).
+    k_range : (k_lo, k_hi) (1/m) of the sine fit; default the excited
+        band of the spectrum (:func:`dispersion.excited_band`).
 
-    The peak tracking uses the stress component of the polarisation
-    relative to t = 0, sign-flipped if its largest excursion is negative
-    (an S pulse can be either sign).
+    A quantity that cannot be measured is None in the result and listed in
+    ``missing`` with the reason; the others are still measured.
     """
     th = theory(run.meta)
     l0 = float(run.meta["l0"])
     dt = float(run.meta["dt"])
-    s = _signal(run, "stress")
-    if np.all(np.isnan(s)):
-        raise ValueError("the layer stress is NaN everywhere (recorded with compute stress/layer ... "
-                         "stress no?): the report tracks the stress pulse; 'granwave dispersion' and "
-                         "'granwave speed --column uz' need only the motion")
-    v_front = th.v_long
-    if layers is None:
-        layers = default_layers(run, skip=skip, v_front=v_front)
-    lo, hi = layers
-    if hi - lo < 7:
-        raise ValueError(f"need at least 7 layers for the speed profile, got layers {lo}:{hi}")
-    sel = np.arange(lo, hi)
-    sub = s[:, sel]
-    sign = 1.0 if np.max(sub) >= -np.min(sub) else -1.0
-    peaks = speed.first_peaks(sign * sub, dt)
-    prof = speed.speed_profile(run.z[sel], peaks.time)
-    lin = speed.linear_speed(run.z[sel], peaks.time)
+    missing: List[Tuple[str, str]] = []
+    t_end = usable_record(run, th, t_max=t_max)
+    track = prof = lin = pulse = None
+    try:
+        track, t_end = track_stress_pulse(run, th, layers=layers, skip=skip, t_max=t_max, sign=sign)
+    except ValueError as exc:
+        missing.append(("peak tracking (Vp1, V(z), wavelengths)", str(exc)))
+    if track is not None:
+        z = run.z[track.layers]
+        lin = speed.linear_speed(z, track.peaks.time)
+        try:
+            prof = speed.speed_profile(z, track.peaks.time)
+        except ValueError as exc:
+            missing.append(("V(z) profile", f"{exc} (tracked layers {track.layers[0]}..{track.layers[-1]})"))
+        waveform = run.meta.get("waveform")
+        if waveform is None:
+            missing.append(("group velocity at the dominant frequency",
+                            "no 'waveform' in the metadata, so the source may be a broadband step"))
+        elif str(waveform) in BROADBAND_WAVEFORMS:
+            pass  # a step's pulse is compared with the long-wave speed (section 3.3)
+        else:
+            try:
+                pulse = pulse_theory(run, track, t_end)
+            except ValueError as exc:
+                missing.append(("group velocity at the dominant frequency", str(exc)))
 
-    length = run.z[-1] - run.z[0] + l0
-    t_window = min(run.t[-1], window_fraction * length / v_front)
-    nt = int(np.floor(t_window / dt)) + 1
+    crossing = (np.ptp(run.z) + l0) / th.v_group_max
+    t_cap = float(run.t[-1]) if t_max is None else min(float(run.t[-1]), float(t_max))
+    t_window = min(t_cap, window_fraction * crossing)
+    nt = int(np.floor(t_window / dt * (1 + 1e-12))) + 1
+    spec = om = band = fit = fit_p = None
     u = _signal(run, field_kind)[:nt]
-    spec = disp.spectrum(u, dt, l0, spacing="fft")
-    om = disp.ridge(spec)
-    fit = disp.fit_sine(spec.k, om, l0)
-    spec_p = disp.spectrum(u, dt, l0, spacing="paper")
-    fit_p = disp.fit_sine(spec_p.k, disp.ridge(spec_p), l0)
+    if np.any(np.isnan(u)):
+        missing.append(("dispersion relation", f"the {field_kind} field has NaN values (choose --field)"))
+    elif nt < 4:
+        missing.append(("dispersion relation", f"the FFT window of {t_window:.3g} s holds {nt} samples"))
+    else:
+        spec = disp.spectrum(u, dt, l0, spacing="fft")
+        om = disp.ridge(spec)
+        spec_p = disp.spectrum(u, dt, l0, spacing="paper")
+        try:
+            if k_range is None:
+                band = disp.excited_band(spec, om)
+                k_range = band.k_range
+            fit = disp.fit_sine(spec.k, om, l0, k_range=k_range)
+            fit_p = disp.fit_sine(spec_p.k, disp.ridge(spec_p), l0, k_range=k_range)
+        except ValueError as exc:
+            missing.append(("sine fit of the dispersion relation", str(exc)))
 
     wl = []
-    note = ""
-    z_source = float(run.meta.get("z_source", run.z[0]))
-    try:
-        dur = speed.pulse_duration(sign * sub, dt)
-    except ValueError as exc:
-        dur = None
-        note = f"wavelength estimates skipped: {exc}"
-    if dur is not None:
+    if track is not None and prof is not None:
+        z_source = float(run.meta.get("z_source", run.z[0]))
+        zs = run.z[track.layers]
+        v0 = fit.velocity if fit is not None else th.v_long
+        no_end = []
         for zl in (10, 15, 20, 80, 150):
             zpos = z_source + zl * l0
             j = int(np.argmin(np.abs(prof.z - zpos)))
             if abs(prof.z[j] - zpos) > l0:
                 continue
-            jl = int(np.argmin(np.abs(run.z[sel] - prof.z[j])))
+            jl = int(track.layers[int(np.argmin(np.abs(zs - prof.z[j])))])
+            col = track.sign * (_raw_stress(run)[:, jl:jl + 1] - _raw_stress(run)[0, jl])
             v = float(prof.speed[j])
-            lam_T = v * float(dur.duration[jl])
-            lam_k = float(speed.wavelength_from_speed(np.array([v]), fit.velocity, l0)[0])
-            wl.append((zl, v, lam_T / l0, lam_k / l0))
-    return RunAnalysis(theory=th, layers=sel, peaks=peaks, profile=prof, linear=lin, spectrum=spec,
-                       ridge=om, fit=fit, fit_paper=fit_p, t_window=float(t_window), signal_sign=sign,
-                       wavelengths=wl, note=note, field_kind=field_kind)
+            try:
+                lam_T = v * float(speed.pulse_duration(col, dt, t_end=t_end[jl]).duration[0]) / l0
+            except ValueError:
+                lam_T = float("nan")
+                no_end.append(zl)
+            lam_k = float(speed.wavelength_from_speed(np.array([v]), v0, l0)[0])
+            wl.append((zl, v, lam_T, lam_k / l0))
+        if no_end:
+            missing.append(("lambda = V T", f"at z/l0 = {no_end} the stress does not fall back below 1 % of "
+                                            "its first peak inside the record (no pulse duration T)"))
+    return RunAnalysis(theory=th, t_end=t_end, track=track, profile=prof, linear=lin, spectrum=spec,
+                       ridge=om, band=band, fit=fit, fit_paper=fit_p, t_window=float(t_window), pulse=pulse,
+                       wavelengths=wl, missing=tuple(missing), field_kind=field_kind,
+                       k_range_given=band is None and k_range is not None)
 
 
 def _same_as_paper(meta: Mapping[str, object]) -> bool:
@@ -425,44 +630,36 @@ def _fmt(x: Optional[float], digits: int = 6) -> str:
     return "n/a" if x is None or not np.isfinite(x) else f"{x:.{digits}g}"
 
 
-def _rel(x: float, ref: Optional[float]) -> str:
-    if ref is None or not np.isfinite(ref) or ref == 0:
+def _rel(x: Optional[float], ref: Optional[float]) -> str:
+    if x is None or ref is None or not np.isfinite(ref) or ref == 0:
         return "n/a"
     return f"{100 * (x / ref - 1):+.3f} %"
 
 
-def report_rows(run: RunData, res: RunAnalysis) -> List[Tuple[str, float, Optional[float], Optional[float]]]:
-    """Rows (quantity, measured, theory, paper) of the report table."""
+def report_rows(run: RunData, res: RunAnalysis) -> List[Tuple[str, Optional[float], Optional[float], Optional[float]]]:
+    """Rows (quantity, measured, theory, paper) of the report table; None where n/a."""
     th = res.theory
-    paper = PAPER[th.mode] if _same_as_paper(run.meta) else None
+    paper = PAPER[th.mode] if _same_as_paper(run.meta) and run.meta["direction"] == "z" else None
     mode = th.mode
-    pick = (lambda key: paper[key]) if paper else (lambda key: None)
-    if run.meta["direction"] != "z":
-        pick = lambda key: None  # noqa: E731 - the paper's numbers are for z
-    return [
-        (f"V{mode.lower()}1 linear fit of peak z(t) (m/s)", res.linear.velocity, th.v_long, pick("V_1")),
-        (f"omega0 {mode} sine fit, spacing fft (1/s)", res.fit.omega0, th.omega0, pick("omega0")),
-        (f"omega0 {mode} sine fit, spacing paper (1/s)", res.fit_paper.omega0, th.omega0, pick("omega0")),
-        (f"V_omega {mode} = omega0 l0/2, spacing fft (m/s)", res.fit.velocity, th.v_omega, pick("V_omega")),
-        (f"V_omega {mode} = omega0 l0/2, spacing paper (m/s)", res.fit_paper.velocity, th.v_omega, pick("V_omega")),
-    ]
+    pick = (lambda key: paper[key]) if paper else (lambda key: None)  # noqa: E731
+    v1 = res.linear.velocity if res.linear is not None else None
+    rows = [(f"V{mode.lower()}1 linear fit of peak z(t) vs long-wave speed (m/s)", v1, th.v_long, pick("V_1"))]
+    if res.pulse is not None:
+        rows.append((f"V{mode.lower()}1 vs group velocity at the dominant frequency "
+                     f"{res.pulse.omega:.6g} 1/s (m/s)", v1, res.pulse.v_group, None))
+    for spacing, fit in (("fft", res.fit), ("paper", res.fit_paper)):
+        rows.append((f"omega0 {mode} sine fit, spacing {spacing} (1/s)",
+                     fit.omega0 if fit is not None else None, th.omega0, pick("omega0")))
+    for spacing, fit in (("fft", res.fit), ("paper", res.fit_paper)):
+        rows.append((f"V_omega {mode} = omega0 l0/2, spacing {spacing} (m/s)",
+                     fit.velocity if fit is not None else None, th.v_omega, pick("V_omega")))
+    return rows
 
 
-def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
-    """Write ``report.md`` and PNG figures into out_dir; returns the file paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
+def _plot_signals(run: RunData, path: str) -> None:
     import matplotlib.pyplot as plt
 
-    os.makedirs(out_dir, exist_ok=True)
-    th = res.theory
     l0 = float(run.meta["l0"])
-    paper = PAPER[th.mode] if _same_as_paper(run.meta) and run.meta["direction"] == "z" else None
-    files = []
-
-    # figure 2 analogue: stress signals at three positions, scaled by the static
-    # stress where it is non-zero (sigma_zz/sigma0_zz for a P wave)
     fig, ax = plt.subplots(figsize=(6, 4))
     raw = _raw_stress(run)
     sigma0 = raw[0]
@@ -474,21 +671,31 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
     comp = _stress_name(run)[1:]
     ax.set_ylabel(f"sigma_{comp} / sigma0_{comp}" if scaled else f"sigma_{comp} - sigma_{comp}(t=0) (Pa)")
     ax.legend()
-    files.append(os.path.join(out_dir, "signals.png"))
-    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
 
-    # figure 4 analogue
+
+def _plot_speed(run: RunData, res: RunAnalysis, path: str) -> None:
+    import matplotlib.pyplot as plt
+
+    th = res.theory
     fig, ax = plt.subplots(figsize=(6, 4))
-    res.profile.plot(ax=ax, l0=l0)
+    res.profile.plot(ax=ax, l0=float(run.meta["l0"]))
     ax.axhline(res.linear.velocity, ls="--", color="k", label=f"linear fit {res.linear.velocity:.4g} m/s")
-    ax.axhline(th.v_long, ls="-", color="tab:green", label=f"theory {th.v_long:.4g} m/s")
+    ax.axhline(th.v_long, ls="-", color="tab:green", label=f"long-wave theory {th.v_long:.4g} m/s")
+    if res.pulse is not None:
+        ax.axhline(res.pulse.v_group, ls=":", color="tab:purple",
+                   label=f"group velocity at omega = {res.pulse.omega:.4g} 1/s: {res.pulse.v_group:.4g} m/s")
     ax.legend()
-    files.append(os.path.join(out_dir, "speed.png"))
-    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
 
-    # figures 5/7 analogue
+
+def _plot_dispersion(run: RunData, res: RunAnalysis, path: str) -> None:
+    import matplotlib.pyplot as plt
+
+    th = res.theory
+    l0 = float(run.meta["l0"])
     fig, ax = plt.subplots(figsize=(6, 4.5))
     # theory branches drawn at +-k: a branch with d omega/dk < 0 (the rotational one) carries
     # energy towards +z at k < 0 (section 3.5, figure 7)
@@ -496,27 +703,76 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
     curves = [(kk, np.concatenate([th.lattice_branches[::-1, i], th.lattice_branches[:, i]]), lab)
               for i, lab in enumerate(th.branch_labels)]
     top = 1.3 * float(np.max(th.lattice_branches))
-    res.spectrum.plot(ax=ax, theory=curves, ridge_omega=np.where(res.spectrum.k > 0, res.ridge, np.nan), fit=res.fit,
+    k = res.spectrum.k
+    shown = k > 0
+    if res.fit is not None:
+        shown &= (k >= res.fit.k.min()) & (k <= res.fit.k.max())
+    res.spectrum.plot(ax=ax, theory=curves, ridge_omega=np.where(shown, res.ridge, np.nan), fit=res.fit,
                       omega_range=(0, min(top, float(res.spectrum.omega[-1]))))
     ax.set_xlim(-np.pi / l0, np.pi / l0)
-    files.append(os.path.join(out_dir, "dispersion.png"))
-    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
+
+
+def _band_text(res: RunAnalysis, l0: float) -> str:
+    if res.fit is None:
+        return ""
+    lo, hi = float(res.fit.k.min()), float(res.fit.k.max())
+    how = ("the k range given" if res.k_range_given else
+           f"the excited band: ridge amplitude >= {res.band.threshold} of the strongest at its frequency")
+    return (f"Sine fit over k = {lo:.6g} .. {hi:.6g} 1/m ({lo * l0 / np.pi:.3f} .. {hi * l0 / np.pi:.3f} pi/l0, "
+            f"{res.fit.k.size} wavenumbers), {how}.")
+
+
+def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
+    """Write ``report.md`` and the PNG figures that have data into out_dir; returns the file paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+
+    os.makedirs(out_dir, exist_ok=True)
+    th = res.theory
+    l0 = float(run.meta["l0"])
+    paper = PAPER[th.mode] if _same_as_paper(run.meta) and run.meta["direction"] == "z" else None
+    files = []
+    missing = list(res.missing)
+    figures = []
+    if not np.all(np.isnan(_raw_stress(run))) and signal_layers(run):
+        files.append(os.path.join(out_dir, "signals.png"))
+        _plot_signals(run, files[-1])
+        figures.append("signals.png (fig. 2)")
+    if res.profile is not None:
+        files.append(os.path.join(out_dir, "speed.png"))
+        _plot_speed(run, res, files[-1])
+        figures.append("speed.png (fig. 4)")
+    if res.spectrum is not None:
+        files.append(os.path.join(out_dir, "dispersion.png"))
+        _plot_dispersion(run, res, files[-1])
+        figures.append("dispersion.png (figs. 5, 7)")
 
     lines = [
         f"# granwave report: {th.mode} wave along {run.meta['direction']}, polarisation {run.meta['polarisation']}",
         "",
         f"Parameters: a = {run.meta['a']} m, k = {run.meta['k']} N/m, kt = {run.meta.get('kt', 0.0)} N/m, "
         f"m = {run.meta['m']} kg, l0 = {l0} m, {run.z.size} layers, sample interval {run.meta['dt']} s, "
-        f"{run.t.size} samples.",
-        f"Peak tracking on layers {res.layers[0]}..{res.layers[-1]} (stress signal, sign {res.signal_sign:+.0f}); "
-        f"FFT of the {res.field_kind} field over {res.t_window:.6g} s ({res.spectrum.omega.size} samples).",
-        "",
-        "| quantity | measured | theory | measured vs theory | paper | measured vs paper |",
-        "| --- | --- | --- | --- | --- | --- |",
+        f"{run.t.size} samples, source waveform {run.meta.get('waveform', 'not given')}.",
     ]
+    if res.track is not None:
+        tr = res.track
+        lines.append(f"Peak tracking on layers {tr.layers[0]}..{tr.layers[-1]} of the stress signal, each read "
+                     f"until the far-end reflection could reach it (fastest lattice signal "
+                     f"{th.v_group_max:.6g} m/s); {tr.sign_reason}.")
+        if tr.dropped:
+            lines.append(f"Layers not tracked: {_layer_ranges([j for j, _ in tr.dropped])} "
+                         f"(first: layer {tr.dropped[0][0]}, {tr.dropped[0][1]}).")
+    if res.spectrum is not None:
+        lines.append(f"FFT of the {res.field_kind} field over {res.t_window:.6g} s "
+                     f"({res.spectrum.omega.size} samples). {_band_text(res, l0)}")
+    lines += ["", "| quantity | measured | theory | measured vs theory | paper | measured vs paper |",
+              "| --- | --- | --- | --- | --- | --- |"]
     for name, meas, thv, pap in report_rows(run, res):
-        lines.append(f"| {name} | {_fmt(meas)} | {_fmt(thv)} | {_rel(meas, thv)} | {_fmt(pap)} | {_rel(meas, pap)} |")
+        shown = "not measured" if meas is None else _fmt(meas)
+        lines.append(f"| {name} | {shown} | {_fmt(thv)} | {_rel(meas, thv)} | {_fmt(pap)} | {_rel(meas, pap)} |")
     lines += [
         "",
         "Theory: V1 is compared with the long-wavelength speed of the exact lattice branch "
@@ -525,6 +781,11 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
         "S wave needs the rotations, section 3.5); omega0 = frequency of the lattice branch at k = pi/l0; "
         f"bulk density {th.rho:.6g} kg/m^3.",
     ]
+    if res.pulse is not None:
+        lines.append(f"A band-limited pulse travels near the group velocity of its dominant frequency: the power "
+                     f"spectrum of the tracked stress at layer {res.pulse.layer} peaks at "
+                     f"omega = {res.pulse.omega:.6g} 1/s ({res.pulse.omega / th.omega0:.3f} omega0), where the "
+                     f"lattice branch has k = {res.pulse.k:.6g} 1/m and d omega/dk = {res.pulse.v_group:.6g} m/s.")
     if paper is not None:
         lines.append(f"Paper (sections 3.3, 3.4): V{th.mode.lower()}z = {paper['V_theory']} m/s from eq. 10.")
     else:
@@ -532,7 +793,8 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
     if run.meta["direction"] != "z":
         lines.append("Along x or y the layer chain has next-nearest-layer coupling: the sine fit is an "
                      "approximation there; compare omega0 with the lattice branch.")
-    summary = summarise_signals(run)
+    summary = summarise_signals(run, res.t_end, res.track.sign if res.track is not None else None) \
+        if res.track is not None else []
     if summary:
         lines += ["", "Signals of figure 2 (stress of the polarisation; arrival at 1 % of the first peak):", "",
                   "| z/l0 | first arrival (ms) | first peak (ms) | first-peak height |", "| --- | --- | --- | --- |"]
@@ -544,25 +806,76 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
             lines.append(f"Between z/l0 = {a.z_over_l0:.0f} and {b.z_over_l0:.0f}: peak speed "
                          f"{dz / (b.peak_time - a.peak_time):.5g} m/s, arrival speed "
                          f"{dz / (b.arrival - a.arrival):.5g} m/s.")
-    amplitude = float(run.meta.get("amplitude", 0.0))
-    if amplitude > 0 and str(run.meta.get("waveform", "step")) == "step":
-        u = _signal(run, "displacement")[:, res.layers[0]:res.layers[-1] + 1]
-        try:
-            front = speed.front_speed(run.z[res.layers[0]:res.layers[-1] + 1], u, float(run.meta["dt"]), amplitude)
-            lines.append(f"Front speed (arrivals at 5 % of the source shift, fit z = z0 + V t + b t^(1/3), "
-                         f"the Airy head of a dispersive front): {front.velocity:.5g} m/s "
-                         f"({_rel(front.velocity, th.v_long)} vs the lattice long-wave speed).")
-        except ValueError as exc:
-            lines.append(f"Front speed: not measured ({exc}).")
+    front = front_line(run, res)
+    if front:
+        lines.append(front)
     if res.wavelengths:
         lines += ["", "Wavelengths (section 3.4):", "",
                   "| z/l0 | V(z) (m/s) | lambda = V T (l0) | lambda from k(V) (l0) |", "| --- | --- | --- | --- |"]
         for zl, v, lt, lk in res.wavelengths:
-            lines.append(f"| {zl} | {v:.5g} | {lt:.3g} | {_fmt(lk, 3)} |")
-    if res.note:
-        lines += ["", res.note]
-    lines += ["", "Figures: signals.png (fig. 2), speed.png (fig. 4), dispersion.png (figs. 5, 7).", ""]
+            lines.append(f"| {zl} | {v:.5g} | {_fmt(lt, 3)} | {_fmt(lk, 3)} |")
+    if missing:
+        lines += ["", "Not measured:", ""] + [f"- {what}: {why}" for what, why in missing]
+    lines += ["", "Figures: " + (", ".join(figures) if figures else "none (no data to draw)") + ".", ""]
     files.append(os.path.join(out_dir, "report.md"))
     with open(files[-1], "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines))
     return files
+
+
+def write_speed_csv(out_dir: str, layers: np.ndarray, z: np.ndarray, t_peak: np.ndarray, t_arrival: np.ndarray,
+                    profile: Optional[speed.SpeedProfile]) -> List[str]:
+    """Write ``arrivals.csv`` (layer, z (m), first peak (s), first arrival at 1 % (s))
+    and, with a profile, ``speed.csv`` (z (m), V (m/s)) into out_dir; returns the paths."""
+    os.makedirs(out_dir, exist_ok=True)
+    files = [os.path.join(out_dir, "arrivals.csv")]
+    with open(files[-1], "w", encoding="utf-8") as fh:
+        fh.write("layer,z_m,t_first_peak_s,t_first_arrival_s\n")
+        for j, zz, tp, ta in zip(layers, z, t_peak, t_arrival):
+            fh.write(f"{int(j)},{zz!r},{float(tp)!r},{float(ta)!r}\n")
+    if profile is not None:
+        files.append(os.path.join(out_dir, "speed.csv"))
+        with open(files[-1], "w", encoding="utf-8") as fh:
+            fh.write("z_m,v_m_per_s\n")
+            for zz, vv in zip(profile.z, profile.speed):
+                fh.write(f"{float(zz)!r},{float(vv)!r}\n")
+    return files
+
+
+def _layer_ranges(idx: Sequence[int]) -> str:
+    """'2..5, 9, 11..13' for sorted indices."""
+    out, start = [], None
+    for n, j in enumerate(idx):
+        if start is None:
+            start = j
+        if n + 1 == len(idx) or idx[n + 1] != j + 1:
+            out.append(f"{start}" if start == j else f"{start}..{j}")
+            start = None
+    return ", ".join(out)
+
+
+def front_line(run: RunData, res: RunAnalysis) -> str:
+    """The front-speed sentence of the report, or why it is missing ('' for a non-step source)."""
+    waveform = run.meta.get("waveform")
+    amplitude = run.meta.get("amplitude")
+    if waveform is not None and str(waveform) != "step":
+        return ""
+    absent = [key for key, val in (("waveform", waveform), ("amplitude", amplitude)) if val is None]
+    if absent:
+        return (f"Front speed: not measured, the metadata has no {' and no '.join(repr(k) for k in absent)} "
+                "(needed: waveform step and the source shift amplitude in m).")
+    if not float(amplitude) > 0:
+        return f"Front speed: not measured, amplitude = {amplitude!r} is not a positive source shift (m)."
+    if res.track is None:
+        return "Front speed: not measured, no tracked layers."
+    sel = res.track.layers
+    u = _signal(run, "displacement")
+    n = int(np.floor(float(np.min(res.t_end[sel])) / float(run.meta["dt"]) * (1 + 1e-12))) + 1
+    th = res.theory
+    try:
+        front = speed.front_speed(run.z[sel], u[:n, sel], float(run.meta["dt"]), float(amplitude))
+    except ValueError as exc:
+        return f"Front speed: not measured ({exc})."
+    return (f"Front speed (arrivals at 5 % of the source shift, fit z = z0 + V t + b t^(1/3), "
+            f"the Airy head of a dispersive front): {front.velocity:.5g} m/s "
+            f"({_rel(front.velocity, th.v_long)} vs the lattice long-wave speed).")

@@ -22,11 +22,15 @@ __all__ = [
     "speed_profile",
     "linear_speed",
     "pulse_duration",
+    "first_arrival",
     "wavelength_from_duration",
     "wavenumber_from_speed",
     "wavelength_from_speed",
     "FrontFit",
     "front_speed",
+    "PulseTrack",
+    "pulse_sign",
+    "track_pulse",
 ]
 
 #: Centre-weighted average over five layers (section 3.3, figure 4). The
@@ -42,6 +46,15 @@ def _signals(s: np.ndarray) -> np.ndarray:
     if a.ndim != 2 or a.shape[0] < 3:
         raise ValueError(f"signals must have shape (n_t >= 3, n_layers), got {np.shape(s)}")
     return a
+
+
+def _n_valid(nt: int, nl: int, dt: float, t0: float, t_end) -> np.ndarray:
+    """Samples per layer with t0 + i dt <= t_end[j], shape (nl,)."""
+    if t_end is None:
+        return np.full(nl, nt, dtype=np.int64)
+    te = np.broadcast_to(np.asarray(t_end, dtype=float), (nl,))
+    n = np.floor((te - t0) / dt * (1 + 1e-12)).astype(np.int64) + 1
+    return np.clip(n, 0, nt)
 
 
 @dataclass(frozen=True)
@@ -61,7 +74,8 @@ class PeakTimes:
     index: np.ndarray
 
 
-def first_peaks(s: np.ndarray, dt: float, rel_height: float = 0.5, t0: float = 0.0) -> PeakTimes:
+def first_peaks(s: np.ndarray, dt: float, rel_height: float = 0.5, t0: float = 0.0,
+                t_end=None) -> PeakTimes:
     """Time of the first maximum of each column of s[t, layer].
 
     The first maximum is the first sample i with s[i-1] <= s[i] > s[i+1] and
@@ -69,6 +83,10 @@ def first_peaks(s: np.ndarray, dt: float, rel_height: float = 0.5, t0: float = 0
     ahead of the pulse. The time is refined by a parabola through
     (i-1, i, i+1): t = t0 + (i + delta) dt with
     delta = (s[i-1] - s[i+1]) / (2 (s[i-1] - 2 s[i] + s[i+1])).
+
+    ``t_end`` (s, scalar or one value per layer) ends each layer's record
+    there, e.g. before a reflection arrives: later samples count neither
+    for the maximum nor as a peak.
 
     Raises
     ------
@@ -79,13 +97,14 @@ def first_peaks(s: np.ndarray, dt: float, rel_height: float = 0.5, t0: float = 0
     """
     a = _signals(s)
     nt, nl = a.shape
+    n_valid = _n_valid(nt, nl, dt, t0, t_end)
     times = np.empty(nl)
     amps = np.empty(nl)
     idx = np.empty(nl, dtype=np.int64)
     missing = []
     for j in range(nl):
-        x = a[:, j]
-        top = np.max(x)
+        x = a[: n_valid[j], j]
+        top = np.max(x) if x.size >= 3 else 0.0
         if not top > 0:
             missing.append(j)
             continue
@@ -102,7 +121,8 @@ def first_peaks(s: np.ndarray, dt: float, rel_height: float = 0.5, t0: float = 0
         amps[j] = y1 - 0.25 * (y0 - y2) * delta
         idx[j] = i
     if missing:
-        raise ValueError(f"no first maximum above {rel_height} of the layer maximum in layer(s) {missing}")
+        where = "" if t_end is None else " before t_end"
+        raise ValueError(f"no first maximum above {rel_height} of the layer maximum{where} in layer(s) {missing}")
     return PeakTimes(time=times, amplitude=amps, index=idx)
 
 
@@ -204,13 +224,14 @@ class PulseDuration:
 
 
 def pulse_duration(s: np.ndarray, dt: float, level: float = 0.01, rel_height: float = 0.5,
-                   t0: float = 0.0) -> PulseDuration:
+                   t0: float = 0.0, t_end=None) -> PulseDuration:
     """Duration T of the first oscillation based on the 1 % first-arrival level (section 3.4).
 
     For each layer the first peak is found as in :func:`first_peaks`; the
     arrival is the last up-crossing of ``level`` times the peak value before
     the peak (searching backwards from the peak, so ripples far ahead of the
     pulse do not count), the end is the first down-crossing after it.
+    ``t_end`` ends each layer's record as in :func:`first_peaks`.
 
     Raises
     ------
@@ -219,12 +240,13 @@ def pulse_duration(s: np.ndarray, dt: float, level: float = 0.01, rel_height: fl
         within the record, or never was below it before.
     """
     a = _signals(s)
-    peaks = first_peaks(a, dt, rel_height=rel_height)
+    peaks = first_peaks(a, dt, rel_height=rel_height, t_end=t_end)
     nl = a.shape[1]
+    n_valid = _n_valid(a.shape[0], nl, dt, t0, t_end)
     arr = np.empty(nl)
     end = np.empty(nl)
     for j in range(nl):
-        x = a[:, j]
+        x = a[: n_valid[j], j]
         p = int(peaks.index[j])
         lev = level * peaks.amplitude[j]
         below = np.nonzero(x[: p + 1] < lev)[0]
@@ -238,6 +260,25 @@ def pulse_duration(s: np.ndarray, dt: float, level: float = 0.01, rel_height: fl
         i = p + int(after[0]) - 1
         end[j] = t0 + (i + (x[i] - lev) / (x[i] - x[i + 1])) * dt
     return PulseDuration(arrival=arr, end=end, duration=end - arr)
+
+
+def first_arrival(s: np.ndarray, dt: float, peaks: PeakTimes, level: float = 0.01, t0: float = 0.0) -> np.ndarray:
+    """First-arrival times (s), shape (n_layers,): the last up-crossing of
+    ``level`` times the first peak before that peak (linear interpolation),
+    as in :func:`pulse_duration`; NaN where the signal is above the level
+    from the first sample on.
+    """
+    a = _signals(s)
+    out = np.full(a.shape[1], np.nan)
+    for j in range(a.shape[1]):
+        x = a[:, j]
+        p = int(peaks.index[j])
+        lev = level * peaks.amplitude[j]
+        below = np.nonzero(x[: p + 1] < lev)[0]
+        if below.size:
+            i = int(below[-1])
+            out[j] = t0 + (i + (lev - x[i]) / (x[i + 1] - x[i])) * dt
+    return out
 
 
 def wavelength_from_duration(speed: np.ndarray, duration: np.ndarray) -> np.ndarray:
@@ -310,3 +351,96 @@ def front_speed(z: np.ndarray, u: np.ndarray, dt: float, amplitude: float, fract
         raise ValueError(f"arrivals do not follow a dispersive front z = z0 + V t + b t^(1/3) "
                          f"(V = {coef[1]:.4g} m/s, rms residual {rms:.3g} m vs layer spacing {spacing:.3g} m)")
     return FrontFit(velocity=float(coef[1]), z0=float(coef[0]), b=float(coef[2]), arrival=times, rms=rms)
+
+
+@dataclass(frozen=True)
+class PulseTrack:
+    """First peaks of the consecutive layers along which a pulse is tracked.
+
+    Attributes
+    ----------
+    layers : ndarray (n,), int, column indices of the input that were
+        tracked, consecutive.
+    peaks : PeakTimes of those columns (of the sign-corrected signal).
+    sign : +1.0 or -1.0, the factor applied to the signal before tracking.
+    sign_reason : str, how the sign was chosen.
+    dropped : tuple of (column, reason) for the columns left out.
+    """
+
+    layers: np.ndarray
+    peaks: PeakTimes
+    sign: float
+    sign_reason: str
+    dropped: tuple
+
+
+def pulse_sign(s: np.ndarray, dt: float, t_end=None, rel_height: float = 0.5) -> tuple:
+    """(sign, reason): the polarity of the pulse's leading lobe.
+
+    The leading lobe is the first sample where |s| reaches ``rel_height``
+    times its largest value, in the first column (nearest the source) with a
+    non-zero signal before its ``t_end``. Its sign is the sign of the
+    pulse: a bipolar pulse (the stress of a Ricker source) is tracked by its
+    first lobe, not by whichever lobe has grown largest through dispersion.
+    """
+    a = _signals(s)
+    n_valid = _n_valid(a.shape[0], a.shape[1], dt, 0.0, t_end)
+    for j in range(a.shape[1]):
+        x = a[: n_valid[j], j]
+        top = float(np.max(np.abs(x))) if x.size else 0.0
+        if top > 0:
+            i = int(np.nonzero(np.abs(x) >= rel_height * top)[0][0])
+            sign = 1.0 if x[i] > 0 else -1.0
+            return sign, (f"sign {sign:+.0f}: the leading lobe (first excursion beyond {rel_height} of the "
+                          f"largest) of the first tracked layer is {'positive' if sign > 0 else 'negative'}")
+    raise ValueError("the signal is zero in every layer")
+
+
+def track_pulse(s: np.ndarray, dt: float, t_end=None, sign: Optional[float] = None,
+                rel_height: float = 0.5) -> PulseTrack:
+    """First peaks of s[t, layer] along the longest run of consecutive layers
+    whose peak is inside its record (``t_end``, s) and later than the previous one.
+
+    ``sign`` (+1 or -1) multiplies the signal; default :func:`pulse_sign`.
+    Layers outside the run are listed in ``dropped`` with the reason.
+    Raises ValueError if fewer than two consecutive layers can be tracked.
+    """
+    a = _signals(s)
+    nt, nl = a.shape
+    if sign is None:
+        sign, reason = pulse_sign(a, dt, t_end=t_end, rel_height=rel_height)
+    elif sign in (1, -1):
+        sign, reason = float(sign), f"sign {sign:+.0f}: given"
+    else:
+        raise ValueError(f"sign must be +1 or -1, got {sign!r}")
+    last = (_n_valid(nt, nl, dt, 0.0, t_end) - 1) * dt  # time of each layer's last usable sample
+    times = np.full(nl, np.nan)
+    why = {}
+    for j in range(nl):
+        try:
+            times[j] = first_peaks(sign * a[:, j], dt, rel_height=rel_height, t_end=last[j]).time[0]
+        except ValueError:
+            why[j] = (f"no first maximum above {rel_height} of its maximum up to t = {last[j]:.6g} s "
+                      "(pulse not arrived or not passed)")
+    ok = np.isfinite(times)
+    length, first, j = 0, 0, 0
+    while j < nl:
+        if not ok[j]:
+            j += 1
+            continue
+        i = j
+        while i + 1 < nl and ok[i + 1] and times[i + 1] > times[i]:
+            i += 1
+        if i - j + 1 > length:
+            length, first = i - j + 1, j
+        if i + 1 < nl and ok[i + 1]:
+            why.setdefault(i + 1, "peak not later than the previous layer's")
+        j = i + 1
+    if length < 2:
+        raise ValueError(f"the pulse cannot be tracked over two consecutive layers "
+                         f"({len(why)} of {nl} layers have no first maximum inside their record)")
+    sel = np.arange(first, first + length)
+    peaks = first_peaks(sign * a[:, sel], dt, rel_height=rel_height, t_end=last[sel])
+    dropped = tuple((j, why.get(j, "outside the longest run of consecutive tracked layers"))
+                    for j in range(nl) if not first <= j < first + length)
+    return PulseTrack(layers=sel, peaks=peaks, sign=sign, sign_reason=reason, dropped=dropped)

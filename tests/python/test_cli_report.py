@@ -216,8 +216,13 @@ def test_run_without_stress_gives_clear_errors_and_motion_still_works(p_run, tmp
             line = " ".join(t)
         lines.append(line)
     (d / "layers.dat").write_text("\n".join(lines) + "\n")
-    assert cli.main(["--no-progress", "report", str(d), "--out", str(tmp_path / "rep")]) == 2
+    # the report still writes what the motion gives (the dispersion) and says what is missing and why
+    assert cli.main(["--no-progress", "report", str(d), "--out", str(tmp_path / "rep")]) == 0
     assert "stress is NaN everywhere" in capsys.readouterr().err
+    text = (tmp_path / "rep" / "report.md").read_text()
+    assert "- peak tracking (Vp1, V(z), wavelengths): the layer stress is NaN everywhere" in text
+    assert "| omega0 P sine fit, spacing fft (1/s) | not measured" not in text
+    assert not (tmp_path / "rep" / "speed.png").exists()
     assert cli.main(["--no-progress", "speed", str(d)]) == 2
     assert "--column uz" in capsys.readouterr().err
     # the motion alone: the same speed as from the full run's displacement
