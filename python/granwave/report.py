@@ -11,8 +11,10 @@ A run directory holds
 * ``run.json``: ``dt`` (sample interval, s), ``l0`` (m), ``direction``
   ("z"), ``polarisation`` ("z" = P, "x"/"y" = S), ``k`` (N/m), ``m`` (kg),
   ``a`` (m), ``n_layers``; optional ``kt`` (N/m, default 0), ``z_source``
-  (m, position of the source layer, default the first layer's z) and
-  ``columns``.
+  (m, position of the source layer, default the first layer's z),
+  ``waveform`` and ``amplitude`` (m) of the source, and ``columns``
+  (doc/python.md, "Metadata keys", lists every key). ``run.txt`` with
+  ``key value`` lines is read when run.json is absent.
 
 The measured speeds and dispersion are set against the theory of this
 package (eq. 10 continuum speeds, exact lattice branches) and against the
@@ -113,11 +115,14 @@ def read_run_metadata(run_dir: str) -> Tuple[Dict[str, object], str]:
 
     ``run.txt`` is what a LAMMPS input can write with ``print ... file``;
     values are read as int, float or string. Returns (metadata, path).
-    Raises ValueError on a malformed run.txt line, OSError if neither file exists.
+    Raises ValueError on a malformed run.txt line, FileNotFoundError (naming
+    both files) if neither exists.
     """
     js = os.path.join(run_dir, "run.json")
     txt = os.path.join(run_dir, "run.txt")
-    if os.path.exists(js) or not os.path.exists(txt):
+    if not os.path.exists(js) and not os.path.exists(txt):
+        raise FileNotFoundError(f"no run metadata: neither {js} nor {txt} exists")
+    if os.path.exists(js):
         with open(js, "r", encoding="utf-8") as fh:
             return json.load(fh), js
     meta: Dict[str, object] = {}

@@ -231,3 +231,24 @@ def test_run_without_stress_gives_clear_errors_and_motion_still_works(p_run, tmp
     assert cli.main(["--no-progress", "speed", str(p_run), "--column", "uz"]) == 0
     assert nostress == capsys.readouterr().out
     assert cli.main(["--no-progress", "dispersion", str(d)]) == 0
+
+
+def test_missing_metadata_names_both_files(p_run, tmp_path, capsys):
+    d = tmp_path / "nometa"
+    d.mkdir()
+    (d / "layers.dat").write_text((p_run / "layers.dat").read_text())
+    assert cli.main(["report", str(d)]) == 2
+    err = capsys.readouterr().err
+    assert str(d / "run.json") in err and str(d / "run.txt") in err
+
+
+@pytest.mark.parametrize("drop", [["waveform"], ["amplitude"], ["waveform", "amplitude"]])
+def test_front_speed_line_says_what_is_missing(p_run, drop):
+    run = report.load_run(str(p_run))
+    meta = dict(run.meta, waveform="step", amplitude=2e-7)
+    for key in drop:
+        del meta[key]
+    run = report.RunData(run.t, run.z, run.fields, meta)
+    line = report.front_line(run, report.analyse_run(run))
+    assert line.startswith("Front speed: not measured, the metadata has no ")
+    assert all(repr(key) in line for key in drop)
