@@ -138,11 +138,16 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Micro-macro stiffness tensor (eq. 10) of the ideal FCC packing or of a "
                                    "dump local contact list, Voigt matrix and Christoffel wave speeds.")
     t.add_argument("--contacts", help="dump local file (default: ideal FCC fabric)")
-    t.add_argument("--branch", default="dx,dy,dz", help="branch vector columns (names or 0-based indices)")
+    t.add_argument("--branch", default="dx,dy,dz",
+                   help="the three branch-vector columns r_i - r_j of the dump local, names of its ENTRIES line "
+                        "or 0-based indices (default dx,dy,dz, the names 'dump_modify colname' gives "
+                        "compute pair/local dx dy dz); e.g. 1,2,3 for 'c_p[2] c_p[3] c_p[4]'")
     t.add_argument("--pairs", choices=("once", "twice"), default="once",
                    help="contacts listed once per pair (dump local, default) or once per particle")
     t.add_argument("--volume", type=float, help="volume (m^3); default the dump's box volume")
-    t.add_argument("--rho", type=float, help="bulk density (kg/m^3); default 0.7405 rho0 for FCC")
+    t.add_argument("--rho", type=float, help="bulk density (kg/m^3); default 0.7405 rho0 (FCC), also with --contacts")
+    t.add_argument("--overlap", type=float, default=0.0,
+                   help="overlap delta/d of the ideal FCC contacts, d = 2a (1 - overlap) (default 0)")
     t.add_argument("--a", type=float, default=_PAPER_A, help="particle radius (m), default 1e-3")
     t.add_argument("--rho0", type=float, default=_PAPER_RHO0, help="material density (kg/m^3), default 2000")
     t.add_argument("--kn", type=float, default=_PAPER_K, help="normal stiffness (N/m), default 1e5")
@@ -156,7 +161,11 @@ def build_parser() -> argparse.ArgumentParser:
     la.add_argument("--rho0", type=float, default=_PAPER_RHO0, help="material density (kg/m^3)")
     la.add_argument("--kn", type=float, default=_PAPER_K, help="normal stiffness (N/m)")
     la.add_argument("--kt", type=float, default=0.0, help="tangential stiffness (N/m)")
-    la.add_argument("--direction", default="0,0,1", help="direction 'x,y,z' (default z)")
+    la.add_argument("--direction", default="0,0,1",
+                    help="direction 'x,y,z' (default z); along x, y or z the zone edge is pi/l0 of that axis "
+                         "(l0 = d/sqrt2 along z, d/2 along x, y)")
+    la.add_argument("--overlap", type=float, default=0.0,
+                    help="overlap delta/d of the contacts, d = 2a (1 - overlap) (default 0)")
     la.add_argument("--n", type=int, default=11, help="number of k points from 0 to pi/l0 (default 11)")
     la.add_argument("--check-max", action="store_true",
                     help="also search the Brillouin zone numerically for omega_max (slow)")
@@ -309,58 +318,95 @@ def _direction(text: str) -> np.ndarray:
     return v
 
 
+def _contact_distance(args) -> float:
+    if not 0 <= args.overlap < 1:
+        raise SystemExit(f"granwave: --overlap must be in [0, 1), got {args.overlap!r}")
+    return 2 * args.a * (1 - args.overlap)
+
+
+def _axis_name(v: np.ndarray) -> str:
+    """'x', 'y' or 'z' for a vector along an axis, else the rounded vector."""
+    v = np.asarray(v)
+    i = int(np.argmax(np.abs(v)))
+    r = np.real(v * np.conj(v[i]) / abs(v[i]))  # global phase removed: a Bloch mode is complex
+    r = r / np.linalg.norm(r)
+    return "xyz"[i] if abs(r[i]) > 1 - 1e-9 else "(" + ", ".join(f"{c:.3f}" for c in r) + ")"
+
+
 def _cmd_stiffness(args) -> int:
     from . import io as gio
     from . import stiffness as st
 
+    d = _contact_distance(args)
+    rho_fcc = _mass(args.a, args.rho0) / st.fcc_fabric(d).volume
     if args.contacts:
         refs = [int(c) if c.isdigit() else c for c in args.branch.split(",")]
-        cl = gio.read_dump_local(args.contacts, columns={"branch": refs, "force": None})
+        try:
+            cl = gio.read_dump_local(args.contacts, columns={"branch": refs, "force": None})
+        except ValueError as exc:
+            raise ValueError(f"{exc} (--branch {args.branch!r}: the three branch-vector columns, "
+                             "names or 0-based indices)") from None
         n, l = st.contacts_from_branch(cl.branch)
         volume = args.volume if args.volume is not None else cl.volume
         pairs = args.pairs
-        if args.rho is None:
-            raise SystemExit("granwave: --rho is required with --contacts")
-        rho = args.rho
     else:
-        fab = st.fcc_fabric(2 * args.a)
+        fab = st.fcc_fabric(d)
         n, l, volume = fab.normals, fab.lengths, fab.volume
         pairs = "twice"
-        rho = args.rho if args.rho is not None else _mass(args.a, args.rho0) / volume
+    rho = args.rho if args.rho is not None else rho_fcc
     C = st.stiffness_tensor(n, l, args.kn, volume, kt=args.kt, pairs_listed=pairs)
     np.set_printoptions(precision=6, suppress=False, linewidth=120)
-    print(f"contacts {len(l)}, volume {volume:.6g} m^3, density {rho:.6g} kg/m^3")
+    print(f"contacts {len(l)}, volume {volume:.6g} m^3, density {rho:.6g} kg/m^3"
+          + ("" if args.rho is not None else " (0.7405 rho0, ideal FCC)"))
     print("Voigt matrix (Pa), order xx yy zz yz xz xy (minor-symmetrised):")
     print(st.voigt(C))
     print(f"Cxxxx/Czzzz = {C[0, 0, 0, 0] / C[2, 2, 2, 2]:.6g}  Czxzx/Cyxyx = {C[2, 0, 2, 0] / C[1, 0, 1, 0]:.6g}"
           f"  Czzzz/Czxzx = {C[2, 2, 2, 2] / C[2, 0, 2, 0]:.6g}")
     dirs = args.direction or ["0,0,1", "1,0,0", "1,1,0"]
     for text in dirs:
-        ws = st.wave_speeds(C, rho, _direction(text))
-        sp = ", ".join(f"{v:.6g}" for v in ws.speeds)
-        print(f"direction {text:>8}: speeds {sp} m/s (eq. 10 as written)")
-        if args.kt:
-            wsym = st.wave_speeds(st.symmetrize_minor(C), rho, _direction(text))
-            print(f"{'':>19}  speeds {', '.join(f'{v:.6g}' for v in wsym.speeds)} m/s (minor-symmetrised)")
+        tensors = [("eq. 10 as written", C)] + ([("minor-symmetrised", st.symmetrize_minor(C))] if args.kt else [])
+        for n_t, (label, T) in enumerate(tensors):
+            ws = st.wave_speeds(T, rho, _direction(text))
+            sp = ", ".join(f"{v:.6g}" for v in ws.speeds)
+            head = f"direction {text:>8}:" if n_t == 0 else f"{'':>19} "
+            print(f"{head} speeds {sp} m/s ({label})")
+            pols = ", ".join(f"{v:.6g} m/s polarised {_axis_name(ws.polarisations[:, i])}"
+                             for i, v in enumerate(ws.speeds))
+            print(f"{'':>19}  {pols}")
     return 0
 
 
 def _cmd_lattice(args) -> int:
     from . import lattice as lat
+    from . import report
 
     m = _mass(args.a, args.rho0)
-    d = 2 * args.a
-    l0 = d / np.sqrt(2)
+    d = _contact_distance(args)
     e = _direction(args.direction)
+    axis = _axis_name(e)
+    l0 = d / np.sqrt(2) if axis not in ("x", "y") else d / 2
     k = np.linspace(0, np.pi / l0, args.n)
-    br = lat.branches_along(e, k, args.kn, args.kt, m, args.a)
-    print(f"m = {m:.6g} kg, l0 = {l0:.6g} m, k from 0 to pi/l0 = {np.pi / l0:.6g} 1/m along {e / np.linalg.norm(e)}")
+    br = lat.branches_along(e, k, args.kn, args.kt, m, args.a, d=d)
+    print(f"m = {m:.6g} kg, d = {d:.6g} m, l0 = {l0:.6g} m, k from 0 to pi/l0 = {np.pi / l0:.6g} 1/m "
+          f"along {e / np.linalg.norm(e)}" + ("" if axis in "xyz" else " (l0 of the z layers)"))
     print("k (1/m)         omega_1..6 (1/s)")
     for kk, om in zip(k, br.omega):
         print(f"{kk:<15.6g} " + " ".join(f"{w:11.6g}" for w in om))
-    print(f"layer chain omega0 P = {lat.layer_chain_omega0(args.kn, m, 'P', args.kt):.8g} 1/s, "
-          f"S = {lat.layer_chain_omega0(args.kn, m, 'S', args.kt):.8g} 1/s"
-          + (" (S: translations only, kt > 0 couples rotations)" if args.kt else ""))
+    # long waves: the three branches with the largest translational part, omega/k at k l0 = 1e-4 pi
+    ks = 1e-4 * np.pi / l0
+    small = lat.branches_along(e, [ks], args.kn, args.kt, m, args.a, d=d)
+    trans = np.sum(np.abs(small.modes[0, :3, :]) ** 2, axis=0)
+    acoustic = sorted(np.argsort(trans)[-3:], key=lambda i: -small.omega[0, i])
+    print("long-wave speeds " + ", ".join(
+        f"{small.omega[0, i] / ks:.6g} m/s polarised {_axis_name(small.modes[0, :3, i])}" for i in acoustic))
+    if axis in "xyz":
+        edge = []
+        for pol in "xyz":
+            meta = {"a": args.a, "k": args.kn, "kt": args.kt, "m": m, "l0": l0, "direction": axis, "polarisation": pol}
+            w = float(report.acoustic_branch(meta, np.array([np.pi / l0]))[0])
+            edge.append(f"{'P' if pol == axis else 'S'} ({pol}) = {w:.8g} 1/s")
+        print(f"zone edge k = pi/l0 along {axis}, acoustic branch: " + ", ".join(edge)
+              + (" (along z: the layer chain omega0)" if axis == "z" else " (next-nearest layers couple: no exact sine)"))
     wmax = lat.omega_max_formula(args.kn, args.kt, m)
     print(f"omega_max = {wmax:.8g} 1/s, dt_crit = 2/omega_max = {lat.dt_crit(args.kn, args.kt, m):.6g} s")
     if args.check_max:

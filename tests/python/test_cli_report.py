@@ -252,3 +252,56 @@ def test_front_speed_line_says_what_is_missing(p_run, drop):
     line = report.front_line(run, report.analyse_run(run))
     assert line.startswith("Front speed: not measured, the metadata has no ")
     assert all(repr(key) in line for key in drop)
+
+
+def _line(out, start):
+    return next(line for line in out.splitlines() if line.startswith(start))
+
+
+@pytest.mark.parametrize("direction, axis", [("0,0,1", "z"), ("1,0,0", "x")])
+def test_lattice_command_follows_direction_and_overlap(direction, axis, capsys):
+    # the report's theory for the same packing (contact distance d = 2a (1 - overlap)) is the reference
+    a, k, overlap = 1e-3, 1e5, 1e-3
+    m = 2000 * 4 / 3 * np.pi * a**3
+    dc = 2 * a * (1 - overlap)
+    l0 = dc / np.sqrt(2) if axis == "z" else dc / 2
+    assert cli.main(["lattice", "--n", "3", "--direction", direction, "--overlap", repr(overlap)]) == 0
+    out = capsys.readouterr().out
+    th = report.theory({"a": a, "k": k, "m": m, "l0": l0, "direction": axis, "polarisation": axis}, n_k=3)
+    # printed with 6 significant digits: rel 5e-6
+    p_speed = float(_line(out, "long-wave speeds").split()[2])
+    assert p_speed == pytest.approx(th.v_long, rel=5e-6)
+    assert f"long-wave speeds {p_speed:.6g} m/s polarised {axis}," in out
+    edge = _line(out, "zone edge")
+    assert f"along {axis}" in edge and f"P ({axis}) = {th.omega0:.8g} 1/s" in edge
+    if axis == "x":
+        # the P branch at the x zone edge is not the z layer chain's omega0 = 2 sqrt(2 k/m)
+        assert f"P (x) = {2 * np.sqrt(2 * k / m):.8g}" not in edge
+
+
+def test_stiffness_labels_polarisations_and_takes_overlap(capsys):
+    a, k, overlap = 1e-3, 1e5, 1e-3
+    m = 2000 * 4 / 3 * np.pi * a**3
+    assert cli.main(["stiffness", "--overlap", repr(overlap), "--direction", "0,0,1"]) == 0
+    out = capsys.readouterr().out
+    # eq. 10 for contacts at d_c: Vpz = d_c sqrt(k/m), Vsz = Vpz/sqrt2 for either in-plane polarisation
+    vp = 2 * a * (1 - overlap) * np.sqrt(k / m)
+    assert f"{vp:.6g} m/s polarised z" in out
+    assert out.count(f"{vp / np.sqrt(2):.6g} m/s polarised") == 2
+
+
+def test_stiffness_contacts_default_density_and_branch_error(tmp_path, capsys):
+    from granwave.lattice import fcc_neighbour_offsets
+
+    d = 2e-3
+    off = fcc_neighbour_offsets(d)[::2]
+    rows = "\n".join(f"{i} {x:.17g} {y:.17g} {z:.17g}" for i, (x, y, z) in enumerate(off))
+    vol = d**3 / np.sqrt(2)
+    p = tmp_path / "c.local"
+    p.write_text("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n6\nITEM: BOX BOUNDS pp pp pp\n"
+                 f"0 {vol:.17g}\n0 1\n0 1\nITEM: ENTRIES c_p[1] c_p[2] c_p[3] c_p[4]\n{rows}\n")
+    # --rho defaults to 0.7405 rho0 as --help says: the ideal FCC speeds of section 3.3
+    assert cli.main(["stiffness", "--contacts", str(p), "--branch", "1,2,3"]) == 0
+    assert "speeds 218.51, 154.51, 154.51 m/s" in capsys.readouterr().out
+    assert cli.main(["stiffness", "--contacts", str(p)]) == 2
+    assert "--branch 'dx,dy,dz'" in capsys.readouterr().err
