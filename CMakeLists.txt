@@ -53,6 +53,20 @@ target_compile_definitions(granwaveplugin PRIVATE LAMMPS_VERSION_NUMBER=${LAMMPS
 if(EXISTS ${LAMMPS_SOURCE_DIR}/src/fix_store_atom.h)
   target_compile_definitions(granwaveplugin PRIVATE GRANWAVE_HAVE_FIX_STORE_ATOM=1)
 endif()
+# API probes of the tree (src/granwave_lammps_compat.h): what a release removed
+# or added, where the release number alone is not pinned down
+file(STRINGS ${LAMMPS_SOURCE_DIR}/src/pair.h has_radii2cut REGEX "radii2cut")
+file(STRINGS ${LAMMPS_SOURCE_DIR}/src/modify.h has_get_fix_by_id REGEX "get_fix_by_id")
+foreach(probe has_radii2cut has_get_fix_by_id)
+  if(${probe})
+    set(${probe} 1)
+  else()
+    set(${probe} 0)
+  endif()
+endforeach()
+target_compile_definitions(granwaveplugin PRIVATE GRANWAVE_PAIR_HAS_RADII2CUT=${has_radii2cut}
+                                                  GRANWAVE_HAVE_GET_FIX_BY_ID=${has_get_fix_by_id})
+message(STATUS "granwave: Pair::radii2cut ${has_radii2cut}, Modify::get_fix_by_id ${has_get_fix_by_id}")
 target_link_libraries(granwaveplugin PRIVATE MPI::MPI_CXX)
 # no errno from sqrt, no FP traps (LAMMPS enables none): the force loop has no
 # checks to keep for them, and the batched frictional law can vectorise

@@ -19,7 +19,9 @@
 
 #include "granwave_lammps_compat.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -47,6 +49,18 @@ static const char *STYLE = "pair_style gran/hooke/stickslip";
 static const int NCOEFF = 6;
 static const char *COEFF_NAMES[NCOEFF] = {"kn", "gamman", "kt", "gammat", "mus", "mud"};
 static const int NSTIFF = 12;    // per-atom translational and rotational 3x3 sums
+static const int RESTART_FORMAT = 2;    // 2: coefficients, then cutoffs
+
+// A number in a command argument: false for text that is not one, and for
+// values outside the normal range of a double (overflow, or a denormal).
+static bool parse_double(const char *text, double &value)
+{
+  if (!utils::is_double(text)) return false;
+  errno = 0;
+  char *end = nullptr;
+  value = strtod(text, &end);
+  return end && *end == '\0' && errno != ERANGE && std::isfinite(value);
+}
 
 // instability guard: a contact overlapping by more than this fraction of the
 // smaller radius means the integration has gone unstable (issue 5, section 3)
@@ -54,8 +68,8 @@ static const double UNSTABLE_OVERLAP = 0.5;
 /* ---------------------------------------------------------------------- */
 
 PairGranwaveHookeStickslip::PairGranwaveHookeStickslip(LAMMPS *lmp) :
-    Pair(lmp), atom_ntypes(0), dt(0.0), model(FRICTIONLESS), size_history(0), reported_dt(-1.0),
-    fix_history(nullptr)
+    Pair(lmp), atom_ntypes(0), dt(0.0), model(FRICTIONLESS), size_history(0), cutoff_global(-1.0),
+    reported_dt(-1.0), fix_history(nullptr)
 {
   single_enable = 1;
   no_virial_fdotr_compute = 1;
@@ -102,14 +116,26 @@ void PairGranwaveHookeStickslip::allocate()
     for (int j = i; j <= n; j++) setflag[i][j] = 0;
   memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
   coeffs.assign((n + 1) * (n + 1), ContactParams{0, 0, 0, 0, 0, 0});
+  cut_type.assign((n + 1) * (n + 1), -1.0);
+  cut_pair.assign((n + 1) * (n + 1), -1.0);
   maxrad.assign(n + 1, 0.0);
 }
 
 /* ---------------------------------------------------------------------- */
 
+// pair_style gran/hooke/stickslip [cutoff]: an optional global cutoff (distance units)
 void PairGranwaveHookeStickslip::settings(int narg, char **arg)
 {
-  if (narg > 0) error->all(FLERR, "{}: unexpected argument '{}' (the style takes none)", STYLE, arg[0]);
+  if (narg > 1)
+    error->all(FLERR, "{}: unexpected argument '{}' (the style takes at most a global cutoff)", STYLE,
+               arg[1]);
+  cutoff_global = -1.0;
+  if (narg == 1) {
+    double c = 0.0;
+    if (!parse_double(arg[0], c) || !(c > 0.0))
+      error->all(FLERR, "{}: global cutoff must be finite and > 0, got '{}'", STYLE, arg[0]);
+    cutoff_global = c;
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -117,44 +143,61 @@ void PairGranwaveHookeStickslip::settings(int narg, char **arg)
    pair_coeff I J kn K [gamman G] [kt K] [gammat G] [mu M | mus M mud M]
 ------------------------------------------------------------------------- */
 
-void PairGranwaveHookeStickslip::parse_coeffs(int narg, char **arg, ContactParams &p)
+void PairGranwaveHookeStickslip::parse_coeffs(int narg, char **arg, ContactParams &p, double &cutoff)
 {
   double value[NCOEFF] = {-1, 0, 0, 0, 0, -1};    // kn required; mud defaults to mus
+  cutoff = -1.0;                                   // automatic
   auto number = [&](const char *name, const char *text) {
+    double v = 0.0;
     if (!utils::is_double(text))
       error->all(FLERR, "pair_coeff gran/hooke/stickslip: {} must be a number, got '{}'", name, text);
-    const double v = std::stod(text);
-    if (!(v >= 0.0) || !std::isfinite(v))
+    if (!parse_double(text, v))
+      error->all(FLERR,
+                 "pair_coeff gran/hooke/stickslip: {} must be a finite number within the normal "
+                 "range of a double (no overflow, no denormal), got '{}'",
+                 name, text);
+    if (!(v >= 0.0))
       error->all(FLERR, "pair_coeff gran/hooke/stickslip: {} must be finite and >= 0, got '{}'",
                  name, text);
     return v;
   };
 
-  if (narg > 0 && utils::is_double(arg[0])) {
-    if (narg != NCOEFF)
+  int iarg = 0;
+  const bool positional = narg > 0 && utils::is_double(arg[0]);
+  if (positional) {
+    // six values, then only 'cutoff C'
+    if (narg != NCOEFF && !(narg == NCOEFF + 2 && strcmp(arg[NCOEFF], "cutoff") == 0))
       error->all(FLERR,
-                 "pair_coeff gran/hooke/stickslip: expected 6 values (kn gamman kt gammat mus mud) "
-                 "or keywords, got {} values",
+                 "pair_coeff gran/hooke/stickslip: expected 6 values (kn gamman kt gammat mus mud), "
+                 "optionally followed by 'cutoff C', or keywords; got {} arguments",
                  narg);
     for (int m = 0; m < NCOEFF; m++) value[m] = number(COEFF_NAMES[m], arg[m]);
-  } else {
-    for (int iarg = 0; iarg < narg; iarg += 2) {
-      const std::string key = arg[iarg];
-      if (iarg + 1 >= narg)
-        error->all(FLERR, "pair_coeff gran/hooke/stickslip: keyword '{}' needs a value", key);
-      if (key == "mu") {
-        value[4] = value[5] = number("mu", arg[iarg + 1]);
-        continue;
-      }
-      int m = 0;
-      while (m < NCOEFF && key != COEFF_NAMES[m]) m++;
-      if (m == NCOEFF)
-        error->all(FLERR,
-                   "pair_coeff gran/hooke/stickslip: unknown keyword '{}' (expected kn, gamman, "
-                   "kt, gammat, mu, mus, mud)",
-                   key);
-      value[m] = number(COEFF_NAMES[m], arg[iarg + 1]);
+    iarg = NCOEFF;
+  }
+  for (; iarg < narg; iarg += 2) {
+    const std::string key = arg[iarg];
+    if (iarg + 1 >= narg)
+      error->all(FLERR, "pair_coeff gran/hooke/stickslip: keyword '{}' needs a value", key);
+    if (key == "cutoff") {
+      cutoff = number("cutoff", arg[iarg + 1]);
+      if (!(cutoff > 0.0))
+        error->all(FLERR, "pair_coeff gran/hooke/stickslip: cutoff must be > 0, got '{}'", arg[iarg + 1]);
+      continue;
     }
+    if (key == "mu") {
+      value[4] = value[5] = number("mu", arg[iarg + 1]);
+      continue;
+    }
+    int m = 0;
+    while (m < NCOEFF && key != COEFF_NAMES[m]) m++;
+    if (m == NCOEFF)
+      error->all(FLERR,
+                 "pair_coeff gran/hooke/stickslip: unknown keyword '{}' (expected kn, gamman, "
+                 "kt, gammat, mu, mus, mud, cutoff)",
+                 key);
+    value[m] = number(COEFF_NAMES[m], arg[iarg + 1]);
+  }
+  if (!positional) {
     if (value[0] < 0.0) error->all(FLERR, "pair_coeff gran/hooke/stickslip: keyword kn is required");
     if (value[5] < 0.0) value[5] = value[4];
   }
@@ -174,12 +217,14 @@ void PairGranwaveHookeStickslip::coeff(int narg, char **arg)
   utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
 
   ContactParams p;
-  parse_coeffs(narg - 2, &arg[2], p);
+  double cutoff;
+  parse_coeffs(narg - 2, &arg[2], p, cutoff);
 
   int count = 0;
   for (int i = ilo; i <= ihi; i++)
     for (int j = MAX(jlo, i); j <= jhi; j++) {
       law(i, j) = p;
+      cut_type[i * (atom_ntypes + 1) + j] = cutoff;
       setflag[i][j] = 1;
       count++;
     }
@@ -222,6 +267,8 @@ void PairGranwaveHookeStickslip::init_style()
         ContactParams m = {sqrt(a.kn * b.kn),   sqrt(a.gamman * b.gamman), sqrt(a.kt * b.kt),
                            sqrt(a.gammat * b.gammat), sqrt(a.mus * b.mus), sqrt(a.mud * b.mud)};
         law(i, j) = m;
+        const int n1 = atom_ntypes + 1;
+        cut_type[i * n1 + j] = MAX(cut_type[i * n1 + i], cut_type[j * n1 + j]);
       }
 
   model = choose_model();
@@ -251,11 +298,22 @@ void PairGranwaveHookeStickslip::init_style()
     if (!fix_history) error->all(FLERR, "{}: could not find its neighbor history fix", STYLE);
   }
 
-  // largest radius per type sets the cutoff
+  // largest radius per type sets the cutoff: the atoms present and what
+  // fix pour and fix deposit will insert (as the stock granular styles)
   std::vector<double> local(atom_ntypes + 1, 0.0);
   for (int i = 0; i < atom->nlocal; i++)
     local[atom->type[i]] = MAX(local[atom->type[i]], atom->radius[i]);
+  for (const char *inserting : {"^pour", "^deposit"})
+    for (auto *inserter : granwave_compat::fixes_by_style(modify, inserting))
+      for (int itype = 1; itype <= atom_ntypes; itype++) {
+        int t = itype;
+        const auto *r = static_cast<const double *>(inserter->extract("radius", t));
+        if (r && *r > 0.0) local[itype] = MAX(local[itype], *r);
+      }
   MPI_Allreduce(local.data(), maxrad.data(), atom_ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
+  std::fill(cut_pair.begin(), cut_pair.end(), -1.0);
+  radius_scratch.assign(2 * (atom_ntypes + 1), 0.0);
+  radii_may_change = !granwave_compat::fixes_by_style(modify, "^adapt").empty();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -265,7 +323,58 @@ double PairGranwaveHookeStickslip::init_one(int i, int j)
   if (!setflag[i][j] && !(setflag[i][i] && setflag[j][j]))
     error->all(FLERR, "{}: pair_coeff for types {} {} is not set and cannot be mixed", STYLE, i, j);
   law(j, i) = law(i, j);
-  return maxrad[i] + maxrad[j];
+  const int n1 = atom_ntypes + 1;
+  double cut = cut_type[i * n1 + j] > 0.0 ? cut_type[i * n1 + j] : cutoff_global;
+  if (cut <= 0.0) {
+    if (maxrad[i] > 0.0 && maxrad[j] > 0.0) {
+      cut = maxrad[i] + maxrad[j];
+    } else {
+      // no radius known for i or j (no atoms, none to be poured): the largest
+      // pair cutoff, so that the neighbor bins are not sized by a zero
+      cut = 0.0;
+      for (int k = 1; k <= atom_ntypes; k++) cut = MAX(cut, 2.0 * maxrad[k]);
+    }
+  }
+  cut_pair[i * n1 + j] = cut_pair[j * n1 + i] = cut;
+  return cut;
+}
+
+/* ----------------------------------------------------------------------
+   A contact is found only within the cutoff (plus skin): radii that grow
+   past it (fix adapt, or an insertion larger than announced) would pass
+   through each other unseen.  Checked, on the steps radii can change (all
+   with fix adapt, else the reneighboring ones that insert atoms), without
+   communication: the largest local radius of type I plus the largest local
+   or ghost radius of type J must fit the cutoff of I, J.
+------------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::check_radii_fit_cutoffs()
+{
+  const int n1 = atom_ntypes + 1;
+  const double *radius = atom->radius;
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  double *local = &radius_scratch[0], *all = &radius_scratch[n1];
+  std::fill(radius_scratch.begin(), radius_scratch.end(), 0.0);
+  for (int i = 0; i < nlocal; i++) local[type[i]] = MAX(local[type[i]], radius[i]);
+  for (int t = 1; t <= atom_ntypes; t++) all[t] = local[t];
+  for (int i = nlocal; i < nall; i++) all[type[i]] = MAX(all[type[i]], radius[i]);
+  for (int itype = 1; itype <= atom_ntypes; itype++)
+    for (int jtype = 1; jtype <= atom_ntypes; jtype++) {
+      const double cut = cut_pair[itype * n1 + jtype];
+      if (cut < 0.0 || local[itype] + all[jtype] <= cut * (1.0 + 1e-12)) continue;
+      int i = 0;
+      while (!(type[i] == itype && radius[i] == local[itype])) i++;
+      error_one(fmt::format(
+          "{}: at step {} particle {} of type {} has radius {:.6g}, and particles of type {} up to "
+          "{:.6g}: their sum exceeds the cutoff {:.6g} of types {} {}, set at the start of the run "
+          "from the radii then, so their contacts would be missed. Radii changed during the run "
+          "(fix adapt, or particles inserted larger than announced); set a cutoff that holds for "
+          "the whole run: pair_style gran/hooke/stickslip <cutoff> or pair_coeff {} {} ... cutoff "
+          "<cutoff>",
+          STYLE, update->ntimestep, atom->tag[i], itype, local[itype], jtype, all[jtype], cut,
+          MIN(itype, jtype), MAX(itype, jtype), MIN(itype, jtype), MAX(itype, jtype)));
+    }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -319,6 +428,7 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   const int newton = force->newton_pair;
+  if (radii_may_change || neighbor->ago == 0) check_radii_fit_cutoffs();
 
   const int onetype = atom_ntypes == 1;
   // per-atom virial only (compute stress/layer, stress/atom): tallied inside the loop
@@ -362,7 +472,8 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
 #undef GW_DISPATCH_ISA
 #undef GW_NEWTON
 
-  if (update->setupflag && dt != reported_dt) report_timescales();
+  // again when the timestep changed, or when the last report had no contacts
+  if (update->setupflag && (dt != reported_dt || dtcrit_estimate == 0.0)) report_timescales();
 }
 
 // EV_VATOM: the pair virial r_ij (x) f_ij, summed for atom i (halved once at the
@@ -610,12 +721,20 @@ double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, do
 
 /* ---------------------------------------------------------------------- */
 
+// format number and global cutoff, then per type pair: setflag, the six
+// coefficients and the pair cutoff (-1: automatic)
 void PairGranwaveHookeStickslip::write_restart(FILE *fp)
 {
+  fwrite(&RESTART_FORMAT, sizeof(int), 1, fp);
+  fwrite(&cutoff_global, sizeof(double), 1, fp);
+  const int n1 = atom->ntypes + 1;
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
-      if (setflag[i][j]) fwrite(&law(i, j), sizeof(ContactParams), 1, fp);
+      if (setflag[i][j]) {
+        fwrite(&law(i, j), sizeof(ContactParams), 1, fp);
+        fwrite(&cut_type[i * n1 + j], sizeof(double), 1, fp);
+      }
     }
 }
 
@@ -623,14 +742,30 @@ void PairGranwaveHookeStickslip::read_restart(FILE *fp)
 {
   allocate();
   const int me = comm->me;
+  int format = 0;
+  if (me == 0) utils::sfread(FLERR, &format, sizeof(int), 1, fp, nullptr, error);
+  MPI_Bcast(&format, 1, MPI_INT, 0, world);
+  if (format != RESTART_FORMAT)
+    error->all(FLERR,
+               "{}: the restart file holds its coefficients in format {}, this plugin reads format "
+               "{} (written by another granwave version): redefine the pair style and pair_coeff "
+               "after read_restart",
+               STYLE, format, RESTART_FORMAT);
+  if (me == 0) utils::sfread(FLERR, &cutoff_global, sizeof(double), 1, fp, nullptr, error);
+  MPI_Bcast(&cutoff_global, 1, MPI_DOUBLE, 0, world);
+  const int n1 = atom->ntypes + 1;
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
       if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
       MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
       if (setflag[i][j]) {
         ContactParams &p = law(i, j);
-        if (me == 0) utils::sfread(FLERR, &p, sizeof(ContactParams), 1, fp, nullptr, error);
+        if (me == 0) {
+          utils::sfread(FLERR, &p, sizeof(ContactParams), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &cut_type[i * n1 + j], sizeof(double), 1, fp, nullptr, error);
+        }
         MPI_Bcast(&p, NCOEFF, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&cut_type[i * n1 + j], 1, MPI_DOUBLE, 0, world);
       }
     }
 }
@@ -639,8 +774,11 @@ void PairGranwaveHookeStickslip::write_data(FILE *fp)
 {
   for (int i = 1; i <= atom->ntypes; i++) {
     const ContactParams &p = law(i, i);
-    fprintf(fp, "%d %.17g %.17g %.17g %.17g %.17g %.17g\n", i, p.kn, p.gamman, p.kt, p.gammat, p.mus,
+    fprintf(fp, "%d %.17g %.17g %.17g %.17g %.17g %.17g", i, p.kn, p.gamman, p.kt, p.gammat, p.mus,
             p.mud);
+    const double cut = cut_type[i * (atom->ntypes + 1) + i];
+    if (cut > 0.0) fprintf(fp, " cutoff %.17g", cut);
+    fputc('\n', fp);
   }
 }
 
@@ -649,8 +787,11 @@ void PairGranwaveHookeStickslip::write_data_all(FILE *fp)
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
       const ContactParams &p = law(i, j);
-      fprintf(fp, "%d %d %.17g %.17g %.17g %.17g %.17g %.17g\n", i, j, p.kn, p.gamman, p.kt,
+      fprintf(fp, "%d %d %.17g %.17g %.17g %.17g %.17g %.17g", i, j, p.kn, p.gamman, p.kt,
               p.gammat, p.mus, p.mud);
+      const double cut = cut_type[i * (atom->ntypes + 1) + j];
+      if (cut > 0.0) fprintf(fp, " cutoff %.17g", cut);
+      fputc('\n', fp);
     }
 }
 
@@ -662,6 +803,7 @@ double PairGranwaveHookeStickslip::memory_usage()
       (double) coeffs.capacity() * sizeof(ContactParams);
 }
 
+#if GRANWAVE_PAIR_HAS_RADII2CUT
 double PairGranwaveHookeStickslip::atom2cut(int i)
 {
   return 2.0 * atom->radius[i];
@@ -671,3 +813,4 @@ double PairGranwaveHookeStickslip::radii2cut(double r1, double r2)
 {
   return r1 + r2;
 }
+#endif

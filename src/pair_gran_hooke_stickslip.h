@@ -9,6 +9,8 @@
 #include "contact_law.h"
 #include "pair.h"
 
+#include "granwave_lammps_compat.h"
+
 #include <string>
 #include <vector>
 
@@ -48,8 +50,10 @@ class PairGranwaveHookeStickslip : public Pair {
   void transfer_history(double *, double *) override;
 #endif
   double memory_usage() override;
+#if GRANWAVE_PAIR_HAS_RADII2CUT
   double atom2cut(int) override;
   double radii2cut(double, double) override;
+#endif
 
   // Model chosen from the coefficients: what the scene needs, no more.
   enum Model { FRICTIONLESS = 0, DASHPOT_FRICTION = 1, SPRING_FRICTION = 2 };
@@ -64,7 +68,17 @@ class PairGranwaveHookeStickslip : public Pair {
   double dt;
   int model;           // Model
   int size_history;    // 0, 1 (state) or 4 (spring + state)
-  std::vector<double> maxrad;
+
+  // Cutoffs, as the stock granular styles: the sum of the largest radii of the
+  // two types (atoms present, and what fix pour / fix deposit will insert),
+  // unless set by pair_style (global) or pair_coeff ... cutoff (per type pair).
+  double cutoff_global;           // -1: automatic
+  std::vector<double> cut_type;    // (ntypes+1)^2, -1: automatic
+  std::vector<double> cut_pair;    // (ntypes+1)^2, cutoff init_one returned, -1: not ours
+  std::vector<double> maxrad;     // per type, 0: no radius known
+  bool radii_may_change = false;          // fix adapt: check the radii every step
+  std::vector<double> radius_scratch;    // 2 (ntypes+1): largest local, local+ghost radius
+  void check_radii_fit_cutoffs();
 
   double reported_dt;    // dt at which timescales were last reported
   std::vector<double> stiffness_sum;    // per atom, 12 values: see report_timescales()
@@ -84,7 +98,7 @@ class PairGranwaveHookeStickslip : public Pair {
   void error_one(const std::string &);
   __attribute__((noinline, cold)) void coincident(int, int);
   __attribute__((noinline, cold)) void unstable_contact(int, int, double);
-  void parse_coeffs(int, char **, granwave::ContactParams &);
+  void parse_coeffs(int, char **, granwave::ContactParams &, double &);
 };
 
 }    // namespace LAMMPS_NS

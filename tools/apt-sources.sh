@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Derive deb-src entries (this machine's suite and trixie) from the machine's
-# own Debian source list, so no host name is written into the repository.
+# Derive deb-src entries (this machine's suite, trixie and unstable) from the
+# machine's own Debian source list, so no host name is written into the repository.
 set -euo pipefail
 say() { printf '[granwave apt-sources] %s\n' "$*"; }
 
@@ -36,9 +36,15 @@ URIs: $uri
 Suites: trixie
 Components: main
 Signed-By: $keyring
+
+Types: deb-src
+URIs: $uri
+Suites: unstable
+Components: main
+Signed-By: $keyring
 SRC
 if ! cmp -s "$tmp" "$out" 2>/dev/null; then
-  say "writing $out (deb-src for $suite and trixie from $uri)"
+  say "writing $out (deb-src for $suite, trixie and unstable from $uri)"
   install -m 644 "$tmp" "$out"
   rm -f /var/lib/apt/periodic/granwave-updated
 fi

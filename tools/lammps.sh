@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Fetch (apt source packages) and build LAMMPS with PLUGIN + GRANULAR, cached
-# outside the clone.  Usage: tools/lammps.sh {old|new}
+# outside the clone.  Usage: tools/lammps.sh {old|new|latest}
 # Prints the install prefix of the build on the last line of stdout.
-#   old = bookworm's 29 Sep 2021 Update 2, new = trixie's current source package.
+#   old = this machine's suite (bookworm: 29 Sep 2021 Update 2), new = trixie's
+#   source package (4 Feb 2025), latest = the highest lammps source version apt
+#   offers in any suite (unstable: 4 Jul 2026 at the time of writing).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 say() { printf '[granwave lammps] %s\n' "$*" >&2; }
@@ -13,14 +15,23 @@ cache=${GRANWAVE_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/granwave}
 mkdir -p "$cache/src"
 
 # Source package versions come from apt, never hard-coded: 'old' is the source
-# package of this machine's suite (bookworm: 29 Sep 2021 Update 2), 'new' trixie's.
+# package of this machine's suite (bookworm: 29 Sep 2021 Update 2), 'new' trixie's,
+# 'latest' the highest version of any suite (dpkg's version order).
 . /etc/os-release
 madison=$(apt-cache madison lammps 2>/dev/null || true)
 pick() { awk -F'|' -v s="$1/" '$3 ~ s && $3 ~ /Sources/ {gsub(/ /, "", $2); print $2; exit}' <<<"$madison"; }
+highest() {
+  local best="" v
+  for v in $(awk -F'|' '$3 ~ /Sources/ {gsub(/ /, "", $2); print $2}' <<<"$madison"); do
+    if [ -z "$best" ] || dpkg --compare-versions "$v" gt "$best"; then best=$v; fi
+  done
+  printf '%s' "$best"
+}
 case "$which" in
   old) ver=$(pick "${VERSION_CODENAME:-bookworm}") ;;
   new) ver=$(pick trixie) ;;
-  *) die "unknown LAMMPS choice '$which' (expected old or new)" ;;
+  latest) ver=$(highest) ;;
+  *) die "unknown LAMMPS choice '$which' (expected old, new or latest)" ;;
 esac
 [ -n "$ver" ] || die "no lammps source package for '$which' in apt (run tools/provision.sh: deb-src entries + apt-get update)"
 upstream=${ver%-*}
@@ -33,9 +44,16 @@ if [ ! -f "$srcdir/.granwave-complete" ]; then
   ( cd "$tmp" && apt-get source --download-only --tar-only "lammps=$ver" >&2 ) \
     || die "apt-get source lammps=$ver failed (is a deb-src entry present? run tools/provision.sh)"
   tarball=$(ls "$tmp"/lammps_*.orig.tar.* | head -n1)
-  ( cd "$tmp" && tar xf "$tarball" ) || die "unpacking $tarball failed"
-  d=$(find "$tmp" -mindepth 1 -maxdepth 1 -type d | head -n1)
-  [ -f "$d/src/version.h" ] || die "$tarball has no src/version.h"
+  mkdir "$tmp/tree"
+  ( cd "$tmp/tree" && tar xf "$tarball" ) || die "unpacking $tarball failed"
+  # Two layouts: one top-level directory (lammps-x/src/...) or the tree itself (src/...).
+  if [ -f "$tmp/tree/src/version.h" ]; then
+    d="$tmp/tree"
+  else
+    d=$(find "$tmp/tree" -mindepth 2 -maxdepth 3 -path '*/src/version.h' | head -n1)
+    d=${d%/src/version.h}
+  fi
+  [ -n "$d" ] && [ -f "$d/src/version.h" ] || die "$tarball has no src/version.h at its top or one directory down"
   mv "$d" "$srcdir" && rm -rf "$tmp"
   touch "$srcdir/.granwave-complete"
 fi

@@ -11,7 +11,7 @@ bash "$here/provision.sh" || { say "provisioning failed"; exit 1; }
 results=$(mktemp -d)
 status=0
 first=1
-for which in ${GRANWAVE_LAMMPS_VERSIONS:-old new}; do
+for which in ${GRANWAVE_LAMMPS_VERSIONS:-old new latest}; do
   envfile=$(bash "$here/build.sh" "$which" | tail -n1) || { say "build against LAMMPS '$which' failed"; status=1; continue; }
   # shellcheck disable=SC1090
   ( source "$envfile"
