@@ -730,7 +730,9 @@ def _band_text(res: RunAnalysis, l0: float) -> str:
 
 
 def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
-    """Write ``report.md`` and the PNG figures that have data into out_dir; returns the file paths."""
+    """Write ``report.md``, the PNG figures that have data and, when the pulse was
+    tracked, ``arrivals.csv`` and ``speed.csv`` (:func:`write_speed_csv`) into
+    out_dir; returns the file paths."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -754,6 +756,12 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
         files.append(os.path.join(out_dir, "dispersion.png"))
         _plot_dispersion(run, res, files[-1])
         figures.append("dispersion.png (figs. 5, 7)")
+
+    if res.track is not None:
+        sel = res.track.layers
+        x = res.track.sign * (_raw_stress(run)[:, sel] - _raw_stress(run)[0, sel])
+        arrival = speed.first_arrival(x, float(run.meta["dt"]), res.track.peaks)
+        files += write_speed_csv(out_dir, sel, run.z[sel], res.track.peaks.time, arrival, res.profile)
 
     lines = [
         f"# granwave report: {th.mode} wave along {run.meta['direction']}, polarisation {run.meta['polarisation']}",
@@ -821,7 +829,8 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
             lines.append(f"| {zl} | {v:.5g} | {_fmt(lt, 3)} | {_fmt(lk, 3)} |")
     if missing:
         lines += ["", "Not measured:", ""] + [f"- {what}: {why}" for what, why in missing]
-    lines += ["", "Figures: " + (", ".join(figures) if figures else "none (no data to draw)") + ".", ""]
+    lines += ["", "Figures: " + (", ".join(figures) if figures else "none (no data to draw)") + "."
+              + (" Tables: arrivals.csv (per tracked layer), speed.csv (V(z))." if res.track is not None else ""), ""]
     files.append(os.path.join(out_dir, "report.md"))
     with open(files[-1], "w", encoding="utf-8") as fh:
         fh.write("\n".join(lines))

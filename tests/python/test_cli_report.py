@@ -50,6 +50,10 @@ def test_report_end_to_end(p_run, tmp_path):
     assert cli.main(["--no-progress", "report", str(p_run), "--out", str(out)]) == 0
     for name in ("report.md", "signals.png", "speed.png", "dispersion.png"):
         assert (out / name).stat().st_size > 0
+    # the tracked layers' times as CSV, one row per layer (header + rows)
+    res = report.analyse_run(report.load_run(str(p_run)))
+    assert len((out / "arrivals.csv").read_text().splitlines()) == 1 + res.layers.size
+    assert len((out / "speed.csv").read_text().splitlines()) == 1 + res.profile.speed.size
     text = (out / "report.md").read_text()
     assert "| quantity | measured | theory |" in text
     # paper parameters: the paper column is filled with its numbers (section 3.4)
