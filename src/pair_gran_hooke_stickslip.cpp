@@ -169,7 +169,7 @@ void PairGranwaveHookeStickslip::parse_coeffs(int narg, char **arg, ContactParam
     if (narg != NCOEFF && !(narg == NCOEFF + 2 && strcmp(arg[NCOEFF], "cutoff") == 0))
       error->all(FLERR,
                  "pair_coeff gran/hooke/stickslip: expected 6 values (kn gamman kt gammat mus mud), "
-                 "optionally followed by 'cutoff C', or keywords; got {} arguments",
+                 "optionally followed by 'cutoff C', or keywords; got {} values",
                  narg);
     for (int m = 0; m < NCOEFF; m++) value[m] = number(COEFF_NAMES[m], arg[m]);
     iarg = NCOEFF;

@@ -11,7 +11,7 @@ mkdir -p "$out"
 out=$(cd "$out" && pwd)
 
 bash "$here/provision.sh"
-envfile=$(bash "$here/build.sh" new | tail -n1)
+envfile=$(bash "$here/build.sh" latest | tail -n1)
 # shellcheck disable=SC1090
 source "$envfile"
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The whole test suite: provision, then for each LAMMPS (bookworm's 29 Sep 2021
-# and trixie's current) build the plugin, run the C++ unit tests and pytest.
+# The whole test suite: provision, then for each LAMMPS (bookworm's 29 Sep 2021,
+# trixie's 4 Feb 2025 and the newest source package apt offers, 4 Jul 2026 from
+# unstable when written) build the plugin, run the C++ unit tests and pytest.
 # Extra arguments go to pytest (e.g. -m slow for the heavier reproductions).
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -25,7 +26,7 @@ for which in ${GRANWAVE_LAMMPS_VERSIONS:-old new latest}; do
   first=0
 done
 
-# One closing line over all runs (C++ unit tests and pytest, both LAMMPS versions).
+# One closing line over all runs (C++ unit tests and pytest, all LAMMPS versions).
 /usr/bin/python3 - "$results" <<'PY'
 import glob, sys, xml.etree.ElementTree as ET
 tests = failed = skipped = 0

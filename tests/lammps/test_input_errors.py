@@ -73,9 +73,19 @@ def test_wrong_number_of_positional_values(tmp_path, values):
     assert f"got {len(values.split())} values" in line
 
 
-def test_pair_style_takes_no_arguments(tmp_path):
+def test_pair_style_takes_at_most_a_cutoff(tmp_path):
+    line = error_of(tmp_path / "two", style="pair_style gran/hooke/stickslip 0.003 5")
+    assert "pair_style gran/hooke/stickslip: unexpected argument '5'" in line
+    for value in ("big", "1e400", "0", "-1e-3"):
+        line = error_of(tmp_path / value, style=f"pair_style gran/hooke/stickslip {value}")
+        assert f"global cutoff must be finite and > 0, got '{value}'" in line
+
+
+def test_a_cutoff_below_the_radii_stops_at_setup(tmp_path):
+    # a global cutoff of 1 mm cannot hold two 1 mm spheres (sum 2 mm)
     line = error_of(tmp_path, style="pair_style gran/hooke/stickslip 0.001")
-    assert "pair_style gran/hooke/stickslip: unexpected argument '0.001'" in line
+    assert "at step 0 particle 1 of type 1 has radius 0.001" in line
+    assert "exceeds the cutoff 0.001 of types 1 1" in line
 
 
 def test_atom_style_without_radius(tmp_path):

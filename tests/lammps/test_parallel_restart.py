@@ -183,6 +183,10 @@ def test_trajectory_equals_serial_to_round_off(runs, name):
 
 
 def test_restart_equals_split_run_exactly(runs):
+    # bitwise on purpose: the restart file holds every double exactly and the
+    # restarted run rebuilds the same atom order, lists and history, so it does
+    # the same operations in the same order as the run split at the same step
+    # (true on all three tested LAMMPS versions); any difference is lost state
     states = runs[0]
     restarted, split = states["restarted"], states["split"]
     for group in FIELDS:

@@ -227,13 +227,22 @@ fix peek all print 7 "U ${u}"
     assert len(re.findall(r"^U \S+", out, re.M)) == 300 // 7 + 1    # steps 0, 7, ..., 294
     assert np.all(np.isnan(motion[:, :, 3:9]))
     assert np.all(np.isfinite(full[:, :, 3:9]))
-    # index, position, count exact; u and v of the same trajectory (the force loop
-    # without the virial tally computes the same forces): round-off of 1e-12
+    # index, layer centre and count do not depend on the trajectory: exact
     np.testing.assert_array_equal(motion[:, :, :3], full[:, :, :3])
-    for cols in (slice(9, 12), slice(12, 15)):
+    # The two routes compute the same forces, but the virial tally changes how the
+    # compiler orders the force sums, so a position may differ by an ulp (LAMMPS
+    # 4 Jul 2026: 8 of 12,120 layer means, by 4.3e-19 m).  Round-off scale of the
+    # quantities: a coordinate carries eps |z| <= eps z_max, a layer mean of u as
+    # much; allow 16 such steps accumulated over the run.  An ulp of position
+    # gives forces differing by kn ulp, velocities by omega_max ulp, with
+    # omega_max^2 <= (8 kn + 16 kt)/m (the setup estimate, doc of the pair style).
+    zmax = 40 * L0
+    du = 16 * np.finfo(float).eps * zmax
+    omega_max = math.sqrt((8 * KN + 16 * 2e4) / MASS)
+    for cols, tol in ((slice(9, 12), du), (slice(12, 15), omega_max * du)):
         scale = np.abs(full[:, :, cols]).max()
-        assert scale > 0
-        np.testing.assert_allclose(motion[:, :, cols], full[:, :, cols], rtol=0, atol=1e-12 * scale)
+        assert scale > 1e6 * tol    # the wave is far above round-off
+        np.testing.assert_allclose(motion[:, :, cols], full[:, :, cols], rtol=0, atol=tol)
 
 
 def test_two_ranks_and_restart_give_the_same_signals(tmp_path):
