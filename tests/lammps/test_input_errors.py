@@ -139,3 +139,25 @@ def test_coincident_particles_stop_with_a_clear_error(tmp_path):
     from conftest import lammps_error, two_sphere_script
     line = lammps_error(two_sphere_script(0.0) + "run 1\n", tmp_path)
     assert "particles 1 and 2 are at the same position" in line
+
+
+@pytest.mark.parametrize("coeffs,name,value", [
+    ("1e5 0.1 2e4 0.01 1e400 0.3", "mus", "1e400"),    # overflows a double
+    ("kn 1e400 kt 1e5 mu 0.5", "kn", "1e400"),
+    ("kn 1e-310 mu 0.5 kt 1e4", "kn", "1e-310"),        # a denormal
+    ("kn 1e5 cutoff 1e999", "cutoff", "1e999")])
+def test_numbers_outside_the_range_of_a_double(tmp_path, coeffs, name, value):
+    # strtod() reports these with ERANGE; std::stod threw an uncaught exception
+    line = error_of(tmp_path, coeffs)
+    assert COEFF in line and f"{name} must be a finite number within the normal range" in line
+    assert f"got '{value}'" in line
+
+
+@pytest.mark.parametrize("coeffs,message", [
+    ("kn 1e5 cutoff 0", "cutoff must be > 0, got '0'"),
+    ("kn 1e5 cutoff -2e-3", "cutoff must be finite and >= 0, got '-2e-3'"),
+    ("1e5 0 0 0 0 0 cut 3e-3", "expected 6 values"),
+    ("kn 1e5 cutoff", "keyword 'cutoff' needs a value")])
+def test_bad_pair_cutoff(tmp_path, coeffs, message):
+    line = error_of(tmp_path, coeffs)
+    assert COEFF in line and message in line

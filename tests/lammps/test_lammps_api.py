@@ -120,6 +120,79 @@ fix integrate all nve/sphere
 """
 
 
+def test_pair_hybrid_with_a_stock_granular_style(tmp_path):
+    # ours for 1-1 and 2-2, the stock gran/hooke for 1-2 with the same eq. 1
+    # (kn = 1e5 N/m, no damping, no friction): the forces are eq. 1 over
+    # every overlapping pair, from two skip lists
+    x, radius, types, box = bidisperse()
+    write_sphere_data(tmp_path / "packing.data", x, 2 * radius, 2000.0, box, ntypes=2, types=types)
+    out = run_lammps(f"""
+units si
+atom_style sphere
+atom_modify map array
+boundary p p p
+comm_modify vel yes
+read_data packing.data
+pair_style hybrid gran/hooke/stickslip gran/hooke {KN} NULL 0 NULL 0 0
+pair_coeff 1 1 gran/hooke/stickslip kn {KN}
+pair_coeff 2 2 gran/hooke/stickslip kn {KN}
+pair_coeff 1 2 gran/hooke
+neighbor 1e-4 bin
+fix integrate all nve/sphere
+run 0
+write_dump all custom forces.dump id fx fy fz modify sort id format float %20.15g
+""", tmp_path)
+    f_ref, _ = reference_forces(x, radius, box)
+    _, snap = read_dump(tmp_path / "forces.dump")[0]
+    f = np.column_stack([snap["fx"], snap["fy"], snap["fz"]])
+    np.testing.assert_allclose(f, f_ref, rtol=0, atol=1e-9 * KN * 0.03e-3)
+    assert np.abs(f_ref).max() > 1.0    # N: the 1-2 contacts carry most of it
+
+
+def test_fix_deposit_into_an_empty_box(tmp_path):
+    # the box is empty at setup: the cutoff comes from fix deposit's radius
+    # (atoms of radius 0.5, LAMMPS' default: cutoff 1 + skin 0.2); the particles
+    # land on a wall and on each other without passing through: overlaps stay
+    # below a head-on impact at the fall speed (as in test_dropin.py)
+    out = run_lammps("""
+units lj
+atom_style sphere
+boundary p p fm
+comm_modify vel yes
+region box block 0 10 0 10 0 20
+create_box 1 box
+pair_style gran/hooke/stickslip
+pair_coeff * * kn 2000 gamman 5 kt 571.4 mu 0.5
+neighbor 0.2 bin
+neigh_modify delay 0
+fix integrate all nve/sphere
+fix gravity all gravity 1.0 vector 0 0 -1
+fix floor all wall/gran hooke/history 2000 NULL 20 NULL 0.5 0 zplane 0 NULL
+region slab block 0 10 0 10 15 20
+fix drop all deposit 40 1 200 4242 region slab near 1.0 vz -1 -1 attempt 100 id max
+timestep 0.001
+thermo 2000
+run 12000
+write_dump all custom end.dump id type x y z radius modify sort id format float %20.15g
+""", tmp_path)
+    assert "master list distance cutoff = 1.2" in out
+    assert "Communication cutoff is 0.0" not in out
+    _, snap = read_dump(tmp_path / "end.dump")[0]
+    assert len(snap["x"]) == 40
+    x = np.column_stack([snap["x"], snap["y"], snap["z"]])
+    r = snap["radius"]
+    # deposited at up to z = 20 with vz = -1, g = 1: v = sqrt(1 + 2 g 20); head-on 2 v
+    v_rel = 2 * math.sqrt(1.0 + 2 * 1.0 * 20.0)
+    bound = v_rel * math.sqrt((math.pi / 12) / 2000.0)
+    worst = 0.0
+    for i in range(len(r) - 1):
+        d = x[i + 1:] - x[i]
+        d[:, :2] -= 10.0 * np.round(d[:, :2] / 10.0)
+        worst = max(worst, float((r[i] + r[i + 1:] - np.sqrt((d * d).sum(axis=1))).max()))
+    assert 0 < worst < bound, f"overlap {worst:.3g}, bound {bound:.3g}"
+    assert snap["z"].min() > 0.5 - bound    # resting on the floor, not through it
+
+
 GROW = "variable d equal 1.46e-3+1e-6*step\nfix grow all adapt 1 atom diameter v_d reset no\n"
 
 
@@ -197,6 +270,14 @@ run 5
     # clear, then load again and run the same scene
     out = run_lammps(scene + f"clear\nplugin load {PLUGIN}\n" + scene, tmp_path / "clear")
     assert out.count("model friction with tangential spring") == 2
+    # clear alone: LAMMPS 4 Jul 2026 keeps plugin styles registered across clear
+    # (plugin_restore); earlier versions unload them with the rest of the state
+    out = run_lammps(scene + "clear\n" + scene, tmp_path / "clear-only", check=False)
+    if lammps_version() >= 20260704:
+        assert "ERROR" not in out and out.count("model friction with tangential spring") == 2
+    else:
+        assert lammps_version() <= 20250204
+        assert "Unrecognized pair style 'gran/hooke/stickslip'" in out
     # unload every style, while in use: LAMMPS deletes the instances, then the
     # styles are unknown; loading again brings them back
     unload = """
