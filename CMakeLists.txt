@@ -57,7 +57,8 @@ endif()
 # or added, where the release number alone is not pinned down
 file(STRINGS ${LAMMPS_SOURCE_DIR}/src/pair.h has_radii2cut REGEX "radii2cut")
 file(STRINGS ${LAMMPS_SOURCE_DIR}/src/modify.h has_get_fix_by_id REGEX "get_fix_by_id")
-foreach(probe has_radii2cut has_get_fix_by_id)
+file(STRINGS ${LAMMPS_SOURCE_DIR}/src/modify.h has_get_compute_by_id REGEX "get_compute_by_id")
+foreach(probe has_radii2cut has_get_fix_by_id has_get_compute_by_id)
   if(${probe})
     set(${probe} 1)
   else()
@@ -65,8 +66,10 @@ foreach(probe has_radii2cut has_get_fix_by_id)
   endif()
 endforeach()
 target_compile_definitions(granwaveplugin PRIVATE GRANWAVE_PAIR_HAS_RADII2CUT=${has_radii2cut}
-                                                  GRANWAVE_HAVE_GET_FIX_BY_ID=${has_get_fix_by_id})
-message(STATUS "granwave: Pair::radii2cut ${has_radii2cut}, Modify::get_fix_by_id ${has_get_fix_by_id}")
+                                                  GRANWAVE_HAVE_GET_FIX_BY_ID=${has_get_fix_by_id}
+                                                  GRANWAVE_HAVE_GET_COMPUTE_BY_ID=${has_get_compute_by_id})
+message(STATUS "granwave: Pair::radii2cut ${has_radii2cut}, Modify::get_fix_by_id ${has_get_fix_by_id}, "
+               "get_compute_by_id ${has_get_compute_by_id}")
 target_link_libraries(granwaveplugin PRIVATE MPI::MPI_CXX)
 # no errno from sqrt, no FP traps (LAMMPS enables none): the force loop has no
 # checks to keep for them, and the batched frictional law can vectorise

@@ -6,14 +6,18 @@
 #include "fix_wave_source.h"
 
 #include "atom.h"
+#include "compute.h"
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "group.h"
+#include "pair.h"
 #include "memory.h"
 #include "modify.h"
 #include "update.h"
+
+#include "granwave_lammps_compat.h"
 
 #include <cmath>
 #include <cstring>
@@ -25,6 +29,8 @@ using namespace FixConst;
 static const char *STYLE = "fix wave/source";
 static const int NPERATOM = 4;
 static const double RICKER_DELAY = 1.5;    // ricker centre at 1.5/f0: u(0)/A ~ 1e-8
+static const int GUARD_EVERY = 500;         // steps between energy-balance checks
+static const double GUARD_TOLERANCE = 1.0;    // energy created / |source work|
 
 /* ----------------------------------------------------------------------
    fix ID group wave/source waveform args [polarisation px py pz] [start t0]
@@ -33,7 +39,8 @@ static const double RICKER_DELAY = 1.5;    // ricker centre at 1.5/f0: u(0)/A ~ 
 
 FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), param(0.0), u_last(0.0), du(0.0), work(0.0), force_p(0.0), kicked(0),
-    reference(nullptr)
+    guard_every(GUARD_EVERY), guard_tolerance(GUARD_TOLERANCE), energy_setup(0.0), work_setup(0.0),
+    created(0.0), id_pe(nullptr), pe(nullptr), reference(nullptr)
 {
   if (narg < 5) error->all(FLERR, "{}: expected a waveform and its arguments", STYLE);
 
@@ -80,6 +87,24 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
       if (iarg + 2 > narg) error->all(FLERR, "{}: keyword start needs a time", STYLE);
       start = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
+    } else if (key == "guard") {
+      if (iarg + 2 > narg) error->all(FLERR, "{}: keyword guard needs 'no' or N [tolerance]", STYLE);
+      if (strcmp(arg[iarg + 1], "no") == 0) {
+        guard_every = 0;
+        iarg += 2;
+        continue;
+      }
+      guard_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (guard_every <= 0)
+        error->all(FLERR, "{}: guard interval must be a number of steps > 0 (or 'no'), got '{}'",
+                   STYLE, arg[iarg + 1]);
+      iarg += 2;
+      if (iarg < narg && utils::is_double(arg[iarg])) {
+        guard_tolerance = utils::numeric(FLERR, arg[iarg], false, lmp);
+        if (!(guard_tolerance > 0.0) || !std::isfinite(guard_tolerance))
+          error->all(FLERR, "{}: guard tolerance must be finite and > 0, got '{}'", STYLE, arg[iarg]);
+        iarg++;
+      }
     } else {
       error->all(FLERR, "{}: unknown keyword '{}'", STYLE, key);
     }
@@ -91,12 +116,18 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
   scalar_flag = 1;
   extscalar = 1;
   vector_flag = 1;
-  size_vector = 3;
+  size_vector = 4;
   extvector = 0;
   global_freq = 1;
   restart_global = 1;
   restart_peratom = 1;
   time_integrate = (waveform != VELOCITY);
+  nevery = guard_every > 0 ? guard_every : 1;
+  if (guard_every > 0) {
+    // the potential energy of the check steps (the compute asks LAMMPS to tally it)
+    id_pe = utils::strdup(std::string(id) + "_GUARD_PE");
+    pe = modify->add_compute(fmt::format("{} all pe", id_pe));
+  }
 
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
@@ -119,6 +150,8 @@ FixGranwaveWaveSource::~FixGranwaveWaveSource()
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(reference);
+  if (id_pe && granwave_compat::compute_by_id(modify, id_pe)) modify->delete_compute(id_pe);
+  delete[] id_pe;
 }
 
 int FixGranwaveWaveSource::setmask()
@@ -128,6 +161,7 @@ int FixGranwaveWaveSource::setmask()
   mask |= FINAL_INTEGRATE;
   mask |= PRE_FORCE;    // for setup_pre_force(): place the source before the first forces
   mask |= POST_FORCE;
+  if (guard_every > 0) mask |= END_OF_STEP;
   return mask;
 }
 
@@ -275,6 +309,73 @@ void FixGranwaveWaveSource::setup_pre_force(int)
 void FixGranwaveWaveSource::setup(int)
 {
   if (waveform != VELOCITY) hold_source(0);
+  if (guard_every > 0) {
+    pe = granwave_compat::compute_by_id(modify, id_pe);
+    if (!pe) error->all(FLERR, "{} {}: its energy compute {} was deleted", STYLE, id, id_pe);
+    energy_setup = packing_energy();
+    work_setup = work;
+    created = 0.0;
+    pe->addstep((update->ntimestep / guard_every + 1) * guard_every);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   Kinetic (translation and sphere rotation) and potential energy of the
+   packing; a prescribed source's own motion is not the packing's energy.
+------------------------------------------------------------------------- */
+
+double FixGranwaveWaveSource::packing_energy()
+{
+  double **v = atom->v;
+  double **omega = atom->omega_flag ? atom->omega : nullptr;
+  const double *radius = atom->radius_flag ? atom->radius : nullptr;
+  const int *mask = atom->mask;
+  double local = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (waveform != VELOCITY && (mask[i] & groupbit)) continue;
+    const double m = atom->rmass_flag ? atom->rmass[i] : atom->mass[atom->type[i]];
+    local += 0.5 * m * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    if (omega && radius)
+      local += 0.2 * m * radius[i] * radius[i] *
+          (omega[i][0] * omega[i][0] + omega[i][1] * omega[i][1] + omega[i][2] * omega[i][2]);
+  }
+  double kinetic;
+  MPI_Allreduce(&local, &kinetic, 1, MPI_DOUBLE, MPI_SUM, world);
+  return kinetic * force->mvv2e + pe->compute_scalar();
+}
+
+/* ----------------------------------------------------------------------
+   Energy balance: what the packing gained since the setup of the run,
+   minus the work the source did in that time.  Damping and sliding only
+   take energy out; a stable velocity-Verlet run keeps it within the
+   integrator's O((omega dt)^2) fluctuation; an unstable one grows without
+   bound (see doc/fix_wave_source.rst).
+------------------------------------------------------------------------- */
+
+void FixGranwaveWaveSource::end_of_step()
+{
+  const bigint step = update->ntimestep;
+  if (guard_every <= 0 || step % guard_every) return;
+  const double energy = packing_energy();
+  pe->addstep(step + guard_every);
+  created = (energy - energy_setup) - (work - work_setup);
+  const double allowed = guard_tolerance * fabs(work) + 1e-6 * fabs(energy_setup);
+  if (created <= allowed) return;
+
+  int dim = 0;
+  const double *dtcrit = force->pair ? static_cast<const double *>(force->pair->extract("dtcrit", dim)) : nullptr;
+  const double dt = update->dt;
+  const std::string limit = dtcrit && *dtcrit > 0.0
+      ? fmt::format("timestep dt = {:.6g} = {:.4g} x the critical time step estimate {:.6g} of "
+                    "pair_style gran/hooke/stickslip", dt, dt / *dtcrit, *dtcrit)
+      : fmt::format("timestep dt = {:.6g} (no critical time step estimate from the pair style)", dt);
+  error->all(FLERR,
+             "{} {}: energy balance broken at step {}: the packing gained {:.6g} more energy than the "
+             "{:.6g} the source did as work since step {} (allowed: {:.3g} x |work| = {:.6g}): the "
+             "integration is unstable. {}; reduce the timestep (friction lowers the limit through "
+             "the rotations). Switch the check off with 'guard no'",
+             STYLE, id, step, created, work - work_setup, update->beginstep, guard_tolerance, allowed,
+             limit);
 }
 
 void FixGranwaveWaveSource::initial_integrate(int)
@@ -317,6 +418,7 @@ double FixGranwaveWaveSource::compute_scalar()
 
 double FixGranwaveWaveSource::compute_vector(int n)
 {
+  if (n == 3) return created;
   if (waveform == VELOCITY) return n == 1 ? amplitude * kicked : 0.0;
   const double tau = elapsed;
   if (n == 0) return u_last;

@@ -22,6 +22,7 @@ class FixGranwaveWaveSource : public Fix {
   void initial_integrate(int) override;
   void final_integrate() override;
   void post_force(int) override;
+  void end_of_step() override;
   double compute_scalar() override;
   double compute_vector(int) override;
   void write_restart(FILE *) override;
@@ -53,6 +54,16 @@ class FixGranwaveWaveSource : public Fix {
   double work;         // work done on the packing (energy)
   double force_p;      // force of the packing on the source along pol
   int kicked;          // VELOCITY: initial velocity given
+
+  // energy-balance guard: every guard_every steps, the packing's energy gained
+  // since the run's setup beyond the source's work must stay below
+  // guard_tolerance x |work| (+ 1e-6 of the setup energy)
+  int guard_every;            // 0: off
+  double guard_tolerance;
+  double energy_setup, work_setup, created;
+  char *id_pe;
+  class Compute *pe;
+  double packing_energy();
 
   double **reference;    // per atom: reference position (3) and last force along pol (1)
 

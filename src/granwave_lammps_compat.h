@@ -11,6 +11,7 @@
 #endif
 
 #include "comm.h"
+#include "compute.h"
 #include "fix.h"
 #include "modify.h"
 #include "neighbor.h"
@@ -34,9 +35,12 @@
 #endif
 #endif
 
-// Modify::get_fix_by_id() and get_fix_by_style(): probed like the above.
+// Modify::get_fix_by_id(), get_fix_by_style(), get_compute_by_id(): probed like the above.
 #ifndef GRANWAVE_HAVE_GET_FIX_BY_ID
 #define GRANWAVE_HAVE_GET_FIX_BY_ID 0
+#endif
+#ifndef GRANWAVE_HAVE_GET_COMPUTE_BY_ID
+#define GRANWAVE_HAVE_GET_COMPUTE_BY_ID 0
 #endif
 
 namespace granwave_compat {
@@ -101,6 +105,16 @@ inline LAMMPS_NS::Fix *fix_by_id(LAMMPS_NS::Modify *modify, const std::string &i
 #else
   int ifix = modify->find_fix(id);
   return ifix < 0 ? nullptr : modify->fix[ifix];
+#endif
+}
+
+inline LAMMPS_NS::Compute *compute_by_id(LAMMPS_NS::Modify *modify, const std::string &id)
+{
+#if GRANWAVE_HAVE_GET_COMPUTE_BY_ID
+  return modify->get_compute_by_id(id);
+#else
+  int icompute = modify->find_compute(id);
+  return icompute < 0 ? nullptr : modify->compute[icompute];
 #endif
 }
 

@@ -48,7 +48,7 @@ static const bool use_v3 = cpu_has_avx2_fma();
 static const char *STYLE = "pair_style gran/hooke/stickslip";
 static const int NCOEFF = 6;
 static const char *COEFF_NAMES[NCOEFF] = {"kn", "gamman", "kt", "gammat", "mus", "mud"};
-static const int NSTIFF = 12;    // per-atom translational and rotational 3x3 sums
+static const int NSTIFF = 24;    // per-atom 3x3 sums: stiffness and damping, translation and rotation
 static const int RESTART_FORMAT = 2;    // 2: coefficients, then cutoffs
 
 // A number in a command argument: false for text that is not one, and for
@@ -250,6 +250,44 @@ int PairGranwaveHookeStickslip::choose_model() const
   return chosen;
 }
 
+/* ----------------------------------------------------------------------
+   Say what the coefficients give when friction is only half set up, and
+   when torques act on particles whose rotations nothing integrates.
+------------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::warn_friction_settings()
+{
+  if (comm->me != 0) return;
+  for (int i = 1; i <= atom_ntypes; i++)
+    for (int j = i; j <= atom_ntypes; j++) {
+      if (!setflag[i][j] && !(setflag[i][i] && setflag[j][j])) continue;
+      const ContactParams &p = law(i, j);
+      if (p.mus > 0.0 && p.kt == 0.0 && p.gammat == 0.0)
+        error->warning(FLERR, "{}: types {} {} have mus = {} but kt = gammat = 0: no tangential "
+                              "force acts between them (frictionless for this pair)",
+                       STYLE, i, j, p.mus);
+      if (p.mus == 0.0 && (p.kt > 0.0 || p.gammat > 0.0))
+        error->warning(FLERR, "{}: types {} {} have kt = {}, gammat = {} but mus = 0: the Coulomb "
+                              "limit is zero, so no tangential force acts between them (set mu)",
+                       STYLE, i, j, p.kt, p.gammat);
+    }
+  if (model == FRICTIONLESS) return;
+  // integrators that advance omega: the sphere, asphere and rigid-body families
+  bool rotations = false;
+  for (int ifix = 0; ifix < modify->nfix; ifix++) {
+    const Fix *fix = modify->fix[ifix];
+    if (fix->time_integrate && (utils::strmatch(fix->style, "sphere") ||
+                                utils::strmatch(fix->style, "^rigid") ||
+                                utils::strmatch(fix->style, "asphere")))
+      rotations = true;
+  }
+  if (!rotations)
+    error->warning(FLERR, "{}: the contacts exert torques (friction with kt or gammat) but no fix "
+                          "integrates rotations (e.g. fix nve/sphere): the particles do not turn, "
+                          "and shear waves come out too fast (eq. 10 without rotations)",
+                   STYLE);
+}
+
 /* ---------------------------------------------------------------------- */
 
 void PairGranwaveHookeStickslip::init_style()
@@ -272,6 +310,7 @@ void PairGranwaveHookeStickslip::init_style()
       }
 
   model = choose_model();
+  warn_friction_settings();
   const int needed_history = model == SPRING_FRICTION ? 4 : (model == DASHPOT_FRICTION ? 1 : 0);
   if (model != FRICTIONLESS && (!atom->omega_flag || !atom->torque_flag))
     error->all(FLERR, "{} with friction requires per-atom omega and torque (atom_style sphere)", STYLE);
@@ -406,7 +445,11 @@ void PairGranwaveHookeStickslip::coincident(int i, int j)
 void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
 {
   const double radi = atom->radius[i], radj = atom->radius[j];
-  const std::string why = dtcrit_estimate > 0.0
+  const std::string why = dtcrit_by_damping
+      ? fmt::format("dashpot: timestep dt = {:.6g} = {:.4g} x the damping limit 2/nu_max = {:.6g} "
+                    "of the setup contacts (gamman, gammat too large for this dt)",
+                    dt, dt / dtcrit_estimate, dtcrit_estimate)
+      : dtcrit_estimate > 0.0
       ? fmt::format("timestep dt = {:.6g} = {:.4g} x the critical time step estimate 2/omega_max = {:.6g} "
                     "of the setup contacts", dt, dt / dtcrit_estimate, dtcrit_estimate)
       : fmt::format("timestep dt = {:.6g} (no critical time step estimate: no contacts at setup)", dt);
@@ -555,6 +598,7 @@ void PairGranwaveHookeStickslip::report_timescales()
 
   stiffness_sum.assign((size_t) NSTIFF * MAX(nall, 1), 0.0);
   double w2max[3] = {0.0, 0.0, 0.0};    // translation, rotation, single contact
+  double numax[3] = {0.0, 0.0, 0.0};    // damping rates, the same three
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
@@ -567,10 +611,12 @@ void PairGranwaveHookeStickslip::report_timescales()
       const double n[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
       const ContactParams &p = law(type[i], type[j]);
       const double kt = (model != FRICTIONLESS && p.mus > 0.0) ? p.kt : 0.0;
+      const double gt = (model != FRICTIONLESS && p.mus > 0.0) ? p.gammat : 0.0;
       // a contact alone: kn (1/m_i + 1/m_j), and kt (1/m_i + 1/m_j + a_i^2/I_i + a_j^2/I_j)
       // = 3.5 kt (1/m_i + 1/m_j) for spheres (I = 0.4 m a^2): exact for two particles
       const double minv = 1.0 / rmass[i] + 1.0 / rmass[j];
       w2max[2] = MAX(w2max[2], MAX(p.kn, 3.5 * kt) * minv);
+      numax[2] = MAX(numax[2], MAX(p.gamman, 3.5 * gt) * minv);
       const int a[6] = {0, 1, 2, 0, 0, 1}, b[6] = {0, 1, 2, 1, 2, 2};
       for (int m = 0; m < 6; m++) {
         const double nn = n[a[m]] * n[b[m]], delta = m < 3 ? 1.0 : 0.0;
@@ -580,6 +626,13 @@ void PairGranwaveHookeStickslip::report_timescales()
         stiffness_sum[NSTIFF * i + 6 + m] += krot * radius[i];
         stiffness_sum[NSTIFF * j + m] += ktrans;
         stiffness_sum[NSTIFF * j + 6 + m] += krot * radius[j];
+        // the dashpots, summed like the springs
+        const double gtrans = p.gamman * nn + gt * (delta - nn);
+        const double grot = gt * (delta - nn) * radsum;
+        stiffness_sum[NSTIFF * i + 12 + m] += gtrans;
+        stiffness_sum[NSTIFF * i + 18 + m] += grot * radius[i];
+        stiffness_sum[NSTIFF * j + 12 + m] += gtrans;
+        stiffness_sum[NSTIFF * j + 18 + m] += grot * radius[j];
       }
     }
   }
@@ -589,11 +642,20 @@ void PairGranwaveHookeStickslip::report_timescales()
     const double inertia = 0.4 * rmass[i] * radius[i] * radius[i];
     w2max[0] = MAX(w2max[0], 2.0 * max_eigenvalue_sym3(&stiffness_sum[NSTIFF * i]) / rmass[i]);
     w2max[1] = MAX(w2max[1], max_eigenvalue_sym3(&stiffness_sum[NSTIFF * i + 6]) / inertia);
+    numax[0] = MAX(numax[0], 2.0 * max_eigenvalue_sym3(&stiffness_sum[NSTIFF * i + 12]) / rmass[i]);
+    numax[1] = MAX(numax[1], max_eigenvalue_sym3(&stiffness_sum[NSTIFF * i + 18]) / inertia);
   }
-  double w2all[3];
+  double w2all[3], nuall[3];
   MPI_Allreduce(w2max, w2all, 3, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(numax, nuall, 3, MPI_DOUBLE, MPI_MAX, world);
   const double w2 = MAX(w2all[2], MAX(w2all[0], w2all[1]));
-  dtcrit_estimate = w2 > 0.0 ? 2.0 / sqrt(w2) : 0.0;
+  const double nu = MAX(nuall[2], MAX(nuall[0], nuall[1]));
+  // velocity Verlet damps with the half-step velocity: a dashpot alone
+  // multiplies it by 1 - nu dt per step, stable for dt < 2/nu
+  const double dt_spring = w2 > 0.0 ? 2.0 / sqrt(w2) : 0.0;
+  const double dt_damping = nu > 0.0 ? 2.0 / nu : 0.0;
+  dtcrit_by_damping = dt_damping > 0.0 && (dt_spring == 0.0 || dt_damping < dt_spring);
+  dtcrit_estimate = dtcrit_by_damping ? dt_damping : dt_spring;
 
   if (comm->me == 0) {
     std::string mesg = fmt::format("{}: model {}\n", STYLE,
@@ -618,11 +680,20 @@ void PairGranwaveHookeStickslip::report_timescales()
       mesg += fmt::format("  critical time step estimate 2/omega_max = {:.6g} (omega_max^2: "
                           "translation {:.6g}, rotation {:.6g}, single contact {:.6g}); dt = {:.6g} = {:.4g} dt_crit\n",
                           dtcrit, w2all[0], w2all[1], w2all[2], dt, dt / dtcrit);
+      if (nu > 0.0)
+        mesg += fmt::format("  damping limit 2/nu_max = {:.6g} (nu_max: translation {:.6g}, rotation "
+                            "{:.6g}, single contact {:.6g}); dt = {:.6g} = {:.4g} of it\n",
+                            dt_damping, nuall[0], nuall[1], nuall[2], dt, dt / dt_damping);
       utils::logmesg(lmp, mesg);
       if (dt > dtcrit)
         error->warning(FLERR, "{}: timestep {:.6g} exceeds the critical time step estimate {:.6g} "
                               "of the current contacts; velocity Verlet will be unstable",
                        STYLE, dt, dtcrit);
+      if (nu > 0.0 && dt > dt_damping)
+        error->warning(FLERR, "{}: timestep {:.6g} exceeds the damping limit 2/nu_max = {:.6g} of "
+                              "the dashpots (gamman, gammat): velocity Verlet will be unstable; "
+                              "reduce gamman/gammat or the timestep",
+                       STYLE, dt, dt_damping);
     } else {
       mesg += "  no contacts yet: no critical time step estimate\n";
       utils::logmesg(lmp, mesg);
@@ -801,6 +872,14 @@ double PairGranwaveHookeStickslip::memory_usage()
 {
   return (double) stiffness_sum.capacity() * sizeof(double) +
       (double) coeffs.capacity() * sizeof(ContactParams);
+}
+
+// "dtcrit": the critical time step estimate of the last setup (0: none)
+void *PairGranwaveHookeStickslip::extract(const char *name, int &dim)
+{
+  dim = 0;
+  if (strcmp(name, "dtcrit") == 0) return (void *) &dtcrit_estimate;
+  return nullptr;
 }
 
 #if GRANWAVE_PAIR_HAS_RADII2CUT

@@ -50,6 +50,7 @@ class PairGranwaveHookeStickslip : public Pair {
   void transfer_history(double *, double *) override;
 #endif
   double memory_usage() override;
+  void *extract(const char *, int &) override;
 #if GRANWAVE_PAIR_HAS_RADII2CUT
   double atom2cut(int) override;
   double radii2cut(double, double) override;
@@ -81,7 +82,7 @@ class PairGranwaveHookeStickslip : public Pair {
   void check_radii_fit_cutoffs();
 
   double reported_dt;    // dt at which timescales were last reported
-  std::vector<double> stiffness_sum;    // per atom, 12 values: see report_timescales()
+  std::vector<double> stiffness_sum;    // per atom, 24 values: see report_timescales()
 
   class FixDummy *fix_dummy;
   class FixNeighHistory *fix_history;
@@ -94,7 +95,9 @@ class PairGranwaveHookeStickslip : public Pair {
   template <int MODEL, int NEWTON, int EVFLAG> void eval_batch();    // one type, batches
   template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX2 void eval_batch_v3();
   void report_timescales();
+  void warn_friction_settings();
   double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none
+  bool dtcrit_by_damping = false;    // the dashpots, not the springs, set it
   void error_one(const std::string &);
   __attribute__((noinline, cold)) void coincident(int, int);
   __attribute__((noinline, cold)) void unstable_contact(int, int, double);

@@ -283,6 +283,9 @@ FIX_ERRORS = [
     ("fix s source wave/source step 1e-7 colour red", "unknown keyword 'colour'"),
     ("group empty empty\nfix s empty wave/source step 1e-7\nrun 0", "group empty is empty"),
     ("fix s mobile wave/source step 1e-7\nrun 0", "also integrated by fix integrate"),
+    ("fix s source wave/source step 1e-7 guard", "keyword guard needs 'no' or N"),
+    ("fix s source wave/source step 1e-7 guard 0", "guard interval must be a number of steps > 0"),
+    ("fix s source wave/source step 1e-7 guard 100 -2", "guard tolerance must be finite and > 0, got '-2'"),
 ]
 
 

@@ -1,0 +1,88 @@
+"""Guards against silently wrong physics.
+
+- Energy balance (fix wave/source guard): past the stability limit the
+  packing gains energy no source put in; the run stops with an error naming
+  dt and the critical time step.  On stable runs, with damping and friction,
+  the energy created stays within velocity Verlet's own fluctuation,
+  (omega dt)^2/4 / (1 - (omega dt)^2/4) of the wave's energy (<= the work),
+  omega <= omega_max of the setup estimate.
+"""
+import math
+import re
+
+import pytest
+
+from conftest import KN, MASS, lammps_error, run_lammps
+from test_wave_experiment import packing
+
+
+def test_energy_guard_stops_a_run_past_the_stability_limit(tmp_path):
+    # kt = 2 k, mu = 0.5: the rotational branch sets the limit, omega_max^2 =
+    # 40 kt/m (theory.md), dt_crit = 2/omega_max = 2.05e-6 s; dt = 1.3 dt_crit
+    kt = 2 * KN
+    dtcrit = 2 / math.sqrt(40 * kt / MASS)
+    dt = 1.3 * dtcrit
+    line = lammps_error(packing(nlayers=20, kt=kt, mus=0.5, waveform="ricker", wave_param=2e4,
+                                sample=dt, steps_per_sample=1, nsamples=2000, outdir=tmp_path)
+                        + "run 2000\n", tmp_path)
+    assert "fix wave/source source: energy balance broken" in line
+    got = float(re.search(r"timestep dt = (\S+) =", line).group(1))
+    assert got == pytest.approx(dt, rel=1e-5)
+    ratio = float(re.search(r"= (\S+) x the critical time step estimate", line).group(1))
+    # the setup estimate is exact for this lattice's rotational branch (pair style doc)
+    assert ratio == pytest.approx(1.3, rel=2e-3)
+
+
+@pytest.mark.parametrize("coeffs", [dict(), dict(gamman=0.1), dict(kt=2e4, mus=0.5),
+                                    dict(kt=2e4, mus=0.5, gamman=0.1, gammat=0.05)])
+def test_energy_guard_is_silent_on_stable_runs(tmp_path, coeffs):
+    # the paper's dt = 3.33e-7 s; a guard check every 100 steps over 1,200 steps
+    out = run_lammps(packing(nlayers=40, outdir=tmp_path, **coeffs)
+                     + "unfix source\n"
+                     + "fix source source wave/source step ${source_amp} polarisation ${px} ${py} ${pz} "
+                       "guard 100\n"
+                     + "thermo 100\nthermo_style custom step f_source f_source[4]\nrun 1200\n",
+                     tmp_path)
+    rows = [l.split() for l in out.splitlines() if re.match(r"^\s+\d+\s+\S+\s+\S+\s*$", l)]
+    work = [float(r[1]) for r in rows]
+    created = [float(r[2]) for r in rows]
+    assert len(rows) == 13 and work[-1] > 0
+    kt = coeffs.get("kt", 0.0)
+    omega_max = math.sqrt(max((8 * KN + 16 * kt) / MASS, 40 * kt / MASS))
+    x = (omega_max * 1e-6 / 3) ** 2 / 4
+    bound = x / (1 - x) * max(work)
+    assert max(created) <= bound, f"created {max(created):.3g} J, bound {bound:.3g} J"
+
+
+def test_a_dashpot_past_its_limit_is_named(tmp_path):
+    # gamman = 5e4 kg/s on the FCC packing: G = 4 gamman I (fabric 4 I), so
+    # nu_max = 2 x 4 gamman/m = 4.8e10 1/s and the damping limit 2/nu_max =
+    # 4.2e-11 s, far below dt = 3.3e-7 s (the springs allow 6.5e-6 s)
+    gamman = 5e4
+    script = packing(nlayers=10, gamman=gamman, outdir=tmp_path) + "run 50\n"
+    out = run_lammps(script, tmp_path, check=False)
+    limit = float(re.search(r"damping limit 2/nu_max = (\S+)", out).group(1))
+    assert limit == pytest.approx(2 / (8 * gamman / MASS), rel=1e-6)
+    assert "exceeds the damping limit 2/nu_max" in out and "reduce gamman/gammat" in out
+    # the springs are not blamed (dt = 0.05 of their limit); the run then blows up
+    # within a step or two (LAMMPS loses the atoms, or our overlap guard fires)
+    assert "exceeds the critical time step estimate" not in out
+    ours = [l for l in out.splitlines() if l.startswith("ERROR") and "stickslip" in l]
+    assert all("dashpot" in l for l in ours), ours
+
+
+@pytest.mark.parametrize("coeffs,warning", [
+    (dict(mus=0.5), "have mus = 0.5 but kt = gammat = 0: no tangential force"),
+    (dict(kt=2e4), "but mus = 0: the Coulomb limit is zero")])
+def test_half_set_friction_is_named(tmp_path, coeffs, warning):
+    out = run_lammps(packing(nlayers=6, outdir=tmp_path, **coeffs) + "run 0\n", tmp_path)
+    assert warning in out
+
+
+def test_torques_without_a_rotation_integrator_warn(tmp_path):
+    out = run_lammps(packing(nlayers=6, kt=2e4, mus=0.5, outdir=tmp_path)
+                     + "unfix integrate\nfix integrate mobile nve\nrun 0\n", tmp_path)
+    assert "no fix integrates rotations" in out
+    quiet = run_lammps(packing(nlayers=6, kt=2e4, mus=0.5, outdir=tmp_path) + "run 0\n",
+                       tmp_path / "sphere")
+    assert "no fix integrates rotations" not in quiet
