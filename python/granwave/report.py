@@ -48,6 +48,8 @@ __all__ = [
     "group_velocity",
     "theory",
     "analyse_run",
+    "report_data",
+    "report_markdown",
     "write_report",
 ]
 
@@ -369,6 +371,10 @@ def signal_layers(run: RunData, positions=(10, 80, 150)) -> List[int]:
     return out
 
 
+#: Arrival level of the figure-2 signals: percent of the first peak.
+SIGNAL_ARRIVAL_PERCENT = 1.0
+
+
 @dataclass(frozen=True)
 class SignalSummary:
     """First arrival (1 % of the first peak), first-peak time and height of the
@@ -401,7 +407,7 @@ def summarise_signals(run: RunData, t_end: Optional[np.ndarray] = None,
         column = sign * s[:, n:n + 1]
         tj = None if te is None else te[n]
         try:
-            dur = speed.pulse_duration(column, dt, level=0.01, t_end=tj)
+            dur = speed.pulse_duration(column, dt, level=SIGNAL_ARRIVAL_PERCENT / 100, t_end=tj)
             peaks = speed.first_peaks(column, dt, t_end=tj)
         except ValueError:
             continue  # the pulse has not arrived (or not passed) within the record
@@ -631,34 +637,95 @@ def _same_as_paper(meta: Mapping[str, object]) -> bool:
     return all(abs(float(meta.get(key, 0.0)) - val) <= 1e-4 * max(abs(val), 1e-30) for key, val in _PAPER_PARAMS.items())
 
 
+def _paper_numbers(run: RunData, th: Theory) -> Optional[Mapping[str, float]]:
+    """The paper's numbers for the run's mode, when its parameters and direction are the paper's."""
+    return PAPER[th.mode] if _same_as_paper(run.meta) and run.meta["direction"] == "z" else None
+
+
+#: The report's figures and the paper's figures they correspond to.
+_PAPER_FIGURES = (("signals.png", "fig. 2"), ("speed.png", "fig. 4"), ("dispersion.png", "figs. 5, 7"))
+
+
+def _finite(x: Optional[float]) -> Optional[float]:
+    """float(x), or None for a missing or non-finite number (JSON has no NaN)."""
+    return None if x is None or not np.isfinite(float(x)) else float(x)
+
+
+def _q(value: Optional[float], unit: str) -> Dict[str, object]:
+    """A number with its unit, as report.json stores it."""
+    return {"value": _finite(value), "unit": unit}
+
+
+def _percent(x: Optional[float], ref: Optional[float]) -> Optional[float]:
+    """100 (x/ref - 1) (%), None when either is missing or ref is 0."""
+    x, ref = _finite(x), _finite(ref)
+    return None if x is None or ref is None or ref == 0 else 100.0 * (x / ref - 1.0)
+
+
 def _fmt(x: Optional[float], digits: int = 6) -> str:
     return "n/a" if x is None or not np.isfinite(x) else f"{x:.{digits}g}"
 
 
-def _rel(x: Optional[float], ref: Optional[float]) -> str:
-    if x is None or ref is None or not np.isfinite(ref) or ref == 0:
-        return "n/a"
-    return f"{100 * (x / ref - 1):+.3f} %"
+def _fmt_pct(p: Optional[float]) -> str:
+    return "n/a" if p is None else f"{p:+.3f} %"
+
+
+def _reason(res: RunAnalysis, prefixes: Sequence[str]) -> Optional[str]:
+    """The first 'not measured' reason whose quantity starts with one of prefixes."""
+    for what, why in res.missing:
+        if any(what.startswith(p) for p in prefixes):
+            return f"{what}: {why}"
+    return None
+
+
+_TRACKING_MISSING = ("peak tracking",)
+_FIT_MISSING = ("dispersion relation", "sine fit")
+
+
+def report_quantities(run: RunData, res: RunAnalysis) -> List[Dict[str, object]]:
+    """The rows of the report table, as stored in report.json.
+
+    Each row: ``name`` (stable key), ``label`` (the table's text), ``unit``,
+    ``measured``, ``theory``, ``paper`` (numbers in ``unit`` or None),
+    ``measured_vs_theory_percent``, ``measured_vs_paper_percent`` (100 (measured/reference - 1), or None) and
+    ``reason`` (why ``measured`` is None, else None).
+    """
+    th = res.theory
+    paper = _paper_numbers(run, th)
+    mode = th.mode
+    pick = (lambda key: paper[key]) if paper else (lambda key: None)  # noqa: E731
+    v1 = res.linear.velocity if res.linear is not None else None
+    specs = [("V1_vs_long_wave", f"V{mode.lower()}1 linear fit of peak z(t) vs long-wave speed (m/s)", "m/s",
+              v1, th.v_long, pick("V_1"), _TRACKING_MISSING)]
+    if res.pulse is not None:
+        specs.append(("V1_vs_group_velocity", f"V{mode.lower()}1 vs group velocity at the dominant frequency "
+                      f"{res.pulse.omega:.6g} 1/s (m/s)", "m/s", v1, res.pulse.v_group, None, _TRACKING_MISSING))
+    for spacing, fit in (("fft", res.fit), ("paper", res.fit_paper)):
+        specs.append((f"omega0_{spacing}", f"omega0 {mode} sine fit, spacing {spacing} (1/s)", "1/s",
+                      fit.omega0 if fit is not None else None, th.omega0, pick("omega0"), _FIT_MISSING))
+    for spacing, fit in (("fft", res.fit), ("paper", res.fit_paper)):
+        specs.append((f"V_omega_{spacing}", f"V_omega {mode} = omega0 l0/2, spacing {spacing} (m/s)", "m/s",
+                      fit.velocity if fit is not None else None, th.v_omega, pick("V_omega"), _FIT_MISSING))
+    rows = []
+    for name, label, unit, meas, thv, pap, why in specs:
+        meas = _finite(meas)
+        rows.append({"name": name, "label": label, "unit": unit, "measured": meas, "theory": _finite(thv),
+                     "paper": _finite(pap), "measured_vs_theory_percent": _percent(meas, thv),
+                     "measured_vs_paper_percent": _percent(meas, pap),
+                     "reason": None if meas is not None else (_reason(res, why) or "no value")})
+    return rows
 
 
 def report_rows(run: RunData, res: RunAnalysis) -> List[Tuple[str, Optional[float], Optional[float], Optional[float]]]:
     """Rows (quantity, measured, theory, paper) of the report table; None where n/a."""
-    th = res.theory
-    paper = PAPER[th.mode] if _same_as_paper(run.meta) and run.meta["direction"] == "z" else None
-    mode = th.mode
-    pick = (lambda key: paper[key]) if paper else (lambda key: None)  # noqa: E731
-    v1 = res.linear.velocity if res.linear is not None else None
-    rows = [(f"V{mode.lower()}1 linear fit of peak z(t) vs long-wave speed (m/s)", v1, th.v_long, pick("V_1"))]
-    if res.pulse is not None:
-        rows.append((f"V{mode.lower()}1 vs group velocity at the dominant frequency "
-                     f"{res.pulse.omega:.6g} 1/s (m/s)", v1, res.pulse.v_group, None))
-    for spacing, fit in (("fft", res.fit), ("paper", res.fit_paper)):
-        rows.append((f"omega0 {mode} sine fit, spacing {spacing} (1/s)",
-                     fit.omega0 if fit is not None else None, th.omega0, pick("omega0")))
-    for spacing, fit in (("fft", res.fit), ("paper", res.fit_paper)):
-        rows.append((f"V_omega {mode} = omega0 l0/2, spacing {spacing} (m/s)",
-                     fit.velocity if fit is not None else None, th.v_omega, pick("V_omega")))
-    return rows
+    return [(r["label"], r["measured"], r["theory"], r["paper"]) for r in report_quantities(run, res)]
+
+
+def _figures(run: RunData, res: RunAnalysis) -> List[str]:
+    """Names of the figures that have data."""
+    have = {"signals.png": not np.all(np.isnan(_raw_stress(run))) and bool(signal_layers(run)),
+            "speed.png": res.profile is not None, "dispersion.png": res.spectrum is not None}
+    return [name for name, _ in _PAPER_FIGURES if have[name]]
 
 
 def _plot_signals(run: RunData, path: str) -> None:
@@ -719,121 +786,218 @@ def _plot_dispersion(run: RunData, res: RunAnalysis, path: str) -> None:
     plt.close(fig)
 
 
-def _band_text(res: RunAnalysis, l0: float) -> str:
-    if res.fit is None:
-        return ""
-    lo, hi = float(res.fit.k.min()), float(res.fit.k.max())
-    how = ("the k range given" if res.k_range_given else
-           f"the excited band: ridge amplitude >= {res.band.threshold} of the strongest at its frequency")
-    return (f"Sine fit over k = {lo:.6g} .. {hi:.6g} 1/m ({lo * l0 / np.pi:.3f} .. {hi * l0 / np.pi:.3f} pi/l0, "
-            f"{res.fit.k.size} wavenumbers), {how}.")
+#: Identifies the layout of report.json (doc/python.md, "report.json"); changed
+#: only when a key is renamed or removed.
+REPORT_SCHEMA = "granwave-report/1"
+
+def report_data(run: RunData, res: RunAnalysis) -> Dict[str, object]:
+    """Every number of report.md, with units, as the JSON-ready dict of report.json.
+
+    report.md is formatted from this dict (:func:`write_report`), so the two
+    hold the same values. Numbers are in SI units unless ``unit`` says
+    otherwise ("%", "l0", "sigma0"); a number that could not be measured is
+    None (JSON null) with the reason beside it. The layout is documented in
+    doc/python.md ("report.json").
+    """
+    th = res.theory
+    meta = run.meta
+    l0 = float(meta["l0"])
+    paper = _paper_numbers(run, th)
+    waveform = meta.get("waveform")
+    data: Dict[str, object] = {
+        "schema": REPORT_SCHEMA,
+        "run": {
+            "mode": th.mode, "direction": str(meta["direction"]), "polarisation": str(meta["polarisation"]),
+            "waveform": None if waveform is None else str(waveform),
+            "n_layers": int(run.z.size), "n_samples": int(run.t.size),
+            "a": _q(float(meta["a"]), "m"), "k": _q(float(meta["k"]), "N/m"),
+            "kt": _q(float(meta.get("kt", 0.0)), "N/m"), "m": _q(float(meta["m"]), "kg"),
+            "l0": _q(l0, "m"), "dt": _q(float(meta["dt"]), "s"),
+        },
+        "theory": {
+            "v_long": _q(th.v_long, "m/s"), "v_continuum": _q(th.v_continuum, "m/s"),
+            "v_continuum_sym": _q(th.v_continuum_sym, "m/s"), "omega0": _q(th.omega0, "1/s"),
+            "v_omega": _q(th.v_omega, "m/s"), "v_group_max": _q(th.v_group_max, "m/s"), "rho": _q(th.rho, "kg/m^3"),
+        },
+        "tracking": None,
+        "spectrum": None,
+        "pulse": None,
+        "quantities": report_quantities(run, res),
+        "paper": None if paper is None else {"V_theory": _q(paper["V_theory"], "m/s")},
+        "signals": None,
+        "front_speed": None,
+        "wavelengths": [{"z_over_l0": float(zl), "v": _q(v, "m/s"), "lambda_vt": _q(lt, "l0"),
+                         "lambda_k": _q(lk, "l0")} for zl, v, lt, lk in res.wavelengths],
+        "not_measured": [{"quantity": what, "reason": why} for what, why in res.missing],
+        "files": {"figures": _figures(run, res),
+                  "tables": ["arrivals.csv", "speed.csv"][: 0 if res.track is None else
+                                                           (2 if res.profile is not None else 1)]},
+    }
+    if res.track is not None:
+        tr = res.track
+        data["tracking"] = {"field": _stress_name(run), "first_layer": int(tr.layers[0]),
+                            "last_layer": int(tr.layers[-1]), "sign": float(tr.sign), "sign_reason": tr.sign_reason,
+                            "dropped": [{"layer": int(j), "reason": why} for j, why in tr.dropped]}
+        summary = summarise_signals(run, res.t_end, tr.sign)
+        if summary:
+            speeds = []
+            for a, b in zip(summary[:-1], summary[1:]):
+                dz = (b.z_over_l0 - a.z_over_l0) * l0
+                speeds.append({"from_z_over_l0": a.z_over_l0, "to_z_over_l0": b.z_over_l0,
+                               "peak_speed": _q(dz / (b.peak_time - a.peak_time), "m/s"),
+                               "arrival_speed": _q(dz / (b.arrival - a.arrival), "m/s")})
+            data["signals"] = {
+                "field": _stress_name(run),
+                "arrival_level": _q(SIGNAL_ARRIVAL_PERCENT, "% of the first peak"),
+                "layers": [{"z_over_l0": row.z_over_l0, "first_arrival": _q(row.arrival, "s"),
+                            "first_peak": _q(row.peak_time, "s"),
+                            "peak_height": _q(row.peak_height, "sigma0" if row.relative else "Pa")}
+                           for row in summary],
+                "speeds": speeds,
+            }
+    if res.spectrum is not None:
+        band = None
+        if res.fit is not None:
+            lo, hi = float(res.fit.k.min()), float(res.fit.k.max())
+            band = {"k_lo": _q(lo, "1/m"), "k_hi": _q(hi, "1/m"), "k_lo_over_zone": lo * l0 / np.pi,
+                    "k_hi_over_zone": hi * l0 / np.pi, "n_k": int(res.fit.k.size),
+                    "chosen_by": "k range given" if res.k_range_given else "excited band",
+                    "threshold": None if res.k_range_given else float(res.band.threshold)}
+        data["spectrum"] = {"field": res.field_kind, "t_window": _q(res.t_window, "s"),
+                            "n_samples": int(res.spectrum.omega.size), "fit_band": band}
+    if res.pulse is not None:
+        p = res.pulse
+        data["pulse"] = {"layer": int(p.layer), "omega": _q(p.omega, "1/s"), "omega_over_omega0": p.omega / th.omega0,
+                         "k": _q(p.k, "1/m"), "v_group": _q(p.v_group, "m/s")}
+    data["front_speed"] = _front_data(run, res)
+    return data
+
+
+def _v(q: Mapping[str, object]) -> Optional[float]:
+    return q["value"]  # type: ignore[return-value]
+
+
+def report_markdown(data: Mapping[str, object]) -> str:
+    """The text of report.md, formatted from :func:`report_data`."""
+    r, th = data["run"], data["theory"]
+    mode = r["mode"]
+    lines = [
+        f"# granwave report: {mode} wave along {r['direction']}, polarisation {r['polarisation']}",
+        "",
+        f"Parameters: a = {_v(r['a'])} m, k = {_v(r['k'])} N/m, kt = {_v(r['kt'])} N/m, "
+        f"m = {_v(r['m'])} kg, l0 = {_v(r['l0'])} m, {r['n_layers']} layers, sample interval {_v(r['dt'])} s, "
+        f"{r['n_samples']} samples, source waveform {r['waveform'] or 'not given'}.",
+    ]
+    tr = data["tracking"]
+    if tr is not None:
+        lines.append(f"Peak tracking on layers {tr['first_layer']}..{tr['last_layer']} of the stress signal, each "
+                     f"read until the far-end reflection could reach it (fastest lattice signal "
+                     f"{_v(th['v_group_max']):.6g} m/s); {tr['sign_reason']}.")
+        if tr["dropped"]:
+            first = tr["dropped"][0]
+            lines.append(f"Layers not tracked: {_layer_ranges([d['layer'] for d in tr['dropped']])} "
+                         f"(first: layer {first['layer']}, {first['reason']}).")
+    sp = data["spectrum"]
+    if sp is not None:
+        text = f"FFT of the {sp['field']} field over {_v(sp['t_window']):.6g} s ({sp['n_samples']} samples)."
+        band = sp["fit_band"]
+        if band is not None:
+            how = ("the k range given" if band["chosen_by"] == "k range given" else
+                   f"the excited band: ridge amplitude >= {band['threshold']} of the strongest at its frequency")
+            text += (f" Sine fit over k = {_v(band['k_lo']):.6g} .. {_v(band['k_hi']):.6g} 1/m "
+                     f"({band['k_lo_over_zone']:.3f} .. {band['k_hi_over_zone']:.3f} pi/l0, "
+                     f"{band['n_k']} wavenumbers), {how}.")
+        lines.append(text)
+    lines += ["", "| quantity | measured | theory | measured vs theory | paper | measured vs paper |",
+              "| --- | --- | --- | --- | --- | --- |"]
+    for q in data["quantities"]:
+        shown = "not measured" if q["measured"] is None else _fmt(q["measured"])
+        lines.append(f"| {q['label']} | {shown} | {_fmt(q['theory'])} | {_fmt_pct(q['measured_vs_theory_percent'])} | "
+                     f"{_fmt(q['paper'])} | {_fmt_pct(q['measured_vs_paper_percent'])} |")
+    lines += [
+        "",
+        "Theory: V1 is compared with the long-wavelength speed of the exact lattice branch "
+        f"({_v(th['v_long']):.6g} m/s); eq. 10 with the ideal FCC fabric gives {_v(th['v_continuum']):.6g} m/s "
+        f"as written and {_v(th['v_continuum_sym']):.6g} m/s with the minor-symmetrised tensor (equal without "
+        "tangential springs; with them the S wave needs the rotations, section 3.5); omega0 = frequency of the "
+        f"lattice branch at k = pi/l0; bulk density {_v(th['rho']):.6g} kg/m^3.",
+    ]
+    p = data["pulse"]
+    if p is not None:
+        lines.append(f"A band-limited pulse travels near the group velocity of its dominant frequency: the power "
+                     f"spectrum of the tracked stress at layer {p['layer']} peaks at "
+                     f"omega = {_v(p['omega']):.6g} 1/s ({p['omega_over_omega0']:.3f} omega0), where the "
+                     f"lattice branch has k = {_v(p['k']):.6g} 1/m and d omega/dk = {_v(p['v_group']):.6g} m/s.")
+    if data["paper"] is not None:
+        lines.append(f"Paper (sections 3.3, 3.4): V{mode.lower()}z = {_v(data['paper']['V_theory'])} m/s from eq. 10.")
+    else:
+        lines.append("Paper column: n/a, the run's parameters or direction differ from the paper's (a, k, m, kt, z).")
+    if r["direction"] != "z":
+        lines.append("Along x or y the layer chain has next-nearest-layer coupling: the sine fit is an "
+                     "approximation there; compare omega0 with the lattice branch.")
+    sig = data["signals"]
+    if sig is not None:
+        lines += ["", f"Signals of figure 2 (stress of the polarisation; arrival at "
+                      f"{_v(sig['arrival_level']):g} % of the first peak):", "",
+                  "| z/l0 | first arrival (ms) | first peak (ms) | first-peak height |", "| --- | --- | --- | --- |"]
+        for row in sig["layers"]:
+            h = row["peak_height"]
+            height = f"{_v(h):+.4g} sigma0" if h["unit"] == "sigma0" else f"{_v(h):.4g} Pa"
+            lines.append(f"| {row['z_over_l0']:.0f} | {_v(row['first_arrival']) * 1e3:.4f} | "
+                         f"{_v(row['first_peak']) * 1e3:.4f} | {height} |")
+        for s in sig["speeds"]:
+            lines.append(f"Between z/l0 = {s['from_z_over_l0']:.0f} and {s['to_z_over_l0']:.0f}: peak speed "
+                         f"{_fmt(_v(s['peak_speed']), 5)} m/s, arrival speed {_fmt(_v(s['arrival_speed']), 5)} m/s.")
+    front = data["front_speed"]
+    if front is not None:
+        lines.append(_front_text(front))
+    if data["wavelengths"]:
+        lines += ["", "Wavelengths (section 3.4):", "",
+                  "| z/l0 | V(z) (m/s) | lambda = V T (l0) | lambda from k(V) (l0) |", "| --- | --- | --- | --- |"]
+        for w in data["wavelengths"]:
+            lines.append(f"| {w['z_over_l0']:g} | {_fmt(_v(w['v']), 5)} | {_fmt(_v(w['lambda_vt']), 3)} | "
+                         f"{_fmt(_v(w['lambda_k']), 3)} |")
+    if data["not_measured"]:
+        lines += ["", "Not measured:", ""] + [f"- {m['quantity']}: {m['reason']}" for m in data["not_measured"]]
+    papers = dict(_PAPER_FIGURES)
+    figs = [f"{name} ({papers[name]})" for name in data["files"]["figures"]]
+    tables = {"arrivals.csv": "arrivals.csv (per tracked layer)", "speed.csv": "speed.csv (V(z))"}
+    tabs = [tables[name] for name in data["files"]["tables"]]
+    lines += ["", "Figures: " + (", ".join(figs) if figs else "none (no data to draw)") + "."
+              + (" Tables: " + ", ".join(tabs) + "." if tabs else "") + " Numbers: report.json.", ""]
+    return "\n".join(lines)
 
 
 def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
-    """Write ``report.md``, the PNG figures that have data and, when the pulse was
-    tracked, ``arrivals.csv`` and ``speed.csv`` (:func:`write_speed_csv`) into
-    out_dir; returns the file paths."""
+    """Write ``report.md``, ``report.json`` (the same numbers, :func:`report_data`),
+    the PNG figures that have data and, when the pulse was tracked,
+    ``arrivals.csv`` and ``speed.csv`` (:func:`write_speed_csv`) into out_dir;
+    returns the file paths."""
     import matplotlib
 
     matplotlib.use("Agg")
 
     os.makedirs(out_dir, exist_ok=True)
-    th = res.theory
-    l0 = float(run.meta["l0"])
-    paper = PAPER[th.mode] if _same_as_paper(run.meta) and run.meta["direction"] == "z" else None
+    data = report_data(run, res)
     files = []
-    missing = list(res.missing)
-    figures = []
-    if not np.all(np.isnan(_raw_stress(run))) and signal_layers(run):
-        files.append(os.path.join(out_dir, "signals.png"))
-        _plot_signals(run, files[-1])
-        figures.append("signals.png (fig. 2)")
-    if res.profile is not None:
-        files.append(os.path.join(out_dir, "speed.png"))
-        _plot_speed(run, res, files[-1])
-        figures.append("speed.png (fig. 4)")
-    if res.spectrum is not None:
-        files.append(os.path.join(out_dir, "dispersion.png"))
-        _plot_dispersion(run, res, files[-1])
-        figures.append("dispersion.png (figs. 5, 7)")
-
+    plots = {"signals.png": lambda path: _plot_signals(run, path),
+             "speed.png": lambda path: _plot_speed(run, res, path),
+             "dispersion.png": lambda path: _plot_dispersion(run, res, path)}
+    for name in data["files"]["figures"]:
+        files.append(os.path.join(out_dir, name))
+        plots[name](files[-1])
     if res.track is not None:
         sel = res.track.layers
         x = res.track.sign * (_raw_stress(run)[:, sel] - _raw_stress(run)[0, sel])
         arrival = speed.first_arrival(x, float(run.meta["dt"]), res.track.peaks)
         files += write_speed_csv(out_dir, sel, run.z[sel], res.track.peaks.time, arrival, res.profile)
-
-    lines = [
-        f"# granwave report: {th.mode} wave along {run.meta['direction']}, polarisation {run.meta['polarisation']}",
-        "",
-        f"Parameters: a = {run.meta['a']} m, k = {run.meta['k']} N/m, kt = {run.meta.get('kt', 0.0)} N/m, "
-        f"m = {run.meta['m']} kg, l0 = {l0} m, {run.z.size} layers, sample interval {run.meta['dt']} s, "
-        f"{run.t.size} samples, source waveform {run.meta.get('waveform', 'not given')}.",
-    ]
-    if res.track is not None:
-        tr = res.track
-        lines.append(f"Peak tracking on layers {tr.layers[0]}..{tr.layers[-1]} of the stress signal, each read "
-                     f"until the far-end reflection could reach it (fastest lattice signal "
-                     f"{th.v_group_max:.6g} m/s); {tr.sign_reason}.")
-        if tr.dropped:
-            lines.append(f"Layers not tracked: {_layer_ranges([j for j, _ in tr.dropped])} "
-                         f"(first: layer {tr.dropped[0][0]}, {tr.dropped[0][1]}).")
-    if res.spectrum is not None:
-        lines.append(f"FFT of the {res.field_kind} field over {res.t_window:.6g} s "
-                     f"({res.spectrum.omega.size} samples). {_band_text(res, l0)}")
-    lines += ["", "| quantity | measured | theory | measured vs theory | paper | measured vs paper |",
-              "| --- | --- | --- | --- | --- | --- |"]
-    for name, meas, thv, pap in report_rows(run, res):
-        shown = "not measured" if meas is None else _fmt(meas)
-        lines.append(f"| {name} | {shown} | {_fmt(thv)} | {_rel(meas, thv)} | {_fmt(pap)} | {_rel(meas, pap)} |")
-    lines += [
-        "",
-        "Theory: V1 is compared with the long-wavelength speed of the exact lattice branch "
-        f"({th.v_long:.6g} m/s); eq. 10 with the ideal FCC fabric gives {th.v_continuum:.6g} m/s as written and "
-        f"{th.v_continuum_sym:.6g} m/s with the minor-symmetrised tensor (equal for kt = 0; with kt > 0 the "
-        "S wave needs the rotations, section 3.5); omega0 = frequency of the lattice branch at k = pi/l0; "
-        f"bulk density {th.rho:.6g} kg/m^3.",
-    ]
-    if res.pulse is not None:
-        lines.append(f"A band-limited pulse travels near the group velocity of its dominant frequency: the power "
-                     f"spectrum of the tracked stress at layer {res.pulse.layer} peaks at "
-                     f"omega = {res.pulse.omega:.6g} 1/s ({res.pulse.omega / th.omega0:.3f} omega0), where the "
-                     f"lattice branch has k = {res.pulse.k:.6g} 1/m and d omega/dk = {res.pulse.v_group:.6g} m/s.")
-    if paper is not None:
-        lines.append(f"Paper (sections 3.3, 3.4): V{th.mode.lower()}z = {paper['V_theory']} m/s from eq. 10.")
-    else:
-        lines.append("Paper column: n/a, the run's parameters or direction differ from the paper's (a, k, m, kt, z).")
-    if run.meta["direction"] != "z":
-        lines.append("Along x or y the layer chain has next-nearest-layer coupling: the sine fit is an "
-                     "approximation there; compare omega0 with the lattice branch.")
-    summary = summarise_signals(run, res.t_end, res.track.sign if res.track is not None else None) \
-        if res.track is not None else []
-    if summary:
-        lines += ["", "Signals of figure 2 (stress of the polarisation; arrival at 1 % of the first peak):", "",
-                  "| z/l0 | first arrival (ms) | first peak (ms) | first-peak height |", "| --- | --- | --- | --- |"]
-        for row in summary:
-            height = f"{row.peak_height:+.4g} sigma0" if row.relative else f"{row.peak_height:.4g} Pa"
-            lines.append(f"| {row.z_over_l0:.0f} | {row.arrival * 1e3:.4f} | {row.peak_time * 1e3:.4f} | {height} |")
-        for a, b in zip(summary[:-1], summary[1:]):
-            dz = (b.z_over_l0 - a.z_over_l0) * l0
-            lines.append(f"Between z/l0 = {a.z_over_l0:.0f} and {b.z_over_l0:.0f}: peak speed "
-                         f"{dz / (b.peak_time - a.peak_time):.5g} m/s, arrival speed "
-                         f"{dz / (b.arrival - a.arrival):.5g} m/s.")
-    front = front_line(run, res)
-    if front:
-        lines.append(front)
-    if res.wavelengths:
-        lines += ["", "Wavelengths (section 3.4):", "",
-                  "| z/l0 | V(z) (m/s) | lambda = V T (l0) | lambda from k(V) (l0) |", "| --- | --- | --- | --- |"]
-        for zl, v, lt, lk in res.wavelengths:
-            lines.append(f"| {zl} | {v:.5g} | {_fmt(lt, 3)} | {_fmt(lk, 3)} |")
-    if missing:
-        lines += ["", "Not measured:", ""] + [f"- {what}: {why}" for what, why in missing]
-    lines += ["", "Figures: " + (", ".join(figures) if figures else "none (no data to draw)") + "."
-              + (" Tables: arrivals.csv (per tracked layer), speed.csv (V(z))." if res.track is not None else ""), ""]
     files.append(os.path.join(out_dir, "report.md"))
     with open(files[-1], "w", encoding="utf-8") as fh:
-        fh.write("\n".join(lines))
+        fh.write(report_markdown(data))
+    files.append(os.path.join(out_dir, "report.json"))
+    with open(files[-1], "w", encoding="utf-8") as fh:
+        json.dump(data, fh, indent=2, allow_nan=False)
+        fh.write("\n")
     return files
 
 
@@ -868,28 +1032,55 @@ def _layer_ranges(idx: Sequence[int]) -> str:
     return ", ".join(out)
 
 
-def front_line(run: RunData, res: RunAnalysis) -> str:
-    """The front-speed sentence of the report, or why it is missing ('' for a non-step source)."""
+#: Arrival level of the front-speed fit: fraction of the source shift.
+FRONT_ARRIVAL_FRACTION = 0.05
+
+
+def front_speed_result(run: RunData, res: RunAnalysis) -> Optional[Tuple[Optional[speed.FrontFit], Optional[str]]]:
+    """(front fit, None), or (None, why it is not measured); None for a non-step source."""
     waveform = run.meta.get("waveform")
     amplitude = run.meta.get("amplitude")
     if waveform is not None and str(waveform) != "step":
-        return ""
+        return None
     absent = [key for key, val in (("waveform", waveform), ("amplitude", amplitude)) if val is None]
     if absent:
-        return (f"Front speed: not measured, the metadata has no {' and no '.join(repr(k) for k in absent)} "
-                "(needed: waveform step and the source shift amplitude in m).")
+        return None, (f"the metadata has no {' and no '.join(repr(k) for k in absent)} "
+                      "(needed: waveform step and the source shift amplitude in m)")
     if not float(amplitude) > 0:
-        return f"Front speed: not measured, amplitude = {amplitude!r} is not a positive source shift (m)."
+        return None, f"amplitude = {amplitude!r} is not a positive source shift (m)"
     if res.track is None:
-        return "Front speed: not measured, no tracked layers."
+        return None, "no tracked layers"
     sel = res.track.layers
     u = _signal(run, "displacement")
     n = int(np.floor(float(np.min(res.t_end[sel])) / float(run.meta["dt"]) * (1 + 1e-12))) + 1
-    th = res.theory
     try:
-        front = speed.front_speed(run.z[sel], u[:n, sel], float(run.meta["dt"]), float(amplitude))
+        return speed.front_speed(run.z[sel], u[:n, sel], float(run.meta["dt"]), float(amplitude),
+                                 fraction=FRONT_ARRIVAL_FRACTION), None
     except ValueError as exc:
-        return f"Front speed: not measured ({exc})."
-    return (f"Front speed (arrivals at 5 % of the source shift, fit z = z0 + V t + b t^(1/3), "
-            f"the Airy head of a dispersive front): {front.velocity:.5g} m/s "
-            f"({_rel(front.velocity, th.v_long)} vs the lattice long-wave speed).")
+        return None, str(exc)
+
+
+def _front_data(run: RunData, res: RunAnalysis) -> Optional[Dict[str, object]]:
+    """The front_speed entry of report.json (None for a non-step source)."""
+    front = front_speed_result(run, res)
+    if front is None:
+        return None
+    fit, why = front
+    v = fit.velocity if fit is not None else None
+    return {"velocity": _q(v, "m/s"), "vs_long_wave": _q(_percent(v, res.theory.v_long), "%"),
+            "arrival_level": _q(100 * FRONT_ARRIVAL_FRACTION, "% of the source shift"),
+            "fit": "z = z0 + V t + b t^(1/3)", "reason": why}
+
+
+def _front_text(front: Mapping[str, object]) -> str:
+    if front["reason"] is not None:
+        return f"Front speed: not measured, {front['reason']}."
+    return (f"Front speed (arrivals at {_v(front['arrival_level']):g} % of the source shift, fit "
+            f"{front['fit']}, the Airy head of a dispersive front): {_v(front['velocity']):.5g} m/s "
+            f"({_fmt_pct(_v(front['vs_long_wave']))} vs the lattice long-wave speed).")
+
+
+def front_line(run: RunData, res: RunAnalysis) -> str:
+    """The front-speed sentence of the report, or why it is missing ('' for a non-step source)."""
+    front = _front_data(run, res)
+    return "" if front is None else _front_text(front)
