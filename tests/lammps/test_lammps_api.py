@@ -152,14 +152,15 @@ write_dump all custom forces.dump id fx fy fz modify sort id format float %20.15
 def test_fix_deposit_into_an_empty_box(tmp_path):
     # the box is empty at setup: the cutoff comes from fix deposit's radius
     # (atoms of radius 0.5, LAMMPS' default: cutoff 1 + skin 0.2); the particles
-    # land on a wall and on each other without passing through: overlaps stay
+    # land on a wall and on each other (40 spheres cover 31.4 > 16 of the 4 x 4
+    # floor: they must pile) without passing through: overlaps stay
     # below a head-on impact at the fall speed (as in test_dropin.py)
     out = run_lammps("""
 units lj
 atom_style sphere
 boundary p p fm
 comm_modify vel yes
-region box block 0 10 0 10 0 20
+region box block 0 4 0 4 0 20
 create_box 1 box
 pair_style gran/hooke/stickslip
 pair_coeff * * kn 2000 gamman 5 kt 571.4 mu 0.5
@@ -168,8 +169,8 @@ neigh_modify delay 0
 fix integrate all nve/sphere
 fix gravity all gravity 1.0 vector 0 0 -1
 fix floor all wall/gran hooke/history 2000 NULL 20 NULL 0.5 0 zplane 0 NULL
-region slab block 0 10 0 10 15 20
-fix drop all deposit 40 1 200 4242 region slab near 1.0 vz -1 -1 attempt 100 id max
+region slab block 0 4 0 4 15 20
+fix drop all deposit 40 1 100 4242 region slab near 1.0 vz -1 -1 attempt 100 id max
 timestep 0.001
 thermo 2000
 run 12000
@@ -187,7 +188,7 @@ write_dump all custom end.dump id type x y z radius modify sort id format float 
     worst = 0.0
     for i in range(len(r) - 1):
         d = x[i + 1:] - x[i]
-        d[:, :2] -= 10.0 * np.round(d[:, :2] / 10.0)
+        d[:, :2] -= 4.0 * np.round(d[:, :2] / 4.0)
         worst = max(worst, float((r[i] + r[i + 1:] - np.sqrt((d * d).sum(axis=1))).max()))
     assert 0 < worst < bound, f"overlap {worst:.3g}, bound {bound:.3g}"
     assert snap["z"].min() > 0.5 - bound    # resting on the floor, not through it
