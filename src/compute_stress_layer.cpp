@@ -237,6 +237,24 @@ void ComputeGranwaveStressLayer::compute_array()
     warned_outside = 1;
   }
 
+  // a spacing that does not fit the packing's layers gives empty or uneven layers
+  if (!warned_layers && comm->me == 0) {
+    double lo = global[0], hi = global[0];
+    int empty = 0;
+    for (int l = 0; l < nlayers; l++) {
+      const double count = global[(size_t) NSUM * l];
+      lo = MIN(lo, count);
+      hi = MAX(hi, count);
+      if (count == 0.0) empty++;
+    }
+    if (lo != hi)
+      error->warning(FLERR,
+                     "{} {}: its {} layers hold {} to {} atoms ({} empty): spacing {} and origin {} "
+                     "do not fit the layers of the packing, or the group does not fill them",
+                     STYLE, id, nlayers, lo, hi, empty, spacing, origin);
+  }
+  warned_layers = 1;
+
   // layer volume: cross-section of the box times the layer distance
   double volume = spacing;
   for (int k = 0; k < 3; k++)

@@ -37,6 +37,7 @@ class ComputeGranwaveStressLayer : public Compute {
   double **virial;    // per-atom virial (owned + ghost), energy
   int nmax;
   int warned_outside;
+  int warned_layers = 0;    // layer counts checked at the first invocation
   int stress_flag;    // 0: no per-atom virial asked for, stress columns NaN
   void sum_virial();
 };

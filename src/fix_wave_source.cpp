@@ -171,6 +171,33 @@ void FixGranwaveWaveSource::init()
 {
   if (group->count(igroup) == 0) error->all(FLERR, "{}: group {} is empty", STYLE, group->names[igroup]);
 
+  // a shift of the order of the particles is no small perturbation (and
+  // Ricker arguments in the wrong order give one)
+  if (waveform != VELOCITY && atom->radius_flag) {
+    double local = INFINITY, smallest;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) local = MIN(local, atom->radius[i]);
+    MPI_Allreduce(&local, &smallest, 1, MPI_DOUBLE, MPI_MIN, world);
+    if (fabs(amplitude) >= smallest)
+      error->all(FLERR, "{} {}: amplitude {} is not smaller than the smallest radius {} of the source "
+                 "group: the source would pass through its neighbours (waveform arguments: {})",
+                 STYLE, id, amplitude, smallest,
+                 waveform == RICKER ? "ricker A f0" : (waveform == STEP ? "step A" : "A T"));
+    if (fabs(amplitude) > 0.1 * smallest && comm->me == 0)
+      error->warning(FLERR, "{} {}: amplitude {} is {:.3g} of the smallest source radius: not a small "
+                     "perturbation", STYLE, id, amplitude, fabs(amplitude) / smallest);
+  }
+  if (waveform == RICKER) {
+    const double steps_per_period = 1.0 / (param * update->dt);
+    if (steps_per_period < 2.0)
+      error->all(FLERR, "{} {}: ricker f0 = {} gives {:.3g} steps per period at dt = {}: below 2 the "
+                 "pulse cannot be resolved (arguments: ricker A f0)", STYLE, id, param, steps_per_period,
+                 update->dt);
+    if (steps_per_period < 20.0 && comm->me == 0)
+      error->warning(FLERR, "{} {}: ricker f0 = {} gives only {:.3g} steps per period at dt = {}",
+                     STYLE, id, param, steps_per_period, update->dt);
+  }
+
   // a prescribed source must not be moved by another integrator as well
   for (int ifix = 0; ifix < modify->nfix; ifix++) {
     Fix *other = modify->fix[ifix];

@@ -86,3 +86,16 @@ def test_torques_without_a_rotation_integrator_warn(tmp_path):
     quiet = run_lammps(packing(nlayers=6, kt=2e4, mus=0.5, outdir=tmp_path) + "run 0\n",
                        tmp_path / "sphere")
     assert "no fix integrates rotations" not in quiet
+
+
+def test_layers_that_do_not_fit_the_packing_warn(tmp_path):
+    # the packing's layers are l0 = 1.4128 mm apart with 16 atoms each; 1 mm
+    # bins: packing layer k falls in bin round(1.4128 k), so bins 2, 5 and 9 of
+    # 0..11 stay empty and the others hold one layer each
+    base = packing(nlayers=12, outdir=tmp_path)
+    out = run_lammps(base + "compute odd all stress/layer dim z spacing 1e-3 origin 0 nlayers 12\n"
+                     "thermo_style custom step c_odd[1][3]\nrun 0\n", tmp_path)
+    assert "compute stress/layer odd: its 12 layers hold 0 to 16 atoms (3 empty)" in out
+    # the packing's own layers: equal counts, no warning
+    out = run_lammps(base + "thermo_style custom step c_layers[1][3]\nrun 0\n", tmp_path / "fit")
+    assert "do not fit the layers" not in out
