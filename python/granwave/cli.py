@@ -74,6 +74,30 @@ def _k_range_arg(text: str) -> Tuple[float, float]:
     return lo, hi
 
 
+def _stress_columns_arg(text: str) -> Tuple[str, ...]:
+    """--dump-stress: six comma-separated column names, or a prefix P meaning P[1] .. P[6]."""
+    names = tuple(x for x in text.split(",") if x)
+    if len(names) == 1:
+        return tuple(f"{names[0]}[{i}]" for i in range(1, 7))
+    if len(names) != 6:
+        raise argparse.ArgumentTypeError(f"--dump-stress: expected 6 column names or one prefix, got {text!r}")
+    return names
+
+
+def _add_dump_options(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("per-atom record (dump custom) instead of layers.dat")
+    g.add_argument("--dump", metavar="FILE",
+                   help="dump custom file (.gz allowed) with id, positions (xu yu zu, or x y z with ix iy iz) and "
+                        "vx vy vz; its atoms are averaged over layers normal to the metadata's direction")
+    g.add_argument("--layer-spacing", type=float, metavar="L0",
+                   help="layer spacing (m) for --dump; default l0 of the metadata")
+    g.add_argument("--layer-origin", type=float, metavar="Z0",
+                   help="centre of layer 0 (m) for --dump; default the smallest coordinate of the first snapshot")
+    g.add_argument("--dump-stress", type=_stress_columns_arg, metavar="COLS",
+                   help="the six compute stress/atom columns of the dump: a prefix such as c_sa (c_sa[1] .. c_sa[6]) "
+                        "or six comma-separated names; without it the stress is NaN")
+
+
 def _mass(a: float, rho0: float) -> float:
     return rho0 * 4.0 / 3.0 * np.pi * a**3
 
@@ -88,7 +112,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     r = sub.add_parser("report", help="markdown report and figures of a run directory",
-                       description="Analyse RUN_DIR (layers.dat + run.json) and write report.md and PNG figures.")
+                       description="Analyse RUN_DIR (layers.dat + run.json, or --dump FILE + run.json) and write "
+                                   "report.md, report.json, CSV tables and PNG figures.")
     r.add_argument("run_dir")
     r.add_argument("--out", help="output directory (default RUN_DIR/report)")
     r.add_argument("--columns", type=_columns_arg,
@@ -103,6 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="+1 or -1: sign of the tracked stress pulse (default: that of its leading lobe)")
     r.add_argument("--k-range", type=_k_range_arg,
                    help="K_LO:K_HI (1/m) of the sine fit (default: the excited band of the spectrum)")
+    _add_dump_options(r)
 
     d = sub.add_parser("dispersion", help="2D FFT dispersion relation and sine fit",
                        description="Dispersion relation of a run directory or of one column of a "
@@ -119,6 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--k-range", type=_k_range_arg,
                    help="K_LO:K_HI (1/m) of the sine fit (default: the excited band of the spectrum)")
     d.add_argument("--plot", help="write the (k, omega) map to this PNG")
+    _add_dump_options(d)
 
     s = sub.add_parser("speed", help="first-peak speed tracking",
                        description="Peak arrival per layer, V(z) and the linear fit V1 (section 3.3).")
@@ -133,6 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--negative", action="store_const", const=-1.0, dest="sign", help="same as --sign -1")
     s.add_argument("--csv", metavar="DIR", help="write arrivals.csv (per layer) and speed.csv (V(z)) into DIR")
     s.add_argument("--plot", help="write V(z) to this PNG")
+    _add_dump_options(s)
 
     t = sub.add_parser("stiffness", help="stiffness tensor of eq. 10 and wave speeds",
                        description="Micro-macro stiffness tensor (eq. 10) of the ideal FCC packing or of a "
@@ -195,8 +223,8 @@ def _load_series(args, default_kind: str):
     from . import io as gio
     from . import report
 
-    if os.path.isdir(args.path):
-        run = report.load_run(args.path, progress=_progress(args))
+    if args.dump is not None or os.path.isdir(args.path):
+        run = _load_run(args, args.path)
         pol = str(run.meta["polarisation"])
         default = {"displacement": "u" + pol, "stress": {"z": "szz", "x": "sxz", "y": "syz"}[pol]}[default_kind]
         name = args.column or default
@@ -219,10 +247,27 @@ def _load_series(args, default_kind: str):
     return x - x[0], z, args.dt, l0, None
 
 
+def _load_run(args, run_dir: str):
+    """RunData of run_dir: from its layers.dat, or from --dump."""
+    from . import report
+
+    if args.dump is None:
+        for opt in ("layer_spacing", "layer_origin", "dump_stress"):
+            if getattr(args, opt) is not None:
+                raise SystemExit(f"granwave: --{opt.replace('_', '-')} needs --dump FILE")
+        return report.load_run(run_dir, columns=getattr(args, "columns", None), progress=_progress(args))
+    if not os.path.isdir(run_dir):
+        raise SystemExit(f"granwave: --dump needs a run directory with run.json or run.txt, got {run_dir!r}")
+    if getattr(args, "columns", None) is not None:
+        raise SystemExit("granwave: --columns maps layers.dat columns; it does not apply with --dump")
+    return report.load_dump_run(run_dir, args.dump, spacing=args.layer_spacing, origin=args.layer_origin,
+                                stress_columns=args.dump_stress)
+
+
 def _cmd_report(args) -> int:
     from . import report
 
-    run = report.load_run(args.run_dir, columns=args.columns, progress=_progress(args))
+    run = _load_run(args, args.run_dir)
     res = report.analyse_run(run, layers=args.layers, field_kind=args.field, window_fraction=args.window_fraction,
                              t_max=args.t_max, sign=args.sign, k_range=args.k_range)
     for what, why in res.missing:

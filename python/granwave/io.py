@@ -6,7 +6,10 @@ Three formats are supported:
 * LAMMPS log files, one thermo table per run (:func:`read_log`),
 * ``dump local`` text files with a contact list (:func:`read_dump_local`),
   the input of the micro-macro stiffness tensor, eq. 10 of Mouraille &
-  Luding (2006).
+  Luding (2006),
+* ``dump custom`` text files of per-atom values, plain or gzipped
+  (:func:`iter_dump_custom`), which :mod:`granwave.layers` averages over
+  layers.
 
 Every reader either returns the complete content or raises ``ValueError``
 with the file name and the (1-based) line number of the first problem; a
@@ -16,18 +19,21 @@ truncated file never yields a silent partial result.
 from __future__ import annotations
 
 import contextlib
+import gzip
 import os
 from dataclasses import dataclass
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 __all__ = [
     "AveTimeVector",
     "ContactList",
+    "DumpSnapshot",
     "read_ave_time_vector",
     "read_log",
     "read_dump_local",
+    "iter_dump_custom",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -408,3 +414,152 @@ def read_dump_local(
         raise ValueError("column mapping must give 'branch'")
     force = pick("force")
     return ContactList(timestep=step, branch=branch, force=force, box=box, columns=names)
+
+
+# ---------------------------------------------------------------------------
+# dump custom (per-atom) snapshots
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class DumpSnapshot:
+    """One snapshot of a ``dump custom`` file, atoms sorted by id.
+
+    Attributes
+    ----------
+    timestep : int
+    box : ndarray, shape (3, 2)
+        Box bounds (lo, hi) per direction (distance units of the run, m for units si).
+    periodic : tuple of 3 bool
+        Whether x, y, z are periodic (``pp`` in the BOX BOUNDS line).
+    columns : tuple of str
+        Names of the ``ITEM: ATOMS`` line (``id``, ``type``, ``x``, ...).
+    ids : ndarray, shape (n_atoms,), int
+        Atom ids, ascending.
+    table : ndarray, shape (n_atoms, n_columns)
+        Per-atom values, row i for atom ids[i].
+    line : int
+        1-based line number of the snapshot's ``ITEM: TIMESTEP``.
+    """
+
+    timestep: int
+    box: np.ndarray
+    periodic: Tuple[bool, bool, bool]
+    columns: Tuple[str, ...]
+    ids: np.ndarray
+    table: np.ndarray
+    line: int
+
+    def column(self, name: str) -> np.ndarray:
+        """Values of one column, shape (n_atoms,), in the order of ``ids``."""
+        if name not in self.columns:
+            raise KeyError(f"no column {name!r} in ATOMS header {' '.join(self.columns)!r}")
+        return self.table[:, self.columns.index(name)]
+
+
+def _open_text(path: PathLike):
+    """A text handle; a file whose name ends in .gz is read through gzip."""
+    if os.fspath(path).endswith(".gz"):
+        return gzip.open(path, "rt", encoding="utf-8")
+    return open(path, "r", encoding="utf-8")
+
+
+def iter_dump_custom(path: PathLike) -> Iterator[DumpSnapshot]:
+    """Snapshots of a LAMMPS ``dump custom`` (or ``dump atom``) text file, one at a time.
+
+    Each snapshot is ``ITEM: TIMESTEP``, the step, ``ITEM: NUMBER OF ATOMS``,
+    the count, ``ITEM: BOX BOUNDS ...`` with three lines ``lo hi``, and
+    ``ITEM: ATOMS name ...`` followed by one line per atom in any order; the
+    ``ITEM: UNITS`` and ``ITEM: TIME`` blocks of ``dump_modify units/time
+    yes`` are skipped. The atoms are returned sorted by the ``id`` column,
+    which must be present and unique. A ``.gz`` file is decompressed.
+
+    Raises ValueError naming the file and line on a truncated or malformed
+    snapshot, a triclinic box (not supported, as by compute stress/layer), a
+    missing ``id`` column or a repeated id.
+    """
+    with _open_text(path) as fh:
+        lineno = 0
+
+        def need(what: str) -> str:
+            nonlocal lineno
+            raw = fh.readline()
+            if not raw:
+                raise _error(path, lineno, f"truncated file: expected {what}")
+            lineno += 1
+            return raw.strip()
+
+        while True:
+            raw = fh.readline()
+            if not raw:
+                return
+            lineno += 1
+            line = raw.strip()
+            if not line:
+                continue
+            if line in ("ITEM: UNITS", "ITEM: TIME"):
+                need(line[6:].lower())
+                continue
+            if line != "ITEM: TIMESTEP":
+                raise _error(path, lineno, f"expected 'ITEM: TIMESTEP', got {line!r}")
+            start = lineno
+            text = need("time step value")
+            try:
+                step = int(text)
+            except ValueError:
+                raise _error(path, lineno, f"bad time step {text!r}") from None
+            if need("ITEM: NUMBER OF ATOMS") != "ITEM: NUMBER OF ATOMS":
+                raise _error(path, lineno, "expected 'ITEM: NUMBER OF ATOMS'")
+            text = need("number of atoms")
+            try:
+                count = int(text)
+            except ValueError:
+                raise _error(path, lineno, f"bad number of atoms {text!r}") from None
+            if count <= 0:
+                raise _error(path, lineno, f"snapshot with {count} atoms")
+            head = need("ITEM: BOX BOUNDS")
+            if not head.startswith("ITEM: BOX BOUNDS"):
+                raise _error(path, lineno, f"expected 'ITEM: BOX BOUNDS', got {head!r}")
+            flags = head.split()[3:]
+            if flags[:3] == ["xy", "xz", "yz"]:
+                raise _error(path, lineno, "triclinic box: not supported (layers need an orthogonal box)")
+            periodic = tuple(f == "pp" for f in (flags + ["", "", ""])[:3])
+            box = np.empty((3, 2))
+            for d in range(3):
+                vals = _floats(path, lineno + 1, need("box bounds").split())
+                if len(vals) != 2:
+                    raise _error(path, lineno, f"box bounds need 2 numbers, got {len(vals)}")
+                box[d] = vals
+            head = need("ITEM: ATOMS")
+            if not head.startswith("ITEM: ATOMS"):
+                raise _error(path, lineno, f"expected 'ITEM: ATOMS', got {head!r}")
+            names = tuple(head.split()[2:])
+            if "id" not in names:
+                raise _error(path, lineno, f"no 'id' column in ATOMS header {' '.join(names)!r} "
+                                           "(dump custom ... id ...)")
+            first = lineno + 1
+            rows = [fh.readline() for _ in range(count)]
+            got = next((i for i, r in enumerate(rows) if not r), count)
+            lineno += got
+            if got < count:
+                raise _error(path, lineno, f"truncated file: snapshot at line {start} announces {count} atoms, "
+                                           f"only {got} lines follow")
+            try:
+                table = np.array(" ".join(rows).split(), dtype=float)
+            except ValueError:
+                table = None
+            if table is None or table.size != count * len(names):
+                for i, r in enumerate(rows):  # name the first bad line
+                    fields = r.split()
+                    if len(fields) != len(names):
+                        raise _error(path, first + i, f"expected {len(names)} fields, got {len(fields)}")
+                    _floats(path, first + i, fields)
+            table = table.reshape(count, len(names))
+            ids = table[:, names.index("id")].astype(np.int64)
+            order = np.argsort(ids, kind="stable")
+            ids, table = ids[order], table[order]
+            dup = np.nonzero(np.diff(ids) == 0)[0]
+            if dup.size:
+                raise _error(path, start, f"atom id {ids[dup[0]]} appears twice in the snapshot of step {step}")
+            yield DumpSnapshot(timestep=step, box=box, periodic=periodic, columns=names, ids=ids, table=table,
+                               line=start)

@@ -40,6 +40,7 @@ __all__ = [
     "RunData",
     "RunAnalysis",
     "load_run",
+    "load_dump_run",
     "read_run_metadata",
     "usable_record",
     "track_stress_pulse",
@@ -170,6 +171,46 @@ def load_run(run_dir: str, columns: Optional[Mapping[str, Union[int, str]]] = No
     fields = {name: ave.data[:, :, _column_index(ave.columns, ref, name)] for name, ref in mapping.items()}
     t = np.arange(ave.data.shape[0]) * float(meta["dt"])
     return RunData(t=t, z=fields["z"][0].copy(), fields=fields, meta=meta)
+
+
+def load_dump_run(run_dir: str, dump_path: str, spacing: Optional[float] = None, origin: Optional[float] = None,
+                  stress_columns: Optional[Sequence[str]] = None) -> RunData:
+    """A run recorded as per-atom ``dump custom`` snapshots instead of layers.dat.
+
+    The metadata come from run_dir (``run.json`` or ``run.txt``, as
+    :func:`load_run`); the atoms of ``dump_path`` are averaged over layers
+    normal to ``direction`` (:func:`granwave.layers.read_dump_layers`):
+    ``spacing`` (m) defaults to ``l0`` (one of the two is needed; given
+    both must agree), ``n_layers`` is taken from the metadata when present,
+    ``origin`` (m) defaults to the smallest reference coordinate.
+    ``stress_columns`` names the six ``compute stress/atom`` columns; without
+    them the stress is NaN (as ``compute stress/layer ... stress no``) and
+    only the motion can be analysed. The snapshots' steps must be equally
+    spaced; ``dt`` of the metadata is their interval in s.
+    """
+    from . import layers as glayers
+
+    meta, meta_path = read_run_metadata(run_dir)
+    if spacing is not None:
+        if "l0" in meta and abs(float(meta["l0"]) - spacing) > 1e-9 * spacing:
+            raise ValueError(f"layer spacing {spacing!r} m differs from l0 = {meta['l0']!r} m in {meta_path}")
+        meta = dict(meta, l0=float(spacing))
+    missing = [key for key in _REQUIRED if key not in meta and key != "n_layers"]
+    if missing:
+        raise ValueError(f"{meta_path}: missing key(s) {missing}" + (" (or give the layer spacing)"
+                                                                      if missing == ["l0"] else ""))
+    for key in ("direction", "polarisation"):
+        if meta[key] not in ("x", "y", "z"):
+            raise ValueError(f"{meta_path}: {key} must be x, y or z, got {meta[key]!r}")
+    rec = glayers.read_dump_layers(dump_path, str(meta["direction"]), float(meta["l0"]), origin=origin,
+                                   n_layers=int(meta["n_layers"]) if "n_layers" in meta else None,
+                                   stress_columns=stress_columns)
+    steps = np.diff(rec.timesteps)
+    if steps.size and np.any(steps != steps[0]):
+        raise ValueError(f"{dump_path}: snapshot time steps are not equally spaced")
+    meta = dict(meta, n_layers=int(rec.z.size), layer_origin=rec.origin, dump=os.fspath(dump_path))
+    t = np.arange(rec.timesteps.size) * float(meta["dt"])
+    return RunData(t=t, z=rec.z.copy(), fields=rec.fields(), meta=meta)
 
 
 @dataclass(frozen=True)
