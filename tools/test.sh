@@ -2,7 +2,7 @@
 # The whole test suite: provision, then for each LAMMPS (bookworm's 29 Sep 2021,
 # trixie's 4 Feb 2025 and the newest source package apt offers, 4 Jul 2026 from
 # unstable when written) build the plugin, run the C++ unit tests and pytest.
-# Extra arguments go to pytest (e.g. -k dropin).
+# Extra arguments go to pytest (e.g. -m slow for the heavier runs, -k dropin).
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(dirname "$here")

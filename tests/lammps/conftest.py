@@ -36,7 +36,16 @@ def _missing():
     return None
 
 
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: heavier reproductions, run with bash tools/test.sh -m slow")
+
+
 def pytest_collection_modifyitems(config, items):
+    # heavier reproductions only when asked for with -m (skipped with the reason, never silently)
+    if not config.getoption("markexpr"):
+        for item in items:
+            if "slow" in item.keywords:
+                item.add_marker(pytest.mark.skip(reason="slow: run with bash tools/test.sh -m slow"))
     reason = _missing()
     if reason is None:
         return

@@ -1,0 +1,96 @@
+"""`granwave report` on wave runs of packings that are not the paper's.
+
+Scenes drawn with a fixed seed: radius, density, kn, friction (kt/k, mu),
+cross-section, source waveform, P or S, along z or x; each run long enough
+(1.6 crossing times) for the pulse to reflect at the held far end.  The
+report must exit 0 and, along z, its dispersion fit must match the exact
+lattice: omega0 of the sine fit within 0.5 % of the lattice zone-edge
+frequency (the fit's resolution on 200 layers: the paper's own fits differ
+from theory by 0.04 %).  Along x the layers couple to next-nearest layers,
+the branch is no sine and the report says so (checked).  S waves are drawn frictionless: with tangential springs the S
+branch is not a sine (section 3.5), so a sine fit has no lattice value.
+
+Two scenes run by default; `-m slow` runs twelve more (all four waveforms,
+P and S, along z and x, kt/k = 0, 0.2, 0.5).
+"""
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import REPO, run_lammps
+
+WAVEFORMS = ["step", "ricker", "halfsine", "ramp"]
+
+
+def draw(seed):
+    rng = np.random.default_rng(seed)
+    radius = float(rng.uniform(0.5e-3, 2e-3))
+    density = float(rng.uniform(1000.0, 4000.0))
+    kn = float(np.exp(rng.uniform(np.log(3e4), np.log(3e5))))
+    wave = "S" if rng.random() < 0.4 else "P"
+    direction = str(rng.choice(["z", "x"]))
+    ktk = 0.0 if wave == "S" else float(rng.choice([0.0, 0.2, 0.5]))
+    pol = direction if wave == "P" else ("x" if direction == "z" else "z")
+    return dict(radius=radius, density=density, kn=kn, kt=ktk * kn, mus=0.5 if ktk else 0.0,
+                ncell=int(rng.choice([4, 6])), waveform=WAVEFORMS[seed % 4], direction=direction,
+                pol=pol)
+
+
+def scene_variables(p, nlayers=200):
+    mass = p["density"] * 4.0 / 3.0 * math.pi * p["radius"] ** 3
+    # dt = 0.05 of the frictionless critical step 2/sqrt(8 kn/m) (friction here
+    # keeps kt <= k/2: its limit max(8(k + kt), 40 kt)/m stays within 1.6x)
+    dt = 0.05 * 2.0 / math.sqrt(8 * p["kn"] / mass)
+    omega_p = 2.0 * math.sqrt(2.0 * p["kn"] / mass)     # P zone edge along z
+    f0 = 0.3 * omega_p / (2 * math.pi)                   # inside every band
+    wave_param = {"step": "", "ricker": f0, "halfsine": 1 / f0, "ramp": 1 / f0}[p["waveform"]]
+    # slowest long-wave speed of these scenes: S along z, sqrt(k/m) l0z
+    l0z = 2 * p["radius"] / math.sqrt(2)
+    layer = l0z if p["direction"] == "z" else p["radius"]
+    v_slow = math.sqrt(p["kn"] / mass) * l0z * (1.0 if p["pol"] != p["direction"] else math.sqrt(2.0))
+    nsamples = int(math.ceil(1.6 * nlayers * layer / v_slow / (3 * dt)))
+    scene = dict(p, nlayers=nlayers, sample=3 * dt, steps_per_sample=3, nsamples=nsamples)
+    if wave_param != "":
+        scene["wave_param"] = wave_param
+    return scene
+
+
+def run_and_report(tmp_path, seed):
+    variables = scene_variables(draw(seed))
+    run_lammps(f"include {REPO}/examples/common/fcc_packing.lmp\n"
+               f"include {REPO}/examples/common/record.lmp\n", tmp_path,
+               variables=dict(variables, outdir=tmp_path))
+    proc = subprocess.run([sys.executable, "-m", "granwave", "report", str(tmp_path),
+                           "--out", str(tmp_path / "report")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, f"report failed for {variables}:\n{proc.stderr[-2000:]}"
+    data = json.loads((tmp_path / "report" / "report.json").read_text())
+    rows = {q["name"]: q for q in data["quantities"]}
+    return variables, rows, (tmp_path / "report" / "report.md").read_text()
+
+
+def check(variables, rows, report_md):
+    if variables["direction"] == "x":
+        # along x the layers couple to next-nearest layers: the branch is not a
+        # sine, and the report says its sine-fit rows are no test (doc/python.md)
+        assert "next-nearest-layer coupling" in report_md
+        return
+    fit = rows["omega0_fft"]
+    assert fit["measured"] is not None, f"no sine fit: {fit.get('reason')} ({variables})"
+    err = fit["measured"] / fit["theory"] - 1
+    assert abs(err) < 5e-3, f"omega0 {100 * err:+.2f} % of the lattice for {variables}"
+
+
+@pytest.mark.parametrize("seed", [13, 14])    # S along z (Ricker); P with kt = 0.2 k, mu = 0.5
+def test_report_on_drawn_scenes(tmp_path, seed):
+    check(*run_and_report(tmp_path, seed))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [s for s in range(1, 15) if s not in (13, 14)])
+def test_report_on_more_drawn_scenes(tmp_path, seed):
+    check(*run_and_report(tmp_path, seed))
