@@ -18,6 +18,7 @@
 #include "pair.h"
 #include "update.h"
 
+#include "granwave_args.h"
 #include "granwave_lammps_compat.h"
 
 #if GRANWAVE_HAVE_FIX_STORE_ATOM
@@ -56,12 +57,12 @@ ComputeGranwaveStressLayer::ComputeGranwaveStressLayer(LAMMPS *lmp, int narg, ch
       else if (value == "z") dim = 2;
       else error->all(FLERR, "{}: dim must be x, y or z, got '{}'", STYLE, value);
     } else if (key == "spacing") {
-      spacing = utils::numeric(FLERR, value.c_str(), false, lmp);
+      spacing = granwave_args::number(error, STYLE, "spacing", value.c_str());
       if (!(spacing > 0.0)) error->all(FLERR, "{}: spacing must be > 0, got '{}'", STYLE, value);
     } else if (key == "origin") {
-      origin = utils::numeric(FLERR, value.c_str(), false, lmp);
+      origin = granwave_args::number(error, STYLE, "origin", value.c_str());
     } else if (key == "nlayers") {
-      nlayers = utils::inumeric(FLERR, value.c_str(), false, lmp);
+      nlayers = granwave_args::integer(error, STYLE, "nlayers", value.c_str());
       if (nlayers < 1) error->all(FLERR, "{}: nlayers must be >= 1, got '{}'", STYLE, value);
     } else if (key == "stress") {
       if (value == "yes") stress_flag = 1;

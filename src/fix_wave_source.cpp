@@ -17,6 +17,7 @@
 #include "modify.h"
 #include "update.h"
 
+#include "granwave_args.h"
 #include "granwave_lammps_compat.h"
 
 #include <cmath>
@@ -46,13 +47,13 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
 
   auto positive = [&](const char *name, int iarg) {
     if (iarg >= narg) error->all(FLERR, "{}: waveform {} needs {}", STYLE, arg[3], name);
-    const double v = utils::numeric(FLERR, arg[iarg], false, lmp);
+    const double v = granwave_args::number(error, STYLE, name, arg[iarg]);
     if (!(v > 0.0)) error->all(FLERR, "{}: {} must be > 0, got '{}'", STYLE, name, arg[iarg]);
     return v;
   };
 
   const std::string style = arg[3];
-  amplitude = utils::numeric(FLERR, arg[4], false, lmp);
+  amplitude = granwave_args::number(error, STYLE, style == "velocity" ? "velocity V" : "amplitude A", arg[4]);
   int iarg = 5;
   if (style == "step") {
     waveform = STEP;
@@ -78,14 +79,15 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
     const std::string key = arg[iarg];
     if (key == "polarisation" || key == "polarization") {
       if (iarg + 4 > narg) error->all(FLERR, "{}: keyword {} needs 3 values", STYLE, key);
-      for (int k = 0; k < 3; k++) pol[k] = utils::numeric(FLERR, arg[iarg + 1 + k], false, lmp);
+      for (int k = 0; k < 3; k++)
+        pol[k] = granwave_args::number(error, STYLE, "a polarisation component", arg[iarg + 1 + k]);
       const double len = sqrt(pol[0] * pol[0] + pol[1] * pol[1] + pol[2] * pol[2]);
       if (len == 0.0) error->all(FLERR, "{}: polarisation vector must not be zero", STYLE);
       for (double &c : pol) c /= len;
       iarg += 4;
     } else if (key == "start") {
       if (iarg + 2 > narg) error->all(FLERR, "{}: keyword start needs a time", STYLE);
-      start = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      start = granwave_args::number(error, STYLE, "start time t0", arg[iarg + 1]);
       iarg += 2;
     } else if (key == "guard") {
       if (iarg + 2 > narg) error->all(FLERR, "{}: keyword guard needs 'no' or N [tolerance]", STYLE);
@@ -94,14 +96,12 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
         iarg += 2;
         continue;
       }
-      guard_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
-      if (guard_every <= 0)
+      if (!granwave_args::parse_int(arg[iarg + 1], guard_every) || guard_every <= 0)
         error->all(FLERR, "{}: guard interval must be a number of steps > 0 (or 'no'), got '{}'",
                    STYLE, arg[iarg + 1]);
       iarg += 2;
       if (iarg < narg && utils::is_double(arg[iarg])) {
-        guard_tolerance = utils::numeric(FLERR, arg[iarg], false, lmp);
-        if (!(guard_tolerance > 0.0) || !std::isfinite(guard_tolerance))
+        if (!granwave_args::parse_double(arg[iarg], guard_tolerance) || !(guard_tolerance > 0.0))
           error->all(FLERR, "{}: guard tolerance must be finite and > 0, got '{}'", STYLE, arg[iarg]);
         iarg++;
       }

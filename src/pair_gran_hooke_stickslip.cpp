@@ -17,11 +17,12 @@
 #include "neighbor.h"
 #include "update.h"
 
+#include "granwave_args.h"
 #include "granwave_lammps_compat.h"
 
-#include <cerrno>
+using granwave_args::parse_double;
+
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -51,16 +52,6 @@ static const char *COEFF_NAMES[NCOEFF] = {"kn", "gamman", "kt", "gammat", "mus",
 static const int NSTIFF = 24;    // per-atom 3x3 sums: stiffness and damping, translation and rotation
 static const int RESTART_FORMAT = 2;    // 2: coefficients, then cutoffs
 
-// A number in a command argument: false for text that is not one, and for
-// values outside the normal range of a double (overflow, or a denormal).
-static bool parse_double(const char *text, double &value)
-{
-  if (!utils::is_double(text)) return false;
-  errno = 0;
-  char *end = nullptr;
-  value = strtod(text, &end);
-  return end && *end == '\0' && errno != ERANGE && std::isfinite(value);
-}
 
 // instability guard: a contact overlapping by more than this fraction of the
 // smaller radius means the integration has gone unstable (issue 5, section 3)
