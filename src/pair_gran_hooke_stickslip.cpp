@@ -51,6 +51,7 @@ static const int NCOEFF = 6;
 static const char *COEFF_NAMES[NCOEFF] = {"kn", "gamman", "kt", "gammat", "mus", "mud"};
 static const int NSTIFF = 24;    // per-atom 3x3 sums: stiffness and damping, translation and rotation
 static const int RESTART_FORMAT = 2;    // 2: coefficients, then cutoffs
+static const char RESTART_LAW[] = "mouraille-luding-2006";    // the law the coefficients belong to
 
 
 // instability guard: a contact overlapping by more than this fraction of the
@@ -783,11 +784,15 @@ double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, do
 
 /* ---------------------------------------------------------------------- */
 
-// format number and global cutoff, then per type pair: setflag, the six
-// coefficients and the pair cutoff (-1: automatic)
+// format number, law name, coefficient count and global cutoff, then per
+// type pair: setflag, the coefficients and the pair cutoff (-1: automatic)
 void PairGranwaveHookeStickslip::write_restart(FILE *fp)
 {
   fwrite(&RESTART_FORMAT, sizeof(int), 1, fp);
+  char law_name[32] = {0};
+  strncpy(law_name, RESTART_LAW, sizeof(law_name) - 1);
+  fwrite(law_name, sizeof(char), sizeof(law_name), fp);
+  fwrite(&NCOEFF, sizeof(int), 1, fp);
   fwrite(&cutoff_global, sizeof(double), 1, fp);
   const int n1 = atom->ntypes + 1;
   for (int i = 1; i <= atom->ntypes; i++)
@@ -813,6 +818,20 @@ void PairGranwaveHookeStickslip::read_restart(FILE *fp)
                "{} (written by another granwave version): redefine the pair style and pair_coeff "
                "after read_restart",
                STYLE, format, RESTART_FORMAT);
+  char law_name[32] = {0};
+  int ncoeff = 0;
+  if (me == 0) {
+    utils::sfread(FLERR, law_name, sizeof(char), sizeof(law_name), fp, nullptr, error);
+    utils::sfread(FLERR, &ncoeff, sizeof(int), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(law_name, sizeof(law_name), MPI_CHAR, 0, world);
+  MPI_Bcast(&ncoeff, 1, MPI_INT, 0, world);
+  law_name[sizeof(law_name) - 1] = '\0';
+  if (strcmp(law_name, RESTART_LAW) != 0 || ncoeff != NCOEFF)
+    error->all(FLERR,
+               "{}: the restart file holds {} coefficients of the law '{}', this plugin reads {} of "
+               "'{}': redefine the pair style and pair_coeff after read_restart",
+               STYLE, ncoeff, law_name, NCOEFF, RESTART_LAW);
   if (me == 0) utils::sfread(FLERR, &cutoff_global, sizeof(double), 1, fp, nullptr, error);
   MPI_Bcast(&cutoff_global, 1, MPI_DOUBLE, 0, world);
   const int n1 = atom->ntypes + 1;

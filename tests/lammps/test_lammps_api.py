@@ -291,3 +291,17 @@ plugin unload compute stress/layer
     assert "Unrecognized pair style 'gran/hooke/stickslip'" in out
     out = run_lammps(scene + unload + f"clear\nplugin load {PLUGIN}\n" + scene, tmp_path / "reload")
     assert out.count("model friction with tangential spring") == 2
+
+
+def test_a_restart_of_another_law_stops_with_a_named_error(tmp_path):
+    # the restart holds the law's name and coefficient count; a file whose law
+    # name differs (patched here) is refused with both named
+    x, radius, types, box, script = cutoff_script()
+    write_sphere_data(tmp_path / "packing.data", x, 2 * radius, 2000.0, box, ntypes=2, types=types)
+    run_lammps(script + "run 0\nwrite_restart good.restart\n", tmp_path)
+    data = (tmp_path / "good.restart").read_bytes()
+    assert data.count(b"mouraille-luding-2006") == 1
+    (tmp_path / "other.restart").write_bytes(data.replace(b"mouraille-luding-2006", b"another-law-20xx-abcd"))
+    line = lammps_error("read_restart other.restart\n", tmp_path)
+    assert "holds 6 coefficients of the law 'another-law-20xx-abcd'" in line
+    assert "reads 6 of 'mouraille-luding-2006'" in line
