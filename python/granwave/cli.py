@@ -118,8 +118,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", help="output directory (default RUN_DIR/report)")
     r.add_argument("--columns", type=_columns_arg,
                    help="JSON object (or file) mapping fields (z, szz, uz, ...) to columns")
-    r.add_argument("--field", choices=("displacement", "velocity", "stress"), default="displacement",
-                   help="signal for the 2D FFT (default displacement)")
+    r.add_argument("--field", choices=("displacement", "velocity", "stress"), default="velocity",
+                   help="signal for the 2D FFT (default velocity)")
     r.add_argument("--layers", type=_range_arg, help="FIRST:STOP layers (0-based) for peak tracking")
     r.add_argument("--window-fraction", type=float, default=0.85,
                    help="FFT window as fraction of the front's crossing time (default 0.85)")
@@ -135,7 +135,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "fix ave/time mode vector file (section 3.4).")
     d.add_argument("path", help="run directory or layers file")
     d.add_argument("--column", help="field name (run dir) or column name/0-based index (file); "
-                                    "default the displacement along the polarisation")
+                                    "default the velocity along the polarisation")
     d.add_argument("--dt", type=float, help="sample interval (s); default from run.json")
     d.add_argument("--l0", type=float, help="layer spacing (m); default from run.json")
     d.add_argument("--t-max", type=float, help="use samples with t <= T_MAX (s)")
@@ -226,7 +226,7 @@ def _load_series(args, default_kind: str):
     if args.dump is not None or os.path.isdir(args.path):
         run = _load_run(args, args.path)
         pol = str(run.meta["polarisation"])
-        default = {"displacement": "u" + pol, "stress": {"z": "szz", "x": "sxz", "y": "syz"}[pol]}[default_kind]
+        default = {"velocity": "v" + pol, "stress": {"z": "szz", "x": "sxz", "y": "syz"}[pol]}[default_kind]
         name = args.column or default
         if name not in run.fields:
             raise SystemExit(f"granwave: no field {name!r}; fields: {sorted(run.fields)}")
@@ -281,7 +281,7 @@ def _cmd_report(args) -> int:
 def _cmd_dispersion(args) -> int:
     from . import dispersion as disp
 
-    x, z, dt, l0, _ = _load_series(args, "displacement")
+    x, z, dt, l0, _ = _load_series(args, "velocity")
     if l0 is None:
         raise SystemExit("granwave: --l0 is required for a layers file")
     if args.t_max is not None:
@@ -293,7 +293,7 @@ def _cmd_dispersion(args) -> int:
         k_range, how = band.k_range, f"excited band (ridge amplitude >= {band.threshold} of the strongest at its frequency)"
     else:
         k_range, how = args.k_range, "--k-range"
-    fit = disp.fit_sine(spec.k, om, l0, k_range=k_range)
+    fit = disp.fit_sine_both_ridges(spec, om, l0, k_range, phi=args.phi)
     print(f"fft backend      {disp.fft_backend()}")
     print(f"samples          n_t = {x.shape[0]}, n_z = {x.shape[1]}")
     print(f"d_omega          {spec.d_omega:.8g} 1/s ({args.spacing})")
@@ -301,6 +301,8 @@ def _cmd_dispersion(args) -> int:
     print(f"fitted k         {fit.k.min():.6g} .. {fit.k.max():.6g} 1/m "
           f"({fit.k.min() * l0 / np.pi:.3f} .. {fit.k.max() * l0 / np.pi:.3f} pi/l0, {fit.k.size} wavenumbers; {how})")
     print(f"omega0           {fit.omega0:.8g} 1/s")
+    print(f"ridges           omega0 = {fit.omega0_columns:.8g} 1/s (columns omega_max(k)), "
+          f"{fit.omega0_rows:.8g} 1/s (rows k_max(omega)), row weight c^2 = {fit.row_weight:.4g}")
     print(f"V(k->0)          {fit.velocity:.8g} m/s")
     print(f"rms residual     {fit.rms:.4g} 1/s")
     if args.plot:

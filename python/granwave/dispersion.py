@@ -29,7 +29,9 @@ __all__ = [
     "fft_backend",
     "spectrum",
     "ridge",
+    "ridge_k",
     "fit_sine",
+    "fit_sine_both_ridges",
     "ExcitedBand",
     "excited_band",
     "dispersion_pipeline",
@@ -137,6 +139,21 @@ def ridge(spec: Spectrum, phi: float = 4.0) -> np.ndarray:
     return out
 
 
+def ridge_k(spec: Spectrum, phi: float = 4.0) -> np.ndarray:
+    """k_max(omega) = sum F^phi k / sum F^phi over k > 0, the ridge read along each frequency row.
+
+    Returns ndarray (n_omega,) (1/m); NaN for a row with no amplitude at k > 0.
+    """
+    fwd = spec.k > 0
+    w = spec.amplitude[:, fwd] ** phi
+    num = w @ spec.k[fwd]
+    den = np.sum(w, axis=1)
+    out = np.full(spec.omega.shape, np.nan)
+    ok = den > 0
+    out[ok] = num[ok] / den[ok]
+    return out
+
+
 @dataclass(frozen=True)
 class SineFit:
     """Fit omega(k) = omega0 sin(k l0/2).
@@ -148,6 +165,9 @@ class SineFit:
     velocity : float, V(k -> 0) = omega0 l0/2 (m/s).
     k : ndarray, wavenumbers used (1/m); omega : ridge values used (1/s).
     rms : float, rms residual of the fit (1/s).
+    omega0_columns, omega0_rows : float (1/s), for :func:`fit_sine_both_ridges`
+        the fits of the column ridge omega_max(k) and of the row ridge
+        k_max(omega); row_weight : their weight c^2 in omega0 (NaN otherwise).
     """
 
     omega0: float
@@ -156,6 +176,9 @@ class SineFit:
     k: np.ndarray
     omega: np.ndarray
     rms: float
+    omega0_columns: float = float("nan")
+    omega0_rows: float = float("nan")
+    row_weight: float = float("nan")
 
     def curve(self, k: np.ndarray) -> np.ndarray:
         return self.omega0 * np.sin(np.asarray(k) * self.l0 / 2.0)
@@ -182,6 +205,42 @@ def fit_sine(k: np.ndarray, omega: np.ndarray, l0: float,
     w0 = float(np.sum(s * omega[sel]) / np.sum(s * s))
     rms = float(np.sqrt(np.mean((omega[sel] - w0 * s) ** 2)))
     return SineFit(omega0=w0, l0=l0, velocity=w0 * l0 / 2.0, k=k[sel], omega=omega[sel], rms=rms)
+
+
+def fit_sine_both_ridges(spec: Spectrum, ridge_omega: np.ndarray, l0: float, k_range: Tuple[float, float],
+                         phi: float = 4.0) -> SineFit:
+    """Sine fit free of the tilt of the source spectrum, from the column and the row ridge.
+
+    Near the branch F(omega, k) ~ S(omega) K(omega - omega', k - k(omega')):
+    the source spectrum S times the window kernel K, of widths d_omega in
+    omega and d_k in k (both windows are rectangular). Where ln S has a
+    slope beta the column centroid omega_max(k) moves by
+    +beta c^2 sigma^2 d_k^2 and the row centroid k_max(omega) moves the
+    branch by -beta sigma^2 d_omega^2 (Gaussian kernel of width sigma in
+    grid units, c = d omega/dk of the branch): opposite signs, so
+    omega0 = (omega0_columns + c^2 omega0_rows)/(1 + c^2) with
+    c = (d omega/dk) d_k/d_omega, the branch slope in grid units, is free
+    of beta to first order. omega0_columns is :func:`fit_sine` of
+    ridge_omega over k_range; omega0_rows fits omega = omega0 sin(k_max l0/2)
+    over the rows between the column fit's omega at the two ends of
+    k_range; c^2 is averaged over the fitted k with the weight sin^2(k l0/2)
+    of the least squares. The returned k, omega and rms are the column
+    fit's. Raises ValueError when no column or no row is in range.
+    """
+    col = fit_sine(spec.k, ridge_omega, l0, k_range=k_range)
+    k_row = ridge_k(spec, phi=phi)
+    w_lo, w_hi = col.curve(np.array([col.k.min(), col.k.max()]))
+    sel = (spec.omega >= w_lo) & (spec.omega <= w_hi) & np.isfinite(k_row)
+    if not np.any(sel):
+        raise ValueError(f"no frequency row between {w_lo:.6g} and {w_hi:.6g} 1/s for the row ridge")
+    s_row = np.sin(k_row[sel] * l0 / 2.0)
+    w0_row = float(np.sum(s_row * spec.omega[sel]) / np.sum(s_row * s_row))
+    s = np.sin(col.k * l0 / 2.0)
+    c = col.omega0 * l0 / 2.0 * np.cos(col.k * l0 / 2.0) * spec.d_k / spec.d_omega
+    c2 = float(np.sum(s * s * c * c) / np.sum(s * s))
+    w0 = (col.omega0 + c2 * w0_row) / (1.0 + c2)
+    return SineFit(omega0=w0, l0=l0, velocity=w0 * l0 / 2.0, k=col.k, omega=col.omega, rms=col.rms,
+                   omega0_columns=col.omega0, omega0_rows=w0_row, row_weight=c2)
 
 
 @dataclass(frozen=True)

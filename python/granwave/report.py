@@ -369,7 +369,7 @@ class RunAnalysis:
     pulse: Optional[PulseTheory] = None
     wavelengths: List[Tuple[float, float, float, float]] = field(default_factory=list)
     missing: Tuple[Tuple[str, str], ...] = ()
-    field_kind: str = "displacement"
+    field_kind: str = "velocity"
     k_range_given: bool = False
 
     @property
@@ -564,7 +564,7 @@ def pulse_theory(run: RunData, track: speed.PulseTrack, t_end: np.ndarray) -> Pu
     return PulseTheory(omega=w, k=k, v_group=vg, layer=j)
 
 
-def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_kind: str = "displacement",
+def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_kind: str = "velocity",
                 window_fraction: float = 0.85, skip: int = 2, t_max: Optional[float] = None,
                 sign: Optional[float] = None, k_range: Optional[Tuple[float, float]] = None) -> RunAnalysis:
     """Measure speeds and dispersion of a run.
@@ -576,10 +576,14 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
         read up to :func:`usable_record` (before the far-end reflection and
         ``t_max``); the pulse is tracked along the longest run of
         consecutive layers with a first peak there (:func:`track_stress_pulse`).
-    field_kind : signal for the 2D FFT: "displacement" (default),
-        "velocity" or "stress". Layer stress averages the two neighbouring
-        contact planes, which multiplies the spectrum by |sin(k l0)| and
-        erases the zone boundary, so it is a poor choice for the fit.
+    field_kind : signal for the 2D FFT: "velocity" (default),
+        "displacement" or "stress". The displacement of a step or ramp
+        source stays shifted behind the front; cut by the window edges that
+        static shift leaks over the low-k columns and every row, which spoils
+        the row ridge of :func:`dispersion.fit_sine_both_ridges` (the
+        velocity has no such shift). Layer stress averages the two
+        neighbouring contact planes, which multiplies the spectrum by
+        |sin(k l0)| and erases the zone boundary, so it is a poor choice.
     window_fraction : the FFT window is this fraction of the time the
         fastest lattice signal needs to cross all layers (section 3.4: no
         reflections in the window), capped by the record and ``t_max`` (s).
@@ -587,7 +591,9 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
     sign : +1 or -1 for the stress pulse, default the sign of its leading
         lobe (:func:`speed.pulse_sign`).
     k_range : (k_lo, k_hi) (1/m) of the sine fit; default the excited
-        band of the spectrum (:func:`dispersion.excited_band`).
+        band of the spectrum (:func:`dispersion.excited_band`). The fit
+        combines the column and the row ridge so that the slope of the
+        source spectrum cancels (:func:`dispersion.fit_sine_both_ridges`).
 
     A quantity that cannot be measured is None in the result and listed in
     ``missing`` with the reason; the others are still measured.
@@ -639,8 +645,8 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
             if k_range is None:
                 band = disp.excited_band(spec, om)
                 k_range = band.k_range
-            fit = disp.fit_sine(spec.k, om, l0, k_range=k_range)
-            fit_p = disp.fit_sine(spec_p.k, disp.ridge(spec_p), l0, k_range=k_range)
+            fit = disp.fit_sine_both_ridges(spec, om, l0, k_range)
+            fit_p = disp.fit_sine_both_ridges(spec_p, disp.ridge(spec_p), l0, k_range)
         except ValueError as exc:
             missing.append(("sine fit of the dispersion relation", str(exc)))
 
@@ -947,7 +953,9 @@ def report_markdown(data: Mapping[str, object]) -> str:
                    f"the excited band: ridge amplitude >= {band['threshold']} of the strongest at its frequency")
             text += (f" Sine fit over k = {_v(band['k_lo']):.6g} .. {_v(band['k_hi']):.6g} 1/m "
                      f"({band['k_lo_over_zone']:.3f} .. {band['k_hi_over_zone']:.3f} pi/l0, "
-                     f"{band['n_k']} wavenumbers), {how}.")
+                     f"{band['n_k']} wavenumbers), {how}; omega0 combines the fits of the column ridge "
+                     f"omega_max(k) and of the row ridge k_max(omega) over that band, weighted so that "
+                     f"the slope of the source spectrum cancels.")
         lines.append(text)
     lines += ["", "| quantity | measured | theory | measured vs theory | paper | measured vs paper |",
               "| --- | --- | --- | --- | --- | --- |"]

@@ -100,7 +100,8 @@ def test_band_limited_fit(ricker_runs, reflected, capsys):
     k_hi = np.pi / L0
     assert cli.main(["--no-progress", "dispersion", str(ricker_runs[0]), "--t-max", t_max,
                      "--k-range", f"0:{k_hi!r}"]) == 0
-    assert f"omega0           {whole.omega0:.8g} 1/s" in capsys.readouterr().out
+    both = disp.fit_sine_both_ridges(res.spectrum, res.ridge, L0, (0.0, k_hi))
+    assert f"omega0           {both.omega0:.8g} 1/s" in capsys.readouterr().out
 
 
 def test_group_velocity_of_the_chain():
