@@ -145,3 +145,35 @@ def test_plots_return_axes():
     _, given = plt.subplots()
     assert spec.plot(ax=given) is given
     plt.close("all")
+
+
+def test_ramp_source_fit_is_free_of_the_source_spectrum_slope():
+    # paper P-wave layer chain, 200 masses, driven by a ramp of T = 2 pi/(0.3 omega0): the ramp's
+    # displacement spectrum |sin(w T/2)|/w^2 has its first zero at 0.3 omega0, inside the branch,
+    # so the excited band ends just below it where ln S falls steeply
+    K, m, l0 = 2e5, 8.377580409572781e-6, 1.4142135623730951e-3
+    w = np.sqrt(K / m)
+    omega0 = 2 * w
+    n, dt = 200, 0.02 / w
+    r = chain.simulate_chain(n, K, m, dt, int(n / w / dt), sample_every=3, amplitude=2e-7,
+                             waveform="ramp", param=2 * np.pi / (0.3 * omega0))
+    nt = int(0.85 * n / w / (3 * dt)) + 1  # window of granwave report: 0.85 of the crossing time
+    spec = disp.spectrum(readonly(r.velocity[:nt]), 3 * dt, l0)
+    om = disp.ridge(spec)
+    band = disp.excited_band(spec, om)
+    assert band.k_hi < 0.2 * np.pi / l0  # omega(k_hi) below the spectral zero 0.3 omega0
+    # fit resolution over the band: ridge points within half a bin of the branch bound the error
+    # by (d_omega/2) sum|s| / sum s^2 (s = sin(k l0/2) of the fitted k)
+    cols = disp.fit_sine(spec.k, om, l0, k_range=band.k_range)
+    s = np.sin(cols.k * l0 / 2)
+    bound = 0.5 * spec.d_omega * np.sum(np.abs(s)) / np.sum(s * s)
+    fit = disp.fit_sine_both_ridges(spec, om, l0, band.k_range)
+    # the column ridge alone is pulled low by the slope, the row ridge high
+    assert cols.omega0 < omega0 and fit.omega0_rows > omega0
+    assert fit.omega0_columns == cols.omega0
+    # the combination is inside the resolution bound and closer than either ridge alone
+    assert abs(fit.omega0 - omega0) < bound
+    assert abs(fit.omega0 - omega0) < min(abs(cols.omega0 - omega0), abs(fit.omega0_rows - omega0))
+    # c^2 = ((d omega/dk) d_k/d_omega)^2 at low k: (omega0 l0/2 * 2 pi/(n l0))^2 / d_omega^2
+    c_low = (omega0 * l0 / 2) * spec.d_k / spec.d_omega
+    assert 0.9 * c_low**2 < fit.row_weight <= c_low**2
