@@ -68,13 +68,12 @@ NEIGHBOR = {
 }
 
 
-@pytest.mark.parametrize("neighbor,newton,nprocs", [
-    ("bin", "on", 1), ("multi", "on", 1), ("multi", "off", 2),
-    ("multi-interval", "on", 2), ("bin", "off", 2)])
-def test_every_contact_is_in_the_neighbor_list(tmp_path, neighbor, newton, nprocs):
+def forces_against_reference(tmp_path, pair, neighbor="neighbor 1e-4 bin", newton="on", nprocs=1,
+                             ntypes=2):
+    """run 0 on the bidisperse packing: LAMMPS' per-atom forces and eq. 1 by brute force."""
     x, radius, types, box = bidisperse()
-    write_sphere_data(tmp_path / "packing.data", x, 2 * radius, 2000.0, box, ntypes=3, types=types)
-    out = run_lammps(f"""
+    write_sphere_data(tmp_path / "packing.data", x, 2 * radius, 2000.0, box, ntypes=ntypes, types=types)
+    run_lammps(f"""
 units si
 atom_style sphere
 atom_modify map array
@@ -82,25 +81,45 @@ boundary p p p
 newton {newton}
 comm_modify vel yes
 read_data packing.data
-pair_style gran/hooke/stickslip
-pair_coeff * * kn {KN}
-{NEIGHBOR[neighbor]}
+{pair}
+{neighbor}
 fix integrate all nve/sphere
 run 0
 write_dump all custom forces.dump id fx fy fz modify sort id format float %20.15g
 """, tmp_path, nprocs=nprocs)
-    assert "ERROR" not in out
     f_ref, contacts = reference_forces(x, radius, box)
-    # every big sphere touches some of its 6 big and 8 small neighbours
-    assert contacts > 6 * len(x) // 2 * 0.5
     _, snap = read_dump(tmp_path / "forces.dump")[0]
-    f = np.column_stack([snap["fx"], snap["fy"], snap["fz"]])
-    # round-off: delta = a_i + a_j - r loses digits to cancellation, r/delta
-    # <= 2 mm/1e-9 m... bounded by 1e-12 of kn * max overlap for these overlaps
-    # (>= 1e-7 m, r/delta <= 2e4, ~1e-16 * 2e4 * 14 terms); a missing contact
-    # changes a force by kn delta >= 1e-2 N
-    scale = KN * 0.03e-3
-    np.testing.assert_allclose(f, f_ref, rtol=0, atol=1e-9 * scale)
+    return np.column_stack([snap["fx"], snap["fy"], snap["fz"]]), f_ref, contacts, len(x)
+
+
+@pytest.mark.parametrize("neighbor,newton,nprocs", [
+    ("bin", "on", 1), ("multi", "on", 1), ("multi", "off", 2),
+    ("multi-interval", "on", 2), ("bin", "off", 2)])
+def test_every_contact_is_in_the_neighbor_list(tmp_path, neighbor, newton, nprocs):
+    # a third atom type without atoms
+    f, f_ref, contacts, n = forces_against_reference(
+        tmp_path, f"pair_style gran/hooke/stickslip\npair_coeff * * kn {KN}", NEIGHBOR[neighbor],
+        newton, nprocs, ntypes=3)
+    # every big sphere touches some of its 6 big and 8 small neighbours
+    assert contacts > 6 * n // 2 * 0.5
+    # round-off: delta = a_i + a_j - r loses digits to cancellation (r/delta <= 2e4
+    # for overlaps >= 1e-7 m: ~1e-16 * 2e4 * 14 terms of kn delta); 1e-9 of
+    # kn x 0.03 mm is far above that and far below the kn delta >= 1e-2 N of a
+    # missing contact
+    np.testing.assert_allclose(f, f_ref, rtol=0, atol=1e-9 * KN * 0.03e-3)
+
+
+def test_pair_hybrid_with_a_stock_granular_style(tmp_path):
+    # ours for 1-1 and 2-2, the stock gran/hooke for 1-2 with the same eq. 1
+    # (kn = 1e5 N/m, no damping, no friction): the forces are eq. 1 over
+    # every overlapping pair, from two skip lists
+    f, f_ref, _, _ = forces_against_reference(tmp_path, f"""
+pair_style hybrid gran/hooke/stickslip gran/hooke {KN} NULL 0 NULL 0 0
+pair_coeff 1 1 gran/hooke/stickslip kn {KN}
+pair_coeff 2 2 gran/hooke/stickslip kn {KN}
+pair_coeff 1 2 gran/hooke""")
+    np.testing.assert_allclose(f, f_ref, rtol=0, atol=1e-9 * KN * 0.03e-3)
+    assert np.abs(f_ref).max() > 1.0    # N: the 1-2 contacts carry most of it
 
 
 def cutoff_script(style_args="", coeff_extra="", adapt=""):
@@ -118,35 +137,6 @@ neighbor 1e-4 bin
 fix integrate all nve/sphere
 {adapt}
 """
-
-
-def test_pair_hybrid_with_a_stock_granular_style(tmp_path):
-    # ours for 1-1 and 2-2, the stock gran/hooke for 1-2 with the same eq. 1
-    # (kn = 1e5 N/m, no damping, no friction): the forces are eq. 1 over
-    # every overlapping pair, from two skip lists
-    x, radius, types, box = bidisperse()
-    write_sphere_data(tmp_path / "packing.data", x, 2 * radius, 2000.0, box, ntypes=2, types=types)
-    out = run_lammps(f"""
-units si
-atom_style sphere
-atom_modify map array
-boundary p p p
-comm_modify vel yes
-read_data packing.data
-pair_style hybrid gran/hooke/stickslip gran/hooke {KN} NULL 0 NULL 0 0
-pair_coeff 1 1 gran/hooke/stickslip kn {KN}
-pair_coeff 2 2 gran/hooke/stickslip kn {KN}
-pair_coeff 1 2 gran/hooke
-neighbor 1e-4 bin
-fix integrate all nve/sphere
-run 0
-write_dump all custom forces.dump id fx fy fz modify sort id format float %20.15g
-""", tmp_path)
-    f_ref, _ = reference_forces(x, radius, box)
-    _, snap = read_dump(tmp_path / "forces.dump")[0]
-    f = np.column_stack([snap["fx"], snap["fy"], snap["fz"]])
-    np.testing.assert_allclose(f, f_ref, rtol=0, atol=1e-9 * KN * 0.03e-3)
-    assert np.abs(f_ref).max() > 1.0    # N: the 1-2 contacts carry most of it
 
 
 def test_fix_deposit_into_an_empty_box(tmp_path):
