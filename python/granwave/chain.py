@@ -19,6 +19,8 @@ from typing import Mapping, Optional
 
 import numpy as np
 
+from . import columns as gcol
+
 __all__ = ["ChainRun", "WAVEFORMS", "source_displacement", "simulate_chain", "write_run_dir"]
 
 
@@ -124,21 +126,23 @@ def simulate_chain(n: int, K: float, m: float, dt: float, n_steps: int, sample_e
 
 def write_run_dir(path: str, run: ChainRun, l0: float, k: float, m: float, a: float,
                   area: Optional[float] = None, polarisation: str = "z", timestep: float = 1.0,
-                  extra: Optional[Mapping[str, object]] = None) -> None:
+                  extra: Optional[Mapping[str, object]] = None, direction: str = "z") -> None:
     """Write ``layers.dat`` (fix ave/time mode vector layout) and ``run.json``.
 
     The chain's masses stand for layers with one particle each; the stress
     of a layer is the spring force divided by ``area`` (m^2, default d^2,
     the cross-section per particle of a square layer), placed in the
-    component of the polarisation (zz for "z", xz for "x", yz for "y").
+    component sigma_{direction, polarisation} (zz for a z-polarised chain along z,
+    xz for "x", yz for "y"); ``direction`` labels the chain's axis.
     ``timestep`` is the MD step (s) used for the ``timestep`` column;
     ``extra`` adds metadata keys (e.g. ``waveform``, ``amplitude``).
     """
     os.makedirs(path, exist_ok=True)
     nt, n = run.displacement.shape
     area = (2 * a) ** 2 if area is None else area
-    comp = {"z": 2, "x": 4, "y": 5}[polarisation]  # index in (xx yy zz xy xz yz)
-    disp_col = {"x": 0, "y": 1, "z": 2}[polarisation]
+    cols_of = gcol.LAYER_COLUMNS
+    stress_col = cols_of[gcol.stress_name(direction, polarisation)]
+    disp_col, vel_col = cols_of[gcol.displacement_name(polarisation)], cols_of[gcol.velocity_name(polarisation)]
     sigma0 = 1.0e3  # Pa, static pre-stress offset (the signal is read relative to t = 0)
     steps = np.rint(run.t / timestep).astype(np.int64)
     cols = ["c_layer", "c_z", "c_count"] + [f"c_s[{i}]" for i in range(1, 7)] + \
@@ -151,18 +155,18 @@ def write_run_dir(path: str, run: ChainRun, l0: float, k: float, m: float, a: fl
             fh.write(f"{steps[it]} {n}\n")
             for j in range(n):
                 row = np.zeros(15)
-                row[0] = j + 1
-                row[1] = (j + 1) * l0
-                row[2] = 1
-                row[3 + comp] = sigma0 + run.force[it, j] / area
-                row[9 + disp_col] = run.displacement[it, j]
-                row[12 + disp_col] = run.velocity[it, j]
+                row[cols_of["layer"]] = j + 1
+                row[cols_of["z"]] = (j + 1) * l0
+                row[cols_of["count"]] = 1
+                row[stress_col] = sigma0 + run.force[it, j] / area
+                row[disp_col] = run.displacement[it, j]
+                row[vel_col] = run.velocity[it, j]
                 fh.write(f"{j + 1} " + " ".join(f"{x:.12g}" for x in row) + "\n")
     meta = {
         "dt": float(run.t[1] - run.t[0]),
         "timestep": timestep,
         "l0": l0,
-        "direction": "z",
+        "direction": direction,
         "polarisation": polarisation,
         "k": k,
         "m": m,

@@ -10,6 +10,8 @@ from typing import Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from . import columns as gcol
+
 __all__ = ["build_parser", "main"]
 
 _PAPER_A = 1e-3       # m, particle radius (section 2.2)
@@ -225,8 +227,8 @@ def _load_series(args, default_kind: str):
 
     if args.dump is not None or os.path.isdir(args.path):
         run = _load_run(args, args.path)
-        pol = str(run.meta["polarisation"])
-        default = {"velocity": "v" + pol, "stress": {"z": "szz", "x": "sxz", "y": "syz"}[pol]}[default_kind]
+        pol, direction = str(run.meta["polarisation"]), str(run.meta["direction"])
+        default = {"velocity": "v" + pol, "stress": gcol.stress_name(direction, pol)}[default_kind]
         name = args.column or default
         if name not in run.fields:
             raise SystemExit(f"granwave: no field {name!r}; fields: {sorted(run.fields)}")
@@ -234,7 +236,8 @@ def _load_series(args, default_kind: str):
         dt = args.dt if args.dt is not None else float(run.meta["dt"])
         l0 = getattr(args, "l0", None) or float(run.meta["l0"])
         return x - x[0], run.z, dt, l0, run
-    ave = gio.read_ave_time_vector(args.path, progress=_progress(args))
+    ave = gio.read_ave_time_record(args.path, progress=_progress(args), truncated="keep")
+    _print_notes(args, ave.notes)
     if args.column is None or args.dt is None:
         raise SystemExit("granwave: a layers file needs --column and --dt (or pass a run directory)")
     col = int(args.column) if args.column.isdigit() else args.column
@@ -247,6 +250,12 @@ def _load_series(args, default_kind: str):
     return x - x[0], z, args.dt, l0, None
 
 
+def _print_notes(args, notes) -> None:
+    """What the reader left out of the record (a cut by a kill) or joined, on stderr."""
+    for n in notes:
+        print(f"granwave {args.command}: {'warning' if n.kind == 'cut' else 'note'}: {n.text}", file=sys.stderr)
+
+
 def _load_run(args, run_dir: str):
     """RunData of run_dir: from its layers.dat, or from --dump."""
     from . import report
@@ -255,7 +264,9 @@ def _load_run(args, run_dir: str):
         for opt in ("layer_spacing", "layer_origin", "dump_stress"):
             if getattr(args, opt) is not None:
                 raise SystemExit(f"granwave: --{opt.replace('_', '-')} needs --dump FILE")
-        return report.load_run(run_dir, columns=getattr(args, "columns", None), progress=_progress(args))
+        run = report.load_run(run_dir, columns=getattr(args, "columns", None), progress=_progress(args))
+        _print_notes(args, run.notes)
+        return run
     if not os.path.isdir(run_dir):
         raise SystemExit(f"granwave: --dump needs a run directory with run.json or run.txt, got {run_dir!r}")
     if getattr(args, "columns", None) is not None:

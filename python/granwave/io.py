@@ -13,7 +13,9 @@ Three formats are supported:
 
 Every reader either returns the complete content or raises ``ValueError``
 with the file name and the (1-based) line number of the first problem; a
-truncated file never yields a silent partial result.
+truncated file never yields a silent partial result. The layer record of a
+killed run is the exception: its complete samples are read, and the cut is
+reported (file, samples, line and byte) in the result's ``notes``.
 """
 
 from __future__ import annotations
@@ -21,16 +23,22 @@ from __future__ import annotations
 import contextlib
 import gzip
 import os
-from dataclasses import dataclass
+import re
+import warnings
+from dataclasses import dataclass, field
 from typing import Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 __all__ = [
     "AveTimeVector",
+    "RecordNote",
+    "RecordCutWarning",
     "ContactList",
     "DumpSnapshot",
     "read_ave_time_vector",
+    "read_ave_time_record",
+    "continuation_files",
     "read_log",
     "read_dump_local",
     "iter_dump_custom",
@@ -57,6 +65,25 @@ def _floats(path: PathLike, lineno: int, fields: Sequence[str]) -> List[float]:
 
 
 @dataclass(frozen=True)
+class RecordNote:
+    """What a reader left out of a record, and where.
+
+    kind : "cut" (an incomplete sample where a file, or a section of it,
+        ends: a killed run) or "seam" (samples a resumed run wrote again).
+    path : the file; line, byte : 1-based line and byte offset where the
+        left-out part starts; n_samples : complete samples of the file
+        before it (cut) or samples dropped (seam); text : the message.
+    """
+
+    kind: str
+    path: str
+    line: int
+    byte: int
+    n_samples: int
+    text: str
+
+
+@dataclass(frozen=True)
 class AveTimeVector:
     """Content of a ``fix ave/time ... mode vector`` file.
 
@@ -70,11 +97,17 @@ class AveTimeVector:
     columns : tuple of str, length n_cols
         Column names from the ``# Row c_ID[1] ...`` header (``Row`` itself
         excluded); ``("c1", "c2", ...)`` if the header has no such line.
+    notes : tuple of RecordNote
+        Incomplete samples left out and seams joined (empty for a whole file).
+    files : tuple of str
+        The files read, in order.
     """
 
     timesteps: np.ndarray
     data: np.ndarray
     columns: Tuple[str, ...]
+    notes: Tuple[RecordNote, ...] = ()
+    files: Tuple[str, ...] = ()
 
     def column(self, name_or_index: Union[str, int]) -> np.ndarray:
         """Return one column as an array of shape (n_times, n_rows)."""
@@ -85,108 +118,311 @@ class AveTimeVector:
         return self.data[:, :, name_or_index]
 
 
-def read_ave_time_vector(path: PathLike, progress: bool = False) -> AveTimeVector:
+class RecordCutWarning(UserWarning):
+    """A record ends in an incomplete sample (a killed run); the complete ones were read."""
+
+
+@dataclass
+class _Section:
+    """One header and its blocks; a file appended to by a resumed run has several."""
+
+    path: str
+    line: int
+    columns: Optional[List[str]] = None
+    steps: List[int] = field(default_factory=list)
+    lines: List[int] = field(default_factory=list)
+    blocks: List[List[List[float]]] = field(default_factory=list)
+
+
+_TRUNCATED_MODES = ("warn", "keep", "error")
+
+#: Relative tolerance at a seam. 12 printed digits resolve 5e-13 of a value; a
+#: restarted run sums its forces in another order, a round-off of ~1e-16 of the
+#: largest value of a unit group per step, which the dynamics may amplify over
+#: the repeated samples. A physical difference is of the order of the wave.
+SEAM_RTOL = 1e-9
+
+
+def _read_sections(path: PathLike, progress: bool, truncated: str) -> Tuple[List[_Section], List[RecordNote]]:
+    """Blocks of one file by section; an incomplete block where the file or a section ends is a note."""
+    p = os.fspath(path)
+    sections: List[_Section] = []
+    notes: List[RecordNote] = []
+    sec: Optional[_Section] = None
+    n_rows: Optional[int] = None
+    n_cols: Optional[int] = None
+    current: Optional[List[List[float]]] = None
+    expected = 0
+    block_line = block_byte = 0
+    lineno = offset = 0
+
+    def count() -> int:
+        return sum(len(s.steps) for s in sections)
+
+    def cut(line: int, byte: int, why: str, line_start: int = 0) -> None:
+        # drop the open block (if any) or the partial line, and note where the file was cut
+        nonlocal current, expected
+        start_line, start_byte = (block_line, block_byte) if expected else (line, line_start)
+        if expected:
+            sec.steps.pop()
+            sec.lines.pop()
+            sec.blocks.pop()
+            what = (f"the incomplete sample at step {step} (line {block_line}, {n_rows - expected} of "
+                    f"{n_rows} rows) is left out")
+        else:
+            what = f"the partial line {line} is left out"
+        if truncated == "error":
+            raise _error(p, line, f"truncated file: {why}; {what}")
+        n = count()
+        notes.append(RecordNote("cut", p, start_line, start_byte, n,
+                                f"{p}: cut at byte {byte} (line {line}), {why}: {n} complete sample{'' if n == 1 else 's'} "
+                                f"read, {what}"))
+        current, expected = None, 0
+
+    if progress:
+        from tqdm import tqdm
+
+        bar_ctx = tqdm(total=os.path.getsize(path), unit="B", unit_scale=True, desc=os.path.basename(p),
+                       mininterval=0.5)
+    else:
+        bar_ctx = contextlib.nullcontext()
+    step = 0
+    with open(path, "rb") as fh, bar_ctx as bar:
+        for lineno, raw in enumerate(fh, start=1):
+            start, offset = offset, offset + len(raw)
+            if bar is not None:
+                bar.update(len(raw))
+            line = raw.decode("utf-8", errors="replace").strip()
+            if not raw.endswith(b"\n"):
+                # only the last line can lack its end: written up to a kill
+                if line:
+                    cut(lineno, offset, "the last line has no line end", start)
+                break
+            if "#" in line and not line.startswith("#"):
+                # a line cut by a kill, then the header of a run appended to the file
+                cut(lineno, start + raw.index(b"#"), "a line cut short runs into a new header", start)
+                line = line[line.index("#"):]
+            if not line:
+                continue
+            if line.startswith("#"):
+                if expected:
+                    cut(lineno, start, "a new header follows")
+                if sec is None or sec.steps:
+                    sec = _Section(p, lineno)
+                    sections.append(sec)
+                words = line[1:].split()
+                if words and words[0] == "Row":
+                    sec.columns = words[1:]
+                    if n_cols is not None and len(sec.columns) != n_cols:
+                        raise _error(p, lineno, f"'# Row' header names {len(sec.columns)} columns, "
+                                                f"the data before has {n_cols}")
+                continue
+            if sec is None:
+                sec = _Section(p, lineno)
+                sections.append(sec)
+            fields = line.split()
+            if expected == 0:
+                # block header: "timestep nrows"
+                if len(fields) != 2:
+                    raise _error(p, lineno, f"expected 'timestep nrows', got {line!r}")
+                try:
+                    step, rows = int(fields[0]), int(fields[1])
+                except ValueError:
+                    raise _error(p, lineno, f"expected two integers, got {line!r}") from None
+                if rows <= 0:
+                    raise _error(p, lineno, f"block with {rows} rows")
+                if n_rows is not None and rows != n_rows:
+                    raise _error(p, lineno, f"block has {rows} rows, first block had {n_rows}")
+                n_rows = rows
+                current = []
+                sec.steps.append(step)
+                sec.lines.append(lineno)
+                sec.blocks.append(current)
+                expected = rows
+                block_line, block_byte = lineno, start
+                continue
+            values = _floats(p, lineno, fields)
+            if n_cols is None:
+                n_cols = len(values) - 1
+                if n_cols < 1:
+                    raise _error(p, lineno, "row line has no data column")
+                if sec.columns is not None and len(sec.columns) != n_cols:
+                    raise _error(p, lineno, f"{n_cols} data columns but the '# Row' header names {len(sec.columns)}")
+            if len(values) != n_cols + 1:
+                raise _error(p, lineno, f"expected {n_cols + 1} fields, got {len(values)}")
+            assert current is not None and n_rows is not None
+            row_index = len(current) + 1
+            if values[0] != row_index:
+                raise _error(p, lineno, f"row index {fields[0]} out of sequence (expected {row_index})")
+            current.append(values[1:])
+            expected -= 1
+    if expected:
+        cut(lineno + 1, offset, "the file ends inside a block")
+    sections = [s for s in sections if s.steps]
+    if not sections:
+        detail = f" ({notes[0].text})" if notes else ""
+        raise _error(p, lineno if lineno else None, "no complete data blocks found" + detail)
+    return sections, notes
+
+
+def _join(sections: Sequence[_Section], rtol: float, groups):
+    """(timesteps, data, columns, seam notes) of sections in order, joined by time step.
+
+    Steps of a later section up to the last step before it must be steps of
+    the record and equal to it within rtol of the largest magnitude of their
+    unit group (a column alone by default); they are dropped. The first new
+    step must follow the last by the sample interval.
+    """
+    first = sections[0]
+    data = np.asarray(first.blocks, dtype=float)
+    n_cols = data.shape[2]
+    names = tuple(first.columns) if first.columns is not None else tuple(f"c{i + 1}" for i in range(n_cols))
+    steps = np.asarray(first.steps, dtype=np.int64)
+    if callable(groups):
+        groups = groups(names)
+    groups = [list(g) for g in groups if len(g)] if groups else []
+    grouped = {i for g in groups for i in g}
+    groups += [[i] for i in range(n_cols) if i not in grouped]
+    interval = next((s.steps[1] - s.steps[0] for s in sections if len(s.steps) > 1), None)
+    notes: List[RecordNote] = []
+    for sec in sections[1:]:
+        if sec.columns is not None and tuple(sec.columns) != names and first.columns is not None:
+            raise _error(sec.path, sec.line, f"columns {tuple(sec.columns)} differ from {names} before")
+        new = np.asarray(sec.blocks, dtype=float)
+        new_steps = np.asarray(sec.steps, dtype=np.int64)
+        last = int(steps[-1])
+        n_old = int(np.count_nonzero(new_steps <= last))
+        if np.any(new_steps[n_old:] <= last):
+            j = n_old + int(np.argmax(new_steps[n_old:] <= last))
+            raise _error(sec.path, sec.lines[j], f"step {new_steps[j]} is not after step {new_steps[j - 1]}")
+        if n_old:
+            idx = np.searchsorted(steps, new_steps[:n_old])
+            for j, i in enumerate(idx):
+                if i >= steps.size or steps[i] != new_steps[j]:
+                    raise _error(sec.path, sec.lines[j], f"overlap: step {new_steps[j]} is not a step of the "
+                                                         f"record before it (steps {steps[0]}..{last})")
+            old = data[idx]
+            scale = np.zeros(n_cols)
+            for g in groups:
+                both = np.concatenate([np.abs(data[:, :, g]).ravel(), np.abs(new[:n_old][:, :, g]).ravel()])
+                both = both[np.isfinite(both)]
+                scale[g] = both.max() if both.size else 0.0
+            diff = np.abs(new[:n_old] - old)
+            bad = ~(diff <= rtol * scale) & ~(np.isnan(new[:n_old]) & np.isnan(old))
+            if np.any(bad):
+                j, r, c = (int(v[0]) for v in np.nonzero(bad))
+                raise _error(sec.path, sec.lines[j] + 1 + r,
+                             f"overlap: step {new_steps[j]} was recorded before with other values (row {r + 1}, "
+                             f"column {names[c]}: {new[j, r, c]!r} against {old[j, r, c]!r}, more than {rtol:g} "
+                             f"of the largest magnitude {scale[c]:.6g})")
+            notes.append(RecordNote("seam", sec.path, sec.lines[0], 0, n_old,
+                                    f"{sec.path}, line {sec.lines[0]}: {n_old} samples (steps {new_steps[0]}.."
+                                    f"{new_steps[n_old - 1]}) repeat the record before it to round-off "
+                                    f"(rtol {rtol:g}); read once"))
+        if n_old < new_steps.size:
+            nxt = int(new_steps[n_old])
+            if interval is not None and nxt != last + interval:
+                what = "gap" if nxt > last + interval else "off the sample grid"
+                raise _error(sec.path, sec.lines[n_old],
+                             f"{what}: the record before it ends at step {last}, this continues at step {nxt} "
+                             f"(sample interval {interval} steps)"
+                             + (f": steps {last + interval}..{nxt - interval} are missing" if what == "gap" else ""))
+            steps = np.concatenate([steps, new_steps[n_old:]])
+            data = np.concatenate([data, new[n_old:]])
+    return steps, data, names, notes
+
+
+def _check_mode(truncated: str) -> None:
+    if truncated not in _TRUNCATED_MODES:
+        raise ValueError(f"truncated must be one of {_TRUNCATED_MODES}, got {truncated!r}")
+
+
+def _result(sections, notes, files, truncated, rtol, groups) -> AveTimeVector:
+    steps, data, names, seams = _join(sections, rtol, groups)
+    if truncated == "warn":
+        for n in notes:
+            warnings.warn(n.text, RecordCutWarning, stacklevel=3)
+    return AveTimeVector(timesteps=steps, data=data, columns=names, notes=tuple(notes) + tuple(seams),
+                         files=tuple(files))
+
+
+def read_ave_time_vector(path: PathLike, progress: bool = False, truncated: str = "warn",
+                         seam_rtol: float = SEAM_RTOL,
+                         seam_groups=None) -> AveTimeVector:
     """Read a LAMMPS ``fix ave/time ... mode vector`` output file.
 
     The format is: comment lines starting with ``#`` (the last of which is
     ``# Row c_ID[1] c_ID[2] ...``), then blocks, each a line
     ``timestep nrows`` followed by ``nrows`` lines ``row c1 c2 ...``.
 
+    A killed run leaves an incomplete last block: a last line without its
+    line end, or fewer rows than the blocks before. The complete blocks are
+    kept; a :class:`RecordNote` in ``notes`` names the file, the number of
+    complete samples and the line and byte of the cut. ``truncated`` is
+    "warn" (also a :class:`RecordCutWarning`), "keep" (note only) or
+    "error" (ValueError). A run resumed with ``fix ave/time ... append``
+    writes a new header after the cut: each section is joined by time step
+    as continuation files are (:func:`read_ave_time_record`).
+
     ``progress=True`` shows a tqdm bar over the bytes read (large files).
 
     Raises
     ------
     ValueError
-        If the file is empty, truncated (last block incomplete), a block has
-        a different number of rows or columns than the first one, a row
-        index is out of sequence, or a value is not numeric. The message
-        names the file and the line number.
+        If the file has no complete block, a block has a different number
+        of rows or columns than the first one, a row index is out of
+        sequence, or a line before the end is malformed; on a gap or a
+        differing overlap between sections. The message names the file and
+        the line number.
     """
-    columns: Optional[List[str]] = None
-    timesteps: List[int] = []
-    blocks: List[List[List[float]]] = []
-    n_rows: Optional[int] = None
-    n_cols: Optional[int] = None
-    current: Optional[List[List[float]]] = None
-    expected = 0
-    block_line = 0
-    lineno = 0
-    if progress:
-        from tqdm import tqdm
+    _check_mode(truncated)
+    sections, notes = _read_sections(path, progress, truncated)
+    return _result(sections, notes, [os.fspath(path)], truncated, seam_rtol, seam_groups)
 
-        bar_ctx = tqdm(total=os.path.getsize(path), unit="B", unit_scale=True, desc=os.path.basename(path),
-                       mininterval=0.5)
-    else:
-        bar_ctx = contextlib.nullcontext()
-    with open(path, "r", encoding="utf-8") as fh, bar_ctx as bar:
-        for lineno, raw in enumerate(fh, start=1):
-            if bar is not None:
-                bar.update(len(raw))
-            line = raw.strip()
-            if not line:
-                continue
-            if line.startswith("#"):
-                if timesteps:
-                    raise _error(path, lineno, "comment line inside the data blocks")
-                words = line[1:].split()
-                if words and words[0] == "Row":
-                    columns = words[1:]
-                continue
-            fields = line.split()
-            if expected == 0:
-                # block header: "timestep nrows"
-                if len(fields) != 2:
-                    raise _error(path, lineno, f"expected 'timestep nrows', got {line!r}")
-                try:
-                    step, rows = int(fields[0]), int(fields[1])
-                except ValueError:
-                    raise _error(path, lineno, f"expected two integers, got {line!r}") from None
-                if rows <= 0:
-                    raise _error(path, lineno, f"block with {rows} rows")
-                if n_rows is not None and rows != n_rows:
-                    raise _error(path, lineno, f"block has {rows} rows, first block had {n_rows}")
-                n_rows = rows
-                timesteps.append(step)
-                current = []
-                blocks.append(current)
-                expected = rows
-                block_line = lineno
-                continue
-            values = _floats(path, lineno, fields)
-            if n_cols is None:
-                n_cols = len(values) - 1
-                if n_cols < 1:
-                    raise _error(path, lineno, "row line has no data column")
-                if columns is not None and len(columns) != n_cols:
-                    raise _error(
-                        path,
-                        lineno,
-                        f"{n_cols} data columns but the '# Row' header names {len(columns)}",
-                    )
-            if len(values) != n_cols + 1:
-                raise _error(path, lineno, f"expected {n_cols + 1} fields, got {len(values)}")
-            assert current is not None and n_rows is not None
-            row_index = len(current) + 1
-            if values[0] != row_index:
-                raise _error(path, lineno, f"row index {fields[0]} out of sequence (expected {row_index})")
-            current.append(values[1:])
-            expected -= 1
-    if not timesteps:
-        raise _error(path, lineno if lineno else None, "no data blocks found")
-    if expected != 0:
-        raise _error(
-            path,
-            lineno,
-            f"truncated file: block starting at line {block_line} has "
-            f"{n_rows - expected} of {n_rows} rows",
-        )
-    assert n_cols is not None
-    names = tuple(columns) if columns is not None else tuple(f"c{i + 1}" for i in range(n_cols))
-    return AveTimeVector(
-        timesteps=np.asarray(timesteps, dtype=np.int64),
-        data=np.asarray(blocks, dtype=float),
-        columns=names,
-    )
+
+def continuation_files(path: PathLike) -> List[str]:
+    """``path`` and its continuations ``path.N`` (N an integer, for instance
+    the first step of the resumed run), ordered by N."""
+    p = os.fspath(path)
+    folder, base = os.path.split(p)
+    pat = re.compile(re.escape(base) + r"\.(\d+)$")
+    found = sorted((int(m.group(1)), name) for name in os.listdir(folder or ".")
+                   for m in [pat.match(name)] if m)
+    return [p] + [os.path.join(folder, name) for _, name in found]
+
+
+def read_ave_time_record(path: PathLike, progress: bool = False, truncated: str = "warn",
+                         seam_rtol: float = SEAM_RTOL,
+                         seam_groups=None) -> AveTimeVector:
+    """A record written in several files by resumed runs, as one :class:`AveTimeVector`.
+
+    ``path`` (e.g. ``layers.dat``) and its continuations ``path.N``
+    (:func:`continuation_files`) are read as :func:`read_ave_time_vector`
+    and joined by time step: a file may start before the previous one ends
+    (a restart re-writes the samples from its checkpoint on, the first at
+    its first step); those samples must equal the record to round-off
+    (``seam_rtol`` times the largest magnitude of the column, or of its
+    group in ``seam_groups``: lists of column indices sharing a unit, or a
+    function of the column names that returns them) and
+    are read once. The first new sample must follow the record's last by
+    the sample interval. Every file may end in a cut (a kill), noted as in
+    :func:`read_ave_time_vector`.
+
+    Raises
+    ------
+    ValueError
+        On a gap, on an overlap that differs or is off the record's steps
+        (naming the file, the line and the step), or on a malformed file.
+    """
+    _check_mode(truncated)
+    files = continuation_files(path)
+    sections: List[_Section] = []
+    notes: List[RecordNote] = []
+    for f in files:
+        s, n = _read_sections(f, progress, truncated)
+        sections += s
+        notes += n
+    return _result(sections, notes, files, truncated, seam_rtol, seam_groups)
 
 
 # ---------------------------------------------------------------------------

@@ -19,6 +19,7 @@ from typing import Dict, Iterable, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import columns as gcol
 from . import io as gio
 
 __all__ = ["AXES", "LayerRecord", "layer_index", "layer_means", "unwrapped_positions", "layers_from_snapshots",
@@ -27,7 +28,7 @@ __all__ = ["AXES", "LayerRecord", "layer_index", "layer_means", "unwrapped_posit
 AXES = {"x": 0, "y": 1, "z": 2}
 
 #: Stress columns of a layer record in the order of compute stress/layer (and stress/atom).
-STRESS_NAMES = ("sxx", "syy", "szz", "sxy", "sxz", "syz")
+STRESS_NAMES = gcol.STRESS_NAMES
 
 
 def layer_index(ref: np.ndarray, spacing: float, origin: float) -> np.ndarray:
@@ -117,7 +118,7 @@ class LayerRecord:
     origin: float
 
     def fields(self) -> Dict[str, np.ndarray]:
-        """Field -> (n_t, n_layers) array, the names of ``report.DEFAULT_LAYER_COLUMNS``."""
+        """Field -> (n_t, n_layers) array, the names of ``columns.LAYER_COLUMNS``."""
         nt = self.timesteps.size
         out = {"layer": np.broadcast_to(self.layer.astype(float), (nt, self.z.size)),
                "z": np.broadcast_to(self.z, (nt, self.z.size)),

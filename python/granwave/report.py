@@ -30,6 +30,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from . import columns as gcol
 from . import dispersion as disp
 from . import io as gio
 from . import lattice, speed, stiffness
@@ -55,12 +56,7 @@ __all__ = [
 ]
 
 #: Field -> 0-based data column of layers.dat (the ``Row`` column excluded).
-DEFAULT_LAYER_COLUMNS: Mapping[str, int] = {
-    "layer": 0, "z": 1, "count": 2,
-    "sxx": 3, "syy": 4, "szz": 5, "sxy": 6, "sxz": 7, "syz": 8,
-    "ux": 9, "uy": 10, "uz": 11,
-    "vx": 12, "vy": 13, "vz": 14,
-}
+DEFAULT_LAYER_COLUMNS: Mapping[str, int] = gcol.LAYER_COLUMNS
 
 #: Numbers printed in Mouraille & Luding (2006) for a = 1 mm, rho0 = 2000 kg/m^3,
 #: k = 1e5 N/m, kt = 0 (sections 3.3, 3.4).
@@ -81,12 +77,15 @@ class RunData:
     z : ndarray (n_layers,), layer centres (m) from the first block.
     fields : dict field -> ndarray (n_t, n_layers).
     meta : dict, content of run.json.
+    notes : what the reader left out or joined (a record cut by a kill,
+        samples repeated by a resumed run), :class:`granwave.io.RecordNote`.
     """
 
     t: np.ndarray
     z: np.ndarray
     fields: Dict[str, np.ndarray]
     meta: Dict[str, object]
+    notes: Tuple[gio.RecordNote, ...] = ()
 
     @property
     def mode(self) -> str:
@@ -145,6 +144,11 @@ def load_run(run_dir: str, columns: Optional[Mapping[str, Union[int, str]]] = No
              progress: bool = False) -> RunData:
     """Read the metadata (``run.json`` or ``run.txt``) and ``layers.dat`` of a run directory.
 
+    ``layers.dat`` and its continuations ``layers.dat.N`` of resumed runs
+    are joined by time step, and an incomplete last sample is left out
+    (:func:`granwave.io.read_ave_time_record`); ``notes`` of the result say
+    what was left out or joined.
+
     Raises ValueError when metadata keys are missing, the number of rows
     differs from ``n_layers``, the output time steps are not equally
     spaced, or a mapped column does not exist.
@@ -162,15 +166,23 @@ def load_run(run_dir: str, columns: Optional[Mapping[str, Union[int, str]]] = No
     if columns is not None:
         mapping.update(columns)
     data_path = os.path.join(run_dir, "layers.dat")
-    ave = gio.read_ave_time_vector(data_path, progress=progress)
+    def unit_groups(names):
+        # at a seam a column of round-off noise is judged on the scale of its unit group
+        idx = {n: _column_index(names, ref, n) for n, ref in mapping.items() if any(n in g for g in gcol.UNIT_GROUPS)}
+        return [[idx[n] for n in g if n in idx] for g in gcol.UNIT_GROUPS]
+
+    ave = gio.read_ave_time_record(data_path, progress=progress, truncated="keep", seam_groups=unit_groups)
     if ave.data.shape[1] != int(meta["n_layers"]):
         raise ValueError(f"{data_path}: {ave.data.shape[1]} rows per block, run.json says n_layers={meta['n_layers']}")
     steps = np.diff(ave.timesteps)
     if steps.size and np.any(steps != steps[0]):
-        raise ValueError(f"{data_path}: output time steps are not equally spaced")
-    fields = {name: ave.data[:, :, _column_index(ave.columns, ref, name)] for name, ref in mapping.items()}
+        j = int(np.argmax(steps != steps[0]))
+        raise ValueError(f"{data_path}: output time steps are not equally spaced: step {ave.timesteps[j + 1]} "
+                         f"follows {ave.timesteps[j]}, the first interval is {steps[0]}")
+    index = {name: _column_index(ave.columns, ref, name) for name, ref in mapping.items()}
+    fields = {name: ave.data[:, :, i] for name, i in index.items()}
     t = np.arange(ave.data.shape[0]) * float(meta["dt"])
-    return RunData(t=t, z=fields["z"][0].copy(), fields=fields, meta=meta)
+    return RunData(t=t, z=fields["z"][0].copy(), fields=fields, meta=meta, notes=ave.notes)
 
 
 def load_dump_run(run_dir: str, dump_path: str, spacing: Optional[float] = None, origin: Optional[float] = None,
@@ -387,7 +399,7 @@ class RunAnalysis:
 
 
 def _stress_name(run: RunData) -> str:
-    return "s" + "".join(sorted(str(run.meta["polarisation"]) + str(run.meta["direction"])))
+    return gcol.stress_name(str(run.meta["direction"]), str(run.meta["polarisation"]))
 
 
 def _raw_stress(run: RunData) -> np.ndarray:
@@ -462,11 +474,11 @@ def summarise_signals(run: RunData, t_end: Optional[np.ndarray] = None,
 def _signal(run: RunData, kind: str) -> np.ndarray:
     pol = str(run.meta["polarisation"])
     if kind == "stress":
-        name = "s" + "".join(sorted(pol + str(run.meta["direction"])))
+        name = _stress_name(run)
     elif kind == "displacement":
-        name = "u" + pol
+        name = gcol.displacement_name(pol)
     elif kind == "velocity":
-        name = "v" + pol
+        name = gcol.velocity_name(pol)
     else:
         raise ValueError(f"unknown signal kind {kind!r}")
     x = run.fields[name]
@@ -876,6 +888,8 @@ def report_data(run: RunData, res: RunAnalysis) -> Dict[str, object]:
         "wavelengths": [{"z_over_l0": float(zl), "v": _q(v, "m/s"), "lambda_vt": _q(lt, "l0"),
                          "lambda_k": _q(lk, "l0")} for zl, v, lt, lk in res.wavelengths],
         "not_measured": [{"quantity": what, "reason": why} for what, why in res.missing],
+        "record_notes": [{"kind": n.kind, "file": n.path, "line": n.line, "byte": n.byte,
+                          "n_samples": n.n_samples, "text": n.text} for n in run.notes],
         "files": {"figures": _figures(run, res),
                   "tables": ["arrivals.csv", "speed.csv"][: 0 if res.track is None else
                                                            (2 if res.profile is not None else 1)]},
@@ -1006,6 +1020,8 @@ def report_markdown(data: Mapping[str, object]) -> str:
         for w in data["wavelengths"]:
             lines.append(f"| {w['z_over_l0']:g} | {_fmt(_v(w['v']), 5)} | {_fmt(_v(w['lambda_vt']), 3)} | "
                          f"{_fmt(_v(w['lambda_k']), 3)} |")
+    if data.get("record_notes"):
+        lines += ["", "Record:", ""] + [f"- {n['text']}" for n in data["record_notes"]]
     if data["not_measured"]:
         lines += ["", "Not measured:", ""] + [f"- {m['quantity']}: {m['reason']}" for m in data["not_measured"]]
     papers = dict(_PAPER_FIGURES)

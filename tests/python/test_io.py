@@ -40,19 +40,25 @@ def test_ave_time_vector_content(tmp_path):
 @pytest.mark.parametrize(
     "text, line",
     [
-        (AVE[: AVE.rindex("3 2.5 31.0")], 10),            # truncated last block: 2 of 3 rows, file ends at line 10
         (AVE.replace("2 1.5 21.0", "2 1.5 abc"), 10),     # non-numeric value
         (AVE.replace("2 1.5 21.0", "2 1.5"), 10),         # missing field
         (AVE.replace("3 2.5 30.0", "4 2.5 30.0"), 7),     # row index out of sequence
         (AVE.replace("100 3", "100 2"), 8),               # block with a different row count
         (AVE.replace("# Row c_z c_s[3]", "# Row c_z"), 5),  # header names 1 column, data has 2
     ],
-    ids=["truncated", "non-numeric", "short-row", "row-sequence", "row-count", "header-columns"],
+    ids=["non-numeric", "short-row", "row-sequence", "row-count", "header-columns"],
 )
 def test_ave_time_vector_errors(tmp_path, text, line):
     p = write(tmp_path, "bad.dat", text)
     with pytest.raises(ValueError, match=rf"{re.escape(str(p))}, line {line}\b"):
         gio.read_ave_time_vector(p)
+
+
+def test_ave_time_vector_truncated_is_an_error_when_asked(tmp_path):
+    # last block 2 of 3 rows, the file ends after line 10 (tests/python/test_record_cut.py: the default keeps it)
+    p = write(tmp_path, "cut.dat", AVE[: AVE.rindex("3 2.5 31.0")])
+    with pytest.raises(ValueError, match=rf"{re.escape(str(p))}, line 11: truncated file"):
+        gio.read_ave_time_vector(p, truncated="error")
 
 
 def test_ave_time_vector_empty(tmp_path):
