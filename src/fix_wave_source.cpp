@@ -458,6 +458,8 @@ double FixGranwaveWaveSource::compute_vector(int n)
 void FixGranwaveWaveSource::write_restart(FILE *fp)
 {
   // own clock: LAMMPS 29 Sep 2021 resets the simulation time on read_restart
+  // Modify::write_restart() calls every rank; only rank 0 holds the file
+  if (comm->me != 0) return;
   double list[5] = {elapsed, u_last, work, (double) kicked, (double) waveform};
   int size = 5 * sizeof(double);
   fwrite(&size, sizeof(int), 1, fp);
