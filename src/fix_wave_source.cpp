@@ -333,8 +333,51 @@ void FixGranwaveWaveSource::setup_pre_force(int)
   place_source(u_last, displacement_rate(waveform, amplitude, param, tau));
 }
 
+/* ----------------------------------------------------------------------
+   Before the waveform starts the packing must be static: an integrated
+   particle with a net force of the order of a contact force means a source
+   that leaves contacts unbalanced (one plane thick along x, where in-plane
+   neighbours at +-d reach two planes) or a packing that is not relaxed.
+   Threshold 1e-3 of the mean force on a source particle: a static lattice
+   has round-off forces of ~1e-10 of it, a missing contact ~0.1-1.
+------------------------------------------------------------------------- */
+
+void FixGranwaveWaveSource::check_static_start()
+{
+  int integrated = 0;    // group bits of the other time integrators
+  for (int ifix = 0; ifix < modify->nfix; ifix++)
+    if (modify->fix[ifix] != this && modify->fix[ifix]->time_integrate)
+      integrated |= modify->fix[ifix]->groupbit;
+  double **f = atom->f;
+  const int *mask = atom->mask;
+  double local[3] = {0.0, 0.0, 0.0};    // largest |f| integrated, sum |f| source, source count
+  for (int i = 0; i < atom->nlocal; i++) {
+    const double fi = sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]);
+    if (mask[i] & groupbit) {
+      local[1] += fi;
+      local[2] += 1.0;
+    } else if (mask[i] & integrated) {
+      local[0] = MAX(local[0], fi);
+    }
+  }
+  double largest, sums[2];
+  MPI_Allreduce(&local[0], &largest, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&local[1], sums, 2, MPI_DOUBLE, MPI_SUM, world);
+  const double mean_source = sums[1] > 0.0 ? sums[0] / sums[1] : 0.0;
+  if (mean_source > 0.0 && largest > 1e-3 * mean_source && comm->me == 0)
+    error->warning(FLERR,
+                   "{} {}: the packing is not static before the source starts: an integrated "
+                   "particle carries a net force of {:.4g}, {:.3g} of the mean force {:.4g} on a "
+                   "source particle, so the wave mixes with the packing's own motion. A source one "
+                   "plane thick along x leaves the next plane unbalanced (in-plane neighbours at "
+                   "+-d reach two planes): make it two planes thick; otherwise relax the packing first",
+                   STYLE, id, largest, largest / mean_source, mean_source);
+}
+
 void FixGranwaveWaveSource::setup(int)
 {
+  if (waveform != VELOCITY && !checked_static && elapsed <= 0.0) check_static_start();
+  checked_static = 1;
   if (waveform != VELOCITY) hold_source(0);
   if (guard_every > 0) {
     pe = granwave_compat::compute_by_id(modify, id_pe);

@@ -64,6 +64,8 @@ class FixGranwaveWaveSource : public Fix {
   char *id_pe;
   class Compute *pe;
   double packing_energy();
+  int checked_static = 0;    // static start checked at the first setup
+  void check_static_start();
 
   double **reference;    // per atom: reference position (3) and last force along pol (1)
 

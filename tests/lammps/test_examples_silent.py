@@ -16,7 +16,7 @@ DECKS = {
     "damping/in.damping": {},
     "friction/in.friction": {},
     "anisotropy/in.anisotropy": {"nlayers": 60},
-    "polydisperse/in.polydisperse": {"relax_steps": 2000},
+    "polydisperse/in.polydisperse": {},    # relaxes to E_kin/E_pot < 1e-7 (6,500 steps)
     "benchmark/in.bench": {"nsteps": 300},
     "benchmark/in.accuracy": {"thermo_every": 10},
 }

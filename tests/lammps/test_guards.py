@@ -99,3 +99,27 @@ def test_layers_that_do_not_fit_the_packing_warn(tmp_path):
     # the packing's own layers: equal counts, no warning
     out = run_lammps(base + "thermo_style custom step c_layers[1][3]\nrun 0\n", tmp_path / "fit")
     assert "do not fit the layers" not in out
+
+
+def test_a_one_plane_source_along_x_warns(tmp_path):
+    # along x a particle touches the planes n +- 1 and n +- 2: with only the end
+    # plane as source, the next plane misses its contact at -d and carries a net
+    # force of one contact force, against ~ the sum of a few on a source particle
+    base = packing(nlayers=20, direction="x", outdir=tmp_path)
+    one_plane = base + """
+unfix source
+unfix integrate
+region plane0 block INF $(v_lo+v_layer_spacing) INF INF INF INF units box
+group src0 region plane0
+group moving subtract all src0 receiver
+fix integrate moving nve
+fix source src0 wave/source step ${source_amp} polarisation 1 0 0
+run 0
+"""
+    out = run_lammps(one_plane, tmp_path)
+    warning = re.search(r"WARNING: fix wave/source source: the packing is not static before the "
+                        r"source starts: an integrated particle carries a net force of \S+, (\S+) of", out)
+    assert warning and float(warning.group(1)) > 0.1
+    # the deck's own two-plane source: static (round-off forces), no warning
+    out = run_lammps(base + "run 0\n", tmp_path / "two")
+    assert "not static before the source starts" not in out
