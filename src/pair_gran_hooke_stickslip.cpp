@@ -7,6 +7,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "fix_dummy.h"
 #include "fix_neigh_history.h"
@@ -356,6 +357,11 @@ double PairGranwaveHookeStickslip::init_one(int i, int j)
   law(j, i) = law(i, j);
   const int n1 = atom_ntypes + 1;
   double cut = cut_type[i * n1 + j] > 0.0 ? cut_type[i * n1 + j] : cutoff_global;
+  // a set cutoff: two spheres that reach across the box are no contact to look for
+  const double box = MIN(domain->prd[0], MIN(domain->prd[1], domain->dimension == 3 ? domain->prd[2] : INFINITY));
+  if (cut > box)
+    error->all(FLERR, "{}: cutoff {} of types {} {} exceeds the smallest box length {}", STYLE, cut,
+               i, j, box);
   if (cut <= 0.0) {
     if (maxrad[i] > 0.0 && maxrad[j] > 0.0) {
       cut = maxrad[i] + maxrad[j];
@@ -648,6 +654,13 @@ void PairGranwaveHookeStickslip::report_timescales()
   const double dt_damping = nu > 0.0 ? 2.0 / nu : 0.0;
   dtcrit_by_damping = dt_damping > 0.0 && (dt_spring == 0.0 || dt_damping < dt_spring);
   dtcrit_estimate = dtcrit_by_damping ? dt_damping : dt_spring;
+  // the single-contact rate is exact for that pair: past it no packing is stable
+  if (nuall[2] * dt > 2.0)
+    error->all(FLERR,
+               "{}: timestep dt = {:.6g} exceeds 2/nu = {:.6g} of a single contact (nu = "
+               "max(gamman, 3.5 gammat)(1/m_i + 1/m_j) = {:.6g} 1/time): the dashpot alone makes "
+               "velocity Verlet unstable; reduce gamman/gammat or the timestep",
+               STYLE, dt, 2.0 / nuall[2], nuall[2]);
 
   if (comm->me == 0) {
     std::string mesg = fmt::format("{}: model {}\n", STYLE,

@@ -55,20 +55,30 @@ def test_energy_guard_is_silent_on_stable_runs(tmp_path, coeffs):
 
 
 def test_a_dashpot_past_its_limit_is_named(tmp_path):
-    # gamman = 5e4 kg/s on the FCC packing: G = 4 gamman I (fabric 4 I), so
-    # nu_max = 2 x 4 gamman/m = 4.8e10 1/s and the damping limit 2/nu_max =
-    # 4.2e-11 s, far below dt = 3.3e-7 s (the springs allow 6.5e-6 s)
+    # gamman = 5e4 kg/s: a single contact damps its relative velocity at
+    # nu = gamman (1/m + 1/m) = 1.2e10 1/s, exact for that pair; velocity Verlet
+    # multiplies it by 1 - nu dt per step, so dt = 3.3e-7 s > 2/nu = 1.7e-10 s
+    # cannot be stable: an error at setup that names the dashpot, not the
+    # springs (dt = 0.05 of their limit)
     gamman = 5e4
-    script = packing(nlayers=10, gamman=gamman, outdir=tmp_path) + "run 50\n"
-    out = run_lammps(script, tmp_path, check=False)
-    limit = float(re.search(r"damping limit 2/nu_max = (\S+)", out).group(1))
-    assert limit == pytest.approx(2 / (8 * gamman / MASS), rel=1e-6)
+    line = lammps_error(packing(nlayers=10, gamman=gamman, outdir=tmp_path) + "run 50\n", tmp_path)
+    assert "the dashpot alone makes velocity Verlet unstable; reduce gamman/gammat" in line
+    limit = float(re.search(r"exceeds 2/nu = (\S+) of a single contact", line).group(1))
+    assert limit == pytest.approx(2 / (2 * gamman / MASS), rel=1e-5)
+
+
+def test_the_damping_limit_of_the_packing_warns(tmp_path):
+    # gamman = 5 kg/s: the packing's limit 2/nu_max (nu_max = 2 x 4 gamman/m,
+    # fabric 4 I) is 4.2e-7 s; dt = 1.3 of it stays below the exact
+    # single-contact limit 2 m/(2 gamman) = 8.4e-7 s: a warning, and the run goes on
+    gamman = 5.0
+    limit = 2 / (8 * gamman / MASS)
+    out = run_lammps(packing(nlayers=10, gamman=gamman, sample=3 * 1.3 * limit, outdir=tmp_path)
+                     + "run 0\n", tmp_path)
+    got = float(re.search(r"damping limit 2/nu_max = (\S+)", out).group(1))
+    assert got == pytest.approx(limit, rel=1e-6)
     assert "exceeds the damping limit 2/nu_max" in out and "reduce gamman/gammat" in out
-    # the springs are not blamed (dt = 0.05 of their limit); the run then blows up
-    # within a step or two (LAMMPS loses the atoms, or our overlap guard fires)
     assert "exceeds the critical time step estimate" not in out
-    ours = [l for l in out.splitlines() if l.startswith("ERROR") and "stickslip" in l]
-    assert all("dashpot" in l for l in ours), ours
 
 
 @pytest.mark.parametrize("coeffs,warning", [

@@ -161,3 +161,9 @@ def test_numbers_outside_the_range_of_a_double(tmp_path, coeffs, name, value):
 def test_bad_pair_cutoff(tmp_path, coeffs, message):
     line = error_of(tmp_path, coeffs)
     assert COEFF in line and message in line
+
+
+def test_a_cutoff_larger_than_the_box(tmp_path):
+    # the two-sphere box is 40 mm wide
+    line = error_of(tmp_path, "kn 1e5 cutoff 2e4")
+    assert "cutoff 20000 of types 1 1 exceeds the smallest box length 0.04" in line
