@@ -6,8 +6,10 @@ next by an effective spring) reduced to a test signal generator: n masses m
 the left wall is displaced by a step of ``amplitude`` (m) at t = 0, as the
 source layer shift of section 3.1, or follows one of the other waveforms of
 ``fix wave/source`` (:func:`source_displacement`). Exact dispersion
-omega = 2 sqrt(K/m) |sin(k l/2)| for spacing l. Used by the tests and by
-``granwave synth``.
+omega = 2 sqrt(K/m) |sin(k l/2)| for spacing l. A spring K2 to the
+next-nearest mass gives the planes of the FCC packing along x (d/2 apart,
+doc/theory.md), omega^2 = (4/m) (K sin^2(k l/2) + K2 sin^2(k l))
+(:func:`chain_omega`). Used by the tests and by ``granwave synth``.
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ import numpy as np
 
 from . import columns as gcol
 
-__all__ = ["ChainRun", "WAVEFORMS", "source_displacement", "simulate_chain", "write_run_dir"]
+__all__ = ["ChainRun", "WAVEFORMS", "source_displacement", "chain_omega", "chain_omega_max", "simulate_chain",
+           "write_run_dir"]
 
 
 @dataclass(frozen=True)
@@ -32,8 +35,9 @@ class ChainRun:
     ----------
     t : ndarray (n_samples,), sample times (s), t[0] = 0.
     displacement, velocity : ndarray (n_samples, n), per mass (m, m/s).
-    force : ndarray (n_samples, n), mean compressive spring force on each
-        mass, K (u_{i-1} - u_{i+1}) / 2 (N), positive in compression.
+    force : ndarray (n_samples, n), mean compressive force of the two planes
+        around each mass, K (u_{i-1} - u_{i+1}) / 2 (N) without K2, positive in
+        compression.
     source : ndarray (n_samples,), displacement of the driven left wall (m).
     """
 
@@ -70,29 +74,54 @@ def source_displacement(t: np.ndarray, waveform: str, amplitude: float, param: f
     raise ValueError(f"waveform must be one of {WAVEFORMS}, got {waveform!r}")
 
 
+def chain_omega(k: np.ndarray, K: float, m: float, l: float, K2: float = 0.0) -> np.ndarray:
+    """Exact branch omega(k) (1/s) of the chain: omega^2 = (4/m) (K sin^2(k l/2) + K2 sin^2(k l)).
+
+    k : wavenumbers (1/m); K, K2 : nearest and next-nearest springs (N/m);
+    m : mass (kg); l : spacing (m).
+    """
+    x = np.asarray(k, dtype=float) * l
+    return np.sqrt(4.0 / m * (K * np.sin(x / 2) ** 2 + K2 * np.sin(x) ** 2))
+
+
+def chain_omega_max(K: float, m: float, K2: float = 0.0) -> float:
+    """Largest frequency (1/s) of :func:`chain_omega`: at k l = pi for K2 <= K/4, else at
+    cos(k l) = -K/(4 K2), where omega^2 = (4/m) (K/2 + K2 + K^2/(16 K2))."""
+    if K2 <= K / 4:
+        return float(2.0 * np.sqrt(K / m))
+    return float(2.0 * np.sqrt((K / 2 + K2 + K * K / (16 * K2)) / m))
+
+
 def simulate_chain(n: int, K: float, m: float, dt: float, n_steps: int, sample_every: int = 1,
                    amplitude: float = 1e-7, progress: bool = False, waveform: str = "step",
-                   param: float = 0.0) -> ChainRun:
+                   param: float = 0.0, K2: float = 0.0) -> ChainRun:
     """Integrate the chain with velocity Verlet for n_steps steps of dt (s).
 
     The left wall follows :func:`source_displacement` (waveform, amplitude
-    in m, param), the right wall is held at 0.
+    in m, param), the right wall is held at 0. With a next-nearest spring
+    K2 > 0 (N/m) each wall is two masses thick, both left ones following
+    the source.
     """
-    if dt * np.sqrt(K / m) * 2 >= 2:
-        raise ValueError(f"dt={dt} s is above the Verlet limit 1/sqrt(K/m) = {np.sqrt(m / K)} s")
-    u = np.zeros(n + 2)  # walls at 0 and n+1
-    v = np.zeros(n + 2)
+    w_max = chain_omega_max(K, m, K2)
+    if dt * w_max >= 2:
+        raise ValueError(f"dt={dt} s is above the Verlet limit 2/omega_max = {2 / w_max} s")
+    p = 2 if K2 > 0 else 1  # wall masses at each end
+    u = np.zeros(n + 2 * p)  # walls at 0..p-1 and n+p..n+2p-1
+    v = np.zeros(n + 2 * p)
+    inner = slice(p, n + p)
 
     def wall(step: int) -> float:
         return float(source_displacement(np.array([step * dt]), waveform, amplitude, param)[0])
 
     # the step is at full height from t = 0 on (the paper's shift before the first step)
-    u[0] = amplitude if waveform == "step" else wall(0)
-    w2 = K / m
+    u[:p] = amplitude if waveform == "step" else wall(0)
+    w2, w2b = K / m, K2 / m
 
     def acc(x):
         a = np.zeros_like(x)
-        a[1:-1] = w2 * (x[:-2] - 2 * x[1:-1] + x[2:])
+        a[inner] = w2 * (x[p - 1:n + p - 1] - 2 * x[inner] + x[p + 1:n + p + 1])
+        if p == 2:
+            a[inner] += w2b * (x[:n] - 2 * x[inner] + x[4:])
         return a
 
     a = acc(u)
@@ -100,7 +129,7 @@ def simulate_chain(n: int, K: float, m: float, dt: float, n_steps: int, sample_e
     U = np.empty((n_samples, n))
     V = np.empty((n_samples, n))
     W = np.empty(n_samples)
-    U[0], V[0], W[0] = u[1:-1], v[1:-1], u[0]
+    U[0], V[0], W[0] = u[inner], v[inner], u[0]
     steps = range(1, n_steps + 1)
     if progress:
         from tqdm import tqdm
@@ -108,18 +137,24 @@ def simulate_chain(n: int, K: float, m: float, dt: float, n_steps: int, sample_e
         steps = tqdm(steps, desc="chain", unit="step", mininterval=0.5)
     j = 1
     for s in steps:
-        v[1:-1] += 0.5 * dt * a[1:-1]
-        u[1:-1] += dt * v[1:-1]
+        v[inner] += 0.5 * dt * a[inner]
+        u[inner] += dt * v[inner]
         if waveform != "step":
-            u[0] = wall(s)
+            u[:p] = wall(s)
         a = acc(u)
-        v[1:-1] += 0.5 * dt * a[1:-1]
+        v[inner] += 0.5 * dt * a[inner]
         if s % sample_every == 0:
-            U[j], V[j], W[j] = u[1:-1], v[1:-1], u[0]
+            U[j], V[j], W[j] = u[inner], v[inner], u[0]
             j += 1
     U, V, W = U[:j], V[:j], W[:j]
-    full = np.hstack([W[:, None], U, np.zeros((j, 1))])
-    force = 0.5 * K * (full[:, :-2] - full[:, 2:])
+    full = np.hstack([np.repeat(W[:, None], p, axis=1), U, np.zeros((j, p))])
+    if p == 1:
+        force = 0.5 * K * (full[:, :-2] - full[:, 2:])
+    else:
+        # force across the plane between masses i and i+1: its K spring and the two K2 springs over it
+        plane = K * (full[:, 1:-2] - full[:, 2:-1]) + K2 * (full[:, :-3] - full[:, 2:-1]) \
+            + K2 * (full[:, 1:-2] - full[:, 3:])
+        force = 0.5 * (plane[:, :-1] + plane[:, 1:])
     t = np.arange(j) * dt * sample_every
     return ChainRun(t=t, displacement=U, velocity=V, force=force, source=W)
 

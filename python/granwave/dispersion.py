@@ -34,6 +34,11 @@ __all__ = [
     "fit_sine_both_ridges",
     "ExcitedBand",
     "excited_band",
+    "RIDGE_TONE_BIAS_MAX_BINS",
+    "RIDGE_TONE_BIAS_RMS_BINS",
+    "LONG_WAVE_DISPERSION",
+    "RidgeComparison",
+    "compare_ridge",
     "dispersion_pipeline",
     "plot_map",
 ]
@@ -306,6 +311,118 @@ def excited_band(spec: Spectrum, ridge_omega: np.ndarray, threshold: float = 0.4
     while hi + 1 < spec.k.size and ok[hi + 1]:
         hi += 1
     return ExcitedBand(k_lo=float(spec.k[lo]), k_hi=float(spec.k[hi]), dominance=dom, threshold=threshold)
+
+
+#: Largest error of the column ridge (phi = 4) of one wave, in frequency bins d_omega:
+#: the centroid of sinc^4(i - delta) over the bins i is pulled towards the nearest bin,
+#: by at most 0.2757 (offset delta = 0.33 of a bin; rectangular time window).
+RIDGE_TONE_BIAS_MAX_BINS = 0.276
+
+#: The same error's rms over offsets delta spread uniformly in a bin (0.1878).
+RIDGE_TONE_BIAS_RMS_BINS = 0.188
+
+#: The long-wave part of a branch: the wavenumbers where omega(k) is within this
+#: fraction of v_long k.
+LONG_WAVE_DISPERSION = 0.05
+
+
+@dataclass(frozen=True)
+class RidgeComparison:
+    """The column ridge omega_max(k) against a theory branch at the same wavenumbers.
+
+    No fit: the ridge is compared point by point. The ridge of one wave
+    resolves its frequency to a fraction of a bin d_omega = 2 pi/t_max
+    (:data:`RIDGE_TONE_BIAS_MAX_BINS`, rms :data:`RIDGE_TONE_BIAS_RMS_BINS`);
+    columns at the band's edges, where the source spectrum falls steeply,
+    also collect the neighbouring wavenumbers' waves through the spatial
+    window and may be off by up to about a bin.
+
+    Attributes
+    ----------
+    k : ndarray (n,), wavenumbers compared (1/m); ridge, branch : ndarray
+        (n,), measured and theory frequency there (1/s); d_omega : frequency
+        bin (1/s).
+    rms_percent, max_percent : rms and largest |ridge/branch - 1| (%).
+    rms_bins, max_bins : rms and largest |ridge - branch| / d_omega.
+    expected_rms_percent, expected_max_percent : the single-wave resolution
+        in %, 100 RIDGE_TONE_BIAS_RMS_BINS d_omega sqrt(mean(1/branch^2)) and
+        100 RIDGE_TONE_BIAS_MAX_BINS d_omega / min(branch).
+    v_long : long-wave speed of the theory branch (m/s).
+    v_long_ridge : v_long sum(k ridge)/sum(k branch) over the long-wave
+        part (m/s): the ridge's slope through the origin over the slope of
+        the branch with the same least squares, so the branch's own
+        dispersion there cancels; NaN with fewer than 3 points.
+    v_long_percent : 100 (v_long_ridge/v_long - 1).
+    v_long_expected_percent : its resolution, independent per-point errors
+        of rms RIDGE_TONE_BIAS_RMS_BINS d_omega:
+        100 RIDGE_TONE_BIAS_RMS_BINS d_omega sqrt(sum k^2)/sum(k branch).
+    k_long : largest k of the long-wave part (1/m); n_long : its points.
+    """
+
+    k: np.ndarray
+    ridge: np.ndarray
+    branch: np.ndarray
+    d_omega: float
+    rms_percent: float
+    max_percent: float
+    rms_bins: float
+    max_bins: float
+    expected_rms_percent: float
+    expected_max_percent: float
+    v_long: float
+    v_long_ridge: float
+    v_long_percent: float
+    v_long_expected_percent: float
+    k_long: float
+    n_long: int
+
+
+def compare_ridge(k: np.ndarray, ridge_omega: np.ndarray, branch_omega: np.ndarray, d_omega: float,
+                  v_long: float, long_wave: float = LONG_WAVE_DISPERSION) -> RidgeComparison:
+    """Compare ridge points with a theory branch, fit-free, in any direction.
+
+    Parameters
+    ----------
+    k : ndarray (n,), wavenumbers (1/m), k > 0, ascending (e.g. ``SineFit.k``:
+        the excited band the sine fit uses); ridge_omega : ndarray (n,), the
+        column ridge there (1/s), e.g. ``SineFit.omega``; branch_omega :
+        ndarray (n,), the theory branch at k (1/s), positive.
+    d_omega : frequency bin of the spectrum (1/s).
+    v_long : long-wave speed of the theory branch (m/s).
+    long_wave : the long-wave part is the run of points from the lowest k
+        with |branch/(v_long k) - 1| <= long_wave.
+
+    Raises ValueError for mismatched shapes, no point, or a branch <= 0.
+    """
+    k = np.asarray(k, dtype=float)
+    w = np.asarray(ridge_omega, dtype=float)
+    b = np.asarray(branch_omega, dtype=float)
+    if not (k.shape == w.shape == b.shape) or k.ndim != 1:
+        raise ValueError(f"k, ridge_omega and branch_omega must be 1D of one shape, got {k.shape}, {w.shape}, {b.shape}")
+    ok = np.isfinite(w) & np.isfinite(b)
+    k, w, b = k[ok], w[ok], b[ok]
+    if k.size == 0:
+        raise ValueError("no ridge point to compare")
+    if np.any(b <= 0) or np.any(k <= 0):
+        raise ValueError("the branch and k must be positive at every compared point")
+    rel = w / b - 1.0
+    dev = (w - b) / d_omega
+    lin = np.abs(b / (v_long * k) - 1.0) <= long_wave
+    n_long = int(np.argmin(lin)) if not np.all(lin) else int(k.size)
+    kl, wl, bl = k[:n_long], w[:n_long], b[:n_long]
+    if n_long >= 3:
+        v_r = v_long * float(np.sum(kl * wl) / np.sum(kl * bl))
+        v_res = 100.0 * RIDGE_TONE_BIAS_RMS_BINS * d_omega * float(np.sqrt(np.sum(kl * kl)) / np.sum(kl * bl))
+    else:
+        v_r = v_res = float("nan")
+    return RidgeComparison(
+        k=k, ridge=w, branch=b, d_omega=float(d_omega),
+        rms_percent=100.0 * float(np.sqrt(np.mean(rel * rel))), max_percent=100.0 * float(np.max(np.abs(rel))),
+        rms_bins=float(np.sqrt(np.mean(dev * dev))), max_bins=float(np.max(np.abs(dev))),
+        expected_rms_percent=100.0 * RIDGE_TONE_BIAS_RMS_BINS * d_omega * float(np.sqrt(np.mean(1.0 / b**2))),
+        expected_max_percent=100.0 * RIDGE_TONE_BIAS_MAX_BINS * d_omega / float(np.min(b)),
+        v_long=float(v_long), v_long_ridge=v_r, v_long_percent=100.0 * (v_r / v_long - 1.0),
+        v_long_expected_percent=v_res, k_long=float(kl[-1]) if n_long else float("nan"), n_long=n_long)
 
 
 def dispersion_pipeline(u: np.ndarray, dt: float, dz: float, l0: Optional[float] = None,
