@@ -62,10 +62,20 @@ def test_contact_duration_and_restitution(lmp, radius2, gamma0):
     # Elastic: velocity Verlet is second order; after linear interpolation of
     # the overlap zero crossings the edge error is far below 2% of dt, and the
     # rebound speed is exact to O((omega dt)^2) = 2.5e-4, of which we allow 1%.
-    # Damped: LAMMPS' velocity Verlet evaluates the dashpot with the half-step
-    # velocity, a lag of dt/2 that is a first-order error: measured here
-    # dtc/tc = -0.5 eta0 dt and |dr| <= 1.3 eta0 dt; we allow eta0 dt in tc and
-    # 2 eta0 dt in r (eta0 dt = 1.2e-3 and 2.1e-3 for the two radii).
+    # Damped, two first-order terms, derived:
+    # - LAMMPS feeds the dashpot the half-step velocity v(t - dt/2) ~ v - a dt/2,
+    #   so m x'' (1 - eta0 dt) = -k x - gamma0 x': omega0^2 and eta0 both grow
+    #   by (1 + eta0 dt), hence dtc/tc = -(omega0/omega)^2 eta0 dt/2 and
+    #   d ln r = ln r eta0 dt/2;
+    # - the dashpot force jumps to gamma0 v at the contact's edges, and the step
+    #   that straddles an edge applies it for the whole step instead of the part
+    #   in contact: an impulse error <= gamma0 v dt, i.e. 2 eta0 dt of m_ij v at
+    #   the entry (v0) and at the exit (r v0).  The crossing times come from the
+    #   free flight before the entry and one curved step at the exit: O(dt^2).
+    # The duration gets twice its lag term; the restitution both terms, at their bounds.
     wdt = omega * dt
-    assert duration == pytest.approx(tc, abs=0.02 * dt + eta0 * dt * tc)
-    assert restitution == pytest.approx(r, abs=2 * eta0 * dt + 0.01 * wdt**2)
+    lag = (KN / mij) / omega**2 * eta0 * dt / 2
+    assert duration == pytest.approx(tc * (1 - lag), abs=0.02 * dt + lag * tc)
+    edges = 2 * eta0 * dt * (1 + r)
+    assert restitution == pytest.approx(r, abs=edges + r * abs(math.log(r)) * eta0 * dt / 2
+                                        + 0.01 * wdt**2)
