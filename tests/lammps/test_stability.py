@@ -122,8 +122,9 @@ def kinetic_energy(out):
 
 
 def unstable_error(out):
+    """The first ERROR line of the pair style, or None."""
     lines = [l for l in out.splitlines() if "ERROR" in l]
-    return next((l for l in lines if re.search(r"unstable|critical time step", l, re.I)), None)
+    return next((l for l in lines if "gran/hooke/stickslip" in l), None)
 
 
 def test_block_is_the_expected_lattice(tmp_path):
@@ -158,7 +159,7 @@ def test_unstable_just_above_dt_crit(tmp_path, case):
     guard = unstable_error(out)
     if guard is not None:
         # the plugin's guard: names the cause and the critical time step estimate
-        assert re.search(r"critical time step", guard, re.I), guard
+        assert "went unstable" in guard and "critical time step estimate" in guard, guard
         return
     assert "ERROR" not in out, out[-2000:]
     steps, e = kinetic_energy(out)
@@ -176,5 +177,6 @@ def test_guard_names_the_cause_and_dt_crit(tmp_path):
     assert guard is not None, out[-2000:]
     assert "went unstable" in guard and "critical time step estimate" in guard, guard
     m = re.search(r"critical time step estimate 2/omega_max = ([0-9.eE+-]+)", guard)
-    assert m and float(m.group(1)) == pytest.approx(dt_crit(KN, 0.0, MASS), rel=2e-3), guard
+    # exact for the frictionless lattice (pair style doc), printed to 6 digits: 5e-6
+    assert m and float(m.group(1)) == pytest.approx(dt_crit(KN, 0.0, MASS), rel=5e-6), guard
     assert "1.1 x" in guard, guard
