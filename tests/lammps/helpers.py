@@ -204,3 +204,52 @@ def assert_within_round_off(base, other, shuffled, label, floor=0.0):
     assert reference < 1e-8 * scale, f"{label}: the shuffled run differs by more than round-off"
     diff = np.abs(other - base).max()
     assert diff <= 10 * max(reference, floor * scale), f"{label}: {diff:.3g} vs round-off scale {reference:.3g}"
+
+
+@dataclass
+class PaperOrderContact:
+    """One contact stepped in the order the paper lists eqs. 2-8, read
+    literally (section 2.1): rotate the spring xi' of the last step into the
+    tangential plane (eq. 2); the test force f_o = -kt xi - gammat v_t (eq. 5);
+    static while |f_o| <= mus f_n, then f_t = f_o and the spring is
+    incremented for the next step, xi' = xi + v_t dt (eq. 6); sliding while
+    |f_o| > mud f_n, then f_t = mud f_n t, t = f_o/|f_o| (eq. 8), and
+    xi' = -(mud f_n t + gammat v_t)/kt (eq. 7); a sliding contact whose test
+    force drops to |f_o| <= mud f_n is static again.
+
+    Two choices of pair_style gran/hooke/stickslip differ from this reading
+    (doc/pair_gran_hooke_stickslip.rst, "Time stepping"): it adds the eq. 6
+    increment of the step before eq. 5, so its spring force is kt v_t dt
+    ahead in a sticking contact; and a sliding contact that is driven on
+    therefore stays sliding, where here the test force after eq. 7 equals
+    mud f_n exactly, a tie that this reading resolves as static."""
+
+    kt: float
+    gammat: float
+    mus: float
+    mud: float
+    dt: float
+    spring: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    sliding: bool = False
+
+    def step(self, n, vt, fn, update=True):
+        n = np.asarray(n, float)
+        vt = np.asarray(vt, float)
+        xi = self.spring
+        length = _norm(xi)
+        if length > 0.0:
+            star = xi - n * np.dot(n, xi)                     # eq. 2
+            xi = star * (length / _norm(star)) if _norm(star) > 0 else np.zeros(3)
+        f_o = -self.kt * xi - self.gammat * vt                # eq. 5
+        size = _norm(f_o)
+        fs, fd = self.mus * fn, self.mud * fn
+        sliding = size > fd if self.sliding else size > fs    # the selection rules
+        if not sliding:
+            force, nxt = f_o, xi + vt * self.dt               # case (1), eq. 6
+        else:
+            t = f_o / size
+            force = fd * t                                    # eq. 8
+            nxt = -(fd * t + self.gammat * vt) / self.kt if self.kt > 0 else np.zeros(3)  # eq. 7
+        if update:
+            self.spring, self.sliding = nxt, sliding
+        return force, sliding

@@ -179,3 +179,41 @@ def test_stick_slip_hysteresis(lmp, tmp_path, gammat):
                                        rtol=1e-8)
             # it then crosses zero and reaches the opposite static limit before sliding
             assert np.max(-sign * ft[seg][:k0]) > fs - KT * SPEED * DT
+
+
+@pytest.mark.parametrize("gammat", [0.0, 0.05])
+def test_differs_from_the_papers_order_by_the_documented_terms_only(lmp, tmp_path, gammat):
+    """Against a reference written from the paper's order of eqs. 5-8 (helpers.
+    PaperOrderContact): in a sticking contact our force leads by exactly the
+    step's increment, -kt v_t dt (first order: it halves with dt); in steady
+    sliding ours stays at mud f_n, while the literal order re-sticks at the
+    tie |f_o| = mud f_n and climbs back towards mus f_n (a stick-slip sawtooth
+    that is an artefact of the order, not of the law)."""
+    from helpers import PaperOrderContact
+    step, f1, _, sliding, _ = drive(lmp, gammat, tmp_path)
+    fn, ft = -f1[:, 2], f1[:, 0]
+    paper = PaperOrderContact(kt=KT, gammat=gammat, mus=MUS, mud=MUD, dt=DT)
+    n = np.array([0.0, 0.0, -1.0])
+    out = [paper.step(n, surface_velocity(s), fn[k], update=(s > 0)) for k, s in enumerate(step)]
+    p_ft = np.array([f[0] for f, _ in out])
+    p_sliding = np.array([sl for _, sl in out])
+
+    # the loading from rest: both static until ours slides; the difference is the
+    # increment, kt V dt = 1.74e-4 N, to the round-off of the summed spring (1e-12 N)
+    first = int(np.argmax(sliding))
+    assert not p_sliding[:first].any()
+    lead = ft[1:first] - p_ft[1:first]
+    np.testing.assert_allclose(lead, -KT * SPEED * DT, rtol=0, atol=1e-12)
+    assert ft[0] == p_ft[0]    # the setup (step 0) adds no increment in either
+    # the literal order reaches mus f_n one increment later
+    assert int(np.argmax(p_sliding)) == first + 1
+
+    # steady sliding in the first segment (up to step 1000): ours never re-sticks;
+    # the literal order does, at the tie, and its force never leaves [mud, mus] f_n
+    fs, fd = MUS * LOAD, MUD * LOAD
+    seg = slice(first + 1, SEGMENTS[0][1] + 1)
+    assert sliding[seg].all()
+    restick = ~p_sliding[seg]
+    assert restick.any()
+    mag = np.abs(p_ft[seg])
+    assert np.all(mag >= fd * (1 - 1e-12)) and np.all(mag <= fs * (1 + 1e-12))
