@@ -240,6 +240,19 @@ class Theory:
     lattice_branches: np.ndarray   # (n_k, n_branch) branches for the map
     branch_labels: Tuple[str, ...]
     v_group_max: float = float("nan")  # largest |d omega/dk| of the branches on k_axis (m/s)
+    sine_deviation: float = 0.0  # max |omega(k)/(omega0 sin(k l0/2)) - 1| of the acoustic branch on k_axis
+
+    @property
+    def is_sine(self) -> bool:
+        """True when the acoustic branch is omega0 sin(k l0/2) (a nearest-layer chain),
+        so that the sine fit's omega0 estimates the zone-edge frequency omega0."""
+        return self.sine_deviation <= SINE_BRANCH_RTOL
+
+
+#: The acoustic branch counts as a sine when it is omega0 sin(k l0/2) to this relative
+#: accuracy: exact for a nearest-layer chain up to the eigensolver's round-off (~1e-15),
+#: while next-nearest-layer springs or rotations make it differ by percents.
+SINE_BRANCH_RTOL = 1e-6
 
 
 def _geometry(meta: Mapping[str, object]):
@@ -257,7 +270,13 @@ def _geometry(meta: Mapping[str, object]):
 
 def _pick_branch(direction: np.ndarray, k_axis: np.ndarray, kn: float, kt: float, m: float, a: float,
                  pol: int, d: float) -> np.ndarray:
-    """Branch whose eigenvector has the largest u_pol component, per k, shape (n_k,)."""
+    """Branch whose eigenvector has the largest u_pol component, per k, shape (n_k,).
+
+    Along an axis the mirrors normal to the other two axes separate u_pol of
+    a P wave from the rotations and the other translations, so its branch
+    is pure u_pol and the pick is unambiguous where branches cross (along x
+    with friction the P branch crosses rotational ones near 0.6 pi/l0).
+    """
     br = lattice.branches_along(direction, k_axis, kn, kt, m, a, d=d)
     pick = np.argmax(np.abs(br.modes[:, pol, :]), axis=1)
     return br.omega[np.arange(k_axis.size), pick]
@@ -335,6 +354,8 @@ def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
         br = _pick_branch(e, k_axis, kn, kt, m, a, pol, d)[:, None]
         labels = (f"lattice {mode}",)
     omega0 = float(br[-1, 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sine_dev = float(np.max(np.abs(br[1:, 0] / (omega0 * np.sin(k_axis[1:] * l0 / 2)) - 1.0))) if n_k > 1 else 0.0
     k_small = 1e-4 * np.pi / l0
     v_long = float(acoustic_branch(meta, np.array([k_small]))[0] / k_small)
     # fastest signal: the largest group velocity on the axis (chord slopes) or the long-wave speed
@@ -343,7 +364,7 @@ def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
     return Theory(mode=mode, rho=rho, v_continuum=float(np.sqrt(G[pol, pol])),
                   v_continuum_sym=float(np.sqrt(Gs[pol, pol])), omega0=omega0,
                   v_omega=omega0 * l0 / 2, v_long=v_long, k_axis=k_axis, lattice_branches=br,
-                  branch_labels=labels, v_group_max=v_gmax)
+                  branch_labels=labels, v_group_max=v_gmax, sine_deviation=sine_dev)
 
 
 @dataclass(frozen=True)
@@ -383,6 +404,7 @@ class RunAnalysis:
     missing: Tuple[Tuple[str, str], ...] = ()
     field_kind: str = "velocity"
     k_range_given: bool = False
+    ridge_check: Optional[disp.RidgeComparison] = None
 
     @property
     def layers(self) -> np.ndarray:
@@ -661,6 +683,15 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
             fit_p = disp.fit_sine_both_ridges(spec_p, disp.ridge(spec_p), l0, k_range)
         except ValueError as exc:
             missing.append(("sine fit of the dispersion relation", str(exc)))
+    ridge_check = None
+    if fit is not None:
+        # the sine fit's ridge points against the exact branch at the same k: no fit, so
+        # valid also where the branch is not a sine (along x or y, or with rotations)
+        try:
+            ridge_check = disp.compare_ridge(fit.k, fit.omega, acoustic_branch(run.meta, fit.k), spec.d_omega,
+                                             th.v_long)
+        except ValueError as exc:
+            missing.append(("ridge vs lattice branch", str(exc)))
 
     wl = []
     if track is not None and prof is not None:
@@ -689,7 +720,7 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
     return RunAnalysis(theory=th, t_end=t_end, track=track, profile=prof, linear=lin, spectrum=spec,
                        ridge=om, band=band, fit=fit, fit_paper=fit_p, t_window=float(t_window), pulse=pulse,
                        wavelengths=wl, missing=tuple(missing), field_kind=field_kind,
-                       k_range_given=band is None and k_range is not None)
+                       k_range_given=band is None and k_range is not None, ridge_check=ridge_check)
 
 
 def _same_as_paper(meta: Mapping[str, object]) -> bool:
@@ -739,6 +770,28 @@ def _reason(res: RunAnalysis, prefixes: Sequence[str]) -> Optional[str]:
 
 _TRACKING_MISSING = ("peak tracking",)
 _FIT_MISSING = ("dispersion relation", "sine fit")
+_RIDGE_MISSING = ("dispersion relation", "sine fit", "ridge vs lattice")
+
+
+def sine_theory_reason(th: Theory) -> Optional[str]:
+    """Why the sine-fit rows have no theory value (None when the branch is a sine).
+
+    The sine fit omega0 sin(k l0/2) over the excited band measures the
+    zone-edge frequency only if the branch is a sine. Along x or y the
+    layers (d/2 apart) are also coupled to the next-nearest layer by the
+    in-plane contacts: a P wave has omega^2 = (4/m) ((kn + 3 kt) sin^2(k l0/2)
+    + kn sin^2(k l0)) (doc/theory.md), whose long-wave slope is 1.61 times
+    that of the zone-edge sine for kt = kn/2, so the fit over a band below
+    the zone edge returns an omega0 up to 61 % above omega(pi/l0), while
+    the ridge lies on the branch. With
+    rotations (S waves with kt > 0) the branch bends away from the sine
+    too (section 3.5). The ridge-vs-lattice comparison is the test there.
+    """
+    if th.is_sine:
+        return None
+    return (f"the lattice {th.mode} branch is not omega0 sin(k l0/2) (up to {100 * th.sine_deviation:.3g} % "
+            "from it): the fitted omega0 is a parameter of the sine, not the zone-edge frequency; "
+            "see ridge vs lattice")
 
 
 def report_quantities(run: RunData, res: RunAnalysis) -> List[Dict[str, object]]:
@@ -746,8 +799,10 @@ def report_quantities(run: RunData, res: RunAnalysis) -> List[Dict[str, object]]
 
     Each row: ``name`` (stable key), ``label`` (the table's text), ``unit``,
     ``measured``, ``theory``, ``paper`` (numbers in ``unit`` or None),
-    ``measured_vs_theory_percent``, ``measured_vs_paper_percent`` (100 (measured/reference - 1), or None) and
-    ``reason`` (why ``measured`` is None, else None).
+    ``measured_vs_theory_percent``, ``measured_vs_paper_percent`` (100 (measured/reference - 1), or None),
+    ``reason`` (why ``measured`` is None, else None) and ``theory_reason``
+    (why ``theory`` is None, else None: the sine-fit rows when the lattice
+    branch is not a sine, :func:`sine_theory_reason`).
     """
     th = res.theory
     paper = _paper_numbers(run, th)
@@ -759,19 +814,32 @@ def report_quantities(run: RunData, res: RunAnalysis) -> List[Dict[str, object]]
     if res.pulse is not None:
         specs.append(("V1_vs_group_velocity", f"V{mode.lower()}1 vs group velocity at the dominant frequency "
                       f"{res.pulse.omega:.6g} 1/s (m/s)", "m/s", v1, res.pulse.v_group, None, _TRACKING_MISSING))
+    no_sine = sine_theory_reason(th)
+    w0_th, vw_th = (th.omega0, th.v_omega) if no_sine is None else (None, None)
     for spacing, fit in (("fft", res.fit), ("paper", res.fit_paper)):
         specs.append((f"omega0_{spacing}", f"omega0 {mode} sine fit, spacing {spacing} (1/s)", "1/s",
-                      fit.omega0 if fit is not None else None, th.omega0, pick("omega0"), _FIT_MISSING))
+                      fit.omega0 if fit is not None else None, w0_th, pick("omega0"), _FIT_MISSING, no_sine))
     for spacing, fit in (("fft", res.fit), ("paper", res.fit_paper)):
         specs.append((f"V_omega_{spacing}", f"V_omega {mode} = omega0 l0/2, spacing {spacing} (m/s)", "m/s",
-                      fit.velocity if fit is not None else None, th.v_omega, pick("V_omega"), _FIT_MISSING))
+                      fit.velocity if fit is not None else None, vw_th, pick("V_omega"), _FIT_MISSING, no_sine))
+    rc = res.ridge_check
+    long_part = (f"k <= {rc.k_long * float(run.meta['l0']) / np.pi:.3f} pi/l0, {rc.n_long} points"
+                 if rc is not None and rc.n_long else "long-wave part")
+    specs.append(("V_long_ridge", f"V long-wave slope of the ridge ({long_part}) vs long-wave speed (m/s)", "m/s",
+                  rc.v_long_ridge if rc is not None else None, th.v_long, None, _RIDGE_MISSING, None))
     rows = []
-    for name, label, unit, meas, thv, pap, why in specs:
+    for name, label, unit, meas, thv, pap, why, *th_why in specs:
         meas = _finite(meas)
+        if meas is None and name == "V_long_ridge" and rc is not None:
+            why_text = (f"{rc.n_long} point(s) of the band within {100 * disp.LONG_WAVE_DISPERSION:g} % of "
+                        "v_long k (3 needed)")
+        else:
+            why_text = _reason(res, why) or "no value"
         rows.append({"name": name, "label": label, "unit": unit, "measured": meas, "theory": _finite(thv),
                      "paper": _finite(pap), "measured_vs_theory_percent": _percent(meas, thv),
                      "measured_vs_paper_percent": _percent(meas, pap),
-                     "reason": None if meas is not None else (_reason(res, why) or "no value")})
+                     "reason": None if meas is not None else why_text,
+                     "theory_reason": th_why[0] if th_why and thv is None else None})
     return rows
 
 
@@ -931,7 +999,48 @@ def report_data(run: RunData, res: RunAnalysis) -> Dict[str, object]:
         data["pulse"] = {"layer": int(p.layer), "omega": _q(p.omega, "1/s"), "omega_over_omega0": p.omega / th.omega0,
                          "k": _q(p.k, "1/m"), "v_group": _q(p.v_group, "m/s")}
     data["front_speed"] = _front_data(run, res)
+    data["ridge_vs_lattice"] = _ridge_data(run, res)
     return data
+
+
+def _ridge_data(run: RunData, res: RunAnalysis) -> Optional[Dict[str, object]]:
+    """The ridge_vs_lattice entry of report.json: null without a spectrum."""
+    if res.spectrum is None:
+        return None
+    rc = res.ridge_check
+    l0 = float(run.meta["l0"])
+    out: Dict[str, object] = {"branch": res.theory.branch_labels[0], "reason": None}
+    if rc is None:
+        out["reason"] = _reason(res, _RIDGE_MISSING) or "no value"
+        return out
+    out.update({
+        "k_lo": _q(float(rc.k[0]), "1/m"), "k_hi": _q(float(rc.k[-1]), "1/m"),
+        "k_lo_over_zone": float(rc.k[0]) * l0 / np.pi, "k_hi_over_zone": float(rc.k[-1]) * l0 / np.pi,
+        "n_k": int(rc.k.size), "d_omega": _q(rc.d_omega, "1/s"),
+        "rms": _q(rc.rms_percent, "%"), "max": _q(rc.max_percent, "%"),
+        "rms_bins": _q(rc.rms_bins, "d_omega"), "max_bins": _q(rc.max_bins, "d_omega"),
+        "expected_rms": _q(rc.expected_rms_percent, "%"), "expected_max": _q(rc.expected_max_percent, "%"),
+        "expected_rms_bins": _q(disp.RIDGE_TONE_BIAS_RMS_BINS, "d_omega"),
+        "expected_max_bins": _q(disp.RIDGE_TONE_BIAS_MAX_BINS, "d_omega"),
+        "v_long_ridge": _q(rc.v_long_ridge, "m/s"), "v_long": _q(rc.v_long, "m/s"),
+        "v_long_error": _q(rc.v_long_percent, "%"), "v_long_expected": _q(rc.v_long_expected_percent, "%"),
+        "k_long": _q(rc.k_long, "1/m"), "n_long": int(rc.n_long),
+    })
+    return out
+
+
+def _ridge_text(rv: Mapping[str, object]) -> str:
+    if rv["reason"] is not None:
+        return f"Ridge vs {rv['branch']} branch: not measured, {rv['reason']}."
+    return (f"Ridge vs {rv['branch']} branch (no fit, each ridge point of the sine fit's band "
+            f"{rv['k_lo_over_zone']:.3f} .. {rv['k_hi_over_zone']:.3f} pi/l0 against the exact branch at its k): "
+            f"rms {_v(rv['rms']):.3g} %, max {_v(rv['max']):.3g} % ({_v(rv['rms_bins']):.3g} and "
+            f"{_v(rv['max_bins']):.3g} d_omega, d_omega = {_v(rv['d_omega']):.6g} 1/s); the ridge of one wave "
+            f"resolves {_v(rv['expected_rms_bins']):g} d_omega rms, at most {_v(rv['expected_max_bins']):g} "
+            f"d_omega (here rms {_v(rv['expected_rms']):.3g} %, max {_v(rv['expected_max']):.3g} %), band edges "
+            f"up to about one d_omega. Long-wave slope of the ridge over {rv['n_long']} points: "
+            f"{_fmt(_v(rv['v_long_ridge']), 6)} m/s, {_fmt_pct(_v(rv['v_long_error']))} vs "
+            f"{_v(rv['v_long']):.6g} m/s (resolution {_fmt(_v(rv['v_long_expected']), 2)} %).")
 
 
 def _v(q: Mapping[str, object]) -> Optional[float]:
@@ -995,9 +1104,11 @@ def report_markdown(data: Mapping[str, object]) -> str:
         lines.append(f"Paper (sections 3.3, 3.4): V{mode.lower()}z = {_v(data['paper']['V_theory'])} m/s from eq. 10.")
     else:
         lines.append("Paper column: n/a, the run's parameters or direction differ from the paper's (a, k, m, kt, z).")
-    if r["direction"] != "z":
-        lines.append("Along x or y the layer chain has next-nearest-layer coupling: the sine fit is an "
-                     "approximation there; compare omega0 with the lattice branch.")
+    no_sine = next((q["theory_reason"] for q in data["quantities"] if q.get("theory_reason")), None)
+    if no_sine is not None:
+        lines.append(f"Sine-fit rows without theory: {no_sine}.")
+    if data.get("ridge_vs_lattice") is not None:
+        lines.append(_ridge_text(data["ridge_vs_lattice"]))
     sig = data["signals"]
     if sig is not None:
         lines += ["", f"Signals of figure 2 (stress of the polarisation; arrival at "
