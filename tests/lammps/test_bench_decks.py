@@ -47,11 +47,12 @@ def test_bench_deck_gives_all_styles_the_same_physics(tmp_path, model):
         assert value == pytest.approx(ke["stickslip"], rel=1e-9), style
 
 
-def test_accuracy_deck_runs_with_stock_style(tmp_path):
-    # 5 samples of 3 steps with gran/hooke/history: the sweep's layer file and thermo
-    out = run_deck(ACCURACY, tmp_path, "accuracy", style="hooke_history", nsamples=5,
+@pytest.mark.parametrize("style", ["stickslip", "hooke_history"])
+def test_accuracy_deck_runs(tmp_path, style):
+    # 5 samples of 3 steps: the sweep's layer file and thermo, for ours and a stock style
+    out = run_deck(ACCURACY, tmp_path, style, style=style, nsamples=5,
                    steps_per_sample=3, kt=2e4, mus=0.5)
     assert "Loop time" in out
-    rows = [l for l in (tmp_path / "accuracy" / "layers.dat").read_text().splitlines()
+    rows = [l for l in (tmp_path / style / "layers.dat").read_text().splitlines()
             if l and not l.startswith("#") and len(l.split()) == 2]
     assert len(rows) == 6    # samples 0..5, one header line "step nlayers" each

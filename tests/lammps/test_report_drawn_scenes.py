@@ -3,11 +3,14 @@
 Scenes drawn with a fixed seed: radius, density, kn, friction (kt/k, mu),
 cross-section, source waveform, P or S, along z or x; each run long enough
 (1.6 crossing times) for the pulse to reflect at the held far end.  The
-report must exit 0 and, along z, its dispersion fit must match the exact
-lattice: omega0 of the sine fit within 0.5 % of the lattice zone-edge
-frequency (the fit's resolution on 200 layers: the paper's own fits differ
-from theory by 0.04 %).  Along x the layers couple to next-nearest layers,
-the branch is no sine and the report says so (checked).  S waves are drawn frictionless: with tangential springs the S
+report must exit 0; in every direction the measured dispersion ridge must
+follow the exact lattice branch within its frequency resolution and give
+the long-wave speed within 3 of its resolution (report.json
+ridge_vs_lattice); along z, where the branch is a sine, omega0 of the sine
+fit must be within 0.5 % of the lattice zone-edge frequency (the fit's
+resolution on 200 layers: the paper's own fits differ from theory by
+0.04 %).  Along x the layers couple to next-nearest layers and the branch
+is no sine (doc/theory.md).  S waves are drawn frictionless: with tangential springs the S
 branch is not a sine (section 3.5), so a sine fit has no lattice value.
 
 Two scenes run by default; `-m slow` runs twelve more (all four waveforms,
@@ -69,16 +72,24 @@ def run_and_report(tmp_path, seed):
                           capture_output=True, text=True)
     assert proc.returncode == 0, f"report failed for {variables}:\n{proc.stderr[-2000:]}"
     data = json.loads((tmp_path / "report" / "report.json").read_text())
-    rows = {q["name"]: q for q in data["quantities"]}
-    return variables, rows, (tmp_path / "report" / "report.md").read_text()
+    return variables, data
 
 
-def check(variables, rows, report_md):
+def check(variables, data):
+    # fit-free, any direction: the measured ridge against the exact lattice branch
+    # at the same k.  A ridge is pulled towards the nearest frequency bin d_omega by
+    # 0.188 bins rms (0.276 at most); band-edge columns, where the source spectrum
+    # falls off, stay within one bin: rms <= sqrt(0.188^2 + 2/20) = 0.36 -> 0.4, max 1.
+    # The long-wave speed from the low-k ridge within 3 of its resolution
+    # (0.188 d_omega over the fitted k omega sums, report.json v_long_expected).
+    ridge = data["ridge_vs_lattice"]
+    assert ridge["reason"] is None, f"{ridge['reason']} ({variables})"
+    assert ridge["rms_bins"]["value"] <= 0.4, f"ridge {ridge['rms_bins']} rms ({variables})"
+    assert ridge["max_bins"]["value"] <= 1.0, f"ridge {ridge['max_bins']} max ({variables})"
+    assert abs(ridge["v_long_error"]["value"]) <= 3 * ridge["v_long_expected"]["value"], variables
     if variables["direction"] == "x":
-        # along x the layers couple to next-nearest layers: the branch is not a
-        # sine, and the report says its sine-fit rows are no test (doc/python.md)
-        assert "next-nearest-layer coupling" in report_md
-        return
+        return    # along x the branch is not a sine: no sine-fit omega0 to compare
+    rows = {q["name"]: q for q in data["quantities"]}
     fit = rows["omega0_fft"]
     assert fit["measured"] is not None, f"no sine fit: {fit.get('reason')} ({variables})"
     err = fit["measured"] / fit["theory"] - 1
