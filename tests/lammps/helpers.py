@@ -1,7 +1,7 @@
 """Helpers for the LAMMPS-level tests of pair_style gran/hooke/stickslip.
 
 - read_dump(): LAMMPS text dumps (custom or local) as numpy arrays per snapshot.
-- ReferenceContact: an independent Python version of the tangential law of
+- ReferenceContact and PaperOrderContact: Python versions of the tangential law of
   Mouraille & Luding 2006, eqs. 2-8 (written from the paper, not from
   src/contact_law.h), stepped over the same kinematics as a LAMMPS run.
 - thermo(): the thermo table of the last run in a LAMMPS log text.
@@ -62,7 +62,30 @@ def _norm(v):
 
 
 @dataclass
-class ReferenceContact:
+class _Contact:
+    """Coefficients and stored history (spring, stick/slip state) of one
+    contact of the Python references below."""
+
+    kt: float
+    gammat: float
+    mus: float
+    mud: float
+    dt: float
+    spring: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    sliding: bool = False
+
+    def rotated_spring(self, n):
+        """Eq. 2: the stored spring in the plane normal to n, its length kept."""
+        xi = self.spring
+        length = _norm(xi)
+        if length > 0.0:
+            star = xi - n * np.dot(n, xi)
+            xi = star * (length / _norm(star)) if _norm(star) > 0 else np.zeros(3)
+        return xi
+
+
+@dataclass
+class ReferenceContact(_Contact):
     """One contact stepped with the paper's tangential law (eqs. 2-8).
 
     The force and the spring refer to particle i of the pair (n from j to i).
@@ -82,13 +105,6 @@ class ReferenceContact:
     not one step late) and it settles the tie eq. 7 leaves after a sliding step.
     """
 
-    kt: float
-    gammat: float
-    mus: float
-    mud: float
-    dt: float
-    spring: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    sliding: bool = False
     margin: float = math.inf    # closest relative approach of |f_o| to its limit
 
     def step(self, n, vt, fn, update=True):
@@ -98,11 +114,7 @@ class ReferenceContact:
         left alone."""
         n = np.asarray(n, float)
         vt = np.asarray(vt, float)
-        xi = self.spring
-        length = _norm(xi)
-        if length > 0.0:
-            star = xi - n * np.dot(n, xi)                     # eq. 2
-            xi = star * (length / _norm(star)) if _norm(star) > 0 else np.zeros(3)
+        xi = self.rotated_spring(n)                           # eq. 2
         if update:
             xi = xi + vt * self.dt                            # eq. 6, the step ending at t
         f_o = -self.kt * xi - self.gammat * vt                # eq. 5
@@ -207,7 +219,7 @@ def assert_within_round_off(base, other, shuffled, label, floor=0.0):
 
 
 @dataclass
-class PaperOrderContact:
+class PaperOrderContact(_Contact):
     """One contact stepped in the order the paper lists eqs. 2-8, read
     literally (section 2.1): rotate the spring xi' of the last step into the
     tangential plane (eq. 2); the test force f_o = -kt xi - gammat v_t (eq. 5);
@@ -224,22 +236,10 @@ class PaperOrderContact:
     therefore stays sliding, where here the test force after eq. 7 equals
     mud f_n exactly, a tie that this reading resolves as static."""
 
-    kt: float
-    gammat: float
-    mus: float
-    mud: float
-    dt: float
-    spring: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    sliding: bool = False
-
     def step(self, n, vt, fn, update=True):
         n = np.asarray(n, float)
         vt = np.asarray(vt, float)
-        xi = self.spring
-        length = _norm(xi)
-        if length > 0.0:
-            star = xi - n * np.dot(n, xi)                     # eq. 2
-            xi = star * (length / _norm(star)) if _norm(star) > 0 else np.zeros(3)
+        xi = self.rotated_spring(n)                           # eq. 2
         f_o = -self.kt * xi - self.gammat * vt                # eq. 5
         size = _norm(f_o)
         fs, fd = self.mus * fn, self.mud * fn
