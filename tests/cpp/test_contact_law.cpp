@@ -134,6 +134,38 @@ TEST(TangentialForce, StickSlipHysteresis)
   EXPECT_FALSE(at(0.9, false).next.sliding);           // static again: limit mus fn
 }
 
+TEST(TangentialForce, TiltedSpringRotatedThenIncremented)
+{
+  // A stored spring (3, 0, 4) um under a normal that is now z: eq. 2 keeps its
+  // length 5 um along the projection x; eq. 6 then adds v_t dt along y; the
+  // force is eq. 5 of that spring (static: far below mus fn).
+  const ContactParams p = params(2e4, 0.01, 0.5, 0.3);
+  const Vec3 n = {0.0, 0.0, 1.0};
+  const Vec3 rotated = rotate_spring({3e-6, 0.0, 4e-6}, n);
+  EXPECT_NEAR(rotated.x, 5e-6, kEps * 5e-6);
+  EXPECT_EQ(rotated.y, 0.0);
+  EXPECT_EQ(rotated.z, 0.0);
+  const Vec3 vt = {0.0, 1e-3, 0.0};
+  const double dt = 1e-7;
+  const TangentialResult r = tangential_force_half_step(p, {rotated, 0.0}, vt, 10.0, dt);
+  EXPECT_FALSE(r.next.sliding);
+  EXPECT_NEAR(r.force.x, -2e4 * 5e-6, kEps * 0.1);
+  EXPECT_NEAR(r.force.y, -2e4 * 1e-10 - 0.01 * 1e-3, kEps * 1e-5);
+  EXPECT_EQ(r.force.z, 0.0);
+  EXPECT_NEAR(r.next.spring.y, 1e-10, kEps * 1e-10);
+}
+
+TEST(TangentialForce, StaticAtExactlyTheStaticLimit)
+{
+  // |f_o| = mus fn exactly: kt 1e4 N/m x 1e-4 m rounds to 1 N (asserted), and
+  // mus fn = 0.5 x 2 N = 1 N; case (1) holds with equality: static
+  const ContactParams p = params(1e4, 0.0, 0.5, 0.25);
+  const TangentialResult r = tangential_force(p, {{-1e-4, 0.0, 0.0}, 0.0}, {0, 0, 0}, 2.0);
+  ASSERT_EQ(1e4 * 1e-4, 1.0);
+  EXPECT_FALSE(r.next.sliding);
+  EXPECT_EQ(r.force.x, 1.0);
+}
+
 TEST(TangentialForce, CornerCasesStayFinite)
 {
   const double nan_check_dt = 4e-7;
