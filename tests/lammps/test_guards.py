@@ -133,3 +133,28 @@ run 0
     # the deck's own two-plane source: static (round-off forces), no warning
     out = run_lammps(base + "run 0\n", tmp_path / "two")
     assert "not static before the source starts" not in out
+
+
+def test_work_booked_for_the_dashpots_of_a_step_shift(tmp_path):
+    # In the jump step of a step source the source contacts' dashpots push back
+    # with gamma0 (A/dt) (n.p)^2 each; 16 source particles x 4 contacts to the
+    # next layer, (n.p)^2 = 1/2: F_d = 32 gamma0 A/dt.  The trapezoid
+    # -(f_before + f_after) du/2 books half of F_d A (exact for springs, half for
+    # a force that jumps with the velocity): W(gamma0) - W(0) = 16 gamma0 A^2/dt
+    # after the first step (with (n.p)^2 at the shifted positions: 1/2 - 1.4e-4),
+    # to round-off: the springs are the same in both runs.
+    work = {}
+    for gamman in (0.0, 0.1):
+        out = run_lammps(packing(nlayers=10, gamman=gamman, outdir=tmp_path)
+                         + "thermo 1\nthermo_style custom step f_source\nthermo_modify format float %.17g\n"
+                           "run 1\n", tmp_path / str(gamman))
+        rows = [l.split() for l in out.splitlines() if re.match(r"^\s+1\s+\S+\s*$", l)]
+        work[gamman] = float(rows[-1][1])
+    amplitude = 1e-4 * 2 * 1e-3    # Delta/d = 1e-4 (fcc_packing.lmp default)
+    dt = 1e-6 / 3
+    # n at the step's force evaluation, after the shift: (dc/2, dc/2, l0 - A)/r
+    dc = 2e-3 * (1 - 1e-3)
+    l0 = dc / math.sqrt(2)
+    np2 = (l0 - amplitude) ** 2 / ((l0 - amplitude) ** 2 + dc**2 / 2)
+    booked = 0.5 * (64 * 0.1 * amplitude / dt * np2) * amplitude
+    assert work[0.1] - work[0.0] == pytest.approx(booked, rel=1e-9)
