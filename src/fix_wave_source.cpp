@@ -93,9 +93,11 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
       if (iarg + 2 > narg) error->all(FLERR, "{}: keyword guard needs 'no' or N [tolerance]", STYLE);
       if (strcmp(arg[iarg + 1], "no") == 0) {
         guard_every = 0;
+        guard_explicit = 1;
         iarg += 2;
         continue;
       }
+      guard_explicit = 1;
       if (!granwave_args::parse_int(arg[iarg + 1], guard_every) || guard_every <= 0)
         error->all(FLERR, "{}: guard interval must be a number of steps > 0 (or 'no'), got '{}'",
                    STYLE, arg[iarg + 1]);
@@ -170,6 +172,28 @@ int FixGranwaveWaveSource::setmask()
 void FixGranwaveWaveSource::init()
 {
   if (group->count(igroup) == 0) error->all(FLERR, "{}: group {} is empty", STYLE, group->names[igroup]);
+
+  // the energy balance counts this source's work only: other fixes that put
+  // energy in (or take it out as potential energy compute pe does not see)
+  // would trip it, so the default guard steps aside for them
+  if (guard_every > 0 && !guard_explicit) {
+    static const char *sources[] = {"^gravity", "^langevin", "^addforce", "^aveforce", "^wave/source",
+                                    "^pour", "^deposit", "^move", "^efield", "^spring", "^temp/",
+                                    "^nvt", "^npt", "^nph", "^heat", "^press/", "^box/relax"};
+    for (int ifix = 0; ifix < modify->nfix && guard_every > 0; ifix++) {
+      Fix *other = modify->fix[ifix];
+      if (other == this) continue;
+      for (const char *pattern : sources)
+        if (utils::strmatch(other->style, pattern)) {
+          if (comm->me == 0)
+            error->warning(FLERR, "{} {}: energy-balance guard off: fix {} ({}) also changes the "
+                                  "packing's energy; give 'guard N' to check anyway",
+                           STYLE, id, other->id, other->style);
+          guard_every = 0;
+          break;
+        }
+    }
+  }
 
   // a shift of the order of the particles is no small perturbation (and
   // Ricker arguments in the wrong order give one)

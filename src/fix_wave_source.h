@@ -59,6 +59,7 @@ class FixGranwaveWaveSource : public Fix {
   // since the run's setup beyond the source's work must stay below
   // guard_tolerance x |work| (+ 1e-6 of the setup energy)
   int guard_every;            // 0: off
+  int guard_explicit = 0;    // set by the guard keyword (else the default, which yields)
   double guard_tolerance;
   double energy_setup, work_setup, created;
   char *id_pe;

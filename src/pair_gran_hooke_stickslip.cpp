@@ -212,6 +212,7 @@ void PairGranwaveHookeStickslip::coeff(int narg, char **arg)
   ContactParams p;
   double cutoff;
   parse_coeffs(narg - 2, &arg[2], p, cutoff);
+  coeff_generation++;    // the setup report is made again for the new coefficients
 
   int count = 0;
   for (int i = ilo; i <= ihi; i++)
@@ -358,9 +359,11 @@ double PairGranwaveHookeStickslip::init_one(int i, int j)
   const int n1 = atom_ntypes + 1;
   double cut = cut_type[i * n1 + j] > 0.0 ? cut_type[i * n1 + j] : cutoff_global;
   // a set cutoff: two spheres that reach across the box are no contact to look for
-  const double box = MIN(domain->prd[0], MIN(domain->prd[1], domain->dimension == 3 ? domain->prd[2] : INFINITY));
+  // (the largest box length: a thin shrink-wrapped side of a monolayer is no limit)
+  double box = 0.0;
+  for (int k = 0; k < domain->dimension; k++) box = MAX(box, domain->prd[k]);
   if (cut > box)
-    error->all(FLERR, "{}: cutoff {} of types {} {} exceeds the smallest box length {}", STYLE, cut,
+    error->all(FLERR, "{}: cutoff {} of types {} {} exceeds the largest box length {}", STYLE, cut,
                i, j, box);
   if (cut <= 0.0) {
     if (maxrad[i] > 0.0 && maxrad[j] > 0.0) {
@@ -400,8 +403,12 @@ void PairGranwaveHookeStickslip::check_radii_fit_cutoffs()
     for (int jtype = 1; jtype <= atom_ntypes; jtype++) {
       const double cut = cut_pair[itype * n1 + jtype];
       if (cut < 0.0 || local[itype] + all[jtype] <= cut * (1.0 + 1e-12)) continue;
+      // the largest particle of type I here (there is one: local[itype] + all >= cut > 0
+      // needs local[itype] > 0 or a single type-J radius above the cutoff)
       int i = 0;
-      while (!(type[i] == itype && radius[i] == local[itype])) i++;
+      while (i < nall && !(type[i] == (local[itype] > 0.0 ? itype : jtype) &&
+                           radius[i] == (local[itype] > 0.0 ? local[itype] : all[jtype])))
+        i++;
       error_one(fmt::format(
           "{}: at step {} particle {} of type {} has radius {:.6g}, and particles of type {} up to "
           "{:.6g}: their sum exceeds the cutoff {:.6g} of types {} {}, set at the start of the run "
@@ -409,8 +416,9 @@ void PairGranwaveHookeStickslip::check_radii_fit_cutoffs()
           "(fix adapt, or particles inserted larger than announced); set a cutoff that holds for "
           "the whole run: pair_style gran/hooke/stickslip <cutoff> or pair_coeff {} {} ... cutoff "
           "<cutoff>",
-          STYLE, update->ntimestep, atom->tag[i], itype, local[itype], jtype, all[jtype], cut,
-          MIN(itype, jtype), MAX(itype, jtype), MIN(itype, jtype), MAX(itype, jtype)));
+          STYLE, update->ntimestep, i < nall ? std::to_string(atom->tag[i]) : std::string("?"), itype,
+          local[itype], jtype, all[jtype], cut, MIN(itype, jtype), MAX(itype, jtype),
+          MIN(itype, jtype), MAX(itype, jtype)));
     }
 }
 
@@ -514,7 +522,9 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
 #undef GW_NEWTON
 
   // again when the timestep changed, or when the last report had no contacts
-  if (update->setupflag && (dt != reported_dt || dtcrit_estimate == 0.0)) report_timescales();
+  if (update->setupflag &&
+      (dt != reported_dt || dtcrit_estimate == 0.0 || coeff_generation != reported_generation))
+    report_timescales();
 }
 
 // EV_VATOM: the pair virial r_ij (x) f_ij, summed for atom i (halved once at the
@@ -579,6 +589,7 @@ static double max_eigenvalue_sym3(const double *s)
 void PairGranwaveHookeStickslip::report_timescales()
 {
   reported_dt = dt;
+  reported_generation = coeff_generation;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   const int *type = atom->type;
@@ -597,6 +608,9 @@ void PairGranwaveHookeStickslip::report_timescales()
   stiffness_sum.assign((size_t) NSTIFF * MAX(nall, 1), 0.0);
   double w2max[3] = {0.0, 0.0, 0.0};    // translation, rotation, single contact
   double numax[3] = {0.0, 0.0, 0.0};    // damping rates, the same three
+  // one contact alone, exact: velocity Verlet with the dashpot fed the half-step
+  // velocity is stable iff (k dt^2 + 2 gamma dt) minv < 4 (spring part, dashpot part)
+  double pairmax[2] = {0.0, 0.0};
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
@@ -615,6 +629,9 @@ void PairGranwaveHookeStickslip::report_timescales()
       const double minv = 1.0 / rmass[i] + 1.0 / rmass[j];
       w2max[2] = MAX(w2max[2], MAX(p.kn, 3.5 * kt) * minv);
       numax[2] = MAX(numax[2], MAX(p.gamman, 3.5 * gt) * minv);
+      const double springs = MAX(p.kn, 3.5 * kt) * minv * dt * dt;
+      const double dashpots = 2.0 * MAX(p.gamman, 3.5 * gt) * minv * dt;
+      if (springs + dashpots > pairmax[0] + pairmax[1]) pairmax[0] = springs, pairmax[1] = dashpots;
       const int a[6] = {0, 1, 2, 0, 0, 1}, b[6] = {0, 1, 2, 1, 2, 2};
       for (int m = 0; m < 6; m++) {
         const double nn = n[a[m]] * n[b[m]], delta = m < 3 ? 1.0 : 0.0;
@@ -646,21 +663,39 @@ void PairGranwaveHookeStickslip::report_timescales()
   double w2all[3], nuall[3];
   MPI_Allreduce(w2max, w2all, 3, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(numax, nuall, 3, MPI_DOUBLE, MPI_MAX, world);
+  // the worst single contact over all ranks (its spring and dashpot parts)
+  struct {
+    double value;
+    int rank;
+  } worst_local = {pairmax[0] + pairmax[1], comm->me}, worst;
+  MPI_Allreduce(&worst_local, &worst, 1, MPI_DOUBLE_INT, MPI_MAXLOC, world);
+  MPI_Bcast(pairmax, 2, MPI_DOUBLE, worst.rank, world);
   const double w2 = MAX(w2all[2], MAX(w2all[0], w2all[1]));
   const double nu = MAX(nuall[2], MAX(nuall[0], nuall[1]));
-  // velocity Verlet damps with the half-step velocity: a dashpot alone
-  // multiplies it by 1 - nu dt per step, stable for dt < 2/nu
+  // velocity Verlet damps with the half-step velocity: one mode of rate nu and
+  // frequency omega is stable iff omega^2 dt^2 + 2 nu dt < 4, i.e.
+  // dt < 4/(nu + sqrt(nu^2 + 4 omega^2)) (2/omega without, 2/nu without springs);
+  // per channel, with both at their largest: conservative
   const double dt_spring = w2 > 0.0 ? 2.0 / sqrt(w2) : 0.0;
   const double dt_damping = nu > 0.0 ? 2.0 / nu : 0.0;
   dtcrit_by_damping = dt_damping > 0.0 && (dt_spring == 0.0 || dt_damping < dt_spring);
-  dtcrit_estimate = dtcrit_by_damping ? dt_damping : dt_spring;
-  // the single-contact rate is exact for that pair: past it no packing is stable
-  if (nuall[2] * dt > 2.0)
+  dtcrit_estimate = 0.0;
+  for (int c = 0; c < 3; c++) {
+    if (w2all[c] <= 0.0 && nuall[c] <= 0.0) continue;
+    const double dtc = 4.0 / (nuall[c] + sqrt(nuall[c] * nuall[c] + 4.0 * w2all[c]));
+    dtcrit_estimate = dtcrit_estimate > 0.0 ? MIN(dtcrit_estimate, dtc) : dtc;
+  }
+  // a single contact past its exact limit cannot be stable in any packing
+  if (pairmax[0] + pairmax[1] > 4.0) {
+    const bool dashpot = pairmax[1] > pairmax[0];
     error->all(FLERR,
-               "{}: timestep dt = {:.6g} exceeds 2/nu = {:.6g} of a single contact (nu = "
-               "max(gamman, 3.5 gammat)(1/m_i + 1/m_j) = {:.6g} 1/time): the dashpot alone makes "
-               "velocity Verlet unstable; reduce gamman/gammat or the timestep",
-               STYLE, dt, 2.0 / nuall[2], nuall[2]);
+               "{}: timestep dt = {:.6g} makes a single contact unstable: (k dt^2 + 2 gamma dt)"
+               "(1/m_i + 1/m_j) = {:.6g} + {:.6g} > 4 (springs + dashpots, the larger of normal and "
+               "3.5 x tangential); {}",
+               STYLE, dt, pairmax[0], pairmax[1],
+               dashpot ? "the dashpot makes velocity Verlet unstable: reduce gamman/gammat or the timestep"
+                       : "reduce the timestep (or kn, kt)");
+  }
 
   if (comm->me == 0) {
     std::string mesg = fmt::format("{}: model {}\n", STYLE,
@@ -687,18 +722,22 @@ void PairGranwaveHookeStickslip::report_timescales()
                           dtcrit, w2all[0], w2all[1], w2all[2], dt, dt / dtcrit);
       if (nu > 0.0)
         mesg += fmt::format("  damping limit 2/nu_max = {:.6g} (nu_max: translation {:.6g}, rotation "
-                            "{:.6g}, single contact {:.6g}); dt = {:.6g} = {:.4g} of it\n",
-                            dt_damping, nuall[0], nuall[1], nuall[2], dt, dt / dt_damping);
+                            "{:.6g}, single contact {:.6g}); with the springs 4/(nu + sqrt(nu^2 + 4 "
+                            "omega^2)) = {:.6g}; dt = {:.6g} = {:.4g} of it\n",
+                            dt_damping, nuall[0], nuall[1], nuall[2], dtcrit_estimate, dt,
+                            dt / dtcrit_estimate);
       utils::logmesg(lmp, mesg);
-      if (dt > dtcrit)
-        error->warning(FLERR, "{}: timestep {:.6g} exceeds the critical time step estimate {:.6g} "
-                              "of the current contacts; velocity Verlet will be unstable",
-                       STYLE, dt, dtcrit);
-      if (nu > 0.0 && dt > dt_damping)
-        error->warning(FLERR, "{}: timestep {:.6g} exceeds the damping limit 2/nu_max = {:.6g} of "
-                              "the dashpots (gamman, gammat): velocity Verlet will be unstable; "
-                              "reduce gamman/gammat or the timestep",
-                       STYLE, dt, dt_damping);
+      if (dt > dtcrit_estimate) {
+        if (dtcrit_by_damping)
+          error->warning(FLERR, "{}: timestep {:.6g} exceeds the damping limit of the dashpots "
+                                "(gamman, gammat) with the springs, {:.6g}: velocity Verlet will be "
+                                "unstable; reduce gamman/gammat or the timestep",
+                         STYLE, dt, dtcrit_estimate);
+        else
+          error->warning(FLERR, "{}: timestep {:.6g} exceeds the critical time step estimate {:.6g} "
+                                "of the current contacts{}; velocity Verlet will be unstable",
+                         STYLE, dt, dtcrit_estimate, nu > 0.0 ? " (springs with the dashpots)" : "");
+      }
     } else {
       mesg += "  no contacts yet: no critical time step estimate\n";
       utils::logmesg(lmp, mesg);

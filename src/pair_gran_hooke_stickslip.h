@@ -98,6 +98,7 @@ class PairGranwaveHookeStickslip : public Pair {
   void warn_friction_settings();
   double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none
   bool dtcrit_by_damping = false;    // the dashpots, not the springs, set it
+  int coeff_generation = 0, reported_generation = -1;    // pair_coeff calls, at the last report
   void error_one(const std::string &);
   __attribute__((noinline, cold)) void coincident(int, int);
   __attribute__((noinline, cold)) void unstable_contact(int, int, double);

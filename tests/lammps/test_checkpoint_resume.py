@@ -56,21 +56,26 @@ def samples_in(path):
 
 def kill_mid_way(outdir):
     """Start the run, kill -9 it once checkpoint.b exists and the record has
-    gone 50 samples past it; returns the number of samples then on disk."""
+    grown by about 10 samples past it (judged by the file size, cheap to poll);
+    returns the number of complete samples then on disk."""
     outdir.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, OMP_NUM_THREADS="1")
     proc = subprocess.Popen(command(outdir), cwd=outdir, env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     second = 2 * SCENE["checkpoint"]
+    record = outdir / "layers.dat"
     deadline = time.time() + 300
+    size_b = None
     while time.time() < deadline and proc.poll() is None:
-        if (outdir / "checkpoint.b").exists() and samples_in(outdir / "layers.dat") > second + 50:
+        if size_b is None and (outdir / "checkpoint.b").exists():
+            size_b = record.stat().st_size
+        if size_b is not None and record.stat().st_size >= size_b * (second + 10) / second:
             break
-        time.sleep(0.02)
+        time.sleep(0.002)
     assert proc.poll() is None, "the run ended before it could be killed: make SCENE longer"
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    return samples_in(outdir / "layers.dat")
+    return samples_in(record)
 
 
 def test_a_killed_run_resumes_and_records_as_an_uninterrupted_one(tmp_path):
@@ -81,7 +86,9 @@ def test_a_killed_run_resumes_and_records_as_an_uninterrupted_one(tmp_path):
     run(tmp_path / "two", nprocs=2)
     cut = kill_mid_way(tmp_path / "killed")
     second = 2 * SCENE["checkpoint"]
-    assert second < cut < SCENE["nsamples"]
+    # killed after checkpoint.b and before checkpoint.a is written again (at 3 x
+    # checkpoint samples): the newer file is then complete
+    assert second < cut < 3 * SCENE["checkpoint"], f"killed at {cut} samples: too late to test"
     # the newer checkpoint: b (written at 2 x checkpoint samples) unless a was rewritten since
     killed = tmp_path / "killed"
     newest = max(("checkpoint.a", "checkpoint.b"), key=lambda f: (killed / f).stat().st_mtime)
@@ -105,9 +112,10 @@ def test_a_killed_run_resumes_and_records_as_an_uninterrupted_one(tmp_path):
         base, other, shuffled = (a.data[:, :, cols] for a in (whole, record, split))
         reference = np.abs(shuffled - base).max()
         scale = np.abs(base).max()
-        assert 0 < reference < 1e-8 * scale, f"{cols}: 2 ranks differ by {reference:.3g} (scale {scale:.3g})"
+        assert reference < 1e-8 * scale, f"{cols}: 2 ranks differ by {reference:.3g} (scale {scale:.3g})"
+        # a floor of 1e-15 of the scale stands in for a 2-rank run equal bitwise
         diff = np.abs(other - base).max()
-        assert diff <= 10 * reference, f"{cols}: resumed {diff:.3g} vs round-off {reference:.3g}"
+        assert diff <= 10 * max(reference, 1e-15 * scale), f"{cols}: resumed {diff:.3g} vs round-off {reference:.3g}"
     # the report reads the two files as one run and says so
     proc = subprocess.run([sys.executable, "-m", "granwave", "report", str(killed), "--out",
                            str(killed / "report")], capture_output=True, text=True)

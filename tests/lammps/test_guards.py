@@ -55,30 +55,54 @@ def test_energy_guard_is_silent_on_stable_runs(tmp_path, coeffs):
 
 
 def test_a_dashpot_past_its_limit_is_named(tmp_path):
-    # gamman = 5e4 kg/s: a single contact damps its relative velocity at
-    # nu = gamman (1/m + 1/m) = 1.2e10 1/s, exact for that pair; velocity Verlet
-    # multiplies it by 1 - nu dt per step, so dt = 3.3e-7 s > 2/nu = 1.7e-10 s
-    # cannot be stable: an error at setup that names the dashpot, not the
-    # springs (dt = 0.05 of their limit)
+    # gamman = 5e4 kg/s: for one contact alone, velocity Verlet (dashpot fed the
+    # half-step velocity) is stable iff (kn dt^2 + 2 gamman dt)(1/m + 1/m) < 4,
+    # exact for the pair; at dt = 3.3e-7 s the dashpot part is 7.96e3: no packing
+    # can be stable, an error at setup that names the dashpot, not the springs
     gamman = 5e4
+    dt = 1e-6 / 3
     line = lammps_error(packing(nlayers=10, gamman=gamman, outdir=tmp_path) + "run 50\n", tmp_path)
-    assert "the dashpot alone makes velocity Verlet unstable; reduce gamman/gammat" in line
-    limit = float(re.search(r"exceeds 2/nu = (\S+) of a single contact", line).group(1))
-    assert limit == pytest.approx(2 / (2 * gamman / MASS), rel=1e-5)
+    assert "makes a single contact unstable" in line
+    assert "the dashpot makes velocity Verlet unstable: reduce gamman/gammat" in line
+    parts = re.search(r"= (\S+) \+ (\S+) > 4", line)
+    assert float(parts.group(1)) == pytest.approx(KN * dt**2 * 2 / MASS, rel=1e-5)
+    assert float(parts.group(2)) == pytest.approx(2 * gamman * dt * 2 / MASS, rel=1e-5)
 
 
 def test_the_damping_limit_of_the_packing_warns(tmp_path):
-    # gamman = 5 kg/s: the packing's limit 2/nu_max (nu_max = 2 x 4 gamman/m,
-    # fabric 4 I) is 4.2e-7 s; dt = 1.3 of it stays below the exact
-    # single-contact limit 2 m/(2 gamman) = 8.4e-7 s: a warning, and the run goes on
+    # gamman = 5 kg/s on the FCC packing: nu_max = 2 x 4 gamman/m (fabric 4 I),
+    # 2/nu_max = 4.2e-7 s; with the springs (omega_max^2 = 8 kn/m) the mode is
+    # stable iff omega^2 dt^2 + 2 nu dt < 4: dt < 4/(nu + sqrt(nu^2 + 4 omega^2)).
+    # At 1.3 of that (below the single contact's exact limit) a warning names the
+    # dashpots, and the run goes on
     gamman = 5.0
-    limit = 2 / (8 * gamman / MASS)
-    out = run_lammps(packing(nlayers=10, gamman=gamman, sample=3 * 1.3 * limit, outdir=tmp_path)
+    nu, w2 = 8 * gamman / MASS, 8 * KN / MASS
+    limit = 4 / (nu + math.sqrt(nu * nu + 4 * w2))
+    dt = 1.3 * limit
+    assert (KN * dt**2 + 2 * gamman * dt) * 2 / MASS < 4
+    out = run_lammps(packing(nlayers=10, gamman=gamman, sample=3 * dt, outdir=tmp_path)
                      + "run 0\n", tmp_path)
-    got = float(re.search(r"damping limit 2/nu_max = (\S+)", out).group(1))
-    assert got == pytest.approx(limit, rel=1e-6)
-    assert "exceeds the damping limit 2/nu_max" in out and "reduce gamman/gammat" in out
-    assert "exceeds the critical time step estimate" not in out
+    assert float(re.search(r"damping limit 2/nu_max = ([0-9.eE+-]+)", out).group(1)) == pytest.approx(2 / nu, rel=1e-5)
+    assert float(re.search(r"with the springs 4/\(nu \+ sqrt\(nu\^2 \+ 4 omega\^2\)\) = ([0-9.eE+-]+)",
+                           out).group(1)) == pytest.approx(limit, rel=1e-5)
+    assert "exceeds the damping limit of the dashpots (gamman, gammat) with the springs" in out
+    assert "reduce gamman/gammat" in out
+
+
+def test_springs_and_dashpots_combine_in_the_limit(tmp_path):
+    # gamma0 = 0.1 kg/s (the paper's damping): nu/omega = 0.31 on the lattice, so
+    # the combined limit is 0.86 of 2/omega_max; a dt between the two warns
+    gamman = 0.1
+    nu, w2 = 8 * gamman / MASS, 8 * KN / MASS
+    limit = 4 / (nu + math.sqrt(nu * nu + 4 * w2))
+    assert limit < 0.9 * 2 / math.sqrt(w2)
+    dt = 0.5 * (limit + 2 / math.sqrt(w2))
+    out = run_lammps(packing(nlayers=10, gamman=gamman, sample=3 * dt, outdir=tmp_path)
+                     + "run 0\n", tmp_path)
+    assert "exceeds the critical time step estimate" in out and "(springs with the dashpots)" in out
+    out = run_lammps(packing(nlayers=10, gamman=gamman, sample=3 * 0.95 * limit, outdir=tmp_path)
+                     + "run 0\n", tmp_path / "below")
+    assert "exceeds" not in out
 
 
 @pytest.mark.parametrize("coeffs,warning", [
@@ -158,3 +182,15 @@ def test_work_booked_for_the_dashpots_of_a_step_shift(tmp_path):
     np2 = (l0 - amplitude) ** 2 / ((l0 - amplitude) ** 2 + dc**2 / 2)
     booked = 0.5 * (64 * 0.1 * amplitude / dt * np2) * amplitude
     assert work[0.1] - work[0.0] == pytest.approx(booked, rel=1e-9)
+
+
+def test_the_default_guard_yields_to_other_energy_sources(tmp_path):
+    # fix gravity does work that compute pe does not count (fix_modify energy
+    # no): the default guard steps aside with a warning naming it; an explicit
+    # 'guard N' stays on
+    base = packing(nlayers=10, outdir=tmp_path) + "fix g mobile gravity 9.81 vector 0 0 -1\n"
+    out = run_lammps(base + "run 10\n", tmp_path)
+    assert "energy-balance guard off: fix g (gravity) also changes the packing's energy" in out
+    out = run_lammps(base + "unfix source\nfix source source wave/source step ${source_amp} "
+                     "polarisation ${px} ${py} ${pz} guard 500\nrun 10\n", tmp_path / "explicit")
+    assert "energy-balance guard off" not in out

@@ -166,4 +166,4 @@ def test_bad_pair_cutoff(tmp_path, coeffs, message):
 def test_a_cutoff_larger_than_the_box(tmp_path):
     # the two-sphere box is 40 mm wide
     line = error_of(tmp_path, "kn 1e5 cutoff 2e4")
-    assert "cutoff 20000 of types 1 1 exceeds the smallest box length 0.04" in line
+    assert "cutoff 20000 of types 1 1 exceeds the largest box length 0.04" in line
