@@ -264,11 +264,14 @@ run 5
     # clear alone: LAMMPS 4 Jul 2026 keeps plugin styles registered across clear
     # (plugin_restore); earlier versions unload them with the rest of the state
     out = run_lammps(scene + "clear\n" + scene, tmp_path / "clear-only", check=False)
+    kept = "ERROR" not in out and out.count("model friction with tangential spring") == 2
+    dropped = "Unrecognized pair style 'gran/hooke/stickslip'" in out
     if lammps_version() >= 20260704:
-        assert "ERROR" not in out and out.count("model friction with tangential spring") == 2
-    else:
-        assert lammps_version() <= 20250204
-        assert "Unrecognized pair style 'gran/hooke/stickslip'" in out
+        assert kept
+    elif lammps_version() <= 20250204:
+        assert dropped
+    else:    # a release between the two tested ones: either, but one of them
+        assert kept or dropped, out[-2000:]
     # unload every style, while in use: LAMMPS deletes the instances, then the
     # styles are unknown; loading again brings them back
     unload = """
