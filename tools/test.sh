@@ -9,6 +9,9 @@ repo=$(dirname "$here")
 say() { printf '[granwave test] %s\n' "$*"; }
 
 bash "$here/provision.sh" || { say "provisioning failed"; exit 1; }
+# every version is built here: a LAMMPS prefix from a sourced env.sh (build.sh
+# honours GRANWAVE_LAMMPS_PREFIX for the benchmarks) must not stand in for all three
+unset GRANWAVE_LAMMPS_PREFIX
 results=$(mktemp -d)
 status=0
 first=1
