@@ -71,6 +71,10 @@ PairGranwaveHookeStickslip::PairGranwaveHookeStickslip(LAMMPS *lmp) :
   writedata = 1;
   single_extra = 7;
   svector = new double[single_extra];
+  // compute pair gran/hooke/stickslip: [1] sliding contacts, [2] contacts
+  nextra = 2;
+  pvector = new double[nextra];
+  pvector[0] = pvector[1] = 0.0;
   comm_reverse = NSTIFF;
 
   // the partner's history is -xi with the same stick/slip state
@@ -87,6 +91,7 @@ PairGranwaveHookeStickslip::~PairGranwaveHookeStickslip()
 {
   if (copymode) return;
   delete[] svector;
+  delete[] pvector;
   if (!fix_history)
     modify->delete_fix("NEIGH_HISTORY_GWSS_DUMMY" + std::to_string(instance_me));
   else
@@ -520,6 +525,8 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
 #undef GW_DISPATCH
 #undef GW_DISPATCH_ISA
 #undef GW_NEWTON
+  // on energy steps (thermo, compute pair): the census of pvector
+  if (eflag_global) count_contacts();
 
   // again when the timestep changed, or when the last report had no contacts
   if (update->setupflag &&
@@ -934,6 +941,40 @@ double PairGranwaveHookeStickslip::memory_usage()
 {
   return (double) stiffness_sum.capacity() * sizeof(double) +
       (double) coeffs.capacity() * sizeof(ContactParams);
+}
+
+/* ----------------------------------------------------------------------
+   pvector[0] = sliding contacts (stick/slip state of the history, eq. 6-8),
+   pvector[1] = contacts with overlap > 0 (eq. 1).  A pair with a ghost j
+   counts 1/2 with newton off (it is in both ranks' lists), as energies do.
+------------------------------------------------------------------------- */
+
+void PairGranwaveHookeStickslip::count_contacts()
+{
+  const double *const *const x = atom->x;
+  const double *const radius = atom->radius;
+  const int nlocal = atom->nlocal;
+  const int newton = force->newton_pair;
+  const int state = size_history - 1;
+  int **firsttouch = fix_history ? fix_history->firstflag : nullptr;
+  double **firsthistory = fix_history ? fix_history->firstvalue : nullptr;
+  double sliding = 0.0, contacts = 0.0;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double radsum = radius[i] + radius[j];
+      if (dx * dx + dy * dy + dz * dz >= radsum * radsum) continue;
+      const double w = (newton || j < nlocal) ? 1.0 : 0.5;
+      contacts += w;
+      if (state >= 0 && firsttouch && firsttouch[i][jj] && firsthistory[i][size_history * jj + state] != 0.0)
+        sliding += w;
+    }
+  }
+  pvector[0] = sliding;
+  pvector[1] = contacts;
 }
 
 // "dtcrit": the critical time step estimate of the last setup (0: none)

@@ -95,6 +95,7 @@ class PairGranwaveHookeStickslip : public Pair {
   template <int MODEL, int NEWTON, int EVFLAG> void eval_batch();    // one type, batches
   template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX2 void eval_batch_v3();
   void report_timescales();
+  void count_contacts();    // pvector: sliding contacts, contacts (compute pair)
   void warn_friction_settings();
   double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none
   bool dtcrit_by_damping = false;    // the dashpots, not the springs, set it
