@@ -268,7 +268,8 @@ def run_sweep(studies: Sequence[Study], out: str, lmp: Sequence[str], plugin: st
         t = time.monotonic()
         with open(os.path.join(d, "lmp.out"), "w") as fh:
             try:
-                rc = subprocess.call(cmd, cwd=d, stdout=fh, stderr=subprocess.STDOUT)
+                rc = subprocess.call(cmd, cwd=d, stdout=fh, stderr=subprocess.STDOUT,
+                                     env=dict(os.environ, OMP_NUM_THREADS="1"))
             except OSError as exc:
                 fh.write(f"granwave sweep: cannot start {cmd[0]!r}: {exc.strerror}\n")
                 rc = 127
@@ -361,3 +362,40 @@ def study_runs(out: str, study: str) -> List[Dict[str, object]]:
                     res.append(dict(r, dir=d))
             return res
     return []
+
+
+def add_parser(sub) -> None:
+    """The ``granwave sweep`` subcommand."""
+    w = sub.add_parser("sweep", help="run the studies of a sweep spec (TOML), resumable",
+                       description="Run every study of SPEC (e.g. examples/section3.toml) into OUT, side by side "
+                                   "up to the number of cores; runs already done with the same -var set are skipped. "
+                                   "Then 'granwave report OUT' writes the reproduction report.")
+    w.add_argument("spec")
+    w.add_argument("--out", required=True, help="output tree (one directory per run)")
+    w.add_argument("--lmp", default=os.environ.get("GRANWAVE_LMP", "lmp"),
+                   help="LAMMPS executable, may include arguments (default $GRANWAVE_LMP or lmp)")
+    w.add_argument("--plugin", default=os.environ.get("GRANWAVE_PLUGIN"),
+                   help="granwaveplugin.so (default $GRANWAVE_PLUGIN)")
+    w.add_argument("--mpirun", default="mpirun", help="MPI launcher for studies with ranks > 1 (default mpirun)")
+    w.add_argument("--jobs", type=int, default=None, help="runs side by side (default: the number of cores)")
+    w.add_argument("--only", action="append", help="run this study only (repeatable)")
+    w.add_argument("--list", action="store_true", help="list the runs and exit")
+
+
+def command(args, progress: bool) -> int:
+    try:
+        studies = load_spec(args.spec)
+        if args.list:
+            for r in expand([s for s in studies if not args.only or s.name in args.only]):
+                print(f"{r.study}/{r.name}: " + " ".join(f"{k}={v}" for k, v in r.vars.items()))
+            return 0
+        if not args.plugin or not os.path.isfile(args.plugin):
+            raise SweepError(f"plugin {args.plugin!r} not found: give --plugin or set GRANWAVE_PLUGIN")
+        if args.jobs is not None and args.jobs < 1:
+            raise SweepError(f"--jobs must be >= 1, got {args.jobs}")
+        res = run_sweep(studies, args.out, shlex.split(args.lmp), os.path.abspath(args.plugin), jobs=args.jobs,
+                        mpirun=shlex.split(args.mpirun), progress=progress, only=args.only)
+    except SweepError as exc:
+        print(f"granwave sweep: error: {exc}", file=sys.stderr)
+        return 2
+    return 1 if res.failed else 0
