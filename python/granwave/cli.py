@@ -11,13 +11,9 @@ from typing import Dict, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import columns as gcol
+from . import paper
 
 __all__ = ["build_parser", "main"]
-
-_PAPER_A = 1e-3       # m, particle radius (section 2.2)
-_PAPER_RHO0 = 2000.0  # kg/m^3
-_PAPER_K = 1e5        # N/m
-
 
 
 def _save_plot(path: str, draw, figsize=None) -> None:
@@ -27,10 +23,12 @@ def _save_plot(path: str, draw, figsize=None) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from . import figures
+
     fig, ax = plt.subplots(figsize=figsize)
     draw(ax)
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    figures.save(fig, path)
+
 
 def _columns_arg(text: Optional[str]) -> Optional[Dict[str, Union[int, str]]]:
     """Parse --columns: a JSON object or a path to a JSON file."""
@@ -178,18 +176,19 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--rho", type=float, help="bulk density (kg/m^3); default 0.7405 rho0 (FCC), also with --contacts")
     t.add_argument("--overlap", type=float, default=0.0,
                    help="overlap delta/d of the ideal FCC contacts, d = 2a (1 - overlap) (default 0)")
-    t.add_argument("--a", type=float, default=_PAPER_A, help="particle radius (m), default 1e-3")
-    t.add_argument("--rho0", type=float, default=_PAPER_RHO0, help="material density (kg/m^3), default 2000")
-    t.add_argument("--kn", type=float, default=_PAPER_K, help="normal stiffness (N/m), default 1e5")
+    t.add_argument("--a", type=float, default=paper.RADIUS, help="particle radius (m), default 1e-3")
+    t.add_argument("--rho0", type=float, default=paper.MATERIAL_DENSITY,
+                   help="material density (kg/m^3), default 2000")
+    t.add_argument("--kn", type=float, default=paper.NORMAL_STIFFNESS, help="normal stiffness (N/m), default 1e5")
     t.add_argument("--kt", type=float, default=0.0, help="tangential stiffness (N/m), default 0")
     t.add_argument("--direction", action="append", default=None,
                    help="propagation direction 'x,y,z' (repeatable; default z, x and (1,1,0))")
 
     la = sub.add_parser("lattice", help="exact Bloch-wave branches of the FCC sphere lattice",
                         description="Six branches omega(k) with rotations, dt_crit and layer-chain omega0.")
-    la.add_argument("--a", type=float, default=_PAPER_A, help="radius (m), default 1e-3")
-    la.add_argument("--rho0", type=float, default=_PAPER_RHO0, help="material density (kg/m^3)")
-    la.add_argument("--kn", type=float, default=_PAPER_K, help="normal stiffness (N/m)")
+    la.add_argument("--a", type=float, default=paper.RADIUS, help="radius (m), default 1e-3")
+    la.add_argument("--rho0", type=float, default=paper.MATERIAL_DENSITY, help="material density (kg/m^3)")
+    la.add_argument("--kn", type=float, default=paper.NORMAL_STIFFNESS, help="normal stiffness (N/m)")
     la.add_argument("--kt", type=float, default=0.0, help="tangential stiffness (N/m)")
     la.add_argument("--direction", default="0,0,1",
                     help="direction 'x,y,z' (default z); along x, y or z the zone edge is pi/l0 of that axis "
@@ -207,9 +206,9 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("run_dir")
     y.add_argument("--layers", type=int, default=200)
     y.add_argument("--polarisation", choices=("x", "y", "z"), default="z")
-    y.add_argument("--a", type=float, default=_PAPER_A)
-    y.add_argument("--rho0", type=float, default=_PAPER_RHO0)
-    y.add_argument("--kn", type=float, default=_PAPER_K)
+    y.add_argument("--a", type=float, default=paper.RADIUS)
+    y.add_argument("--rho0", type=float, default=paper.MATERIAL_DENSITY)
+    y.add_argument("--kn", type=float, default=paper.NORMAL_STIFFNESS)
     y.add_argument("--steps-per-sample", type=int, default=5)
     y.add_argument("--duration", type=float, default=1.0,
                    help="run time in units of the front's crossing time (default 1)")
@@ -223,7 +222,6 @@ def _progress(args) -> bool:
 def _load_series(args, default_kind: str):
     """Return (signal[t, layer], z, dt, l0, RunData or None) for dispersion/speed."""
     from . import io as gio
-    from . import report
 
     if args.dump is not None or os.path.isdir(args.path):
         run = _load_run(args, args.path)
@@ -258,21 +256,21 @@ def _print_notes(args, notes) -> None:
 
 def _load_run(args, run_dir: str):
     """RunData of run_dir: from its layers.dat, or from --dump."""
-    from . import report
+    from .run import load_dump_run, load_run
 
     if args.dump is None:
         for opt in ("layer_spacing", "layer_origin", "dump_stress"):
             if getattr(args, opt) is not None:
                 raise SystemExit(f"granwave: --{opt.replace('_', '-')} needs --dump FILE")
-        run = report.load_run(run_dir, columns=getattr(args, "columns", None), progress=_progress(args))
+        run = load_run(run_dir, columns=getattr(args, "columns", None), progress=_progress(args))
         _print_notes(args, run.notes)
         return run
     if not os.path.isdir(run_dir):
         raise SystemExit(f"granwave: --dump needs a run directory with run.json or run.txt, got {run_dir!r}")
     if getattr(args, "columns", None) is not None:
         raise SystemExit("granwave: --columns maps layers.dat columns; it does not apply with --dump")
-    return report.load_dump_run(run_dir, args.dump, spacing=args.layer_spacing, origin=args.layer_origin,
-                                stress_columns=args.dump_stress)
+    return load_dump_run(run_dir, args.dump, spacing=args.layer_spacing, origin=args.layer_origin,
+                         stress_columns=args.dump_stress)
 
 
 def _cmd_report(args) -> int:
@@ -436,7 +434,7 @@ def _cmd_stiffness(args) -> int:
 
 def _cmd_lattice(args) -> int:
     from . import lattice as lat
-    from . import report
+    from .theory import acoustic_branch
 
     m = _mass(args.a, args.rho0)
     d = _contact_distance(args)
@@ -461,7 +459,7 @@ def _cmd_lattice(args) -> int:
         edge = []
         for pol in "xyz":
             meta = {"a": args.a, "k": args.kn, "kt": args.kt, "m": m, "l0": l0, "direction": axis, "polarisation": pol}
-            w = float(report.acoustic_branch(meta, np.array([np.pi / l0]))[0])
+            w = float(acoustic_branch(meta, np.array([np.pi / l0]))[0])
             edge.append(f"{'P' if pol == axis else 'S'} ({pol}) = {w:.8g} 1/s")
         print(f"zone edge k = pi/l0 along {axis}, acoustic branch: " + ", ".join(edge)
               + (" (along z: the layer chain omega0)" if axis == "z" else " (next-nearest layers couple: no exact sine)"))

@@ -1,24 +1,14 @@
-"""Analysis of one wave-propagation run and its markdown report.
+"""Analysis of one wave-propagation run and its report (report.md, report.json, CSV, PNG).
 
-A run directory holds
+:func:`analyse_run` measures, on a run read by :mod:`granwave.run`, the speeds
+(peak tracking, V1, V(z), the front speed; section 3.3), the dispersion (2D
+FFT, sine fit, ridge vs lattice; section 3.4) and the wavelengths; the report
+sets them against the theory of this package (:mod:`granwave.theory`: eq. 10
+continuum speeds, exact lattice branches) and against the numbers printed in
+the paper (:mod:`granwave.paper`). Figures are drawn by :mod:`granwave.figures`.
 
-* ``layers.dat``: per-layer time series from ``fix ave/time ... mode vector``;
-  default columns (after ``Row``, 0-based): layer index, layer centre z (m),
-  particle count, stress xx yy zz xy xz yz (Pa, positive in compression like
-  LAMMPS pressure), mean displacement x y z (m), mean velocity x y z (m/s).
-  Another layout is described by a ``columns`` mapping (field -> index or
-  column name), given as an argument or as ``"columns"`` in run.json.
-* ``run.json``: ``dt`` (sample interval, s), ``l0`` (m), ``direction``
-  ("z"), ``polarisation`` ("z" = P, "x"/"y" = S), ``k`` (N/m), ``m`` (kg),
-  ``a`` (m), ``n_layers``; optional ``kt`` (N/m, default 0), ``z_source``
-  (m, position of the source layer, default the first layer's z),
-  ``waveform`` and ``amplitude`` (m) of the source, and ``columns``
-  (doc/python.md, "Metadata keys", lists every key). ``run.txt`` with
-  ``key value`` lines is read when run.json is absent.
-
-The measured speeds and dispersion are set against the theory of this
-package (eq. 10 continuum speeds, exact lattice branches) and against the
-numbers printed in the paper (sections 3.3 and 3.4).
+The names of :mod:`granwave.run` and :mod:`granwave.theory` that were defined
+here before are still importable from this module.
 """
 
 from __future__ import annotations
@@ -26,14 +16,16 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass, field
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import columns as gcol
 from . import dispersion as disp
-from . import io as gio
-from . import lattice, speed, stiffness
+from . import paper, speed
+from .run import (DEFAULT_LAYER_COLUMNS, RunData, has_static_stress, load_dump_run, load_run,  # noqa: F401
+                  read_run_metadata, signal_layers, wave_signal, wave_stress, wave_stress_name)
+from .theory import (SINE_BRANCH_RTOL, Theory, acoustic_branch, group_velocity,  # noqa: F401
+                     sine_theory_reason, theory)
 
 __all__ = [
     "DEFAULT_LAYER_COLUMNS",
@@ -55,316 +47,8 @@ __all__ = [
     "write_report",
 ]
 
-#: Field -> 0-based data column of layers.dat (the ``Row`` column excluded).
-DEFAULT_LAYER_COLUMNS: Mapping[str, int] = gcol.LAYER_COLUMNS
-
-#: Numbers printed in Mouraille & Luding (2006) for a = 1 mm, rho0 = 2000 kg/m^3,
-#: k = 1e5 N/m, kt = 0 (sections 3.3, 3.4).
-PAPER: Mapping[str, Mapping[str, float]] = {
-    "P": {"V_theory": 218.5, "V_1": 216.0, "omega0": 309132.0, "V_omega": 218.59},
-    "S": {"V_theory": 154.5, "V_1": 153.0, "omega0": 218437.0, "V_omega": 154.45},
-}
-_PAPER_PARAMS = {"a": 1e-3, "k": 1e5, "m": 8.3776e-6, "kt": 0.0}
-
-_REQUIRED = ("dt", "l0", "direction", "polarisation", "k", "m", "a", "n_layers")
-
-
-@dataclass(frozen=True)
-class RunData:
-    """Signals of one run.
-
-    t : ndarray (n_t,), time since the first output (s).
-    z : ndarray (n_layers,), layer centres (m) from the first block.
-    fields : dict field -> ndarray (n_t, n_layers).
-    meta : dict, content of run.json.
-    notes : what the reader left out or joined (a record cut by a kill,
-        samples repeated by a resumed run), :class:`granwave.io.RecordNote`.
-    """
-
-    t: np.ndarray
-    z: np.ndarray
-    fields: Dict[str, np.ndarray]
-    meta: Dict[str, object]
-    notes: Tuple[gio.RecordNote, ...] = ()
-
-    @property
-    def mode(self) -> str:
-        """"P" if polarisation equals direction, else "S"."""
-        return "P" if self.meta["polarisation"] == self.meta["direction"] else "S"
-
-
-def _column_index(columns: Sequence[str], ref: Union[int, str], name: str) -> int:
-    if isinstance(ref, int):
-        if not 0 <= ref < len(columns):
-            raise ValueError(f"column {name!r} -> index {ref} outside the {len(columns)} data columns")
-        return ref
-    if ref not in columns:
-        raise ValueError(f"column {name!r} -> {ref!r} not in header {columns}")
-    return list(columns).index(ref)
-
-
-def _scalar(text: str) -> object:
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            continue
-    return text
-
-
-def read_run_metadata(run_dir: str) -> Tuple[Dict[str, object], str]:
-    """Metadata of a run: ``run.json``, or else ``run.txt`` with one ``key value`` per line.
-
-    ``run.txt`` is what a LAMMPS input can write with ``print ... file``;
-    values are read as int, float or string. Returns (metadata, path).
-    Raises ValueError on a malformed run.txt line, FileNotFoundError (naming
-    both files) if neither exists.
-    """
-    js = os.path.join(run_dir, "run.json")
-    txt = os.path.join(run_dir, "run.txt")
-    if not os.path.exists(js) and not os.path.exists(txt):
-        raise FileNotFoundError(f"no run metadata: neither {js} nor {txt} exists")
-    if os.path.exists(js):
-        with open(js, "r", encoding="utf-8") as fh:
-            return json.load(fh), js
-    meta: Dict[str, object] = {}
-    with open(txt, "r", encoding="utf-8") as fh:
-        for lineno, raw in enumerate(fh, start=1):
-            line = raw.strip()
-            if not line or line.startswith("#"):
-                continue
-            words = line.split(None, 1)
-            if len(words) != 2:
-                raise ValueError(f"{txt}, line {lineno}: expected 'key value', got {line!r}")
-            meta[words[0]] = _scalar(words[1].strip())
-    return meta, txt
-
-
-def load_run(run_dir: str, columns: Optional[Mapping[str, Union[int, str]]] = None,
-             progress: bool = False) -> RunData:
-    """Read the metadata (``run.json`` or ``run.txt``) and ``layers.dat`` of a run directory.
-
-    ``layers.dat`` and its continuations ``layers.dat.N`` of resumed runs
-    are joined by time step, and an incomplete last sample is left out
-    (:func:`granwave.io.read_ave_time_record`); ``notes`` of the result say
-    what was left out or joined.
-
-    Raises ValueError when metadata keys are missing, the number of rows
-    differs from ``n_layers``, the output time steps are not equally
-    spaced, or a mapped column does not exist.
-    """
-    meta, meta_path = read_run_metadata(run_dir)
-    missing = [key for key in _REQUIRED if key not in meta]
-    if missing:
-        raise ValueError(f"{meta_path}: missing key(s) {missing}")
-    if meta["direction"] not in ("x", "y", "z"):
-        raise ValueError(f"{meta_path}: direction must be x, y or z, got {meta['direction']!r}")
-    if meta["polarisation"] not in ("x", "y", "z"):
-        raise ValueError(f"{meta_path}: polarisation must be x, y or z, got {meta['polarisation']!r}")
-    mapping = dict(DEFAULT_LAYER_COLUMNS)
-    mapping.update(meta.get("columns", {}))
-    if columns is not None:
-        mapping.update(columns)
-    data_path = os.path.join(run_dir, "layers.dat")
-    def unit_groups(names):
-        # at a seam a column of round-off noise is judged on the scale of its unit group
-        idx = {n: _column_index(names, ref, n) for n, ref in mapping.items() if any(n in g for g in gcol.UNIT_GROUPS)}
-        return [[idx[n] for n in g if n in idx] for g in gcol.UNIT_GROUPS]
-
-    ave = gio.read_ave_time_record(data_path, progress=progress, truncated="keep", seam_groups=unit_groups)
-    if ave.data.shape[1] != int(meta["n_layers"]):
-        raise ValueError(f"{data_path}: {ave.data.shape[1]} rows per block, run.json says n_layers={meta['n_layers']}")
-    steps = np.diff(ave.timesteps)
-    if steps.size and np.any(steps != steps[0]):
-        j = int(np.argmax(steps != steps[0]))
-        raise ValueError(f"{data_path}: output time steps are not equally spaced: step {ave.timesteps[j + 1]} "
-                         f"follows {ave.timesteps[j]}, the first interval is {steps[0]}")
-    index = {name: _column_index(ave.columns, ref, name) for name, ref in mapping.items()}
-    fields = {name: ave.data[:, :, i] for name, i in index.items()}
-    t = np.arange(ave.data.shape[0]) * float(meta["dt"])
-    return RunData(t=t, z=fields["z"][0].copy(), fields=fields, meta=meta, notes=ave.notes)
-
-
-def load_dump_run(run_dir: str, dump_path: str, spacing: Optional[float] = None, origin: Optional[float] = None,
-                  stress_columns: Optional[Sequence[str]] = None) -> RunData:
-    """A run recorded as per-atom ``dump custom`` snapshots instead of layers.dat.
-
-    The metadata come from run_dir (``run.json`` or ``run.txt``, as
-    :func:`load_run`); the atoms of ``dump_path`` are averaged over layers
-    normal to ``direction`` (:func:`granwave.layers.read_dump_layers`):
-    ``spacing`` (m) defaults to ``l0`` (one of the two is needed; given
-    both must agree), ``n_layers`` is taken from the metadata when present,
-    ``origin`` (m) defaults to the smallest reference coordinate.
-    ``stress_columns`` names the six ``compute stress/atom`` columns; without
-    them the stress is NaN (as ``compute stress/layer ... stress no``) and
-    only the motion can be analysed. The snapshots' steps must be equally
-    spaced; ``dt`` of the metadata is their interval in s.
-    """
-    from . import layers as glayers
-
-    meta, meta_path = read_run_metadata(run_dir)
-    if spacing is not None:
-        if "l0" in meta and abs(float(meta["l0"]) - spacing) > 1e-9 * spacing:
-            raise ValueError(f"layer spacing {spacing!r} m differs from l0 = {meta['l0']!r} m in {meta_path}")
-        meta = dict(meta, l0=float(spacing))
-    missing = [key for key in _REQUIRED if key not in meta and key != "n_layers"]
-    if missing:
-        raise ValueError(f"{meta_path}: missing key(s) {missing}" + (" (or give the layer spacing)"
-                                                                      if missing == ["l0"] else ""))
-    for key in ("direction", "polarisation"):
-        if meta[key] not in ("x", "y", "z"):
-            raise ValueError(f"{meta_path}: {key} must be x, y or z, got {meta[key]!r}")
-    rec = glayers.read_dump_layers(dump_path, str(meta["direction"]), float(meta["l0"]), origin=origin,
-                                   n_layers=int(meta["n_layers"]) if "n_layers" in meta else None,
-                                   stress_columns=stress_columns)
-    steps = np.diff(rec.timesteps)
-    if steps.size and np.any(steps != steps[0]):
-        raise ValueError(f"{dump_path}: snapshot time steps are not equally spaced")
-    meta = dict(meta, n_layers=int(rec.z.size), layer_origin=rec.origin, dump=os.fspath(dump_path))
-    t = np.arange(rec.timesteps.size) * float(meta["dt"])
-    return RunData(t=t, z=rec.z.copy(), fields=rec.fields(), meta=meta)
-
-
-@dataclass(frozen=True)
-class Theory:
-    """Predictions for the run's parameters (all SI)."""
-
-    mode: str
-    rho: float
-    v_continuum: float          # eq. 10 (literal, kt term with t t -> 1 - n n)
-    v_continuum_sym: float      # minor-symmetrised C (= lattice limit with rotations)
-    omega0: float               # frequency of the acoustic branch at k = pi/l0 (1/s)
-    v_omega: float              # omega0 l0 / 2
-    v_long: float               # long-wavelength slope of the lattice branch (m/s)
-    k_axis: np.ndarray
-    lattice_branches: np.ndarray   # (n_k, n_branch) branches for the map
-    branch_labels: Tuple[str, ...]
-    v_group_max: float = float("nan")  # largest |d omega/dk| of the branches on k_axis (m/s)
-    sine_deviation: float = 0.0  # max |omega(k)/(omega0 sin(k l0/2)) - 1| of the acoustic branch on k_axis
-
-    @property
-    def is_sine(self) -> bool:
-        """True when the acoustic branch is omega0 sin(k l0/2) (a nearest-layer chain),
-        so that the sine fit's omega0 estimates the zone-edge frequency omega0."""
-        return self.sine_deviation <= SINE_BRANCH_RTOL
-
-
-#: The acoustic branch counts as a sine when it is omega0 sin(k l0/2) to this relative
-#: accuracy: exact for a nearest-layer chain up to the eigensolver's round-off (~1e-15),
-#: while next-nearest-layer springs or rotations make it differ by percents.
-SINE_BRANCH_RTOL = 1e-6
-
-
-def _geometry(meta: Mapping[str, object]):
-    """(kn, kt, m, a, l0, d, direction e, polarisation index) of a run."""
-    a = float(meta["a"]); kn = float(meta["k"]); m = float(meta["m"])
-    kt = float(meta.get("kt", 0.0)); l0 = float(meta["l0"])
-    # contact distance of the (pre-compressed) packing from the layer spacing:
-    # l0 = d/sqrt(2) along z, d/2 along x and y; a stays the lever arm of eq. 4
-    d = l0 * np.sqrt(2.0) if meta["direction"] == "z" else 2.0 * l0
-    axes = {"x": 0, "y": 1, "z": 2}
-    e = np.zeros(3)
-    e[axes[str(meta["direction"])]] = 1.0
-    return kn, kt, m, a, l0, d, e, axes[str(meta["polarisation"])]
-
-
-def _pick_branch(direction: np.ndarray, k_axis: np.ndarray, kn: float, kt: float, m: float, a: float,
-                 pol: int, d: float) -> np.ndarray:
-    """Branch whose eigenvector has the largest u_pol component, per k, shape (n_k,).
-
-    Along an axis the mirrors normal to the other two axes separate u_pol of
-    a P wave from the rotations and the other translations, so its branch
-    is pure u_pol and the pick is unambiguous where branches cross (along x
-    with friction the P branch crosses rotational ones near 0.6 pi/l0).
-    """
-    br = lattice.branches_along(direction, k_axis, kn, kt, m, a, d=d)
-    pick = np.argmax(np.abs(br.modes[:, pol, :]), axis=1)
-    return br.omega[np.arange(k_axis.size), pick]
-
-
-def acoustic_branch(meta: Mapping[str, object], k: np.ndarray) -> np.ndarray:
-    """omega(k) (1/s) of the lattice branch the run's source excites, at wavenumbers k (1/m).
-
-    Along z the S wave is the lower branch of the {u_x, theta_y} block
-    (:func:`lattice.frictional_s_branches`); otherwise the branch whose
-    eigenvector has the largest component along the polarisation.
-    """
-    kn, kt, m, a, l0, d, e, pol = _geometry(meta)
-    k = np.atleast_1d(np.asarray(k, dtype=float))
-    if pol != 2 and e[2] == 1.0:
-        return lattice.frictional_s_branches(k, kn, kt, m, a, d=d)[:, 0]
-    return _pick_branch(e, k, kn, kt, m, a, pol, d)
-
-
-def group_velocity(meta: Mapping[str, object], omega: float) -> Tuple[float, float]:
-    """(k, d omega/dk) of the run's acoustic branch at frequency omega (1/s), in (1/m, m/s).
-
-    k is the first wavenumber in (0, pi/l0] with omega(k) = omega (found
-    on 128 intervals, refined by bisection to 1e-12 of the zone); the
-    group velocity is a central difference over 1e-6 pi/l0 (truncation
-    error ~1e-12 relative). Raises ValueError if the branch never reaches omega.
-    """
-    l0 = float(meta["l0"])
-    kmax = np.pi / l0
-    grid = np.linspace(0.0, kmax, 129)
-    w = acoustic_branch(meta, grid)
-    above = np.nonzero(w >= omega)[0]
-    if not omega > 0 or above.size == 0:
-        raise ValueError(f"omega = {omega:.6g} 1/s is not on the acoustic branch (0, {w.max():.6g}] 1/s")
-    hi = grid[above[0]]
-    lo = grid[above[0] - 1] if above[0] > 0 else 0.0
-    while hi - lo > 1e-12 * kmax:
-        mid = 0.5 * (lo + hi)
-        if acoustic_branch(meta, np.array([mid]))[0] >= omega:
-            hi = mid
-        else:
-            lo = mid
-    kk = 0.5 * (lo + hi)
-    h = 1e-6 * kmax
-    pts = np.clip(np.array([kk - h, kk + h]), 0.0, kmax)
-    wp = acoustic_branch(meta, pts)
-    return float(kk), float((wp[1] - wp[0]) / (pts[1] - pts[0]))
-
-
-def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
-    """Continuum (eq. 10) and lattice predictions for the run's parameters.
-
-    The lattice branches are computed along the run's direction for
-    0 <= k <= pi/l0 (l0: the layer spacing of the run). Along z the layers
-    form a nearest-neighbour chain and omega(k) = omega0 sin(k l0/2) exactly
-    for kt = 0; along x or y (layers d/2 apart, also coupled to the
-    next-nearest layer) the sine form is only approximate. The contact
-    distance d is taken from l0 (d = sqrt(2) l0 along z, 2 l0 along x, y),
-    so a pre-compressed packing (overlap delta) gets its own geometry.
-    """
-    kn, kt, m, a, l0, d, e, pol = _geometry(meta)
-    mode = "P" if meta["polarisation"] == meta["direction"] else "S"
-    fab = stiffness.fcc_fabric(d)
-    rho = m / fab.volume
-    C = stiffness.stiffness_tensor(fab.normals, fab.lengths, kn, fab.volume, kt=kt)
-    G = stiffness.christoffel(C, rho, e)
-    Gs = stiffness.christoffel(stiffness.symmetrize_minor(C), rho, e)
-    k_axis = np.linspace(0, np.pi / l0, n_k)
-    if mode == "S" and e[2] == 1.0:
-        br = lattice.frictional_s_branches(k_axis, kn, kt, m, a, d=d)  # same for pol x and y
-        labels = ("lattice S", "lattice rotational") if kt > 0 else ("lattice S",)
-        if kt == 0:
-            br = br[:, :1]
-    else:
-        br = _pick_branch(e, k_axis, kn, kt, m, a, pol, d)[:, None]
-        labels = (f"lattice {mode}",)
-    omega0 = float(br[-1, 0])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sine_dev = float(np.max(np.abs(br[1:, 0] / (omega0 * np.sin(k_axis[1:] * l0 / 2)) - 1.0))) if n_k > 1 else 0.0
-    k_small = 1e-4 * np.pi / l0
-    v_long = float(acoustic_branch(meta, np.array([k_small]))[0] / k_small)
-    # fastest signal: the largest group velocity on the axis (chord slopes) or the long-wave speed
-    slopes = np.abs(np.diff(br, axis=0)) / np.diff(k_axis)[:, None] if n_k > 1 else np.zeros((1, 1))
-    v_gmax = max(v_long, float(np.max(slopes)))
-    return Theory(mode=mode, rho=rho, v_continuum=float(np.sqrt(G[pol, pol])),
-                  v_continuum_sym=float(np.sqrt(Gs[pol, pol])), omega0=omega0,
-                  v_omega=omega0 * l0 / 2, v_long=v_long, k_axis=k_axis, lattice_branches=br,
-                  branch_labels=labels, v_group_max=v_gmax, sine_deviation=sine_dev)
+#: The paper's numbers by mode (sections 3.3, 3.4), :data:`granwave.paper.BY_MODE`.
+PAPER: Mapping[str, Mapping[str, float]] = paper.BY_MODE
 
 
 @dataclass(frozen=True)
@@ -420,32 +104,6 @@ class RunAnalysis:
         return self.track.sign if self.track is not None else float("nan")
 
 
-def _stress_name(run: RunData) -> str:
-    return gcol.stress_name(str(run.meta["direction"]), str(run.meta["polarisation"]))
-
-
-def _raw_stress(run: RunData) -> np.ndarray:
-    return run.fields[_stress_name(run)]
-
-
-def _has_static_stress(run: RunData, j: int) -> bool:
-    """True when the stress of the polarisation has a static value at layer j
-    (normal stress of a P wave), not just round-off (shear stress of an S wave)."""
-    scale = max(abs(float(run.fields[c][0, j])) for c in ("sxx", "syy", "szz") if c in run.fields)
-    return abs(float(_raw_stress(run)[0, j])) > 1e-8 * scale
-
-
-def signal_layers(run: RunData, positions=(10, 80, 150)) -> List[int]:
-    """Layers at z/l0 = 10, 80, 150 from the source (figure 2), those present."""
-    l0 = float(run.meta["l0"])
-    out = []
-    for zl in positions:
-        j = int(np.argmin(np.abs(run.z - run.z[0] - zl * l0)))
-        if abs(run.z[j] - run.z[0] - zl * l0) <= 0.5 * l0:
-            out.append(j)
-    return out
-
-
 #: Arrival level of the figure-2 signals: percent of the first peak.
 SIGNAL_ARRIVAL_PERCENT = 1.0
 
@@ -467,7 +125,7 @@ def summarise_signals(run: RunData, t_end: Optional[np.ndarray] = None,
                       sign: Optional[float] = None) -> List[SignalSummary]:
     """Arrival, first peak and its height at the figure-2 layers, each before
     its ``t_end`` (s); layers where the pulse is not inside the record are left out."""
-    raw = _raw_stress(run)
+    raw = wave_stress(run)
     dt = float(run.meta["dt"])
     l0 = float(run.meta["l0"])
     layers = signal_layers(run)
@@ -486,25 +144,11 @@ def summarise_signals(run: RunData, t_end: Optional[np.ndarray] = None,
             peaks = speed.first_peaks(column, dt, t_end=tj)
         except ValueError:
             continue  # the pulse has not arrived (or not passed) within the record
-        relative = _has_static_stress(run, j)
+        relative = has_static_stress(run, j)
         height = sign * peaks.amplitude[0] / (raw[0, j] if relative else 1.0)
         out.append(SignalSummary((run.z[j] - run.z[0]) / l0, float(dur.arrival[0]), float(peaks.time[0]),
                                  float(height), relative))
     return out
-
-
-def _signal(run: RunData, kind: str) -> np.ndarray:
-    pol = str(run.meta["polarisation"])
-    if kind == "stress":
-        name = _stress_name(run)
-    elif kind == "displacement":
-        name = gcol.displacement_name(pol)
-    elif kind == "velocity":
-        name = gcol.velocity_name(pol)
-    else:
-        raise ValueError(f"unknown signal kind {kind!r}")
-    x = run.fields[name]
-    return x - x[0]
 
 
 #: The reflected front's Airy head is cut where Ai has fallen to 1e-3 of its
@@ -552,12 +196,12 @@ def track_stress_pulse(run: RunData, th: Optional[Theory] = None, layers: Option
     run, t_end of every layer).
     """
     th = theory(run.meta) if th is None else th
-    name = field_name or _stress_name(run)
+    name = field_name or wave_stress_name(run)
     if name not in run.fields:
         raise ValueError(f"no field {name!r}; fields: {sorted(run.fields)}")
     x = run.fields[name] - run.fields[name][0]
     if np.all(np.isnan(x)):
-        raise ValueError(f"the layer {'stress' if name == _stress_name(run) else name} is NaN everywhere "
+        raise ValueError(f"the layer {'stress' if name == wave_stress_name(run) else name} is NaN everywhere "
                          "(recorded with compute stress/layer ... stress no?): the peak tracking needs it; "
                          "'granwave dispersion' and 'granwave speed --column uz' need only the motion")
     t_end = usable_record(run, th, t_max=t_max)
@@ -587,7 +231,7 @@ def pulse_theory(run: RunData, track: speed.PulseTrack, t_end: np.ndarray) -> Pu
     dt = float(run.meta["dt"])
     j = int(track.layers[0])
     n = int(np.floor(t_end[j] / dt * (1 + 1e-12))) + 1
-    x = track.sign * (_raw_stress(run)[:n, j] - _raw_stress(run)[0, j])
+    x = track.sign * (wave_stress(run)[:n, j] - wave_stress(run)[0, j])
     power = np.abs(np.fft.rfft(x, n=16 * x.size)) ** 2
     omega = 2 * np.pi * np.fft.rfftfreq(16 * x.size, dt)
     w = float(omega[int(np.argmax(power))])
@@ -666,7 +310,7 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
     t_window = min(t_cap, window_fraction * crossing)
     nt = int(np.floor(t_window / dt * (1 + 1e-12))) + 1
     spec = om = band = fit = fit_p = None
-    u = _signal(run, field_kind)[:nt]
+    u = wave_signal(run, field_kind)[:nt]
     if np.any(np.isnan(u)):
         missing.append(("dispersion relation", f"the {field_kind} field has NaN values (choose --field)"))
     elif nt < 4:
@@ -699,13 +343,13 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
         zs = run.z[track.layers]
         v0 = fit.velocity if fit is not None else th.v_long
         no_end = []
-        for zl in (10, 15, 20, 80, 150):
+        for zl in paper.WAVELENGTH_POSITIONS:
             zpos = z_source + zl * l0
             j = int(np.argmin(np.abs(prof.z - zpos)))
             if abs(prof.z[j] - zpos) > l0:
                 continue
             jl = int(track.layers[int(np.argmin(np.abs(zs - prof.z[j])))])
-            col = track.sign * (_raw_stress(run)[:, jl:jl + 1] - _raw_stress(run)[0, jl])
+            col = track.sign * (wave_stress(run)[:, jl:jl + 1] - wave_stress(run)[0, jl])
             v = float(prof.speed[j])
             try:
                 lam_T = v * float(speed.pulse_duration(col, dt, t_end=t_end[jl]).duration[0]) / l0
@@ -724,7 +368,9 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
 
 
 def _same_as_paper(meta: Mapping[str, object]) -> bool:
-    return all(abs(float(meta.get(key, 0.0)) - val) <= 1e-4 * max(abs(val), 1e-30) for key, val in _PAPER_PARAMS.items())
+    """True when a, k, m, kt of the run are the paper's (:data:`granwave.paper.RUN_PARAMETERS`) to 1e-4."""
+    return all(abs(float(meta.get(key, 0.0)) - val) <= 1e-4 * max(abs(val), 1e-30)
+               for key, val in paper.RUN_PARAMETERS.items())
 
 
 def _paper_numbers(run: RunData, th: Theory) -> Optional[Mapping[str, float]]:
@@ -771,27 +417,6 @@ def _reason(res: RunAnalysis, prefixes: Sequence[str]) -> Optional[str]:
 _TRACKING_MISSING = ("peak tracking",)
 _FIT_MISSING = ("dispersion relation", "sine fit")
 _RIDGE_MISSING = ("dispersion relation", "sine fit", "ridge vs lattice")
-
-
-def sine_theory_reason(th: Theory) -> Optional[str]:
-    """Why the sine-fit rows have no theory value (None when the branch is a sine).
-
-    The sine fit omega0 sin(k l0/2) over the excited band measures the
-    zone-edge frequency only if the branch is a sine. Along x or y the
-    layers (d/2 apart) are also coupled to the next-nearest layer by the
-    in-plane contacts: a P wave has omega^2 = (4/m) ((kn + 3 kt) sin^2(k l0/2)
-    + kn sin^2(k l0)) (doc/theory.md), whose long-wave slope is 1.61 times
-    that of the zone-edge sine for kt = kn/2, so the fit over a band below
-    the zone edge returns an omega0 up to 61 % above omega(pi/l0), while
-    the ridge lies on the branch. With
-    rotations (S waves with kt > 0) the branch bends away from the sine
-    too (section 3.5). The ridge-vs-lattice comparison is the test there.
-    """
-    if th.is_sine:
-        return None
-    return (f"the lattice {th.mode} branch is not omega0 sin(k l0/2) (up to {100 * th.sine_deviation:.3g} % "
-            "from it): the fitted omega0 is a parameter of the sine, not the zone-edge frequency; "
-            "see ridge vs lattice")
 
 
 def report_quantities(run: RunData, res: RunAnalysis) -> List[Dict[str, object]]:
@@ -850,67 +475,9 @@ def report_rows(run: RunData, res: RunAnalysis) -> List[Tuple[str, Optional[floa
 
 def _figures(run: RunData, res: RunAnalysis) -> List[str]:
     """Names of the figures that have data."""
-    have = {"signals.png": not np.all(np.isnan(_raw_stress(run))) and bool(signal_layers(run)),
+    have = {"signals.png": not np.all(np.isnan(wave_stress(run))) and bool(signal_layers(run)),
             "speed.png": res.profile is not None, "dispersion.png": res.spectrum is not None}
     return [name for name, _ in _PAPER_FIGURES if have[name]]
-
-
-def _plot_signals(run: RunData, path: str) -> None:
-    import matplotlib.pyplot as plt
-
-    l0 = float(run.meta["l0"])
-    fig, ax = plt.subplots(figsize=(6, 4))
-    raw = _raw_stress(run)
-    sigma0 = raw[0]
-    scaled = all(_has_static_stress(run, j) for j in signal_layers(run))
-    for j in signal_layers(run):
-        y = raw[:, j] / sigma0[j] if scaled else raw[:, j] - sigma0[j]
-        ax.plot(run.t * 1e3, y, label=f"z = {(run.z[j] - run.z[0]) / l0:.0f} l0")
-    ax.set_xlabel("t (ms)")
-    comp = _stress_name(run)[1:]
-    ax.set_ylabel(f"sigma_{comp} / sigma0_{comp}" if scaled else f"sigma_{comp} - sigma_{comp}(t=0) (Pa)")
-    ax.legend()
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-
-
-def _plot_speed(run: RunData, res: RunAnalysis, path: str) -> None:
-    import matplotlib.pyplot as plt
-
-    th = res.theory
-    fig, ax = plt.subplots(figsize=(6, 4))
-    res.profile.plot(ax=ax, l0=float(run.meta["l0"]))
-    ax.axhline(res.linear.velocity, ls="--", color="k", label=f"linear fit {res.linear.velocity:.4g} m/s")
-    ax.axhline(th.v_long, ls="-", color="tab:green", label=f"long-wave theory {th.v_long:.4g} m/s")
-    if res.pulse is not None:
-        ax.axhline(res.pulse.v_group, ls=":", color="tab:purple",
-                   label=f"group velocity at omega = {res.pulse.omega:.4g} 1/s: {res.pulse.v_group:.4g} m/s")
-    ax.legend()
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-
-
-def _plot_dispersion(run: RunData, res: RunAnalysis, path: str) -> None:
-    import matplotlib.pyplot as plt
-
-    th = res.theory
-    l0 = float(run.meta["l0"])
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    # theory branches drawn at +-k: a branch with d omega/dk < 0 (the rotational one) carries
-    # energy towards +z at k < 0 (section 3.5, figure 7)
-    kk = np.concatenate([-th.k_axis[::-1], th.k_axis])
-    curves = [(kk, np.concatenate([th.lattice_branches[::-1, i], th.lattice_branches[:, i]]), lab)
-              for i, lab in enumerate(th.branch_labels)]
-    top = 1.3 * float(np.max(th.lattice_branches))
-    k = res.spectrum.k
-    shown = k > 0
-    if res.fit is not None:
-        shown &= (k >= res.fit.k.min()) & (k <= res.fit.k.max())
-    res.spectrum.plot(ax=ax, theory=curves, ridge_omega=np.where(shown, res.ridge, np.nan), fit=res.fit,
-                      omega_range=(0, min(top, float(res.spectrum.omega[-1]))))
-    ax.set_xlim(-np.pi / l0, np.pi / l0)
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
 
 
 #: Identifies the layout of report.json (doc/python.md, "report.json"); changed
@@ -964,7 +531,7 @@ def report_data(run: RunData, res: RunAnalysis) -> Dict[str, object]:
     }
     if res.track is not None:
         tr = res.track
-        data["tracking"] = {"field": _stress_name(run), "first_layer": int(tr.layers[0]),
+        data["tracking"] = {"field": wave_stress_name(run), "first_layer": int(tr.layers[0]),
                             "last_layer": int(tr.layers[-1]), "sign": float(tr.sign), "sign_reason": tr.sign_reason,
                             "dropped": [{"layer": int(j), "reason": why} for j, why in tr.dropped]}
         summary = summarise_signals(run, res.t_end, tr.sign)
@@ -976,7 +543,7 @@ def report_data(run: RunData, res: RunAnalysis) -> Dict[str, object]:
                                "peak_speed": _q(dz / (b.peak_time - a.peak_time), "m/s"),
                                "arrival_speed": _q(dz / (b.arrival - a.arrival), "m/s")})
             data["signals"] = {
-                "field": _stress_name(run),
+                "field": wave_stress_name(run),
                 "arrival_level": _q(SIGNAL_ARRIVAL_PERCENT, "% of the first peak"),
                 "layers": [{"z_over_l0": row.z_over_l0, "first_arrival": _q(row.arrival, "s"),
                             "first_peak": _q(row.peak_time, "s"),
@@ -1152,19 +719,18 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
     import matplotlib
 
     matplotlib.use("Agg")
+    from . import figures
 
     os.makedirs(out_dir, exist_ok=True)
     data = report_data(run, res)
     files = []
-    plots = {"signals.png": lambda path: _plot_signals(run, path),
-             "speed.png": lambda path: _plot_speed(run, res, path),
-             "dispersion.png": lambda path: _plot_dispersion(run, res, path)}
+    plots = {"signals.png": lambda: figures.plot_signals(run), "speed.png": lambda: figures.plot_speed(run, res),
+             "dispersion.png": lambda: figures.plot_dispersion(run, res)}
     for name in data["files"]["figures"]:
-        files.append(os.path.join(out_dir, name))
-        plots[name](files[-1])
+        files.append(figures.save(plots[name](), os.path.join(out_dir, name)))
     if res.track is not None:
         sel = res.track.layers
-        x = res.track.sign * (_raw_stress(run)[:, sel] - _raw_stress(run)[0, sel])
+        x = res.track.sign * (wave_stress(run)[:, sel] - wave_stress(run)[0, sel])
         arrival = speed.first_arrival(x, float(run.meta["dt"]), res.track.peaks)
         files += write_speed_csv(out_dir, sel, run.z[sel], res.track.peaks.time, arrival, res.profile)
     files.append(os.path.join(out_dir, "report.md"))
@@ -1227,7 +793,7 @@ def front_speed_result(run: RunData, res: RunAnalysis) -> Optional[Tuple[Optiona
     if res.track is None:
         return None, "no tracked layers"
     sel = res.track.layers
-    u = _signal(run, "displacement")
+    u = wave_signal(run, "displacement")
     n = int(np.floor(float(np.min(res.t_end[sel])) / float(run.meta["dt"]) * (1 + 1e-12))) + 1
     try:
         return speed.front_speed(run.z[sel], u[:n, sel], float(run.meta["dt"]), float(amplitude),

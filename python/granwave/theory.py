@@ -1,0 +1,191 @@
+"""Predictions for a run's parameters: eq. 10 continuum speeds and the exact lattice branches.
+
+Functions take the run's metadata (``a``, ``k``, ``kt``, ``m``, ``l0``,
+``direction``, ``polarisation``; :mod:`granwave.run`) and return SI numbers:
+:func:`theory` (eq. 10 through :mod:`granwave.stiffness`, Bloch branches through
+:mod:`granwave.lattice`), :func:`acoustic_branch` omega(k) of the excited
+branch and :func:`group_velocity` on it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping, Optional, Tuple
+
+import numpy as np
+
+from . import lattice, stiffness
+
+__all__ = [
+    "Theory",
+    "SINE_BRANCH_RTOL",
+    "theory",
+    "acoustic_branch",
+    "group_velocity",
+    "sine_theory_reason",
+]
+
+
+@dataclass(frozen=True)
+class Theory:
+    """Predictions for the run's parameters (all SI)."""
+
+    mode: str
+    rho: float
+    v_continuum: float          # eq. 10 (literal, kt term with t t -> 1 - n n)
+    v_continuum_sym: float      # minor-symmetrised C (= lattice limit with rotations)
+    omega0: float               # frequency of the acoustic branch at k = pi/l0 (1/s)
+    v_omega: float              # omega0 l0 / 2
+    v_long: float               # long-wavelength slope of the lattice branch (m/s)
+    k_axis: np.ndarray
+    lattice_branches: np.ndarray   # (n_k, n_branch) branches for the map
+    branch_labels: Tuple[str, ...]
+    v_group_max: float = float("nan")  # largest |d omega/dk| of the branches on k_axis (m/s)
+    sine_deviation: float = 0.0  # max |omega(k)/(omega0 sin(k l0/2)) - 1| of the acoustic branch on k_axis
+
+    @property
+    def is_sine(self) -> bool:
+        """True when the acoustic branch is omega0 sin(k l0/2) (a nearest-layer chain),
+        so that the sine fit's omega0 estimates the zone-edge frequency omega0."""
+        return self.sine_deviation <= SINE_BRANCH_RTOL
+
+
+#: The acoustic branch counts as a sine when it is omega0 sin(k l0/2) to this relative
+#: accuracy: exact for a nearest-layer chain up to the eigensolver's round-off (~1e-15),
+#: while next-nearest-layer springs or rotations make it differ by percents.
+SINE_BRANCH_RTOL = 1e-6
+
+
+def _geometry(meta: Mapping[str, object]):
+    """(kn, kt, m, a, l0, d, direction e, polarisation index) of a run."""
+    a = float(meta["a"]); kn = float(meta["k"]); m = float(meta["m"])
+    kt = float(meta.get("kt", 0.0)); l0 = float(meta["l0"])
+    # contact distance of the (pre-compressed) packing from the layer spacing:
+    # l0 = d/sqrt(2) along z, d/2 along x and y; a stays the lever arm of eq. 4
+    d = l0 * np.sqrt(2.0) if meta["direction"] == "z" else 2.0 * l0
+    axes = {"x": 0, "y": 1, "z": 2}
+    e = np.zeros(3)
+    e[axes[str(meta["direction"])]] = 1.0
+    return kn, kt, m, a, l0, d, e, axes[str(meta["polarisation"])]
+
+
+def _pick_branch(direction: np.ndarray, k_axis: np.ndarray, kn: float, kt: float, m: float, a: float,
+                 pol: int, d: float) -> np.ndarray:
+    """Branch whose eigenvector has the largest u_pol component, per k, shape (n_k,).
+
+    Along an axis the mirrors normal to the other two axes separate u_pol of
+    a P wave from the rotations and the other translations, so its branch
+    is pure u_pol and the pick is unambiguous where branches cross (along x
+    with friction the P branch crosses rotational ones near 0.6 pi/l0).
+    """
+    br = lattice.branches_along(direction, k_axis, kn, kt, m, a, d=d)
+    pick = np.argmax(np.abs(br.modes[:, pol, :]), axis=1)
+    return br.omega[np.arange(k_axis.size), pick]
+
+
+def acoustic_branch(meta: Mapping[str, object], k: np.ndarray) -> np.ndarray:
+    """omega(k) (1/s) of the lattice branch the run's source excites, at wavenumbers k (1/m).
+
+    Along z the S wave is the lower branch of the {u_x, theta_y} block
+    (:func:`lattice.frictional_s_branches`); otherwise the branch whose
+    eigenvector has the largest component along the polarisation.
+    """
+    kn, kt, m, a, l0, d, e, pol = _geometry(meta)
+    k = np.atleast_1d(np.asarray(k, dtype=float))
+    if pol != 2 and e[2] == 1.0:
+        return lattice.frictional_s_branches(k, kn, kt, m, a, d=d)[:, 0]
+    return _pick_branch(e, k, kn, kt, m, a, pol, d)
+
+
+def group_velocity(meta: Mapping[str, object], omega: float) -> Tuple[float, float]:
+    """(k, d omega/dk) of the run's acoustic branch at frequency omega (1/s), in (1/m, m/s).
+
+    k is the first wavenumber in (0, pi/l0] with omega(k) = omega (found
+    on 128 intervals, refined by bisection to 1e-12 of the zone); the
+    group velocity is a central difference over 1e-6 pi/l0 (truncation
+    error ~1e-12 relative). Raises ValueError if the branch never reaches omega.
+    """
+    l0 = float(meta["l0"])
+    kmax = np.pi / l0
+    grid = np.linspace(0.0, kmax, 129)
+    w = acoustic_branch(meta, grid)
+    above = np.nonzero(w >= omega)[0]
+    if not omega > 0 or above.size == 0:
+        raise ValueError(f"omega = {omega:.6g} 1/s is not on the acoustic branch (0, {w.max():.6g}] 1/s")
+    hi = grid[above[0]]
+    lo = grid[above[0] - 1] if above[0] > 0 else 0.0
+    while hi - lo > 1e-12 * kmax:
+        mid = 0.5 * (lo + hi)
+        if acoustic_branch(meta, np.array([mid]))[0] >= omega:
+            hi = mid
+        else:
+            lo = mid
+    kk = 0.5 * (lo + hi)
+    h = 1e-6 * kmax
+    pts = np.clip(np.array([kk - h, kk + h]), 0.0, kmax)
+    wp = acoustic_branch(meta, pts)
+    return float(kk), float((wp[1] - wp[0]) / (pts[1] - pts[0]))
+
+
+def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
+    """Continuum (eq. 10) and lattice predictions for the run's parameters.
+
+    The lattice branches are computed along the run's direction for
+    0 <= k <= pi/l0 (l0: the layer spacing of the run). Along z the layers
+    form a nearest-neighbour chain and omega(k) = omega0 sin(k l0/2) exactly
+    for kt = 0; along x or y (layers d/2 apart, also coupled to the
+    next-nearest layer) the sine form is only approximate. The contact
+    distance d is taken from l0 (d = sqrt(2) l0 along z, 2 l0 along x, y),
+    so a pre-compressed packing (overlap delta) gets its own geometry.
+    """
+    kn, kt, m, a, l0, d, e, pol = _geometry(meta)
+    mode = "P" if meta["polarisation"] == meta["direction"] else "S"
+    fab = stiffness.fcc_fabric(d)
+    rho = m / fab.volume
+    C = stiffness.stiffness_tensor(fab.normals, fab.lengths, kn, fab.volume, kt=kt)
+    G = stiffness.christoffel(C, rho, e)
+    Gs = stiffness.christoffel(stiffness.symmetrize_minor(C), rho, e)
+    k_axis = np.linspace(0, np.pi / l0, n_k)
+    if mode == "S" and e[2] == 1.0:
+        br = lattice.frictional_s_branches(k_axis, kn, kt, m, a, d=d)  # same for pol x and y
+        labels = ("lattice S", "lattice rotational") if kt > 0 else ("lattice S",)
+        if kt == 0:
+            br = br[:, :1]
+    else:
+        br = _pick_branch(e, k_axis, kn, kt, m, a, pol, d)[:, None]
+        labels = (f"lattice {mode}",)
+    omega0 = float(br[-1, 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sine_dev = float(np.max(np.abs(br[1:, 0] / (omega0 * np.sin(k_axis[1:] * l0 / 2)) - 1.0))) if n_k > 1 else 0.0
+    k_small = 1e-4 * np.pi / l0
+    v_long = float(acoustic_branch(meta, np.array([k_small]))[0] / k_small)
+    # fastest signal: the largest group velocity on the axis (chord slopes) or the long-wave speed
+    slopes = np.abs(np.diff(br, axis=0)) / np.diff(k_axis)[:, None] if n_k > 1 else np.zeros((1, 1))
+    v_gmax = max(v_long, float(np.max(slopes)))
+    return Theory(mode=mode, rho=rho, v_continuum=float(np.sqrt(G[pol, pol])),
+                  v_continuum_sym=float(np.sqrt(Gs[pol, pol])), omega0=omega0,
+                  v_omega=omega0 * l0 / 2, v_long=v_long, k_axis=k_axis, lattice_branches=br,
+                  branch_labels=labels, v_group_max=v_gmax, sine_deviation=sine_dev)
+
+
+
+def sine_theory_reason(th: Theory) -> Optional[str]:
+    """Why the sine-fit rows have no theory value (None when the branch is a sine).
+
+    The sine fit omega0 sin(k l0/2) over the excited band measures the
+    zone-edge frequency only if the branch is a sine. Along x or y the
+    layers (d/2 apart) are also coupled to the next-nearest layer by the
+    in-plane contacts: a P wave has omega^2 = (4/m) ((kn + 3 kt) sin^2(k l0/2)
+    + kn sin^2(k l0)) (doc/theory.md), whose long-wave slope is 1.61 times
+    that of the zone-edge sine for kt = kn/2, so the fit over a band below
+    the zone edge returns an omega0 up to 61 % above omega(pi/l0), while
+    the ridge lies on the branch. With
+    rotations (S waves with kt > 0) the branch bends away from the sine
+    too (section 3.5). The ridge-vs-lattice comparison is the test there.
+    """
+    if th.is_sine:
+        return None
+    return (f"the lattice {th.mode} branch is not omega0 sin(k l0/2) (up to {100 * th.sine_deviation:.3g} % "
+            "from it): the fitted omega0 is a parameter of the sine, not the zone-edge frequency; "
+            "see ridge vs lattice")
+
