@@ -43,6 +43,15 @@ endif()
 
 find_package(MPI REQUIRED COMPONENTS CXX)
 
+# The engine-neutral contact law (src/contact_law.h, eqs. 1-8): one copy, used by
+# the LAMMPS plugin, the C++ tests and the LIGGGHTS sub-model.  No FP traps and no
+# errno from sqrt (LAMMPS and LIGGGHTS enable none): the batched law can vectorise.
+set(granwave_fp_flags -fno-math-errno -fno-trapping-math)
+add_library(granwave_law INTERFACE)
+target_include_directories(granwave_law INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(granwave_law INTERFACE cxx_std_17)
+target_compile_options(granwave_law INTERFACE ${granwave_fp_flags})
+
 add_library(granwaveplugin MODULE
   src/granwaveplugin.cpp
   src/pair_gran_hooke_stickslip.cpp
@@ -70,11 +79,8 @@ target_compile_definitions(granwaveplugin PRIVATE GRANWAVE_PAIR_HAS_RADII2CUT=${
                                                   GRANWAVE_HAVE_GET_COMPUTE_BY_ID=${has_get_compute_by_id})
 message(STATUS "granwave: Pair::radii2cut ${has_radii2cut}, Modify::get_fix_by_id ${has_get_fix_by_id}, "
                "get_compute_by_id ${has_get_compute_by_id}")
-target_link_libraries(granwaveplugin PRIVATE MPI::MPI_CXX)
-# no errno from sqrt, no FP traps (LAMMPS enables none): the force loop has no
-# checks to keep for them, and the batched frictional law can vectorise
-set(granwave_fp_flags -fno-math-errno -fno-trapping-math)
-target_compile_options(granwaveplugin PRIVATE -Wall -Wextra -Wno-unused-parameter ${granwave_fp_flags})
+target_link_libraries(granwaveplugin PRIVATE granwave_law MPI::MPI_CXX)
+target_compile_options(granwaveplugin PRIVATE -Wall -Wextra -Wno-unused-parameter)
 option(GRANWAVE_NATIVE "Optimise for this machine's CPU (-march=native); not for other CPUs" OFF)
 if(GRANWAVE_NATIVE)
   target_compile_options(granwaveplugin PRIVATE -march=native)
@@ -90,9 +96,7 @@ if(GRANWAVE_TESTS)
   if(GTest_FOUND)
     enable_testing()
     add_executable(test_contact_law tests/cpp/test_contact_law.cpp)
-    target_include_directories(test_contact_law PRIVATE src)
-    target_compile_options(test_contact_law PRIVATE ${granwave_fp_flags})
-    target_link_libraries(test_contact_law PRIVATE GTest::gtest_main)
+    target_link_libraries(test_contact_law PRIVATE granwave_law GTest::gtest_main)
     add_test(NAME contact_law COMMAND test_contact_law)
   else()
     message(WARNING "granwave: GoogleTest not found (Debian package libgtest-dev): C++ unit tests not built")

@@ -79,13 +79,18 @@ inline Vec3 rotate_spring(const Vec3 &spring, const Vec3 &n)
   return std::sqrt(len2 / proj2) * proj;
 }
 
-// Eq. 4 then eq. 3: relative surface velocity at the contact and its tangential part.
-// n points from j to i; omega in rad/time; radii a_i, a_j.
+// Eqs. 3-4: tangential part of the relative surface velocity at the contact,
+// from v_i - v_j, its normal part vn = n.(v_i - v_j) and w = a_i omega_i + a_j omega_j
+// (n x w is already tangential).  n points from j to i.
+inline Vec3 surface_tangential_velocity(const Vec3 &vrel, double vn, const Vec3 &n, const Vec3 &w)
+{
+  return (vrel - vn * n) + cross(n, w);
+}
 inline Vec3 tangential_velocity(const Vec3 &vi, const Vec3 &vj, const Vec3 &wi, const Vec3 &wj,
                                 double ai, double aj, const Vec3 &n)
 {
-  const Vec3 vij = vi - vj + cross(n, ai * wi + aj * wj);
-  return vij - dot(n, vij) * n;
+  const Vec3 vrel = vi - vj;
+  return surface_tangential_velocity(vrel, dot(vrel, n), n, ai * wi + aj * wj);
 }
 
 // Eq. 5: tangential test force of the spring and the dashpot.
@@ -146,6 +151,98 @@ inline TangentialResult tangential_force_half_step(const ContactParams &p,
   return tangential_force(p, {stored.spring + dt * vt, stored.sliding}, vt, normal_force_abs);
 }
 
+// What the tangential law of a contact keeps, chosen from its coefficients:
+// no friction (eq. 1 only), a dashpot (kt = 0: the stick/slip state) or the
+// spring (eqs. 1-8: spring xi and state).
+enum Model : int { FRICTIONLESS = 0, DASHPOT_FRICTION = 1, SPRING_FRICTION = 2 };
+
+// The history of one contact in the engine's per-contact slots (LAMMPS fix
+// neigh/history, LIGGGHTS contact history): xi in slots 0..2 with a spring,
+// the stick/slip state in the last slot.
+constexpr int history_size(int model) { return model == SPRING_FRICTION ? 4 : model == DASHPOT_FRICTION ? 1 : 0; }
+template <int MODEL> inline TangentialState load_history(const double *h)
+{
+  if (MODEL == SPRING_FRICTION) return {{h[0], h[1], h[2]}, h[3]};
+  if (MODEL == DASHPOT_FRICTION) return {{0.0, 0.0, 0.0}, h[0]};
+  return {{0.0, 0.0, 0.0}, 0.0};
+}
+template <int MODEL> inline void store_history(double *h, const TangentialState &s)
+{
+  if (MODEL == SPRING_FRICTION) {
+    h[0] = s.spring.x;
+    h[1] = s.spring.y;
+    h[2] = s.spring.z;
+  }
+  if (MODEL != FRICTIONLESS) h[history_size(MODEL) - 1] = s.sliding;
+}
+// The same contact seen from the partner (j, i): -xi, the same state.
+inline void partner_history(const double *h, double *partner, int size)
+{
+  for (int m = 0; m < size - 1; m++) partner[m] = -h[m];
+  if (size > 0) partner[size - 1] = h[size - 1];
+}
+
+// Eqs. 1, 3, 4 of one contact from the engine's data.
+struct ContactInput {
+  Vec3 branch;      // x_i - x_j
+  double rsq;       // |x_i - x_j|^2, 0 < rsq < radsum^2
+  double radsum;    // a_i + a_j
+  Vec3 vrel;        // v_i - v_j
+  Vec3 w;           // a_i omega_i + a_j omega_j (friction only)
+};
+struct Kinematics {
+  double nx, ny, nz, overlap, fn, vtx, vty, vtz;    // flat: the vectoriser splits it
+  Vec3 n() const { return {nx, ny, nz}; }
+  Vec3 vt() const { return {vtx, vty, vtz}; }
+};
+template <bool FRICTION> inline Kinematics kinematics(const ContactParams &p, const ContactInput &c)
+{
+  const double rsqinv = 1.0 / c.rsq;    // in parallel with the square root
+  const double r = std::sqrt(c.rsq);
+  const double rinv = r * rsqinv;
+  const Vec3 n = rinv * c.branch;
+  const double overlap = c.radsum - r;
+  const double vn = dot(c.vrel, n);
+  const double fn = normal_force(p, overlap, -vn);    // eq. 1
+  const Vec3 vt = FRICTION ? surface_tangential_velocity(c.vrel, vn, n, c.w) : Vec3{0.0, 0.0, 0.0};
+  return {n.x, n.y, n.z, overlap, fn, vt.x, vt.y, vt.z};
+}
+
+// One step of one contact: eqs. 1-8 with the half-step order of
+// tangential_force_half_step(), from the stored history (spring not yet
+// rotated).  force = f_n n + f_t acts on i (-force on j); the torques are
+// t_i = -a_i n x f_t, t_j = -a_j n x f_t.  dt = 0: the force of the stored spring.
+struct ContactStep {
+  Kinematics k;
+  Vec3 spring;             // the spring of eq. 5 at t (rotated, incremented)
+  Vec3 ft;                 // eq. 8 (or 5), on i
+  Vec3 nxf;                // n x f_t
+  Vec3 force;              // f_n n + f_t on i
+  TangentialState next;    // spring at t (eq. 7 when sliding) and state
+};
+template <int MODEL>
+inline ContactStep contact_step(const ContactParams &p, const ContactInput &c, const TangentialState &stored,
+                                double dt)
+{
+  ContactStep out;
+  out.k = kinematics<MODEL != FRICTIONLESS>(p, c);
+  const Vec3 n = out.k.n();
+  if (MODEL == FRICTIONLESS) {
+    out.spring = out.ft = out.nxf = {0.0, 0.0, 0.0};
+    out.next = {{0.0, 0.0, 0.0}, 0.0};
+  } else {
+    out.spring = MODEL == SPRING_FRICTION ? rotate_spring(stored.spring, n) : Vec3{0.0, 0.0, 0.0};    // eq. 2
+    const TangentialResult t = tangential_force_half_step(p, {out.spring, stored.sliding}, out.k.vt(),
+                                                          std::fabs(out.k.fn), MODEL == SPRING_FRICTION ? dt : 0.0);
+    if (MODEL == SPRING_FRICTION) out.spring = out.spring + dt * out.k.vt();    // eq. 6
+    out.ft = t.force;
+    out.next = t.next;
+    out.nxf = cross(n, t.force);
+  }
+  out.force = out.k.fn * n + out.ft;
+  return out;
+}
+
 // A batch of contacts in structure-of-arrays form, for evaluating the law of
 // tangential_force_half_step() over many contacts in one vectorised loop.
 template <int N> struct ContactBatch {
@@ -161,39 +258,16 @@ template <int N> struct ContactBatch {
   alignas(64) int rare[N];    // work: tilted spring or sliding, done by the scalar law
 };
 
-// Eqs. 1, 3, 4 of contact k: normal, overlap, f_n and tangential velocity.
-struct ContactKinematics {
-  double nx, ny, nz, overlap, fn, vtx, vty, vtz;    // flat: the vectoriser splits it
-  Vec3 n() const { return {nx, ny, nz}; }
-  Vec3 vt() const { return {vtx, vty, vtz}; }
-};
-template <int N>
-inline ContactKinematics batch_normal(const ContactParams &p, const ContactBatch<N> &b, int k, double &vn)
+// Contact k of a batch as the input of kinematics() and contact_step().
+template <bool FRICTION, int N> inline ContactInput batch_input(const ContactBatch<N> &b, int k)
 {
-  const double rsq = b.dx[k] * b.dx[k] + b.dy[k] * b.dy[k] + b.dz[k] * b.dz[k];
-  const double rsqinv = 1.0 / rsq;    // in parallel with the square root
-  const double r = std::sqrt(rsq);
-  const double rinv = r * rsqinv;
-  const Vec3 n = {b.dx[k] * rinv, b.dy[k] * rinv, b.dz[k] * rinv};
-  const double overlap = b.radsum[k] - r;
-  vn = dot(Vec3{b.vx[k], b.vy[k], b.vz[k]}, n);
-  return {n.x, n.y, n.z, overlap, normal_force(p, overlap, -vn), 0.0, 0.0, 0.0};    // eq. 1
-}
-template <int N>
-inline ContactKinematics batch_kinematics(const ContactParams &p, const ContactBatch<N> &b, int k)
-{
-  double vn;
-  ContactKinematics c = batch_normal(p, b, k, vn);
-  const Vec3 n = c.n(), vrel = {b.vx[k], b.vy[k], b.vz[k]};
-  const Vec3 vt = (vrel - vn * n) + cross(n, {b.wx[k], b.wy[k], b.wz[k]});    // eqs. 3-4
-  c.vtx = vt.x;
-  c.vty = vt.y;
-  c.vtz = vt.z;
-  return c;
+  const Vec3 branch = {b.dx[k], b.dy[k], b.dz[k]};
+  return {branch, norm2(branch), b.radsum[k], {b.vx[k], b.vy[k], b.vz[k]},
+          FRICTION ? Vec3{b.wx[k], b.wy[k], b.wz[k]} : Vec3{0.0, 0.0, 0.0}};
 }
 
 template <int N>
-inline void batch_store(ContactBatch<N> &b, int k, const ContactKinematics &c, const Vec3 &ft,
+inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Vec3 &ft,
                         const Vec3 &spring, double sliding)
 {
   b.overlap[k] = c.overlap;
@@ -231,7 +305,7 @@ GRANWAVE_ALWAYS_INLINE void batch_force(const ContactParams &law, ContactBatch<N
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    const ContactKinematics c = batch_kinematics(p, b, k);
+    const Kinematics c = kinematics<true>(p, batch_input<true>(b, k));
     Vec3 spring = {0.0, 0.0, 0.0};
     bool tilted = false;
     if (SPRING) {
@@ -251,11 +325,11 @@ GRANWAVE_ALWAYS_INLINE void batch_force(const ContactParams &law, ContactBatch<N
   if (rare == 0) return;
   for (int k = 0; k < count; k++) {
     if (!b.rare[k]) continue;
-    const ContactKinematics c = batch_kinematics(p, b, k);
-    const Vec3 stored = SPRING ? rotate_spring({b.sx[k], b.sy[k], b.sz[k]}, c.n()) : Vec3{0.0, 0.0, 0.0};
-    const TangentialResult t = tangential_force_half_step(p, {stored, b.sliding[k]}, c.vt(),
-                                                          std::fabs(c.fn), SPRING ? dt : 0.0);
-    batch_store(b, k, c, t.force, t.next.spring, t.next.sliding);
+    // the rare contacts: the one contact step of the scalar loop
+    const ContactStep t = contact_step<SPRING ? SPRING_FRICTION : DASHPOT_FRICTION>(
+        p, batch_input<true>(b, k),
+        {SPRING ? Vec3{b.sx[k], b.sy[k], b.sz[k]} : Vec3{0.0, 0.0, 0.0}, b.sliding[k]}, dt);
+    batch_store(b, k, t.k, t.ft, t.next.spring, t.next.sliding);
   }
 }
 
@@ -268,8 +342,7 @@ GRANWAVE_ALWAYS_INLINE void batch_normal_force(const ContactParams &law, Contact
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    double vn;
-    const ContactKinematics c = batch_normal(p, b, k, vn);
+    const Kinematics c = kinematics<false>(p, batch_input<false>(b, k));
     b.overlap[k] = c.overlap;
     b.fx[k] = c.fn * c.nx;
     b.fy[k] = c.fn * c.ny;

@@ -779,8 +779,7 @@ void PairGranwaveHookeStickslip::transfer_history(double *source, double *target
 void PairGranwaveHookeStickslip::transfer_history(double *source, double *target)
 #endif
 {
-  for (int m = 0; m < size_history - 1; m++) target[m] = -source[m];
-  if (size_history > 0) target[size_history - 1] = source[size_history - 1];
+  granwave::partner_history(source, target, size_history);
 }
 
 /* ----------------------------------------------------------------------
@@ -798,20 +797,10 @@ double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, do
   const double radsum = radi + radj;
   if (rsq >= radsum * radsum || rsq == 0.0) return 0.0;
 
-  double **x = atom->x, **v = atom->v;
-  const double r = sqrt(rsq), rinv = 1.0 / r;
-  const Vec3 n = {(x[i][0] - x[j][0]) * rinv, (x[i][1] - x[j][1]) * rinv, (x[i][2] - x[j][2]) * rinv};
+  double **x = atom->x, **v = atom->v, **omega = atom->omega;
   const ContactParams &p = law(itype, jtype);
-  const double overlap = radsum - r;
-  const Vec3 vrel = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
-  const double fn = granwave::normal_force(p, overlap, -granwave::dot(vrel, n));
-  double energy = 0.5 * p.kn * overlap * overlap;
-  fforce = fn * rinv;
-  svector[0] = fn;
-  svector[1] = overlap;
-
+  const double *h = nullptr;
   if (model != FRICTIONLESS) {
-    const double *h = nullptr;
     const int jnum = list->numneigh[i];
     const int *jlist = list->firstneigh[i];
     for (int jj = 0; jj < jnum; jj++)
@@ -819,24 +808,37 @@ double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, do
         h = &fix_history->firstvalue[i][size_history * jj];
         break;
       }
-    TangentialState state = {{0.0, 0.0, 0.0}, 0.0};
-    if (h) {
-      if (model == SPRING_FRICTION) state.spring = granwave::rotate_spring({h[0], h[1], h[2]}, n);
-      state.sliding = h[size_history - 1];
-    }
-    double **omega = atom->omega;
-    const Vec3 vt = granwave::tangential_velocity(
-        vrel, {0, 0, 0}, {omega[i][0], omega[i][1], omega[i][2]},
-        {omega[j][0], omega[j][1], omega[j][2]}, radi, radj, n);
-    // the stored spring is the one of the last force evaluation: no further increment
-    const granwave::TangentialResult res =
-        granwave::tangential_force_half_step(p, state, vt, fabs(fn), 0.0);
-    svector[2] = res.force.x;
-    svector[3] = res.force.y;
-    svector[4] = res.force.z;
-    svector[5] = sqrt(granwave::norm2(res.force));
-    svector[6] = state.sliding;
-    energy += 0.5 * p.kt * granwave::norm2(state.spring);
+  }
+  const Vec3 zero = {0.0, 0.0, 0.0};
+  const granwave::ContactInput in = {
+      {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]}, rsq, radsum,
+      {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]},
+      model == FRICTIONLESS ? zero
+                            : radi * Vec3{omega[i][0], omega[i][1], omega[i][2]} +
+              radj * Vec3{omega[j][0], omega[j][1], omega[j][2]}};
+  // the stored spring is the one of the last force evaluation: no further increment (dt = 0)
+  granwave::ContactStep c;
+  TangentialState stored = {zero, 0.0};
+  if (model == SPRING_FRICTION) {
+    if (h) stored = granwave::load_history<SPRING_FRICTION>(h);
+    c = granwave::contact_step<SPRING_FRICTION>(p, in, stored, 0.0);
+  } else if (model == DASHPOT_FRICTION) {
+    if (h) stored = granwave::load_history<DASHPOT_FRICTION>(h);
+    c = granwave::contact_step<DASHPOT_FRICTION>(p, in, stored, 0.0);
+  } else {
+    c = granwave::contact_step<FRICTIONLESS>(p, in, stored, 0.0);
+  }
+  const double overlap = c.k.overlap;
+  double energy = 0.5 * p.kn * overlap * overlap + 0.5 * p.kt * granwave::norm2(c.spring);
+  fforce = c.k.fn / sqrt(rsq);
+  svector[0] = c.k.fn;
+  svector[1] = overlap;
+  if (model != FRICTIONLESS) {
+    svector[2] = c.ft.x;
+    svector[3] = c.ft.y;
+    svector[4] = c.ft.z;
+    svector[5] = sqrt(granwave::norm2(c.ft));
+    svector[6] = stored.sliding;
   }
   return energy;
 }

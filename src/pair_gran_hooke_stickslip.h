@@ -57,7 +57,11 @@ class PairGranwaveHookeStickslip : public Pair {
 #endif
 
   // Model chosen from the coefficients: what the scene needs, no more.
-  enum Model { FRICTIONLESS = 0, DASHPOT_FRICTION = 1, SPRING_FRICTION = 2 };
+  enum Model {
+    FRICTIONLESS = granwave::FRICTIONLESS,
+    DASHPOT_FRICTION = granwave::DASHPOT_FRICTION,
+    SPRING_FRICTION = granwave::SPRING_FRICTION
+  };
   // What a force pass tallies besides forces and torques.
   enum Tally { EV_NONE = 0, EV_GENERIC = 1, EV_VATOM = 2 };
 

@@ -74,53 +74,25 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
       }
       if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
 
-      const double rsqinv = 1.0 / rsq;    // in parallel with the square root
-      const double r = sqrt(rsq);
-      const double rinv = r * rsqinv;
-      const Vec3 n = {delx * rinv, dely * rinv, delz * rinv};
       const ContactParams &p = ONETYPE ? onelaw : lawrow[type[j]];
-      const double overlap = radsum - r;
+      double *h = MODEL ? &allhistory[stride * jj] : nullptr;
+      const granwave::ContactInput in = {{delx, dely, delz}, rsq, radsum, v[i] - v[j],
+                                         MODEL ? radi * omega[i] + radj * omega[j] : Vec3{0.0, 0.0, 0.0}};
+      const granwave::ContactStep c =
+          granwave::contact_step<MODEL>(p, in, granwave::load_history<MODEL>(h), dt_step);    // eqs. 1-8
+      const double overlap = c.k.overlap;
       if (__builtin_expect(overlap > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
         unstable_contact(i, j, overlap);
-      const Vec3 vrel = v[i] - v[j];
-      const double vn = granwave::dot(vrel, n);
-      const double fn = granwave::normal_force(p, overlap, -vn);    // eq. 1
-      Vec3 fpair = fn * n;
+      const Vec3 fpair = c.force;
       double espring = 0.0;
 
       if (MODEL) {
         touch[jj] = 1;
-        double *h = &allhistory[stride * jj];
-        // eqs. 3-4; n x (a_i w_i + a_j w_j) is already tangential
-        const Vec3 vt = (vrel - vn * n) + granwave::cross(n, radi * omega[i] + radj * omega[j]);
-        // the law of tangential_force_half_step(), in scalars the compiler keeps in registers
-        Vec3 spring = {0.0, 0.0, 0.0};
-        if (MODEL == SPRING_FRICTION)
-          spring = granwave::rotate_spring({h[0], h[1], h[2]}, n) + dt_step * vt;    // eqs. 2, 6
-        const double fn_abs = fabs(fn);
-        const Vec3 test = granwave::test_force(p, spring, vt);    // eq. 5
-        const double test2 = granwave::norm2(test);
-        const double limit = granwave::coulomb_limit(p, h[stride - 1], fn_abs);
-        Vec3 ft = test;
-        double sliding = 0.0;
-        if (__builtin_expect(test2 > limit * limit, 0)) {
-          granwave::slide(p, test, test2, vt, fn_abs, ft, spring);    // eqs. 7, 8
-          sliding = 1.0;
-        }
-        if (history_update) {
-          if (MODEL == SPRING_FRICTION) {
-            h[0] = spring.x;
-            h[1] = spring.y;
-            h[2] = spring.z;
-          }
-          h[stride - 1] = sliding;
-        }
+        if (history_update) granwave::store_history<MODEL>(h, c.next);
         if (EVFLAG == EV_GENERIC && MODEL == SPRING_FRICTION)
-          espring = 0.5 * p.kt * granwave::norm2(spring);    // the spring at t
-        fpair = fpair + ft;
-
+          espring = 0.5 * p.kt * granwave::norm2(c.next.spring);    // the spring at t
         // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
-        const Vec3 nxf = granwave::cross(n, ft);
+        const Vec3 nxf = c.nxf;
         txi -= radi * nxf.x;
         tyi -= radi * nxf.y;
         tzi -= radi * nxf.z;
@@ -215,15 +187,8 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
         const double radj = radius[j];
         if (__builtin_expect(b.overlap[k] > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
           unstable_contact(i, j, b.overlap[k]);
-        if (FRICTION && history_update) {
-          double *h = bh[k];
-          if (MODEL == SPRING_FRICTION) {
-            h[0] = b.next_sx[k];
-            h[1] = b.next_sy[k];
-            h[2] = b.next_sz[k];
-          }
-          h[stride - 1] = b.next_sliding[k];
-        }
+        if (FRICTION && history_update)
+          granwave::store_history<MODEL>(bh[k], {{b.next_sx[k], b.next_sy[k], b.next_sz[k]}, b.next_sliding[k]});
         fxi += b.fx[k];
         fyi += b.fy[k];
         fzi += b.fz[k];
@@ -304,12 +269,11 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
         b.wx[k] = wi.x + radj * omega[j].x;
         b.wy[k] = wi.y + radj * omega[j].y;
         b.wz[k] = wi.z + radj * omega[j].z;
-        if (MODEL == SPRING_FRICTION) {
-          b.sx[k] = h[0];
-          b.sy[k] = h[1];
-          b.sz[k] = h[2];
-        }
-        b.sliding[k] = h[stride - 1];
+        const TangentialState stored = granwave::load_history<MODEL>(h);
+        b.sx[k] = stored.spring.x;
+        b.sy[k] = stored.spring.y;
+        b.sz[k] = stored.spring.z;
+        b.sliding[k] = stored.sliding;
         bh[k] = h;
       }
       bi[k] = i;

@@ -276,6 +276,20 @@ void expect_batch_equals_scalar_law(BatchFn batch)
       EXPECT_NEAR(b.next_sz[k], t.next.spring.z, kEps * sscale) << k;
       EXPECT_EQ(b.next_sliding[k], t.next.sliding) << k;
       EXPECT_TRUE(std::isfinite(b.fx[k] + b.fy[k] + b.fz[k] + b.next_sx[k] + b.next_sy[k] + b.next_sz[k])) << k;
+      // the one contact step of the scalar loop, single() and the rare pass: the same law
+      const ContactInput ci = {del, norm2(del), in.radsum[k], vrel, {in.wx[k], in.wy[k], in.wz[k]}};
+      const TangentialState st = {spring_law ? Vec3{in.sx[k], in.sy[k], in.sz[k]} : Vec3{0, 0, 0}, in.sliding[k]};
+      const ContactStep cs = spring_law ? contact_step<SPRING_FRICTION>(p, ci, st, dt)
+                                        : contact_step<DASHPOT_FRICTION>(p, ci, st, dt);
+      EXPECT_NEAR(cs.force.x, force.x, kEps * fscale) << k;
+      EXPECT_NEAR(cs.force.y, force.y, kEps * fscale) << k;
+      EXPECT_NEAR(cs.force.z, force.z, kEps * fscale) << k;
+      EXPECT_NEAR(cs.nxf.x, nxf.x, kEps * fscale) << k;
+      EXPECT_NEAR(cs.nxf.z, nxf.z, kEps * fscale) << k;
+      EXPECT_NEAR(cs.next.spring.x, t.next.spring.x, kEps * sscale) << k;
+      EXPECT_NEAR(cs.next.spring.y, t.next.spring.y, kEps * sscale) << k;
+      EXPECT_NEAR(cs.next.spring.z, t.next.spring.z, kEps * sscale) << k;
+      EXPECT_EQ(cs.next.sliding, t.next.sliding) << k;
       (t.next.sliding != 0.0 ? slid : stuck)++;
       vectorised += !b.rare[k];
     }
@@ -288,6 +302,46 @@ void expect_batch_equals_scalar_law(BatchFn batch)
   }
 }
 }    // namespace
+
+TEST(History, LayoutRoundTripAndPartner)
+{
+  // spring model: xi in slots 0..2, the state in slot 3; dashpot model: the state alone
+  double h[4] = {0, 0, 0, 0};
+  const TangentialState s = {{1e-6, -2e-6, 3e-6}, 1.0};
+  ASSERT_EQ(history_size(SPRING_FRICTION), 4);
+  store_history<SPRING_FRICTION>(h, s);
+  EXPECT_EQ(h[0], 1e-6);
+  EXPECT_EQ(h[2], 3e-6);
+  EXPECT_EQ(h[3], 1.0);
+  const TangentialState back = load_history<SPRING_FRICTION>(h);
+  EXPECT_EQ(back.spring.y, -2e-6);
+  EXPECT_EQ(back.sliding, 1.0);
+  double p[4];
+  partner_history(h, p, 4);    // (j, i): -xi, the same state
+  EXPECT_EQ(p[0], -1e-6);
+  EXPECT_EQ(p[1], 2e-6);
+  EXPECT_EQ(p[3], 1.0);
+  double d[1] = {0.0};
+  ASSERT_EQ(history_size(DASHPOT_FRICTION), 1);
+  store_history<DASHPOT_FRICTION>(d, s);
+  EXPECT_EQ(d[0], 1.0);
+  EXPECT_EQ(load_history<DASHPOT_FRICTION>(d).sliding, 1.0);
+  EXPECT_EQ(norm2(load_history<DASHPOT_FRICTION>(d).spring), 0.0);
+  EXPECT_EQ(history_size(FRICTIONLESS), 0);
+}
+
+TEST(ContactStep, FrictionlessIsEq1Alone)
+{
+  // head-on: f_n = k delta + gamma0 d(delta)/dt along n, no tangential force
+  const ContactParams p = {kStiff, 0.1, 0.0, 0.0, 0.0, 0.0};
+  const double delta = 2e-6, r = 2.0 * kRadius - delta;
+  const ContactInput in = {{0.0, 0.0, r}, r * r, 2.0 * kRadius, {0.3, 0.0, -0.01}, {0.0, 0.0, 0.0}};
+  const ContactStep c = contact_step<FRICTIONLESS>(p, in, {{0, 0, 0}, 0.0}, 3e-7);
+  EXPECT_NEAR(c.k.overlap, delta, kEps * kRadius);
+  EXPECT_NEAR(c.force.z, kStiff * delta + 0.1 * 0.01, kEps * kStiff * delta);    // approaching at 0.01 m/s
+  EXPECT_EQ(c.force.x, 0.0);
+  EXPECT_EQ(norm2(c.nxf), 0.0);
+}
 
 TEST(BatchForce, EqualsScalarLawContactByContact) { expect_batch_equals_scalar_law(batch_baseline); }
 
