@@ -111,11 +111,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="never show progress bars")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    r = sub.add_parser("report", help="markdown report and figures of a run directory",
+    r = sub.add_parser("report", help="markdown report and figures of a run directory or a sweep tree",
                        description="Analyse RUN_DIR (layers.dat + run.json, or --dump FILE + run.json) and write "
-                                   "report.md, report.json, CSV tables and PNG figures.")
+                                   "report.md, report.json, CSV tables and PNG figures. Given a sweep tree "
+                                   "(granwave sweep --out DIR: it holds sweep.json), write reproduction.md, "
+                                   "reproduction.json and figures/ of every study in it.")
     r.add_argument("run_dir")
     r.add_argument("--out", help="output directory (default RUN_DIR/report)")
+    r.add_argument("--study", action="append",
+                   help="sweep tree only: report this study module only (repeatable; see granwave.studies.ORDER)")
     r.add_argument("--columns", type=_columns_arg,
                    help="JSON object (or file) mapping fields (z, szz, uz, ...) to columns")
     r.add_argument("--field", choices=("displacement", "velocity", "stress"), default="velocity",
@@ -212,6 +216,9 @@ def build_parser() -> argparse.ArgumentParser:
     y.add_argument("--steps-per-sample", type=int, default=5)
     y.add_argument("--duration", type=float, default=1.0,
                    help="run time in units of the front's crossing time (default 1)")
+    from . import sweep as gsweep
+
+    gsweep.add_parser(sub)
     return p
 
 
@@ -274,8 +281,20 @@ def _load_run(args, run_dir: str):
 
 
 def _cmd_report(args) -> int:
-    from . import report
+    from . import report, sweep
 
+    if sweep.is_tree(args.run_dir):
+        from . import reproduction, studies
+
+        unknown = set(args.study or ()) - set(studies.ORDER)
+        if unknown:
+            raise SystemExit(f"granwave report: unknown --study {sorted(unknown)}; studies: {studies.ORDER}")
+        out = args.out or os.path.join(args.run_dir, "report")
+        for f in reproduction.write_reproduction(args.run_dir, out, only=args.study):
+            print(f)
+        return 0
+    if args.study:
+        raise SystemExit("granwave report: --study applies to a sweep tree (a directory with sweep.json)")
     run = _load_run(args, args.run_dir)
     res = report.analyse_run(run, layers=args.layers, field_kind=args.field, window_fraction=args.window_fraction,
                              t_max=args.t_max, sign=args.sign, k_range=args.k_range)
@@ -497,6 +516,7 @@ _COMMANDS = {
     "stiffness": _cmd_stiffness,
     "lattice": _cmd_lattice,
     "synth": _cmd_synth,
+    "sweep": lambda args: __import__("granwave.sweep", fromlist=["command"]).command(args, _progress(args)),
 }
 
 
