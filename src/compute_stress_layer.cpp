@@ -37,7 +37,8 @@ using GranwaveFixStore = LAMMPS_NS::FixStore;
 using namespace LAMMPS_NS;
 
 static const char *STYLE = "compute stress/layer";
-static const int NSUM = 13;    // count, stress (6), displacement (3), velocity (3)
+// per-layer sums, reduced over ranks: count, stress (6), displacement (3), velocity (3)
+enum Sum { SUM_COUNT = 0, SUM_STRESS = 1, SUM_DISPLACEMENT = 7, SUM_VELOCITY = 10, NSUM = 13 };
 
 /* ----------------------------------------------------------------------
    compute ID group stress/layer dim z spacing l0 [origin z0] [nlayers N] [stress yes|no]
@@ -216,17 +217,17 @@ void ComputeGranwaveStressLayer::compute_array()
       continue;
     }
     double *sum = &local[(size_t) NSUM * layer];
-    sum[0] += 1.0;
+    sum[SUM_COUNT] += 1.0;
     if (stress_flag) {
       // sigma = (sum m v v + virial)/V: positive in compression, as LAMMPS' pressure
       const double m = (rmass ? rmass[i] : mass[type[i]]) * force->mvv2e;
       const double kinetic[6] = {m * v[i][0] * v[i][0], m * v[i][1] * v[i][1], m * v[i][2] * v[i][2],
                                  m * v[i][0] * v[i][1], m * v[i][0] * v[i][2], m * v[i][1] * v[i][2]};
-      for (int k = 0; k < 6; k++) sum[1 + k] += (kinetic[k] + virial[i][k]) * force->nktv2p;
+      for (int k = 0; k < 6; k++) sum[SUM_STRESS + k] += (kinetic[k] + virial[i][k]) * force->nktv2p;
     }
     for (int k = 0; k < 3; k++) {
-      sum[7 + k] += unwrapped[k] - reference[i][k];
-      sum[10 + k] += v[i][k];
+      sum[SUM_DISPLACEMENT + k] += unwrapped[k] - reference[i][k];
+      sum[SUM_VELOCITY + k] += v[i][k];
     }
   }
   MPI_Allreduce(local.data(), global.data(), (int) local.size(), MPI_DOUBLE, MPI_SUM, world);
@@ -243,7 +244,7 @@ void ComputeGranwaveStressLayer::compute_array()
     double lo = global[0], hi = global[0];
     int empty = 0;
     for (int l = 0; l < nlayers; l++) {
-      const double count = global[(size_t) NSUM * l];
+      const double count = global[(size_t) NSUM * l + SUM_COUNT];
       lo = MIN(lo, count);
       hi = MAX(hi, count);
       if (count == 0.0) empty++;
@@ -263,14 +264,14 @@ void ComputeGranwaveStressLayer::compute_array()
 
   for (int l = 0; l < nlayers; l++) {
     const double *sum = &global[(size_t) NSUM * l];
-    const double count = sum[0];
+    const double count = sum[SUM_COUNT];
     array[l][INDEX] = l;
     array[l][POSITION] = origin + l * spacing;
     array[l][COUNT] = count;
-    for (int k = 0; k < 6; k++) array[l][SXX + k] = stress_flag ? sum[1 + k] / volume : NAN;
+    for (int k = 0; k < 6; k++) array[l][SXX + k] = stress_flag ? sum[SUM_STRESS + k] / volume : NAN;
     for (int k = 0; k < 3; k++) {
-      array[l][UX + k] = count > 0 ? sum[7 + k] / count : 0.0;
-      array[l][VX + k] = count > 0 ? sum[10 + k] / count : 0.0;
+      array[l][UX + k] = count > 0 ? sum[SUM_DISPLACEMENT + k] / count : 0.0;
+      array[l][VX + k] = count > 0 ? sum[SUM_VELOCITY + k] / count : 0.0;
     }
   }
 }
