@@ -258,10 +258,11 @@ def run_sweep(studies: Sequence[Study], out: str, lmp: Sequence[str], plugin: st
     def one(r: RunSpec) -> bool:
         d = os.path.join(out, r.study, r.name)
         os.makedirs(d, exist_ok=True)
-        try:
-            os.remove(os.path.join(d, "done.json"))
-        except OSError:
-            pass
+        for stale in ("done.json", "failed.json"):
+            try:
+                os.remove(os.path.join(d, stale))
+            except OSError:
+                pass
         cmd = _command(r, lmp, plugin, examples, mpirun)
         with open(os.path.join(d, "command.sh"), "w") as fh:
             fh.write("cd " + shlex.quote(os.path.abspath(d)) + " && " + " ".join(shlex.quote(c) for c in cmd) + "\n")
