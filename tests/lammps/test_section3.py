@@ -1,0 +1,157 @@
+"""Section 3 of Mouraille & Luding (2006) on real LAMMPS runs: the headline numbers.
+
+One sweep of examples/section3.toml (every study, about 5 minutes on 2 cores)
+runs into a temporary tree with the LAMMPS under test, and each study module
+of granwave.studies analyses it, as `bash examples/run_all.sh` does.  Marked
+slow: `bash tools/test.sh -m slow`.
+
+The default suite runs a two-run sweep through the same runner and checks
+its bookkeeping on real LAMMPS output (test_sweep_drives_lammps).
+"""
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import LMP, PLUGIN, REPO
+
+SPEC = REPO / "examples" / "section3.toml"
+
+
+def _sweep():
+    from granwave import sweep
+
+    return sweep
+
+
+@pytest.fixture(scope="module")
+def tree(tmp_path_factory):
+    sweep = _sweep()
+    out = tmp_path_factory.mktemp("section3")
+    os.environ.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    os.environ.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    res = sweep.run_sweep(sweep.load_spec(str(SPEC)), str(out), [LMP], PLUGIN, jobs=2, progress=False,
+                          log=lambda s: None)
+    assert not res.failed, [f"{r.study}/{r.name}" for r in res.failed]
+    return str(out)
+
+
+_RESULTS = {}
+
+
+def result(tree, module):
+    from granwave import reproduction
+
+    if module not in _RESULTS:
+        _RESULTS[module] = reproduction.analyse_tree(tree, only=[module])[module]
+    return _RESULTS[module]
+
+
+def pct(a, b):
+    return 100.0 * (a - b) / b
+
+
+# --- sections 3.3, 3.4: the frictionless P and S waves along z ---------------
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", ["P", "S"])
+def test_omega0_at_the_fit_resolution(tree, mode):
+    # omega0 of the sine fit against the lattice of the pre-loaded packing (the
+    # static contact force f0 = k delta softens the transverse plane springs by
+    # f0/d: -0.15 % for S, -0.05 % for P; doc/theory.md).  Resolution: each
+    # ridge point lies within 0.28 frequency bins (1.4 % of omega0 here) of the
+    # branch; the fit averages ~250 of them: 0.28 x 1.4 % / sqrt(250) = 0.025 %,
+    # so 0.1 % is 4 times the fit's resolution.
+    w = result(tree, "waves")[mode]
+    measured = w["sine_fit"]["paper_spacing"]["omega0"]
+    assert abs(pct(measured, w["theory"]["omega0_preload"])) < 0.1
+    # and the measured omega0 is not the unloaded lattice's for S (the pre-load is resolved)
+    if mode == "S":
+        assert pct(w["theory"]["omega0_preload"], w["theory"]["omega0"]) < -0.1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", ["P", "S"])
+def test_front_speed_is_the_long_wave_speed(tree, mode):
+    # the Airy-head fit of the front against the pre-loaded lattice's long-wave
+    # speed: the five waves of the package's tests show a fit bias of
+    # +0.04 ... +0.07 %, so 0.15 % is twice the largest
+    w = result(tree, "waves")[mode]
+    assert abs(pct(w["front_speed"]["value"], w["theory"]["v_long_preload"])) < 0.15
+
+
+# --- section 3.3: anisotropy from measured speeds ----------------------------
+
+@pytest.mark.slow
+def test_three_anisotropy_ratios_from_measured_speeds(tree):
+    # rho V^2 ratios of front speeds (each within 0.15 %, above: ratio within
+    # 2 x 2 x 0.15 % = 0.6 %) against eq. 10's 1.25, 2, 2; the issue asks 1 %
+    rows = result(tree, "anisotropy")["ratios"]
+    by_name = {r["name"]: r for r in rows}
+    assert len(rows) >= 3
+    for r in rows:
+        assert abs(pct(r["front"], r["eq10"])) < 1.0, r["name"]
+    assert {round(r["eq10"], 6) for r in rows} >= {1.25, 2.0}
+    assert "Cxxxx/Czzzz" in by_name
+
+
+# --- section 3.6: polydispersity ----------------------------------------------
+
+@pytest.mark.slow
+def test_polydisperse_coordination(tree):
+    # the paper's C = 9.975 at Da = 2 delta; ours over three seeds: the mean
+    # must be within 1 % (the issue) and within 3 standard errors of the seeds
+    r = result(tree, "polydisperse")["by_poly"]["2"]["coordination_relax"]
+    assert r["n"] == 3
+    assert abs(pct(r["mean"], 9.975)) < 1.0
+    assert abs(r["mean"] - 9.975) < max(3 * r["std"] / math.sqrt(r["n"]), 0.01 * 9.975)
+
+
+@pytest.mark.slow
+def test_polydisperse_front_is_the_static_modulus(tree):
+    # the front speed against the static modulus of each relaxed packing's own
+    # contact network (linear, non-affine): within 1.5 % per seed (seed-to-seed
+    # spread of the front ~0.5 %, fit bias < 0.1 %); eq. 10 (affine) is 6-10 % above
+    p = result(tree, "polydisperse")["by_poly"]["2"]
+    assert abs(p["front_vs_static"]["mean"]) < 1.5
+    assert -12.0 < p["front_vs_eq10"]["mean"] < -4.0
+
+
+@pytest.mark.slow
+def test_polydisperse_receiver_side_at_rest(tree):
+    # relaxed to E_kin/E_pot < 1e-12: before the front can arrive the layer at
+    # z/l0 = 150 drifts by less than 1 % of the source shift (at the paper's
+    # 1e-7 the residual energy implies a drift of about the shift itself)
+    for poly, p in result(tree, "polydisperse")["by_poly"].items():
+        for run in p["runs"]:
+            wave = run["wave"]
+            for r in wave["rest"]:
+                assert abs(r["drift"]) < 0.01 * wave["source_shift"], (poly, run.get("seed"), r["z_over_l0"])
+
+
+# --- the runner itself on real LAMMPS (default suite) -------------------------
+
+def test_sweep_drives_lammps(tmp_path):
+    sweep = _sweep()
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'examples = "{REPO / "examples"}"\n'
+                    '[[study]]\nname = "p"\ndeck = "p_wave/in.p_wave"\n'
+                    'vars = { nlayers = 24, nsamples = 40, contacts = "yes" }\n'
+                    'grid = { gamman = [0, 0.1] }\n')
+    studies = sweep.load_spec(str(spec))
+    out = tmp_path / "tree"
+    res = sweep.run_sweep(studies, str(out), [LMP], PLUGIN, jobs=2, progress=False, log=lambda s: None)
+    assert len(res.done) == 2 and not res.failed
+    for r in res.done:
+        d = out / "p" / r.name
+        meta = dict(l.split(None, 1) for l in (d / "run.txt").read_text().splitlines())
+        assert float(meta["gamman"]) == float(r.vars["gamman"])
+        rows = np.loadtxt(d / "contacts.dat", comments="#")
+        assert rows.shape == (41, 4)
+        # the frictionless packing: every particle keeps its 12 contacts, none slides
+        assert np.all(rows[:, 1] == 0) and np.allclose(rows[:, 3], 12.0)
+    res2 = sweep.run_sweep(studies, str(out), [LMP], PLUGIN, jobs=2, progress=False, log=lambda s: None)
+    assert len(res2.skipped) == 2 and not res2.done
