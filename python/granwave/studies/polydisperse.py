@@ -1388,18 +1388,26 @@ def _relaxation_text(result, fig) -> List[str]:
         contact_only = next((x for x in rel["methods"] if x["drag"] == 0 and x["gamma"] > 0), None)
         w_s = md.get("omega1_S_relaxed", md["omega1_S_ordered"])
         L.append("")
+        beta = gd / (2 * m)
+
+        def regime(omega1):
+            q = beta / omega1
+            word = "near critical" if 0.8 <= q <= 1.25 else ("overdamped" if q > 1.25 else "underdamped")
+            return f"{word}, beta/omega_1 = {q:.2f}"
+
+        w_p = md.get("omega1_P_relaxed") or md["omega1_P_ordered"]
         text = (f"What makes the default fast. The column with both ends held is a chain of {md['n_gaps']} layer "
                 f"gaps; its slowest modes are the fundamentals omega_1 = omega0 sin(pi/(2 x {md['n_gaps']})): "
                 f"{md['omega1_P_ordered']:.4g} 1/s (P) and {md['omega1_S_ordered']:.4g} 1/s (shear) in the ordered "
                 f"packing; in the relaxed 2 delta packing, from its static moduli (omega_1 = V pi/span), "
                 f"{_f(md.get('omega1_P_relaxed'))} and {_f(md.get('omega1_S_relaxed'))} 1/s. A drag gamma_d damps "
                 f"every mode at beta = gamma_d/(2 m); the default {gd:g} kg/s (m/gamma_d = {m / gd:.3g} s) gives "
-                f"beta = {gd / (2 * m):.4g} 1/s, near critical for the P fundamental "
-                f"(critical drag 2 m omega_1 = {md['critical_drag_P_ordered']:.3g} kg/s ordered, "
-                f"{md['critical_drag_P']:.3g} kg/s relaxed) and overdamping the shear fundamental (critical "
-                f"{md['critical_drag_S']:.3g} kg/s), whose slow root beta - sqrt(beta^2 - omega_1^2) then sets the "
-                f"late decay of E_kin: predicted {default['predicted_late_rate']:.3g} 1/s, measured "
-                f"{_f(default['late_rate'], 3)} 1/s (table). A contact dashpot gamma_c adds gamma_c omega^2/(2 kn) "
+                f"beta = {beta:.4g} 1/s: for the P fundamental {regime(w_p)} (critical drag 2 m omega_1 = "
+                f"{md['critical_drag_P']:.3g} kg/s), for the shear fundamental {regime(w_s)} (critical "
+                f"{md['critical_drag_S']:.3g} kg/s). The slowest root, beta - sqrt(beta^2 - omega_1^2) when "
+                f"overdamped and beta otherwise, sets the late decay of E_kin: predicted "
+                f"{default['predicted_late_rate']:.3g} 1/s, measured {_f(default['late_rate'], 3)} 1/s (table). "
+                f"A contact dashpot gamma_c adds gamma_c omega^2/(2 kn) "
                 f"to beta: {gc:g} kg/s gives {gc * md['omega0_P'] ** 2 / (2 * kn):.3g} 1/s at the P zone edge "
                 f"(omega0 = {md['omega0_P']:.4g} 1/s) but {gc * w_s ** 2 / (2 * kn):.2g} 1/s on the shear "
                 "fundamental, so alone it leaves the long modes ringing")
@@ -1410,9 +1418,12 @@ def _relaxation_text(result, fig) -> List[str]:
             text += (f": drag alone needs {drag_only['cost']['total_steps']} steps to 1e-12, with the contact "
                      f"damping {default['cost']['total_steps']} "
                      f"({_p(_pct(default['cost']['total_steps'], drag_only['cost']['total_steps']))})")
-        text += (f". A drag at the shear fundamental's critical value ({md['critical_drag_S']:.3g} kg/s) would damp "
-                 f"every mode at beta = omega_1 = {w_s:.4g} 1/s, E_kin at {2 * w_s:.4g} 1/s instead of "
-                 f"{default['predicted_late_rate']:.3g} (derived, not run).")
+        text += "."
+        stronger = [x for x in rel["methods"] if x["drag"] > gd and x["gamma"] > 0]
+        for x in stronger:
+            text += (f" A stronger drag, {x['drag']:g} kg/s (beta/omega_1 = {x['drag'] / (2 * m) / w_s:.2f} for "
+                     f"the shear fundamental), overdamps it and needs {x['cost']['total_steps']} steps "
+                     f"({_p(_pct(x['cost']['total_steps'], default['cost']['total_steps']))} against the default).")
         L.append(text)
     L.append("")
     return L
