@@ -132,6 +132,44 @@ def test_polydisperse_receiver_side_at_rest(tree):
                 assert abs(r["drift"]) < 0.01 * wave["source_shift"], (poly, run.get("seed"), r["z_over_l0"])
 
 
+# --- sections 3.1, 3.2, 2.2: sources, damping, cross-section ------------------
+
+@pytest.mark.slow
+def test_first_peak_falls_with_damping(tree):
+    # figure 3 right: at every position the first-peak amplitude decreases
+    # monotonically with gamma0 (0 and ten log-spaced values to 1 kg/s); the
+    # first peak's speed V1 changes by less than 2 % (the paper: "hardly")
+    d = result(tree, "damping")
+    g = np.array(d["gamma0"], dtype=float)
+    order = np.argsort(g)
+    assert len(g) >= 9 and g.max() >= 1.0
+    for z, amps in d["first_peak"].items():
+        a = np.array(amps, dtype=float)[order]
+        assert np.all(np.isfinite(a)), z
+        assert np.all(np.diff(a) < 0), (z, a)
+    assert abs(d["speed"]["V1_max_change"]) < 2.0
+
+
+@pytest.mark.slow
+def test_velocity_kick_is_the_derivative_of_the_step(tree):
+    # a linear lattice: the kicked layer's signal is C d/dt of the stepped one with
+    # C = 4 v0/(omega0^2 Delta); the fit's scale within 0.5 % (its residual is 0.05 %)
+    dv = result(tree, "velocity")["derivative"]
+    assert abs(pct(dv["scale"], dv["scale_theory"])) < 0.5
+    assert dv["rms_residual"] < 0.005
+
+
+@pytest.mark.slow
+def test_monodisperse_cross_sections_agree_to_round_off(tree):
+    # ordered packing: 4x4, 8x8 and 16x16 layers are the same chain; their
+    # stresses differ by round-off of z (one ulp of z in the overlap, relative to
+    # the first peak) growing over the run: at most 20 such units
+    mono = result(tree, "cross_section")["mono"]
+    assert {d["ncell"] for d in mono["differences"]} >= {8, 16}
+    for d in mono["differences"]:
+        assert d["value"] < 20 * mono["ulp_scale"], d
+
+
 # --- the runner itself on real LAMMPS (default suite) -------------------------
 
 def test_sweep_drives_lammps(tmp_path):
