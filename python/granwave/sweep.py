@@ -247,6 +247,7 @@ def run_sweep(studies: Sequence[Study], out: str, lmp: Sequence[str], plugin: st
         log(f"granwave sweep: {len(res.skipped)} of {len(runs)} runs already done, skipped")
     t0 = time.monotonic()
     lock = threading.Lock()
+    finished = [0]
     bar = None
     if progress and todo:
         try:
@@ -279,11 +280,15 @@ def run_sweep(studies: Sequence[Study], out: str, lmp: Sequence[str], plugin: st
             json.dump({"vars": dict(r.vars), "varied": dict(r.varied), "deck": r.deck, "ranks": r.ranks,
                        "returncode": rc, "wall_s": round(wall, 3)}, fh, indent=1)
         with lock:
+            finished[0] += 1
             if bar is not None:
                 bar.set_postfix_str(f"{r.study}/{r.name}", refresh=False)
                 bar.update(1)
-            elif progress:
-                log(f"granwave sweep: {r.study}/{r.name} {'done' if rc == 0 else 'FAILED'} in {wall:.1f} s")
+            else:    # no terminal: one line per run, with elapsed and remaining time
+                el = time.monotonic() - t0
+                left = el / finished[0] * (len(todo) - finished[0])
+                log(f"granwave sweep: [{finished[0]}/{len(todo)}] {r.study}/{r.name} "
+                    f"{'done' if rc == 0 else 'FAILED'} in {wall:.1f} s; elapsed {el:.0f} s, about {left:.0f} s left")
         return rc == 0
 
     # a run with several ranks takes that many of the jobs slots
