@@ -132,6 +132,48 @@ def test_polydisperse_receiver_side_at_rest(tree):
                 assert abs(r["drift"]) < 0.01 * wave["source_shift"], (poly, run.get("seed"), r["z_over_l0"])
 
 
+# --- section 3.5: friction ---------------------------------------------------
+
+@pytest.mark.slow
+def test_p_speed_against_kt_is_the_lattice(tree):
+    # figure 6, P: the front speed at each kt/k within 1 % of the exact lattice
+    # with rotations (the time-integration phase error is ~1e-3 at the zone
+    # edge, the front fit's bias < 0.1 %: 1 % is the bound)
+    rows = [r for r in result(tree, "friction")["P"] if r["kt"] > 0]
+    assert len(rows) >= 3
+    for r in rows:
+        assert abs(pct(r["speeds"]["front"], r["lattice"])) < 1.0, r["kt_over_k"]
+
+
+@pytest.mark.slow
+def test_s_speed_eq10_fails_by_the_held_rotations(tree):
+    # figure 6, S: eq. 10 gives rho V^2 ~ k + 3 kt (rotations held), the
+    # lattice with free rotations k + kt; at kt = 2k the ratio of speeds is
+    # sqrt(7/3) = 1.528 exactly, measured through the front speed (within 0.5 %)
+    rows = {r["kt_over_k"]: r for r in result(tree, "friction")["S"]}
+    r = rows[2.0]
+    assert abs(pct(r["speeds"]["front"], r["lattice"])) < 0.5
+    assert abs(r["eq10"] / r["speeds"]["front"] - math.sqrt(7.0 / 3.0)) < 0.005 * math.sqrt(7.0 / 3.0)
+
+
+@pytest.mark.slow
+def test_sliding_contacts(tree):
+    # section 3.5: no contact slides at mu = 0.5 at this amplitude, some do at
+    # mu = 0.001 (counts are exact integers); with none sliding, mud cannot
+    # matter: (0.5, 0.25) gives bitwise the signal of (0.5, 0.5)
+    f = result(tree, "friction")
+    for row in f["sliding_friction_study"]:
+        assert row["max"] == 0, row["run"]
+    runs = f["sliding"]["runs"]
+    high = [r for r in runs if r["mus"] >= 0.5]
+    low = [r for r in runs if r["mus"] <= 0.002]
+    assert high and low
+    assert all(r["max"] == 0 for r in high)
+    assert all(r["share_max"] > 0.01 for r in low)
+    same = [p for p in f["sliding"]["pairs"] if p["ref"] == [0.5, 0.5] and p["other"] == [0.5, 0.25]]
+    assert same and all(p["max"] == 0.0 for p in same)
+
+
 # --- sections 3.1, 3.2, 2.2: sources, damping, cross-section ------------------
 
 @pytest.mark.slow
