@@ -14,11 +14,12 @@ A spec (TOML) names studies; each study is a deck of examples/ and the
 
 Every run gets its own directory ``OUT/<study>/<name>/`` (name from the
 varied values), is run by ``lmp -in DECK -var ...`` (``mpirun -np N lmp``
-for N > 1 ranks) in that directory, and is marked finished by ``done.json``
+for N > 1 ranks), or with ``lmp = ["python"]`` through LAMMPS' Python
+module (``lammps.lammps``, in a Python process of its own), in that directory, and is marked finished by ``done.json``
 (its -var set, return code, wall time). Run again, a sweep skips every run
 whose ``done.json`` has the same -var set: an interrupted sweep resumes.
 Independent runs go side by side, up to the number of cores.
-``OUT/sweep.json`` records the spec, the engine and each run's directory;
+``OUT/sweep.json`` records the studies, the LAMMPS command and the plugin;
 ``granwave report OUT`` reads that tree.
 
 Runs are separate processes (not the LAMMPS Python module in this process):
@@ -187,9 +188,15 @@ def expand(studies: Sequence[Study]) -> List[RunSpec]:
     return out
 
 
+#: ``lmp`` value that runs each run through LAMMPS' Python module (``lammps.lammps``)
+#: in its own Python process (``python -m granwave.sweep_run``), with ``mpirun`` as well.
+PYTHON_ENGINE = "python"
+
+
 def _command(run: RunSpec, lmp: Sequence[str], plugin: str, examples: str, mpirun: Sequence[str]) -> List[str]:
-    cmd = list(lmp) + ["-in", run.deck, "-log", "log.lammps", "-var", "plugin", plugin,
-                       "-var", "examples", examples, "-var", "outdir", "."]
+    engine = [sys.executable, "-m", "granwave.sweep_run"] if list(lmp) == [PYTHON_ENGINE] else list(lmp)
+    cmd = engine + ["-in", run.deck, "-log", "log.lammps", "-var", "plugin", plugin,
+                    "-var", "examples", examples, "-var", "outdir", "."]
     for k, v in run.vars.items():
         cmd += ["-var", k, v]
     if run.ranks > 1:
@@ -291,20 +298,22 @@ def run_sweep(studies: Sequence[Study], out: str, lmp: Sequence[str], plugin: st
                     f"{'done' if rc == 0 else 'FAILED'} in {wall:.1f} s; elapsed {el:.0f} s, about {left:.0f} s left")
         return rc == 0
 
-    # a run with several ranks takes that many of the jobs slots
+    # a run with several ranks takes that many of the jobs slots, all at once
     slots = max(1, jobs)
+    free = [slots]
+    cond = threading.Condition()
     with ThreadPoolExecutor(max_workers=slots) as pool:
-        sem = threading.BoundedSemaphore(slots)
-
         def gated(r: RunSpec) -> bool:
             n = min(r.ranks, slots)
-            for _ in range(n):
-                sem.acquire()
+            with cond:
+                cond.wait_for(lambda: free[0] >= n)
+                free[0] -= n
             try:
                 return one(r)
             finally:
-                for _ in range(n):
-                    sem.release()
+                with cond:
+                    free[0] += n
+                    cond.notify_all()
 
         futures = {pool.submit(gated, r): r for r in todo}
         for f in as_completed(futures):
@@ -379,7 +388,8 @@ def add_parser(sub) -> None:
     w.add_argument("spec")
     w.add_argument("--out", required=True, help="output tree (one directory per run)")
     w.add_argument("--lmp", default=os.environ.get("GRANWAVE_LMP", "lmp"),
-                   help="LAMMPS executable, may include arguments (default $GRANWAVE_LMP or lmp)")
+                   help="LAMMPS executable, may include arguments (default $GRANWAVE_LMP or lmp); 'python': "
+                        "LAMMPS' Python module (lammps.lammps) in a process of its own per run")
     w.add_argument("--plugin", default=os.environ.get("GRANWAVE_PLUGIN"),
                    help="granwaveplugin.so (default $GRANWAVE_PLUGIN)")
     w.add_argument("--mpirun", default="mpirun", help="MPI launcher for studies with ranks > 1 (default mpirun)")

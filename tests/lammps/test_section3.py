@@ -59,18 +59,20 @@ def pct(a, b):
 @pytest.mark.slow
 @pytest.mark.parametrize("mode", ["P", "S"])
 def test_omega0_at_the_fit_resolution(tree, mode):
-    # omega0 of the sine fit against the lattice of the pre-loaded packing (the
-    # static contact force f0 = k delta softens the transverse plane springs by
-    # f0/d: -0.15 % for S, -0.05 % for P; doc/theory.md).  Resolution: each
+    # omega0 of the sine fit (FFT bin spacing 2 pi/(N dt); the paper's 2 pi/((N-1) dt)
+    # shifts it by +1/(N-1) = +0.07 %) against the lattice of the pre-loaded packing
+    # (the static contact force f0 = k delta softens the transverse plane springs
+    # by f0/d: -0.15 % for S, -0.05 % for P; doc/theory.md).  Resolution: each
     # ridge point lies within 0.28 frequency bins (1.4 % of omega0 here) of the
-    # branch; the fit averages ~250 of them: 0.28 x 1.4 % / sqrt(250) = 0.025 %,
-    # so 0.1 % is 4 times the fit's resolution.
+    # branch; the fit averages ~250 of them: 0.28 x 1.4 % / sqrt(250) = 0.025 %;
+    # 0.05 % is twice that.
     w = result(tree, "waves")[mode]
-    measured = w["sine_fit"]["paper_spacing"]["omega0"]
-    assert abs(pct(measured, w["theory"]["omega0_preload"])) < 0.1
-    # and the measured omega0 is not the unloaded lattice's for S (the pre-load is resolved)
+    measured = w["sine_fit"]["fft"]["omega0"]
+    assert abs(pct(measured, w["theory"]["omega0_preload"])) < 0.05
+    # the pre-load is resolved for S: the unloaded lattice is 3 resolutions away
     if mode == "S":
         assert pct(w["theory"]["omega0_preload"], w["theory"]["omega0"]) < -0.1
+        assert abs(pct(measured, w["theory"]["omega0"])) > 0.1
 
 
 @pytest.mark.slow
@@ -93,7 +95,7 @@ def test_three_anisotropy_ratios_from_measured_speeds(tree):
     by_name = {r["name"]: r for r in rows}
     assert len(rows) >= 3
     for r in rows:
-        assert abs(pct(r["front"], r["eq10"])) < 1.0, r["name"]
+        assert abs(pct(r["front"], r["eq10"])) < 0.6, r["name"]
     assert {round(r["eq10"], 6) for r in rows} >= {1.25, 2.0}
     assert "Cxxxx/Czzzz" in by_name
 
@@ -105,9 +107,11 @@ def test_polydisperse_coordination(tree):
     # the paper's C = 9.975 at Da = 2 delta; ours over three seeds: the mean
     # must be within 1 % (the issue) and within 3 standard errors of the seeds
     r = result(tree, "polydisperse")["by_poly"]["2"]["coordination_relax"]
+    from granwave import paper
+
     assert r["n"] == 3
-    assert abs(pct(r["mean"], 9.975)) < 1.0
-    assert abs(r["mean"] - 9.975) < max(3 * r["std"] / math.sqrt(r["n"]), 0.01 * 9.975)
+    # the issue's 1 %; the seeds' standard error (0.05 here) is 0.5 % of C
+    assert abs(pct(r["mean"], paper.COORDINATION_2DELTA)) < 1.0
 
 
 @pytest.mark.slow
@@ -136,13 +140,14 @@ def test_polydisperse_receiver_side_at_rest(tree):
 
 @pytest.mark.slow
 def test_p_speed_against_kt_is_the_lattice(tree):
-    # figure 6, P: the front speed at each kt/k within 1 % of the exact lattice
-    # with rotations (the time-integration phase error is ~1e-3 at the zone
-    # edge, the front fit's bias < 0.1 %: 1 % is the issue's bound)
+    # figure 6, P: the front speed at each kt/k against the exact lattice with
+    # rotations: the front (Airy-head) fit's bias is +0.04 ... +0.07 % on the
+    # frictionless waves (test above), the Verlet phase error of the long waves
+    # that make the front (omega dt)^2/24 < 1e-4: 0.15 % is twice the bias
     rows = [r for r in result(tree, "friction")["P"] if r["kt"] > 0]
     assert len(rows) >= 3
     for r in rows:
-        assert abs(pct(r["speeds"]["front"], r["lattice"])) < 1.0, r["kt_over_k"]
+        assert abs(pct(r["speeds"]["front"], r["lattice"])) < 0.15, r["kt_over_k"]
 
 
 @pytest.mark.slow
@@ -214,8 +219,11 @@ def test_monodisperse_cross_sections_agree_to_round_off(tree):
 
 # --- the runner itself on real LAMMPS (default suite) -------------------------
 
-def test_sweep_drives_lammps(tmp_path):
+@pytest.mark.parametrize("engine", ["lmp", "python"])
+def test_sweep_drives_lammps(tmp_path, engine):
+    # the executable, or LAMMPS' Python module in a process per run
     sweep = _sweep()
+    lmp = [LMP] if engine == "lmp" else [sweep.PYTHON_ENGINE]
     spec = tmp_path / "spec.toml"
     spec.write_text(f'examples = "{REPO / "examples"}"\n'
                     '[[study]]\nname = "p"\ndeck = "p_wave/in.p_wave"\n'
@@ -223,7 +231,7 @@ def test_sweep_drives_lammps(tmp_path):
                     'grid = { gamman = [0, 0.1] }\n')
     studies = sweep.load_spec(str(spec))
     out = tmp_path / "tree"
-    res = sweep.run_sweep(studies, str(out), [LMP], PLUGIN, jobs=2, progress=False, log=lambda s: None)
+    res = sweep.run_sweep(studies, str(out), lmp, PLUGIN, jobs=2, progress=False, log=lambda s: None)
     assert len(res.done) == 2 and not res.failed
     for r in res.done:
         d = out / "p" / r.name
@@ -233,5 +241,5 @@ def test_sweep_drives_lammps(tmp_path):
         assert rows.shape == (41, 4)
         # the frictionless packing: every particle keeps its 12 contacts, none slides
         assert np.all(rows[:, 1] == 0) and np.allclose(rows[:, 3], 12.0)
-    res2 = sweep.run_sweep(studies, str(out), [LMP], PLUGIN, jobs=2, progress=False, log=lambda s: None)
+    res2 = sweep.run_sweep(studies, str(out), lmp, PLUGIN, jobs=2, progress=False, log=lambda s: None)
     assert len(res2.skipped) == 2 and not res2.done

@@ -158,3 +158,28 @@ def test_section3_spec_is_valid():
     assert {"friction", "damping", "polydisperse", "p_wave", "anisotropy", "cross_section", "velocity"} <= names
     damping = [r for r in runs if r.study == "damping"]
     assert len(damping) >= 9 and any(float(r.vars["gamman"]) >= 1.0 for r in damping)
+
+
+def test_multi_rank_runs_take_their_slots_at_once(tmp_path):
+    # two runs of 2 ranks on 2 slots: one after the other, never both waiting for one slot
+    spec = _spec(tmp_path, """
+        [[study]]
+        name = "s"
+        deck = "deck/in.scene"
+        grid = { i = [1, 2, 3] }
+        vars = { sleep = 0.3 }
+        ranks = 2
+    """)
+    # the stand-in engine ignores mpirun: give a launcher that drops "-np N"
+    launcher = tmp_path / "mpirun.py"
+    launcher.write_text("import subprocess, sys\nsys.exit(subprocess.call(sys.argv[3:]))\n")
+    res = sweep.run_sweep(sweep.load_spec(spec), str(tmp_path / "o"), _engine(tmp_path), "/p.so", jobs=2,
+                          mpirun=[sys.executable, str(launcher)], progress=False, log=lambda s: None)
+    assert len(res.done) == 3
+    assert res.wall_s > 0.85    # serial: 3 x 0.3 s
+
+
+def test_python_engine_command(tmp_path):
+    r = sweep.RunSpec("s", "run", "/d/in.x", {"kt": "0"}, {}, 1)
+    cmd = sweep._command(r, [sweep.PYTHON_ENGINE], "/p.so", "/d", ["mpirun"])
+    assert cmd[:3] == [sys.executable, "-m", "granwave.sweep_run"] and "-in" in cmd
