@@ -957,7 +957,8 @@ def plot(result: Mapping[str, object], runs, out_dir: str) -> List[str]:
         files.append(figures.save(ax, os.path.join(out_dir, "polydisperse_contacts.png")))
     if result.get("relaxation"):
         ax = plot_relaxation(result)
-        ax.set_title("Section 2.2 (A): relaxation of the Da = 2 delta packing, four methods", fontsize=9)
+        ax.set_title(f"Section 2.2 (A): relaxation of the Da = 2 delta packing, "
+                     f"{len(result['relaxation']['methods'])} methods", fontsize=9)
         files.append(figures.save(ax, os.path.join(out_dir, "polydisperse_relaxation.png")))
     return [os.path.basename(f) for f in files]
 

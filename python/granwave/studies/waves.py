@@ -1012,7 +1012,7 @@ def _wavelength_markdown(wl: Mapping[str, object], fig: Mapping[str, str]) -> Li
                   " from the paper's at the five positions (with t from our shift, z/t_peak is "
                   + ", ".join(f"{_fp(_pct(wl['speeds']['mean_from_source'][i], pv[i]))}" for i in range(n)) +
                   "). So the paper's figure-4 speeds behave as a distance-over-time mean from the source with a "
-                  "time origin one sample earlier than ours, not as a local slope: a reading consistent with its "
+                  "time origin one sample later than ours (its t = our t - 1 sample), not as a local slope: a reading consistent with its "
                   "numbers, not stated in its text.",
               "",
               "The inversion amplifies V: (V0/lambda) d lambda/dV = " + ", ".join(f"{_fmt(a, 3)}" for a in amp) +
