@@ -1,15 +1,23 @@
 /* -*- c++ -*- ----------------------------------------------------------
    granwave - sound propagation in granular materials
-   LIGGGHTS 3.8 tangential sub-model "stickslip":
-     pair_style gran model hooke/stiffness tangential stickslip ...
+   LIGGGHTS 3.8 tangential sub-model "stickslip": the tangential law of
+   Mouraille & Luding, J. Stat. Mech. (2006) P07023, eqs. 2-8, with static
+   and dynamic friction and a persistent stick/slip state per contact.
 
-   PLACEHOLDER.  This file only proves that a new tangential sub-model is
-   registered, compiled into LIGGGHTS and selectable from an input script
-   (tools/liggghts.sh, tests/liggghts/in.smoke).  Its tangential force is
-   ZERO on every contact (what the no_history model gives a head-on contact);
-   the Mouraille & Luding law (src/contact_law.h, eqs. 2-8) replaces the body
-   of surfacesIntersect() later.  The four history values it declares (the
-   spring xi and the stick/slip state) are carried by LIGGGHTS but stay zero.
+     pair_style gran model hooke/stiffness tangential stickslip absolute_damping on
+     fix ID all property/global coefficientFriction peratomtypepair N mus_11 ...
+     fix ID all property/global coefficientFrictionDynamic peratomtypepair N mud_11 ...
+
+   The law is src/contact_law.h (granwave::contact_step), the same code as
+   the LAMMPS pair style gran/hooke/stickslip; this file only maps LIGGGHTS'
+   contact data in and out.  kn, kt, gamman, gammat come from the normal model
+   (sidata), as for LIGGGHTS' own tangential models.  History: the spring xi
+   (3 values, negated for the partner) and the state (1 value), the layout of
+   contact_law.h.  Differences from LIGGGHTS' tangential history model, all
+   from the paper: the spring is incremented (eq. 6), then rotated keeping its
+   length (eq. 2); mud sets the sliding force (eqs. 7-8) and re-sticking;
+   the lever arms are the radii a_i (eq. 4), not a_i - delta/2; the Coulomb
+   limit uses |f_n| of eq. 1 (the dashpot included, as limitForce off).
 
    Registration: LIGGGHTS' Make.sh greps the line below (it must start the
    line) into style_tangential_model.h; the identifier 3 is free in 3.8.0
@@ -25,10 +33,23 @@ TANGENTIAL_MODEL(TANGENTIAL_STICKSLIP,stickslip,3)
 #include "contact_models.h"
 #include "tangential_model_base.h"
 #include "global_properties.h"
+#include "atom.h"
+#include "error.h"
+#include "update.h"
+#include "contact_law.h"
+
+#include <cmath>
 
 namespace LIGGGHTS {
 namespace ContactModels
 {
+  // mu_d of the paper, per type pair: fix property/global coefficientFrictionDynamic
+  inline MatrixProperty *granwaveCreateCoeffFrictDynamic(PropertyRegistry &registry,
+                                                                        const char *caller, bool)
+  {
+    return MODEL_PARAMS::createPerTypePairProperty(registry, "coefficientFrictionDynamic", caller);
+  }
+
   template<>
   class TangentialModel<TANGENTIAL_STICKSLIP> : public TangentialModelBase
   {
@@ -37,10 +58,12 @@ namespace ContactModels
 
     TangentialModel(LAMMPS * lmp, IContactHistorySetup * hsetup, class ContactModelBase * cmb) :
       TangentialModelBase(lmp, hsetup, cmb),
-      coeffFrict(NULL)
+      coeffFrict(NULL),
+      coeffFrictDyn(NULL),
+      cmb_(cmb)
     {
-      // newtonflag "1": the value changes sign when the pair is seen from j
-      // (a vector along the contact), "0": it does not (a state)
+      // granwave::history_size(SPRING_FRICTION) = 4: xi in 0..2 ("1": negated
+      // for the partner, as granwave::partner_history), the state in 3 ("0")
       history_offset = hsetup->add_history_value("stickslip_xi_x", "1");
       hsetup->add_history_value("stickslip_xi_y", "1");
       hsetup->add_history_value("stickslip_xi_z", "1");
@@ -52,18 +75,70 @@ namespace ContactModels
 
     inline void connectToProperties(PropertyRegistry & registry)
     {
-      // read now so that an input script needs what the real law will need:
-      // fix property/global coefficientFriction peratomtypepair ...
+      if (cmb_->is_wall())
+        error->all(FLERR, "tangential stickslip: wall contacts are not supported "
+                          "(hold a layer of particles instead, as examples/ of granwave do)");
       registry.registerProperty("coeffFrict", &MODEL_PARAMS::createCoeffFrict);
       registry.connect("coeffFrict", coeffFrict, "tangential_model stickslip");
+      registry.registerProperty("coeffFrictDynamicGranwave", &granwaveCreateCoeffFrictDynamic);
+      registry.connect("coeffFrictDynamicGranwave", coeffFrictDyn, "tangential_model stickslip");
+      const int n = atom->ntypes;
+      for (int i = 1; i <= n; i++)
+        for (int j = 1; j <= n; j++) {
+          const double mus = coeffFrict[i][j], mud = coeffFrictDyn[i][j];
+          if (!std::isfinite(mud) || mud < 0.0 || mud > mus) {
+            char msg[256];
+            snprintf(msg, sizeof(msg), "tangential stickslip: coefficientFrictionDynamic %d %d = %g must be "
+                     "finite, >= 0 and <= coefficientFriction (%g)", i, j, mud, mus);
+            error->all(FLERR, msg);
+          }
+        }
     }
 
-    inline void surfacesIntersect(const SurfacesIntersectData & sidata, ForceData &, ForceData &)
+    inline void surfacesIntersect(const SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
     {
       // keeps the contact (and its history) alive across neighbour-list builds
       if (sidata.contact_flags)
         *sidata.contact_flags |= CONTACT_TANGENTIAL_MODEL;
-      // PLACEHOLDER: no tangential force, no torque, history untouched.
+      double * const h = &sidata.contact_history[history_offset];
+      const bool update_history = sidata.computeflag && sidata.shearupdate;
+      const double *vi = sidata.v_i, *vj = sidata.v_j, *wi = sidata.omega_i, *wj = sidata.omega_j;
+      const granwave::ContactParams p = {sidata.kn, sidata.gamman, sidata.kt, sidata.gammat,
+                                         coeffFrict[sidata.itype][sidata.jtype],
+                                         coeffFrictDyn[sidata.itype][sidata.jtype]};
+      const granwave::ContactInput in = {
+          {sidata.delta[0], sidata.delta[1], sidata.delta[2]}, sidata.rsq, sidata.radsum,
+          {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]},
+          {sidata.radi * wi[0] + sidata.radj * wj[0], sidata.radi * wi[1] + sidata.radj * wj[1],
+           sidata.radi * wi[2] + sidata.radj * wj[2]}};
+      // not updating (setup, run 0): the force of the stored spring, no increment
+      const double dt = update_history ? update->dt : 0.0;
+      granwave::ContactStep c;
+      if (p.kt > 0.0) {
+        c = granwave::contact_step<granwave::SPRING_FRICTION>(p, in, granwave::load_history<granwave::SPRING_FRICTION>(h), dt);
+        if (update_history) granwave::store_history<granwave::SPRING_FRICTION>(h, c.next);
+      } else {
+        // kt = 0: the dashpot law, no spring (as the LAMMPS style's model choice)
+        const granwave::TangentialState stored = {{0.0, 0.0, 0.0}, h[3]};
+        c = granwave::contact_step<granwave::DASHPOT_FRICTION>(p, in, stored, dt);
+        if (update_history) {
+          h[0] = h[1] = h[2] = 0.0;
+          h[3] = c.next.sliding;
+        }
+      }
+      // f_t on i, -f_t on j; torques -a_i n x f_t and -a_j n x f_t (eq. 4)
+      i_forces.delta_F[0] += c.ft.x;
+      i_forces.delta_F[1] += c.ft.y;
+      i_forces.delta_F[2] += c.ft.z;
+      i_forces.delta_torque[0] += -sidata.radi * c.nxf.x;
+      i_forces.delta_torque[1] += -sidata.radi * c.nxf.y;
+      i_forces.delta_torque[2] += -sidata.radi * c.nxf.z;
+      j_forces.delta_F[0] -= c.ft.x;
+      j_forces.delta_F[1] -= c.ft.y;
+      j_forces.delta_F[2] -= c.ft.z;
+      j_forces.delta_torque[0] += -sidata.radj * c.nxf.x;
+      j_forces.delta_torque[1] += -sidata.radj * c.nxf.y;
+      j_forces.delta_torque[2] += -sidata.radj * c.nxf.z;
     }
 
     inline void surfacesClose(SurfacesCloseData & scdata, ForceData &, ForceData &)
@@ -81,7 +156,9 @@ namespace ContactModels
 
   private:
     double ** coeffFrict;
+    double ** coeffFrictDyn;
     int history_offset;
+    class ContactModelBase * cmb_;
   };
 }
 }
