@@ -187,3 +187,89 @@ def test_p_wave_with_kt_is_the_rescaled_frictionless_wave():
     # quantisation ~1e-3 of the RMS at each end, besides the 4e-3 shape difference above
     assert p1["coda_windows"][0] == pytest.approx(p0["coda"], rel=5e-3)
     assert p1["coda"] < 0.95 * p0["coda"]  # the fixed window reaches further into the decay
+
+
+def _fronted_signal(t, t_head, lead, later):
+    """A front's leading lobe: the main crest (1 at t_head) with a smaller crest ``lead`` 9 us
+    ahead of it on its rising flank (no zero crossing between them, as the S wave at kt >= 1.5 k
+    at z/l0 = 10), a small precursor wiggle ahead, then a trough and a later crest ``later``."""
+    x = np.exp(-((t - t_head) / 3e-6) ** 2) + lead * np.exp(-((t - t_head + 9e-6) / 2.5e-6) ** 2)
+    x += 0.06 * np.exp(-((t - t_head + 22e-6) / 1.5e-6) ** 2) - 0.06 * np.exp(-((t - t_head + 18e-6) / 1.5e-6) ** 2)
+    x += -0.6 * np.exp(-((t - t_head - 12e-6) / 3e-6) ** 2) + later * np.exp(-((t - t_head - 24e-6) / 3e-6) ** 2)
+    return x
+
+
+def test_head_peak_stays_on_the_leading_lobe():
+    """The first crest above half the maximum jumps: to the small leading crest once it exceeds
+    half the main one (0.45 -> 0.55), and to a later lobe once that is more than twice the main
+    crest. The crest nearest the Airy time stays on the main crest of the leading lobe in every
+    case; the pulse end (1 % down-crossing) follows it, before the trough."""
+    from granwave import speed
+    dt = 1e-6
+    t = np.arange(300) * dt
+    t_head = 100e-6
+    half = {}
+    for lead, later in ((0.45, 0.0), (0.55, 0.0), (0.45, 2.5)):
+        x = _fronted_signal(t, t_head, lead, later)
+        half[(lead, later)] = speed.first_peaks(x[:, None], dt).time[0]
+        tp, hp, _ = fr.head_peak(readonly(x), dt, t_head)
+        assert tp == pytest.approx(t_head, abs=0.05 * dt)  # the parabola through 3 samples of a Gaussian
+        assert hp == pytest.approx(1.0, abs=0.02)          # the crest, plus the flank of the leading one
+        pu = fr.pulse_amplitude_and_coda(readonly(x), dt, t[-1], window=50e-6, t_head=t_head)
+        assert pu["peak"] == pytest.approx(hp) and pu["t_peak"] == pytest.approx(tp)
+        assert t_head < pu["t_pulse_end"] < t_head + 12e-6
+        assert pu["peak_half_rule"] == pytest.approx(speed.first_peaks(x[:, None], dt).amplitude[0])
+    # the half rule: on the main crest, then on the leading crest, then on the later lobe
+    assert half[(0.45, 0.0)] == pytest.approx(t_head, abs=dt)
+    assert half[(0.55, 0.0)] == pytest.approx(t_head - 9e-6, abs=dt)
+    assert half[(0.45, 2.5)] == pytest.approx(t_head + 24e-6, abs=dt)
+
+
+def test_airy_peak_time_inverts_the_head_lag():
+    """airy_peak_time solves z = V t - 1.0188 (3 c3 t)^(1/3): put back, the distance is z to
+    round-off; without dispersion it is z/V."""
+    v, c3 = 267.35, 0.6 * 267.35 * L0**2 / 24
+    for zl in (1.0, 10.0, 80.0, 150.0):
+        z = zl * L0
+        t = fr.airy_peak_time(z, v, c3)
+        assert v * t + fr.AIRY_PEAK_ARGUMENT * np.cbrt(3 * c3 * t) == pytest.approx(z, rel=1e-12)
+        assert t > z / v
+    assert fr.airy_peak_time(10 * L0, v, 0.0) == 10 * L0 / v
+
+
+def test_rotational_chain_stress_has_the_long_wave_modulus():
+    """A uniform shear u_x = gamma z with every layer rotated to its torque balance (the
+    rotational row of the layer chain) is the long-wave S deformation with free rotations:
+    rotational_chain_stress gives sigma_xz = -(k + kt) d^2/(2 V) gamma, the C_zxzx of the
+    lattice with rotations (S_lattice^2 rho), not eq. 10's (k + 3 kt)."""
+    kt = 2 * KN
+    V = D**3 / np.sqrt(2.0)
+    gamma = 1e-6
+    n = 8
+    z = np.arange(n) * L0
+    phi0, phi1 = fr.layer_chain_blocks(KN, kt, M, A, D)
+    w = np.sqrt(np.array([M, 0.4 * M * A * A]))
+    # rotational row at a layer: phi0[1] y_j + phi1[1] y_{j+1} + phi1^T[1] y_{j-1} = 0, y = (sqrt(m) u, sqrt(I) th)
+    # with u linear in z and theta uniform: solve for theta
+    du = gamma * L0
+    a_u = w[0] * (phi1[1, 0] - phi1[0, 1]) * du  # the u_j terms cancel (no coupling at k = 0)
+    a_t = w[1] * (phi0[1, 1] + phi1[1, 1] + phi1[1, 1])
+    theta = -a_u / a_t
+    ch = {"ux": (gamma * z)[None, :], "theta": np.full((1, n), theta)}
+    sig = fr.rotational_chain_stress(ch, KN, kt, A, D)[0, 1:-1]
+    np.testing.assert_allclose(sig, -(KN + kt) * D**2 / (2 * V) * gamma, rtol=1e-9)
+    v = fr.long_wave_speeds([kt], KN, M, A, D)["S_lattice"][0]
+    assert (KN + kt) * D**2 / (2 * V) == pytest.approx(M / V * v**2, rel=1e-7)
+
+
+def test_source_velocity_is_the_derivative_of_the_source():
+    """The velocity fix wave/source gives the source layer: d/dt of chain.source_displacement
+    (central differences at 1e-10 s, relative error ~ (h/T)^2)."""
+    t = np.linspace(1e-7, 3e-5, 301)
+    h = 1e-10
+    for waveform, p in (("ricker", 1.2e5), ("halfsine", 2e-5), ("ramp", 2e-5)):
+        num = (chain.source_displacement(t + h, waveform, SHIFT, p) - chain.source_displacement(t - h, waveform, SHIFT, p)) / (2 * h)
+        inside = (t > 2 * h) & (np.abs(t - p) > 2 * h) if waveform != "ricker" else t < 3 / p - 2 * h
+        np.testing.assert_allclose(fr.source_velocity(t, waveform, SHIFT, p)[inside], num[inside],
+                                   rtol=1e-5, atol=1e-9 * np.max(np.abs(num)))
+    assert np.all(fr.source_velocity(t, "step", SHIFT) == 0)

@@ -252,3 +252,62 @@ def test_relaxation_log_stages(tmp_path):
     assert cost["total_steps"] == 4000 and cost["total_time"] == pytest.approx(2.0)
     assert cost["final_ratio"] == 9.3e-13
     assert cost["wave_steps"] == 360
+
+
+def test_network_modes_of_the_ordered_column_are_the_layer_chain_fundamentals():
+    """The ordered column with its end layers held: the slowest modes of its contact network are
+    the layer-chain fundamentals omega0 sin(pi/(2 n_gaps)), n_gaps = n_layers - 1: the shear ones
+    (x and y, degenerate) below the P one, each spread over the column (participation of a sin^2
+    profile over the 10 free layers, (sum s^2)^2/(N sum s^4) = 2/3 for sin^2 profiles sampled at
+    the layers), to the eigensolver's round-off."""
+    n_layers = 12
+    x, r, box = fcc_column(4, n_layers)
+    c = poly.find_contacts(x, r, box)
+    layer = poly.layer_index(x[:, 2], box[2, 0], L0)
+    held = (layer == 0) | (layer == n_layers - 1)
+    got = poly.network_modes(c, len(r), held, np.full(len(r), M), KN, n_modes=3)
+    s1 = np.sin(np.pi / (2 * (n_layers - 1)))
+    w_s = lattice.layer_chain_omega0(KN, M, "S") * s1
+    w_p = lattice.layer_chain_omega0(KN, M, "P") * s1
+    np.testing.assert_allclose(got["omega"], [w_s, w_s, w_p], rtol=1e-9)
+    assert sorted(got["axis"][:2]) == ["x", "y"] and got["axis"][2] == "z"
+    n_free = n_layers - 2
+    prof = np.sin(np.pi * np.arange(1, n_free + 1) / (n_free + 1)) ** 2
+    pr = prof.sum() ** 2 / (n_free * np.sum(prof**2))
+    np.testing.assert_allclose(got["participation"], pr, rtol=1e-6)
+
+
+def test_local_decay_rates_and_the_overdamped_root():
+    """local_decay_rates of a sampled exponential with repeated rows (a halted run prints its last
+    step twice) is its rate between every pair of distinct rows; from_step drops the earlier rows."""
+    dt = 1e-6 / 3
+    st = np.array([0, 2000, 4000, 4000, 6000, 6600, 6600], dtype=float)
+    ratio = 1e-7 * np.exp(-2500.0 * st * dt)
+    np.testing.assert_allclose(poly.local_decay_rates(st, ratio, dt), 2500.0, rtol=1e-12)
+    assert poly.local_decay_rates(st, ratio, dt, from_step=4000).size == 2
+    # _omega_for_rate inverts mode_decay_rate's overdamped root (drag only: beta = drag/(2 m))
+    drag = 0.04
+    beta = drag / (2 * M)
+    for w in (500.0, 1439.1, 2000.0):
+        rate = poly.mode_decay_rate(w, drag, M)
+        assert poly._omega_for_rate(rate, beta) == pytest.approx(w, rel=1e-10)
+
+
+def test_reset_acceleration_and_pulse_ends():
+    """A layer released from rest under a constant force: v = a t, the fitted slope is a; a small
+    oscillation on top shows as the nonlinearity. The first pulse's end is found inside the record
+    and is None once the record ends before the pulse has fallen to 1 % of its peak."""
+    t = np.arange(50) * 1e-6
+    v = 4.9e-3 * t + 1e-12 * np.sin(2 * np.pi * t / 4e-6)
+    acc = poly.reset_acceleration(readonly(t), readonly(v))
+    assert acc["accel"] == pytest.approx(4.9e-3, rel=1e-3)
+    assert acc["t_fit"] == pytest.approx(1e-5) and acc["nonlinear"] < 0.03
+    dt = 1e-6
+    tt = np.arange(400) * dt
+    pulse = 0.01 * np.exp(-((tt - 200e-6) / 10e-6) ** 2)
+    s0 = 1.4e5
+    stress = s0 * (1.0 + np.column_stack([pulse, pulse]))
+    ends = poly.analyse_pulse_ends(readonly(stress), dt, np.array([tt[-1], 215e-6]))
+    # the Gaussian falls to 1 % of its peak at 200 us + 10 us sqrt(ln 100)
+    assert ends[0] == pytest.approx(200e-6 + 10e-6 * np.sqrt(np.log(100.0)), abs=0.05e-6)
+    assert ends[1] is None

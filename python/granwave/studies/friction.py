@@ -20,8 +20,13 @@ along z with the step source ("friction"); kt = 2 k with five (mus, mud) pairs
   (:func:`simulate_rotational_chain`);
 * sliding contacts per output step (:func:`sliding_census`) and where the two
   friction coefficients change the signal (:func:`signal_difference`);
-* first-peak amplitude and coda against kt (:func:`pulse_amplitude_and_coda`), and
-  the exact time scaling of the P wave with kt (:func:`scaling_check`).
+* first-peak amplitude and coda against kt (:func:`pulse_amplitude_and_coda`, the
+  crest at the Airy maximum of the lattice branch, :func:`head_peak`), and the exact
+  time scaling of the P wave with kt (:func:`scaling_check`);
+* the records against the exact layer chains of the lattice with the pre-load's
+  geometric stiffness and the source timing of fix wave/source (:func:`record_chain`,
+  :func:`rotational_chain_stress`): what the P rescaling leaves, why the S first peak
+  grows with kt, and the source layer's velocity in the Ricker map.
 
 The numerics are small functions over arrays; :func:`analyse` only loads the runs
 and calls them.
@@ -58,6 +63,14 @@ PULSE_END_LEVEL = 0.01
 #: A first peak is the first maximum above this fraction of the layer's largest value
 #: in its usable record (speed.first_peaks' default, as the report's tracking).
 FIRST_PEAK_REL_HEIGHT = 0.5
+#: The amplitude figure's first peak is the crest nearest the time at which the Airy
+#: maximum of the lattice branch reaches the layer (:func:`airy_peak_time`), among the
+#: crests of at least this fraction of the record's largest value (Ai's main lobe is
+#: its largest; smaller ripples of the head or the precursor are not it). The first
+#: crest above FIRST_PEAK_REL_HEIGHT jumps between crests where the S front carries
+#: several (kt/k >= 1.5: at z/l0 = 10 a 5.3 kPa crest ahead of the Airy maximum is
+#: just above half the maximum at kt = 1.5 k and just below it at 2 k).
+HEAD_PEAK_MIN_REL_HEIGHT = 0.25
 
 #: Spectral band of a branch: the frequency bins within this many bins of it. The
 #: column of a wave between two wavenumber bins spreads over d omega/dk d_k, 0.8 bin
@@ -181,6 +194,26 @@ def airy_peak_speed(t_peak: np.ndarray, v: float, c3: float) -> float:
     return speed.linear_speed(z, t).velocity
 
 
+def airy_peak_time(z: float, v: float, c3: float) -> float:
+    """Time (s) at which the Airy maximum of a step's pulse reaches the distance z (m).
+
+    The root of z = v t + AIRY_PEAK_ARGUMENT (3 c3 t)^(1/3) (:func:`airy_peak_speed`),
+    by the fixed point t = (z - AIRY_PEAK_ARGUMENT X(t))/v from t = z/v: its
+    derivative is |AIRY_PEAK_ARGUMENT| X/(3 v t) ~ X/(3 z), 0.03 at z = 10 l0 and below
+    0.2 from z = l0 on, so 60 iterations reach the round-off. c3 <= 0 (no head lag)
+    gives z/v.
+    """
+    t = float(z) / v
+    if not c3 > 0:
+        return t
+    for _ in range(60):
+        t_new = (z - AIRY_PEAK_ARGUMENT * np.cbrt(3.0 * c3 * t)) / v
+        if abs(t_new - t) <= 1e-15 * t_new:
+            return float(t_new)
+        t = t_new
+    return float(t)
+
+
 # --- speeds from per-layer signals -----------------------------------------------------------------
 
 def front_arrivals(u: np.ndarray, dt: float, amplitude: float, t_end: np.ndarray,
@@ -277,39 +310,114 @@ def analyse_speeds(z: np.ndarray, s: np.ndarray, u: np.ndarray, dt: float, t_end
 
 # --- amplitude, coda, the P wave's time scaling ----------------------------------------------------
 
+def head_peak(s: np.ndarray, dt: float, t_head: float, t_end: Optional[float] = None,
+              min_rel_height: float = HEAD_PEAK_MIN_REL_HEIGHT) -> Tuple[float, float, int]:
+    """(time (s), height, sample index) of the crest of s[t] nearest t_head (s).
+
+    Crests are the samples i with s[i-1] <= s[i] > s[i+1] and s[i] >= min_rel_height
+    times the largest value of s up to t_end; the time and height are refined by the
+    parabola through (i-1, i, i+1), as :func:`speed.first_peaks`. With t_head the
+    arrival of the Airy maximum (:func:`airy_peak_time`) this is the maximum of the
+    leading lobe of a dispersive front, whatever crests ride ahead of it or after it.
+
+    Raises ValueError if the record has no such crest.
+    """
+    x = np.asarray(s, dtype=float)
+    n = x.size if t_end is None else min(x.size, int(np.floor(t_end / dt * (1 + 1e-12))) + 1)
+    x = x[:n]
+    top = float(np.max(x)) if n >= 3 else 0.0
+    if not top > 0:
+        raise ValueError("no positive value in the record")
+    inner = x[1:-1]
+    cand = np.nonzero((inner >= x[:-2]) & (inner > x[2:]) & (inner >= min_rel_height * top))[0] + 1
+    if cand.size == 0:
+        raise ValueError(f"no crest above {min_rel_height} of the record's maximum")
+    times, heights = [], []
+    for i in cand:
+        y0, y1, y2 = x[i - 1], x[i], x[i + 1]
+        den = y0 - 2 * y1 + y2
+        delta = 0.5 * (y0 - y2) / den if den != 0 else 0.0
+        times.append((i + delta) * dt)
+        heights.append(y1 - 0.25 * (y0 - y2) * delta)
+    k = int(np.argmin(np.abs(np.asarray(times) - t_head)))
+    return float(times[k]), float(heights[k]), int(cand[k])
+
+
 def pulse_amplitude_and_coda(s: np.ndarray, dt: float, t_end: float, window: float = CODA_WINDOW,
-                             windows: Sequence[float] = ()) -> Dict[str, object]:
+                             windows: Sequence[float] = (), t_head: Optional[float] = None) -> Dict[str, object]:
     """First peak and coda of one layer's signal s[t] (pulse positive), up to t_end (s).
 
-    peak, t_peak : the first maximum above FIRST_PEAK_REL_HEIGHT of the record's
-    largest value; t_pulse_end : the down-crossing of PULSE_END_LEVEL of the peak
-    after it (speed.pulse_duration); coda : RMS of s over [t_pulse_end,
-    t_pulse_end + window] over the peak, and ``coda_windows`` the same for each of
+    peak, t_peak : with ``t_head`` (s, the arrival of the Airy maximum) the crest of
+    :func:`head_peak`, without it the first maximum above FIRST_PEAK_REL_HEIGHT of the
+    record's largest value; ``peak_half_rule`` is the latter in either case (for
+    comparison); t_pulse_end : the first down-crossing of PULSE_END_LEVEL of the peak
+    after it; coda : RMS of s over [t_pulse_end, t_pulse_end + window] over the peak
+    (``coda_rms``: the RMS itself, Pa), and ``coda_windows`` the same for each of
     ``windows`` (s); None where the window runs past t_end.
     """
-    x = np.asarray(s, dtype=float)[:, None]
-    out: Dict[str, object] = {"peak": None, "t_peak": None, "t_pulse_end": None, "coda": None,
+    x = np.asarray(s, dtype=float)
+    out: Dict[str, object] = {"peak": None, "t_peak": None, "t_head": t_head, "peak_half_rule": None,
+                              "t_pulse_end": None, "coda": None, "coda_rms": None,
                               "coda_windows": [None] * len(windows), "reason": None}
     try:
-        p = speed.first_peaks(x, dt, rel_height=FIRST_PEAK_REL_HEIGHT, t_end=t_end)
-        dur = speed.pulse_duration(x, dt, level=PULSE_END_LEVEL, rel_height=FIRST_PEAK_REL_HEIGHT, t_end=t_end)
+        p = speed.first_peaks(x[:, None], dt, rel_height=FIRST_PEAK_REL_HEIGHT, t_end=t_end)
+        out["peak_half_rule"] = float(p.amplitude[0])
+        tp, peak, ip = ((float(p.time[0]), float(p.amplitude[0]), int(p.index[0])) if t_head is None
+                        else head_peak(x, dt, t_head, t_end))
     except ValueError as exc:
         out["reason"] = str(exc)
         return out
-    peak, end = float(p.amplitude[0]), float(dur.end[0])
-    out.update(peak=peak, t_peak=float(p.time[0]), t_pulse_end=end)
+    n = min(x.size, int(np.floor(t_end / dt * (1 + 1e-12))) + 1)
+    lev = PULSE_END_LEVEL * peak
+    after = np.nonzero(x[ip:n] < lev)[0]
+    if after.size == 0:
+        out.update(peak=peak, t_peak=tp, reason=f"the signal does not fall below {PULSE_END_LEVEL} of its "
+                                                "peak after it in the usable record")
+        return out
+    i = ip + int(after[0]) - 1
+    end = (i + (x[i] - lev) / (x[i] - x[i + 1])) * dt
+    out.update(peak=peak, t_peak=tp, t_pulse_end=float(end))
 
-    def rms(w: float) -> Optional[float]:
+    def rms(w: float, relative: bool = True) -> Optional[float]:
         if end + w > t_end:
             return None
         i0, i1 = int(np.ceil(end / dt)), int(np.floor((end + w) / dt)) + 1
-        return float(np.sqrt(np.mean(x[i0:i1, 0] ** 2)) / peak)
+        r = float(np.sqrt(np.mean(x[i0:i1] ** 2)))
+        return r / peak if relative else r
 
     out["coda"] = rms(window)
+    out["coda_rms"] = rms(window, relative=False)
     out["coda_windows"] = [rms(w) for w in windows]
     if out["coda"] is None:
         out["reason"] = f"the coda window ends after the usable record ({t_end:.4g} s)"
     return out
+
+
+def low_pass(s: np.ndarray, dt: float, omega_cut: float) -> np.ndarray:
+    """s[t] with the frequencies above omega_cut (1/s) removed (FFT of the record zero-padded to
+    twice its length, so the cut does not wrap the end onto the start). With omega_cut in the
+    gap between the S wave's shear and rotational branches, where nothing propagates, it
+    keeps the shear branch's part of the signal."""
+    x = np.asarray(s, dtype=float)
+    n = x.size
+    F = np.fft.rfft(x, n=2 * n)
+    F[2 * np.pi * np.fft.rfftfreq(2 * n, dt) > omega_cut] = 0.0
+    return np.fft.irfft(F, n=2 * n)[:n]
+
+
+def coda_share_above(s: np.ndarray, dt: float, t_start: float, window: float, omega: float) -> Optional[float]:
+    """Share of the power of s over [t_start, t_start + window] (s), Hann-windowed, at
+    frequencies above omega (1/s): for the S wave with omega the shear branch's top, the
+    part of the coda only the rotational branch can carry. None if the window is empty."""
+    x = np.asarray(s, dtype=float)
+    i0, i1 = int(np.ceil(t_start / dt)), min(x.size, int(np.floor((t_start + window) / dt)) + 1)
+    seg = x[i0:i1]
+    if seg.size < 8:
+        return None
+    F = np.abs(np.fft.rfft(seg * np.hanning(seg.size))) ** 2
+    w = 2 * np.pi * np.fft.rfftfreq(seg.size, dt)
+    tot = float(F.sum())
+    return float(F[w > omega].sum() / tot) if tot > 0 else None
 
 
 def scaling_check(t: np.ndarray, s_ref: np.ndarray, s: np.ndarray, factor: float) -> Dict[str, float]:
@@ -334,19 +442,74 @@ def scaling_check(t: np.ndarray, s_ref: np.ndarray, s: np.ndarray, factor: float
             "shape_max": float(np.max(np.abs(np.asarray(s)[ok] - pred)) / p)}
 
 
+def prestress_stiffness(kn: float, a: float, d: float) -> float:
+    """f/l (N/m) of the pre-loaded contacts: the static normal force f = kn (2 a - d) over the
+    contact length l = d. A contact under f turns with a lateral relative displacement, and f
+    turning with it gives the geometric stiffness -(f/l)(1 - n n^T) (softening): LAMMPS' normal
+    force follows the current centre line, the ideal lattice (eq. 10, lattice.dynamical_matrix)
+    leaves it out. It is delta/d = 1e-3 of kn and does not scale with kt."""
+    return float(kn * (2.0 * a - d) / d)
+
+
+def geometric_gap_stiffness(d: float, axis: int, f_over_l: float) -> float:
+    """Geometric stiffness (N/m, < 0) of one layer gap along z for a layer-uniform displacement
+    along ``axis``: -(f/l) sum (1 - n_axis^2) over the 4 contacts with the next layer."""
+    r = lattice.fcc_neighbour_offsets(d)
+    up = r[r[:, 2] > 0] / d
+    return float(-f_over_l * np.sum(1.0 - up[:, axis] ** 2))
+
+
+def p_chain_stress(kn: float, kt: float, m: float, a: float, d: float, n_samples: int, amplitude: float,
+                   dt: float = 1e-6 / 3, every: int = 3, geometric: bool = False, lammps_start: bool = False,
+                   n_layers: int = 200) -> Tuple[np.ndarray, np.ndarray]:
+    """(t (s), sigma_zz - sigma_zz(0) (Pa), (n_samples, n_layers)) of the P wave along z from the layer
+    chain (:func:`granwave.chain.simulate_chain`): layer 0 the source, n_layers - 1 held, springs
+    2 (kn + kt) between layers (4 contacts with n_z^2 = 1/2), the stress the mean force of the two
+    gaps of a layer over d^2 (the end layers 0). ``geometric`` adds the pre-load's geometric stiffness
+    (:func:`geometric_gap_stiffness`, -2 f/l per gap); ``lammps_start`` places the step as fix
+    wave/source does, at 0 for t = 0 and at full height from the first MD step on (a ramp of 1e-30 s),
+    instead of at full height from t = 0."""
+    K = 2.0 * (kn + kt)
+    if geometric:
+        K += geometric_gap_stiffness(d, 2, prestress_stiffness(kn, a, d))
+    kw = {"waveform": "ramp", "param": 1e-30} if lammps_start else {}
+    r = gchain.simulate_chain(n_layers - 2, K, m, dt, (n_samples - 1) * every, sample_every=every,
+                              amplitude=amplitude, **kw)
+    S = np.zeros((r.force.shape[0], n_layers))
+    S[:, 1:-1] = r.force / (d * d)
+    if geometric:
+        # LAMMPS' virial sum r (x) f over a layer's 4 contacts with the next layer: the force changes
+        # (springs with the geometric term) give -sqrt(2) d (kn + kt - g) du/(2 V), the static force
+        # f0 = g d on the changing branch vectors +2 sqrt(2) f0 du/(2 V): together (kn + kt - 3 g)
+        # where the chain's force over d^2 has (kn + kt - g); and the kinetic term m v_z^2 over the
+        # volume per particle V = d^3/sqrt(2) (second order in the amplitude, ~1e-3 of the peak)
+        g = prestress_stiffness(kn, a, d)
+        S[:, 1:-1] *= (kn + kt - 3.0 * g) / (kn + kt - g)
+        S[:, 1:-1] += m * r.velocity**2 / (d**3 / np.sqrt(2.0))
+    return r.t, S - S[0]
+
+
 def chain_scaling_check(kn: float, kt_over_k: float, m: float, a: float, positions: Sequence[float],
-                        n: int = 200, dt: float = 1e-6 / 3, n_steps: int = 3600, every: int = 3) -> Dict[str, object]:
+                        n: int = 200, dt: float = 1e-6 / 3, n_steps: int = 3600, every: int = 3,
+                        faithful: bool = False, d: Optional[float] = None) -> Dict[str, object]:
     """:func:`scaling_check` on the layer chain of :mod:`granwave.chain` (springs 2 kn and
     2 (kn + kt) between layers, the records' dt, samples and length) at layers z/l0 = ``positions``:
-    the part of the LAMMPS difference that the integration at a fixed dt explains."""
+    the part of the LAMMPS difference that the integration at a fixed dt explains. ``faithful``
+    adds what LAMMPS does beyond the ideal chain (:func:`p_chain_stress`): the pre-load's geometric
+    stiffness, which does not scale with 1 + kt/k, and the source placed in the first MD step, a
+    time offset that does not scale with 1/sqrt(1 + kt/k). d: contact distance (m), default
+    2 a (1 - delta/d) of the decks."""
     amp = paper.SOURCE_SHIFT_OVER_DIAMETER * 2 * a
+    d = 2 * a * (1 - paper.OVERLAP_OVER_DIAMETER) if d is None else d
     f = 1.0 + kt_over_k
-    r0 = gchain.simulate_chain(n - 2, 2 * kn, m, dt, n_steps, sample_every=every, amplitude=amp)
-    r1 = gchain.simulate_chain(n - 2, 2 * kn * f, m, dt, n_steps, sample_every=every, amplitude=amp)
+    ns = n_steps // every + 1
+    t0, s0 = p_chain_stress(kn, 0.0, m, a, d, ns, amp, dt, every, geometric=faithful, lammps_start=faithful, n_layers=n)
+    _, s1 = p_chain_stress(kn, kt_over_k * kn, m, a, d, ns, amp, dt, every, geometric=faithful,
+                           lammps_start=faithful, n_layers=n)
     out = {"peak_ratio": {}, "shape_max": {}}
     for zl in positions:
-        j = int(round(zl)) - 1  # chain mass i is layer i + 1 (layer 0 is the source wall)
-        c = scaling_check(r0.t, r0.force[:, j], r1.force[:, j], f)
+        j = int(round(zl))
+        c = scaling_check(t0, s0[:, j], s1[:, j], f)
         out["peak_ratio"][f"{zl:g}"] = c["peak_ratio"]
         out["shape_max"][f"{zl:g}"] = c["shape_max"]
     return out
@@ -354,14 +517,18 @@ def chain_scaling_check(kn: float, kt_over_k: float, m: float, a: float, positio
 
 # --- the {u_x, theta_y} layer chain with rotations ------------------------------------------------
 
-def layer_chain_blocks(kn: float, kt: float, m: float, a: float, d: float) -> Tuple[np.ndarray, np.ndarray]:
+def layer_chain_blocks(kn: float, kt: float, m: float, a: float, d: float,
+                       geometric: float = 0.0) -> Tuple[np.ndarray, np.ndarray]:
     """(Phi0, Phi1), 2 x 2 (1/s^2), of the mass-weighted {u_x, theta_y} layer chain along z.
 
     A layer mode of the lattice has D(k) = Phi0 + Phi1 exp(i k l0) + Phi1^T exp(-i k l0)
     (the 4 contacts with the layer above in Phi1, the in-plane contacts and the
     diagonal terms in Phi0), so Phi0 = (D(0) + D(pi/l0))/2 and Phi1 follows from
     D(0) - D(pi/l0) = 2 sym(Phi1) and D(pi/(2 l0)) - Phi0 = 2 i antisym(Phi1).
-    Coordinates y = (sqrt(m) u_x, sqrt(I) theta_y), I = 0.4 m a^2.
+    Coordinates y = (sqrt(m) u_x, sqrt(I) theta_y), I = 0.4 m a^2. ``geometric`` (N/m):
+    f/l of the pre-loaded contacts (:func:`prestress_stiffness`; 0: the ideal lattice),
+    whose geometric stiffness K_g = -(f/l) sum (1 - n_x^2) per gap acts on u_x only (the
+    normal force stays on the centre line when a particle rotates).
     """
     l0 = d / np.sqrt(2.0)
     idx = [0, 4]
@@ -372,29 +539,59 @@ def layer_chain_blocks(kn: float, kt: float, m: float, a: float, d: float) -> Tu
     D0, Dz, Dh = block(0.0), block(np.pi / l0), block(0.5 * np.pi / l0)
     phi0 = 0.5 * (D0 + Dz)
     phi1 = 0.5 * (0.5 * (D0 - Dz) - 1j * (Dh - phi0))
-    return phi0.real.copy(), phi1.real.copy()
+    phi0, phi1 = phi0.real.copy(), phi1.real.copy()
+    if geometric:
+        kg = geometric_gap_stiffness(d, 0, geometric)
+        phi0[0, 0] += 2.0 * kg / m
+        phi1[0, 0] -= kg / m
+    return phi0, phi1
+
+
+def source_velocity(t: np.ndarray, waveform: str, amplitude: float, param: float = 0.0) -> np.ndarray:
+    """d/dt of :func:`granwave.chain.source_displacement` (m/s): the velocity fix wave/source gives
+    the source layer at the end of each step (final_integrate), which the record's layer-0 velocity
+    holds; 0 for the step (shifted, then held at rest)."""
+    t = np.asarray(t, dtype=float)
+    if waveform == "step":
+        return np.zeros_like(t)
+    if waveform == "ramp":
+        return np.where((t > 0) & (t < param), amplitude / param, 0.0)
+    if waveform == "halfsine":
+        return np.where((t > 0) & (t < param), amplitude * np.pi / param * np.cos(np.pi * t / param), 0.0)
+    if waveform == "ricker":
+        x = np.pi * param * (t - 1.5 / param)
+        return np.where((t > 0) & (t <= 3.0 / param),
+                        amplitude * np.pi * param * (4 * x**3 - 6 * x) * np.exp(-x * x), 0.0)
+    raise ValueError(f"unknown waveform {waveform!r}")
 
 
 def simulate_rotational_chain(n: int, kn: float, kt: float, m: float, a: float, d: float, dt: float,
                               n_steps: int, sample_every: int, amplitude: float, waveform: str = "step",
-                              param: float = 0.0) -> Dict[str, np.ndarray]:
+                              param: float = 0.0, geometric: float = 0.0, lammps_start: bool = False,
+                              record_source_velocity: bool = False) -> Dict[str, np.ndarray]:
     """S wave along z with rotations: the {u_x, theta_y} layer chain, velocity Verlet.
 
     n layers; layer 0 is the source, which follows :func:`granwave.chain.source_displacement`
     in u_x (the step at full height from t = 0) and does not rotate, layer n - 1 is held
     (both as the groups of examples/common/fcc_packing.lmp, which are not integrated).
     Returns t (n_samples,) (s) and ux, vx, theta (n_samples, n) (m, m/s, rad), sampled
-    every ``sample_every`` steps of dt (s).
+    every ``sample_every`` steps of dt (s). ``geometric``: f/l of the pre-load
+    (:func:`layer_chain_blocks`); ``lammps_start``: the step at 0 for t = 0 and at full
+    height from the first step on, as fix wave/source places it; ``record_source_velocity``:
+    vx of layer 0 is the source's prescribed velocity (:func:`source_velocity`), as LAMMPS
+    records it, instead of 0.
     """
-    phi0, phi1 = layer_chain_blocks(kn, kt, m, a, d)
+    phi0, phi1 = layer_chain_blocks(kn, kt, m, a, d, geometric=geometric)
     w = np.sqrt(np.array([m, lattice.MOMENT_OF_INERTIA_FACTOR * m * a * a]))
     y = np.zeros((n, 2))
     v = np.zeros((n, 2))
 
     def source(step: int) -> float:
+        if waveform == "step":
+            return 0.0 if (lammps_start and step == 0) else amplitude
         return float(gchain.source_displacement(np.array([step * dt]), waveform, amplitude, param)[0])
 
-    y[0, 0] = (amplitude if waveform == "step" else source(0)) * w[0]
+    y[0, 0] = source(0) * w[0]
 
     def acc(q: np.ndarray) -> np.ndarray:
         f = np.zeros_like(q)
@@ -405,11 +602,12 @@ def simulate_rotational_chain(n: int, kn: float, kt: float, m: float, a: float, 
     n_samples = n_steps // sample_every + 1
     ux, vx, th = (np.empty((n_samples, n)) for _ in range(3))
     ux[0], vx[0], th[0] = y[:, 0] / w[0], v[:, 0] / w[0], y[:, 1] / w[1]
+    moving = waveform != "step" or lammps_start
     j = 1
     for step in range(1, n_steps + 1):
         v[1:-1] += 0.5 * dt * f[1:-1]
         y[1:-1] += dt * v[1:-1]
-        if waveform != "step":
+        if moving:
             y[0, 0] = source(step) * w[0]
         f = acc(y)
         v[1:-1] += 0.5 * dt * f[1:-1]
@@ -417,7 +615,70 @@ def simulate_rotational_chain(n: int, kn: float, kt: float, m: float, a: float, 
             ux[j], vx[j], th[j] = y[:, 0] / w[0], v[:, 0] / w[0], y[:, 1] / w[1]
             j += 1
     t = np.arange(j) * dt * sample_every
-    return {"t": t, "ux": ux[:j], "vx": vx[:j], "theta": th[:j]}
+    out = {"t": t, "ux": ux[:j], "vx": vx[:j], "theta": th[:j]}
+    if record_source_velocity:
+        out["vx"][:, 0] = source_velocity(t, waveform, amplitude, param)
+    return out
+
+
+def rotational_chain_stress(ch: Mapping[str, np.ndarray], kn: float, kt: float, a: float, d: float,
+                            f0: float = 0.0) -> np.ndarray:
+    """sigma_xz (Pa), (n_samples, n), of a :func:`simulate_rotational_chain` record, as LAMMPS'
+    compute stress/layer has it: the per-atom virial sum (x_i - x_j)_x f_z / 2 over the 12
+    contacts over the volume per particle d^3/sqrt(2) (f the force on i; pair gran's r (x) f,
+    not symmetrised), NaN at the end layers 0 and n - 1.
+
+    For layer-uniform u_x and theta_y a neighbour in layer j + s (s = -1, 0, 1) has the relative
+    contact displacement (u_{j+s} - u_j) e_x - a (theta_{j+s} + theta_j) e_y x n; the normal part
+    kn (Delta.n) n and the tangential kt (Delta - (Delta.n) n) give f_z. Summed over the offsets
+    of :func:`lattice.fcc_neighbour_offsets`: sigma_j = -d [(kn - kt) (u_{j+1} - u_{j-1})/sqrt(2)
+    + a kt (theta_{j+1} + theta_{j-1} + 6 theta_j)]/(2 V). ``f0`` (N): the static normal force
+    of the pre-load; it adds the geometric force -(f0/d)(Delta_c - (Delta_c.n) n) of the turning
+    normal (Delta_c the centres' relative displacement) and the virial of f0 on the changing
+    branch vector, f0 n_z Delta_c,x: sigma_j then has kn - kt + f0/d in the first term and
+    -2 f0/(d sqrt(2)) beside it, i.e. (kn - kt - f0/d) (u_{j+1} - u_{j-1})/sqrt(2). Linear in the
+    wave's amplitude (the kinetic term m v_x v_z is 0).
+    """
+    u = np.asarray(ch["ux"], dtype=float)
+    th = np.asarray(ch["theta"], dtype=float)
+    V = d**3 / np.sqrt(2.0)
+    l0 = d / np.sqrt(2.0)
+    cu = {-1: 0.0, 0: 0.0, 1: 0.0}
+    cth = {-1: 0.0, 0: 0.0, 1: 0.0}
+    for r in lattice.fcc_neighbour_offsets(d):
+        nv = r / np.linalg.norm(r)
+        s_ = int(np.rint(r[2] / l0))
+        cu[s_] += (f0 * nv[2] - r[0] * (kn - kt + f0 / d) * nv[0] * nv[2]) / (2 * V)
+        cth[s_] += -r[0] * kt * a * nv[0] / (2 * V)
+    out = np.full_like(u, np.nan)
+    uj, tj = u[:, 1:-1], th[:, 1:-1]
+    out[:, 1:-1] = (cu[1] * (u[:, 2:] - uj) + cu[-1] * (u[:, :-2] - uj) + cu[0] * 0.0
+                    + cth[1] * (th[:, 2:] + tj) + cth[-1] * (th[:, :-2] + tj) + cth[0] * 2 * tj)
+    return out
+
+
+def record_chain(meta: Mapping[str, object], n_samples: int, faithful: bool = True) -> Tuple[np.ndarray, np.ndarray]:
+    """(t (s), stress of the polarisation minus t = 0 (Pa), (n_samples, n_layers)) of a step-source
+    run along z from its exact layer chain: P (pol z) :func:`p_chain_stress`, S (pol x) the
+    {u_x, theta_y} chain and :func:`rotational_chain_stress`; ``faithful``: with the pre-load's
+    geometric stiffness and fix wave/source's start (what the LAMMPS record has beyond the
+    ideal lattice)."""
+    kn, kt, m, a = (float(meta[x]) for x in ("k", "kt", "m", "a"))
+    d = contact_distance(float(meta["l0"]))
+    every = int(meta.get("steps_per_sample", 3))
+    dt = float(meta["dt"]) / every
+    amp = float(meta["amplitude"])
+    n = int(meta["n_layers"])
+    if str(meta["polarisation"]) == "z":
+        return p_chain_stress(kn, kt, m, a, d, n_samples, amp, dt, every, geometric=faithful,
+                              lammps_start=faithful, n_layers=n)
+    ch = simulate_rotational_chain(n, kn, kt, m, a, d, dt, (n_samples - 1) * every, every, amp,
+                                   geometric=prestress_stiffness(kn, a, d) if faithful else 0.0,
+                                   lammps_start=faithful)
+    S = rotational_chain_stress(ch, kn, kt, a, d, f0=prestress_stiffness(kn, a, d) * d if faithful else 0.0)
+    S = S - S[0]
+    S[:, [0, -1]] = 0.0
+    return ch["t"], S
 
 
 # --- the (k, omega) map ------------------------------------------------------------------------------
@@ -668,11 +929,54 @@ def _analyse_friction_run(run: rp.RunData) -> Tuple[Dict[str, object], rp.RunAna
                               "v_long": th.v_long, "c3": c3, "c3_over_sine": c3 / (th.v_long * l0**2 / 24)}
     out["speeds"] = analyse_speeds(run.z, s, u, dt, res.t_end, float(meta["amplitude"]), th.v_long, c3, l0)
     f = 1.0 + out["kt_over_k"]
+    kn, kt, m, a = float(meta["k"]), float(meta["kt"]), float(meta["m"]), float(meta["a"])
+    d = contact_distance(l0)
+    pol = str(meta["polarisation"])
+    # the exact layer chain of this run (pre-load's geometric stiffness, fix wave/source's start)
+    t_ch, s_ch = record_chain(meta, run.t.size)
+    shear_top = gap_cut = None
+    if run.mode != "P":
+        kk = np.linspace(0.0, np.pi / l0, 801)
+        br = lattice.frictional_s_branches(kk, kn, kt, m, a, d=d)
+        shear_top = float(np.max(br[:, 0]))
+        if kt > 0 and float(np.min(br[:, 1])) > shear_top:
+            gap_cut = 0.5 * (shear_top + float(np.min(br[:, 1])))
+    out["shear_top"], out["gap_cut"] = shear_top, gap_cut
+    out["chain_difference"] = {}
+    for zl in paper.FIG2_POSITIONS:
+        j = _layer(run, zl)
+        peak = float(np.max(s[:, j]))
+        out["chain_difference"][f"{zl:g}"] = float(np.max(np.abs(s[:, j] - s_ch[:, j])) / peak) if peak > 0 else None
+    # stress scales of this kt: the long-wave rho V^2, the static sigma0_zz, and the source's
+    # stress at t = 0+ (layer 1 at rest and not rotated: the 4 contacts' stiffness along the
+    # polarisation with the geometric term, times the shift, over d^2)
+    axis = {"x": 0, "y": 1, "z": 2}[pol]
+    up = lattice.fcc_neighbour_offsets(d)
+    up = up[up[:, 2] > 0] / d
+    g = prestress_stiffness(kn, a, d)
+    k_src = float(np.sum(kn * up[:, axis] ** 2 + (kt - g) * (1.0 - up[:, axis] ** 2)))
+    out["stress_scales"] = {"rho_v2": float(th.rho * th.v_long**2), "source": k_src * float(meta["amplitude"]) / d**2}
     out["pulse"] = {}
+    out["chain_pulse"] = {}
     for zl in AMPLITUDE_POSITIONS:
         j = _layer(run, zl)
-        out["pulse"][f"{zl:g}"] = pulse_amplitude_and_coda(s[:, j], dt, float(res.t_end[j]),
-                                                           windows=(CODA_WINDOW / np.sqrt(f),))
+        t_head = airy_peak_time(float(run.z[j] - run.z[0]), th.v_long, c3)
+        pu = pulse_amplitude_and_coda(s[:, j], dt, float(res.t_end[j]), windows=(CODA_WINDOW / np.sqrt(f),),
+                                      t_head=t_head)
+        pu["sigma0_zz"] = float(run.fields["szz"][0, j])
+        # the shear branch's part: the record low-passed in the gap (kt = 0: no rotational branch, all of it)
+        if run.mode != "P":
+            xs = s[:, j] if gap_cut is None else low_pass(s[:, j], dt, gap_cut)
+            try:
+                pu["peak_shear_part"] = head_peak(xs, dt, t_head, float(res.t_end[j]))[1]
+            except ValueError:
+                pu["peak_shear_part"] = None
+        pu["coda_above_shear_top"] = (None if shear_top is None or pu["t_pulse_end"] is None else
+                                      coda_share_above(s[:, j], dt, pu["t_pulse_end"], CODA_WINDOW, shear_top))
+        out["pulse"][f"{zl:g}"] = pu
+        cp = pulse_amplitude_and_coda(s_ch[:, j], dt, float(res.t_end[j]), windows=(CODA_WINDOW / np.sqrt(f),),
+                                      t_head=t_head)
+        out["chain_pulse"][f"{zl:g}"] = {"peak": cp["peak"], "t_peak": cp["t_peak"], "coda": cp["coda"]}
     if res.fit is not None:
         out["omega0_fit"] = res.fit.omega0
         out["omega0_fit_paper_spacing"] = res.fit_paper.omega0 if res.fit_paper is not None else None
@@ -749,10 +1053,27 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
             for zl, pu in row["pulse"].items():
                 r0 = None if ref is None else ref["pulse"][zl]["peak"]
                 pu["peak_ratio"] = None if r0 is None or pu["peak"] is None else pu["peak"] / r0
+                # the same ratio with the peak over each stress scale of its kt
+                for key, scale in (("rho_v2", row["stress_scales"]["rho_v2"]), ("source", row["stress_scales"]["source"]),
+                                   ("sigma0", pu["sigma0_zz"])):
+                    ref_scale = None if ref is None else (ref["stress_scales"][key] if key != "sigma0"
+                                                          else ref["pulse"][zl]["sigma0_zz"])
+                    pu[f"peak_over_{key}_ratio"] = (None if pu["peak_ratio"] is None or not ref_scale or not scale
+                                                    else pu["peak_ratio"] * ref_scale / scale)
+                sp0 = None if ref is None else ref["pulse"][zl].get("peak_shear_part")
+                pu["shear_part_ratio"] = (None if not sp0 or pu.get("peak_shear_part") is None
+                                          else pu["peak_shear_part"] / sp0)
+                c0 = None if ref is None else ref["chain_pulse"][zl]["peak"]
+                cp = row["chain_pulse"][zl]["peak"]
+                pu["chain_peak_ratio"] = None if c0 is None or cp is None else cp / c0
     if p_scaling and kn is not None:
         last = p_scaling[-1]
-        last["chain"] = chain_scaling_check(kn, last["factor"] - 1.0, m, a, paper.FIG2_POSITIONS)
+        last["chain"] = chain_scaling_check(kn, last["factor"] - 1.0, m, a, paper.FIG2_POSITIONS, d=d)
+        last["chain_faithful"] = chain_scaling_check(kn, last["factor"] - 1.0, m, a, paper.FIG2_POSITIONS,
+                                                     faithful=True, d=d)
     out["p_scaling"] = p_scaling
+    if kn is not None:
+        out["prestress_over_k"] = prestress_stiffness(kn, a, d) / kn
     out["rotational_by_kt"] = s_maps
 
     if kn is not None:
@@ -786,12 +1107,32 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
         out["fig7_ricker"] = {"run": r["name"], "map": mp, "gap_mode": gap_mode(run.fields["vx"], float(run.meta["dt"]))}
         meta = run.meta
         kn_, kt_, m_, a_, l0_ = (float(meta[x]) for x in ("k", "kt", "m", "a", "l0"))
-        ch = simulate_rotational_chain(int(meta["n_layers"]), kn_, kt_, m_, a_, contact_distance(l0_),
-                                       float(meta["dt"]) / float(meta["steps_per_sample"]),
-                                       (run.t.size - 1) * int(meta["steps_per_sample"]), int(meta["steps_per_sample"]),
-                                       float(meta["amplitude"]), waveform=str(meta["waveform"]), param=mp["f0"])
         shear, rot = _branches(meta)
-        out["fig7_ricker"]["chain"] = chain_map_contrast(ch, shear, rot, l0_, mp["d_omega"])
+        chains = {}
+        for key, with_source in (("chain", True), ("chain_no_source", False)):
+            ch = simulate_rotational_chain(int(meta["n_layers"]), kn_, kt_, m_, a_, contact_distance(l0_),
+                                           float(meta["dt"]) / float(meta["steps_per_sample"]),
+                                           (run.t.size - 1) * int(meta["steps_per_sample"]),
+                                           int(meta["steps_per_sample"]), float(meta["amplitude"]),
+                                           waveform=str(meta["waveform"]), param=mp["f0"],
+                                           geometric=prestress_stiffness(kn_, a_, contact_distance(l0_)),
+                                           record_source_velocity=with_source)
+            out["fig7_ricker"][key] = chain_map_contrast(ch, shear, rot, l0_, mp["d_omega"])
+            chains[key] = ch
+        # the record's layer 0 is the source with its prescribed velocity: one column of the
+        # spatial FFT, spread evenly over all k; the map without it
+        vx = np.array(run.fields["vx"], dtype=float)
+        nt = res.spectrum.amplitude.shape[0]
+        out["fig7_ricker"]["source_velocity"] = {
+            "max": float(np.max(np.abs(vx[:, 0]))), "max_free": float(np.max(np.abs(vx[:, 1:]))),
+            "vs_prescribed": float(np.max(np.abs(vx[:, 0] - source_velocity(run.t, str(meta["waveform"]),
+                                                                             float(meta["amplitude"]), mp["f0"])))
+                                   / np.max(np.abs(vx[:, 0]))),
+            "chain_difference": float(np.max(np.abs(vx[:, 1:] - chains["chain"]["vx"][:vx.shape[0], 1:]))
+                                      / np.max(np.abs(vx[:, 1:])))}
+        vx[:, 0] = 0.0
+        out["fig7_ricker"]["map_no_source"] = branch_contrast(disp.spectrum(vx[:nt], float(run.t[1] - run.t[0]), l0_),
+                                                              rot, others=(shear,), l0=l0_)
         del run, res
         break
 
@@ -986,8 +1327,9 @@ def plot_sliding_signals(series: Sequence[Tuple[str, np.ndarray, np.ndarray]], m
 
 
 def plot_amplitude(result: Mapping[str, object], ax=None):
-    """First-peak stress (kPa) at z/l0 = 10 and 80 against kt/k for P and S, with the
-    Airy scaling v^(7/3) c3^(-1/3) from kt = 0 (dashed; 1 + kt/k for P). Returns the Axes."""
+    """First-peak stress (kPa, the crest at the Airy maximum, :func:`head_peak`) at z/l0 = 10 and
+    80 against kt/k for P and S, with the exact layer chain's (x) and the Airy scaling
+    v^(7/3) c3^(-1/3) from kt = 0 (dashed; 1 + kt/k for P). Returns the Axes."""
     ax = _axes(ax, (6.4, 4.6))
     for mode in ("P", "S"):
         c = _MODE_COLOURS[mode]
@@ -996,11 +1338,13 @@ def plot_amplitude(result: Mapping[str, object], ax=None):
         for zl, mk in zip((f"{z:g}" for z in AMPLITUDE_POSITIONS), ("o", "^")):
             a = _col(rows, "pulse", zl, "peak") / 1e3
             ax.plot(x, a, mk + "-", color=c, ms=5, lw=1.0, label=f"{mode}, z = {zl} l0")
+            ax.plot(x, _col(rows, "chain_pulse", zl, "peak") / 1e3, "x", color="k", ms=5, lw=0)
             if np.isfinite(a[0]):
                 ax.plot(x, a[0] * _col(rows, "airy_peak_ratio"), "--", color=c, lw=0.8)
+    ax.plot([], [], "x", color="k", label="exact layer chain")
     ax.plot([], [], "--", color="0.4", lw=0.8, label="Airy-pulse scaling from kt = 0")
     ax.set_xlabel("kt / k")
-    ax.set_ylabel("first peak of the stress of the polarisation (kPa)")
+    ax.set_ylabel("first peak (crest at the Airy maximum) of the stress (kPa)")
     ax.set_title("Section 3.5: first-peak amplitude against kt")
     ax.legend(fontsize=7.5)
     return ax
@@ -1151,6 +1495,37 @@ def _range(vals: Sequence[Optional[float]], fmt: str = "+.2f") -> str:
     return "n/a" if not v else f"{format(min(v), fmt)} .. {format(max(v), fmt)}"
 
 
+def _rot_vg(result: Mapping[str, object], kt_over_k: float) -> Optional[float]:
+    """The rotational branch's largest group velocity (m/s) at kt_over_k, from the maps."""
+    return next((m["v_group_max"] for m in result.get("rotational_by_kt", []) if m["kt_over_k"] == kt_over_k), None)
+
+
+def _first_split(S: Sequence[Mapping[str, object]], zl: str, tol: float = 0.01) -> Optional[float]:
+    """The first kt/k at which the S first peak and its shear-branch part differ by more than tol."""
+    for r in S:
+        pu = r["pulse"][zl]
+        if pu.get("shear_part_ratio") and pu.get("peak_ratio") and abs(pu["peak_ratio"] / pu["shear_part_ratio"] - 1) > tol:
+            return r["kt_over_k"]
+    return None
+
+
+def _chain_record_text(result: Mapping[str, object]) -> str:
+    """How close every friction record is to its exact layer chain (record_chain)."""
+    parts = []
+    for mode in ("P", "S"):
+        vals = [v for r in result.get(mode, []) for v in r.get("chain_difference", {}).values() if v is not None]
+        if vals:
+            parts.append(f"{mode} {min(vals):.1e} .. {max(vals):.1e}")
+    if not parts:
+        return ""
+    return ("Every record of the study against its exact chain (P: the u_z chain with springs 2 (k + kt - f/l); S: the "
+            "{u_x, theta_y} chain of the lattice with the geometric term on u_x, -3 f/l per gap; both with fix "
+            "wave/source's start and LAMMPS' virial): largest |sigma - sigma_chain| over the first peak at z/l0 = "
+            + ", ".join(f"{z:g}" for z in paper.FIG2_POSITIONS) + ": " + "; ".join(parts)
+            + ". So the LAMMPS columns are these linear chains; the residual (largest for P, where it grows with "
+            "z; not analysed further) is below every difference this section prints and explains with them.")
+
+
 def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
     P, S = result.get("P", []), result.get("S", [])
     sl = result.get("sliding", {})
@@ -1273,21 +1648,59 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
     if P and S and p2:
         pz = f"{AMPLITUDE_POSITIONS[-1]:g}"
         s_max = _rows_at(S, max(kts))
+        pp, sp_ = p2["pulse"][pz], s_max["pulse"][pz]
+        s_rest = [r for r in S if r["kt"] > 0]
+        src_lo = min(r["pulse"][pz]["peak_over_source_ratio"] for r in s_rest)
+        src_hi = max(r["pulse"][pz]["peak_over_source_ratio"] for r in s_rest)
+        chain_all = [abs(r["pulse"][zl]["chain_peak_ratio"] / r["pulse"][zl]["peak_ratio"] - 1)
+                     for r in P + S for zl in r["pulse"] if r["pulse"][zl]["chain_peak_ratio"] and r["kt"] > 0]
         lines.append(f"| first-peak amplitude against kt | decreases (P and S) | increases: at z/l0 = {pz} "
-                     f"x{p2['pulse'][pz]['peak_ratio']:.3f} (P) and x{s_max['pulse'][pz]['peak_ratio']:.3f} (S) at "
-                     f"kt/k = {max(kts):g} over kt = 0 | | the P wave is the kt = 0 wave with k -> k + kt: stress "
-                     f"x(1 + kt/k), time /sqrt(1 + kt/k) (below); a step's Airy pulse peaks at rho V^2 max(Ai)/X, "
-                     f"x{p2['airy_peak_ratio']:.3f} (P) and x{s_max['airy_peak_ratio']:.3f} (S) from V and c3 of the "
-                     "lattice |")
+                     f"x{pp['peak_ratio']:.3f} (P) and x{sp_['peak_ratio']:.3f} (S) at kt/k = {max(kts):g} over "
+                     f"kt = 0 (the crest at the Airy maximum, below) | | measured: the exact layer chains of the "
+                     f"lattice (below) give x{pp['chain_peak_ratio']:.3f} (P) and x{sp_['chain_peak_ratio']:.3f} (S), "
+                     f"all ratios of both waves within {100 * max(chain_all):.2f} % of LAMMPS: the rise is the linear "
+                     f"lattice's. P: the kt = 0 wave with k -> k + kt, stress x(1 + kt/k) (below). S: the stress scale "
+                     f"rho V^2 = (k + kt) d^2/(2 V) gives x{s_max['stress_scales']['rho_v2'] / S[0]['stress_scales']['rho_v2']:.3g}; "
+                     f"the shear branch's part of the record (low-passed in the gap between the two branches) "
+                     f"x{_g(sp_.get('shear_part_ratio'), '.3f')}: that branch is less dispersive with rotations (c3 "
+                     f"{s_max['c3_over_sine']:.2g} of the sine's at kt/k = {max(kts):g}), a narrower, higher head (Airy "
+                     f"far field, the leading term, x{s_max['airy_peak_ratio']:.3f}); the rest is the rotational branch, whose packet "
+                     f"travels with the front (group velocity up to {_g(_rot_vg(result, max(kts)), '.3g')} m/s against "
+                     f"{s_max['lattice']:.4g}) and lifts its crest: the two ratios part from kt/k = "
+                     f"{_g(_first_split(S, pz), 'g')} on (" + ", ".join(
+                         f"{_g(r['pulse'][pz].get('shear_part_ratio'), '.3f')} against {r['pulse'][pz]['peak_ratio']:.3f}"
+                         for r in S if r["kt"] > 0) + "). "
+                     f"Normalised: by sigma0_zz of its run ({pp['sigma0_zz'] / 1e3:.4g} kPa at every kt: frictionless "
+                     f"preparation) the same ratios; by rho V^2 of its kt P x{pp['peak_over_rho_v2_ratio']:.3f}, S "
+                     f"x{sp_['peak_over_rho_v2_ratio']:.3f}; by the source's stress at t = 0+ (shift times the 4 "
+                     f"contacts' stiffness along the polarisation with layer 1 at rest and unrotated: 2 (k + kt - f/l) "
+                     f"for P, k + 3 kt - 3 f/l for S, over d^2) P x{pp['peak_over_source_ratio']:.3f}, S "
+                     f"x{sp_['peak_over_source_ratio']:.3f} ({src_lo:.3g} .. {src_hi:.3g} over kt/k = "
+                     f"{s_rest[0]['kt_over_k']:g} .. {max(kts):g}, not monotonic): of these three the only "
+                     "normalisation under which a first peak decreases, and only the S one |")
         c0, c1 = P[0]["pulse"][pz], p2["pulse"][pz]
         s0, s1 = S[0]["pulse"][pz], s_max["pulse"][pz]
+        shares = [(r["kt_over_k"], r["pulse"][pz]["coda_above_shear_top"]) for r in S]
+        top_share = max(shares, key=lambda x: x[1] or 0.0)
         lines.append(f"| coda against kt | decays stronger, vanishes | P at z/l0 = {pz}: {_g(c0['coda'], '.3f')} -> "
                      f"{_g(c1['coda'], '.3f')} in the fixed {1e3 * CODA_WINDOW:g} ms window, "
                      f"{_g(c0['coda_windows'][0], '.3f')} -> {_g(c1['coda_windows'][0], '.3f')} in the window "
-                     f"scaled by 1/sqrt(1 + kt/k); S: {_g(s0['coda'], '.3f')} -> {_g(s1['coda'], '.3f')} "
+                     f"scaled by 1/sqrt(1 + kt/k); S: " + ", ".join(_g(r["pulse"][pz]["coda"], ".3f") for r in S)
+                     + " at kt/k = " + ", ".join(f"{r['kt_over_k']:g}" for r in S) + " "
                      f"(scaled {_g(s0['coda_windows'][0], '.3f')} -> {_g(s1['coda_windows'][0], '.3f')}) | | the P "
-                     "coda is the same in the time of the wave: the fixed window covers more of its decay; the S "
-                     f"coda relative to the first peak {_trend(s0, s1)} |")
+                     "coda is the same in the time of the wave: the fixed window covers more of its decay. The S coda "
+                     f"is the lattice's too (exact chain: {_g(S[0]['chain_pulse'][pz]['coda'], '.3f')} -> "
+                     f"{_g(s_max['chain_pulse'][pz]['coda'], '.3f')}, every kt within "
+                     f"{100 * max(abs(r['chain_pulse'][pz]['coda'] / r['pulse'][pz]['coda'] - 1) for r in S if r['pulse'][pz]['coda']):.2g} %). "
+                     "Its largest values come with coda power above the shear branch's top frequency, which only "
+                     "the rotational branch carries (share " + ", ".join(f"{_g(x, '.2f')}" for _, x in shares)
+                     + f", largest at kt/k = {top_share[0]:g}); at kt/k = {max(kts):g} it falls because the first peak "
+                     f"grows faster (x{sp_['peak_ratio']:.2f}) than the coda's RMS "
+                     f"(x{s1['coda_rms'] / s0['coda_rms']:.2f}, {s0['coda_rms']:.0f} -> {s1['coda_rms']:.0f} Pa): "
+                     "the S ratio is below its kt = 0 value at kt/k = "
+                     + (", ".join(f"{r['kt_over_k']:g}" for r in S if r["pulse"][pz]["coda"] is not None
+                                  and s0["coda"] is not None and r["pulse"][pz]["coda"] < s0["coda"]) or "none")
+                     + " |")
     lines.append("")
 
     # --- details
@@ -1337,8 +1750,20 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      f"1 us samples), rescaled the same way at kt/k = {last['kt_over_k']:g}, differs by "
                      + ", ".join(f"{100 * v:.2f} %" for v in ch["shape_max"].values()) + " (peak ratio "
                      + ", ".join(f"{v:.4f}" for v in ch["peak_ratio"].values())
-                     + "): that share is the integrator's (omega dt grows as sqrt(1 + kt/k)); the rest of the "
-                     "LAMMPS difference is not explained here."), ""]
+                     + "): that share is the integrator's (omega dt grows as sqrt(1 + kt/k)).")
+                  + ("" if last.get("chain_faithful") is None else
+                     " The rest is what LAMMPS does beyond the ideal chain, and neither part rescales: the pre-loaded "
+                     "contacts (static force f = k delta, f/l = k delta/d = "
+                     f"{result.get('prestress_over_k', 0.0):.4g} k) turn with a lateral relative displacement, which "
+                     "adds the geometric stiffness -(f/l)(1 - n n^T), -2 f/l per layer gap for u_z, the same at every "
+                     "kt; and fix wave/source places the step in the first MD step (its displacement is 0 at t = 0), a "
+                     "time offset that does not shrink with 1/sqrt(1 + kt/k). The chain with both (and LAMMPS' virial: "
+                     "the static force on the changing branch vectors, the kinetic term) rescaled the same way differs "
+                     "by " + ", ".join(f"{100 * v:.2f} %" for v in last["chain_faithful"]["shape_max"].values())
+                     + " (peak ratio " + ", ".join(f"{v:.4f}" for v in last["chain_faithful"]["peak_ratio"].values())
+                     + "), LAMMPS by " + ", ".join(f"{100 * v:.2f} %" for v in last["shape_max"].values())
+                     + " (" + ", ".join(f"{v:.4f}" for v in last["peak_ratio"].values()) + "). "
+                     + _chain_record_text(result)), ""]
     # figure 7
     if "friction_fig7_map.png" in fig:
         lines += ["### Figure 7: the S wave's (k, omega) map at kt = 2 k", "", f"![figure 7]({fig['friction_fig7_map.png']})", ""]
@@ -1378,9 +1803,18 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                          f"backgrounds {st['chain']['background']:.3g} (step) and {ri['chain']['background']:.3g} "
                          f"(Ricker) and contrasts {st['chain']['forward']:.3g} and {ri['chain']['forward']:.3g}, "
                          f"power shares {100 * st['chain']['power_share']:.1f} % and "
-                         f"{100 * ri['chain']['power_share']:.1f} %: the step's map is the lattice's, the Ricker "
-                         f"run has {ri['map']['background'] / ri['chain']['background']:.2g} times the lattice's "
-                         "background (not explained here)")
+                         f"{100 * ri['chain']['power_share']:.1f} %: both maps are the lattice's. The Ricker's higher "
+                         "background is its source layer: layer 0 is in the map, and fix wave/source gives it the "
+                         "pulse's prescribed velocity (the record's layer-0 v_x equals it to "
+                         f"{ri['source_velocity']['vs_prescribed']:.1e}), up to {ri['source_velocity']['max']:.3g} m/s, "
+                         f"{ri['source_velocity']['max'] / ri['source_velocity']['max_free']:.2g} times the largest "
+                         "velocity of any free layer; one layer is one column of the spatial FFT, spread evenly over "
+                         "all k at the pulse's frequencies. The step's source is at rest after the shift (velocity 0). "
+                         "Measured: without the source layer's velocity the Ricker map's background is "
+                         f"{ri['map_no_source']['background']:.3g} and its contrast {ri['map_no_source']['forward']:.3g} "
+                         f"(the chain without it: {ri['chain_no_source']['background']:.3g}, "
+                         f"{ri['chain_no_source']['forward']:.3g}); the chain's free layers match the record's v_x to "
+                         f"{ri['source_velocity']['chain_difference']:.1e} of their largest value")
                       + ". Its offset from the lattice branch: "
                       f"{mr['offset']['rms_bins']:.2f} bins rms, {mr['offset']['max_bins']:.2f} at most over "
                       f"{mr['offset']['n_k']} columns."]
@@ -1447,19 +1881,55 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
     if "friction_amplitude_coda.png" in fig:
         lines += ["### First peak and coda against kt", "", f"![amplitude and coda]({fig['friction_amplitude_coda.png']})", ""]
     if P and S:
-        lines += ["| wave | kt/k | first peak z/l0 = 10 (Pa) | z/l0 = 80 (Pa) | ratio to kt = 0 at 80 | Airy scaling | "
-                  "coda at 10 | coda at 80 | coda at 80, scaled window |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        lines += ["| wave | kt/k | first peak z/l0 = 10 (Pa) | z/l0 = 80 (Pa) | ratio to kt = 0 at 80 | exact chain | "
+                  "Airy scaling | shear-branch part at 80 (ratio) | at 80 over rho V^2, over the source stress (ratio to "
+                  "kt = 0) | coda at 10 | coda at 80 | coda at 80, scaled window | coda RMS at 80 (Pa) | coda power above "
+                  "the shear branch, at 80 |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for mode, rows in (("P", P), ("S", S)):
             for r in rows:
                 a, b = r["pulse"]["10"], r["pulse"]["80"]
                 lines.append(f"| {mode} | {r['kt_over_k']:g} | {_g(a['peak'], '.4g')} | {_g(b['peak'], '.4g')} | "
-                             f"{_g(b.get('peak_ratio'), '.3f')} | {_g(r['airy_peak_ratio'], '.3f')} | {_g(a['coda'], '.3f')} | "
-                             f"{_g(b['coda'], '.3f')} | {_g(b['coda_windows'][0], '.3f')} |")
-        lines += ["", f"First peak: the first maximum above {FIRST_PEAK_REL_HEIGHT:g} of the layer's largest value in "
-                  f"its usable record; coda: RMS of the signal over {1e3 * CODA_WINDOW:g} ms after the first pulse "
+                             f"{_g(b.get('peak_ratio'), '.3f')} | {_g(b.get('chain_peak_ratio'), '.3f')} | "
+                             f"{_g(r['airy_peak_ratio'], '.3f')} | {_g(b.get('shear_part_ratio'), '.3f') if mode == 'S' else '-'} | "
+                             f"{_g(b.get('peak_over_rho_v2_ratio'), '.3f')}, "
+                             f"{_g(b.get('peak_over_source_ratio'), '.3f')} | {_g(a['coda'], '.3f')} | "
+                             f"{_g(b['coda'], '.3f')} | {_g(b['coda_windows'][0], '.3f')} | {_g(b.get('coda_rms'), '.4g')} | "
+                             + ("-" if b.get("coda_above_shear_top") is None else f"{b['coda_above_shear_top']:.3f}")
+                             + " |")
+        heads = [(mode, r, zl, pu) for mode, rows in (("P", P), ("S", S)) for r in rows for zl, pu in r["pulse"].items()
+                 if pu.get("t_head") is not None and pu.get("t_peak") is not None]
+        off = max(heads, key=lambda x: abs(x[3]["t_peak"] - x[3]["t_head"])) if heads else None
+        moved = [(mode, r["kt_over_k"], zl, pu["peak_half_rule"], pu["peak"]) for mode, r, zl, pu in heads
+                 if pu.get("peak_half_rule") is not None and abs(pu["peak_half_rule"] / pu["peak"] - 1) > 1e-6]
+        lines += ["", "First peak: the crest nearest the time at which the Airy maximum of the lattice branch reaches "
+                  "the layer (z = V t - 1.0188 (3 c3 t)^(1/3), V and c3 of the branch with rotations), among the crests "
+                  f"above {HEAD_PEAK_MIN_REL_HEIGHT:g} of the layer's largest value in its usable record: the maximum of "
+                  "the front's leading lobe, whatever crests ride ahead of it or after it"
+                  + ("" if off is None else
+                     f" (the picked crest lies within {1e6 * abs(off[3]['t_peak'] - off[3]['t_head']):.1f} us of that "
+                     f"time, the farthest being {off[0]} at kt/k = {off[1]['kt_over_k']:g}, z/l0 = {off[2]})")
+                  + ". The first crest above half the largest value (section 3.3's rule, which the speeds above use) "
+                  "is the same crest everywhere except "
+                  + ("nowhere" if not moved else "; ".join(f"{mo} at kt/k = {k:g}, z/l0 = {zl}: {h:.4g} Pa instead of "
+                                                          f"{pk:.4g} Pa" for mo, k, zl, h, pk in moved))
+                  + ": where the S front carries several crests that rule takes whichever first exceeds half the "
+                  "maximum, so its pick jumps from crest to crest as kt changes (its S first peak at z/l0 = 10: "
+                  + ", ".join(f"{_g(r['pulse']['10']['peak_half_rule'] / 1e3, '.3g')} kPa at kt/k = {r['kt_over_k']:g}"
+                              for r in S if r["kt_over_k"] >= 1 and r["pulse"]["10"].get("peak_half_rule") is not None)
+                  + "; the crest at the Airy maximum: "
+                  + ", ".join(f"{_g(r['pulse']['10']['peak'] / 1e3, '.3g')} kPa"
+                              for r in S if r["kt_over_k"] >= 1 and r["pulse"]["10"].get("peak") is not None)
+                  + "), not with the wave. "
+                  f"Coda: RMS of the signal over {1e3 * CODA_WINDOW:g} ms after the first pulse "
                   f"has fallen to {100 * PULSE_END_LEVEL:g} % of its peak, over the peak (scaled window: "
                   f"{1e3 * CODA_WINDOW:g} ms/sqrt(1 + kt/k)). The Airy scaling (v/v0)^(7/3) (c3_0/c3)^(1/3) is the "
-                  "far-field height of a step's first peak; for the S wave the first peak follows it while it is the "
-                  "Airy maximum (kt/k <= 1) and exceeds it once the front is a packet of crests (kt/k >= 1.5; at "
-                  "z/l0 = 10 the first crest above half the maximum is then a precursor crest or the sharp head).", ""]
+                  "far-field height of a step's first peak; the exact chain is the record's own layer chain "
+                  "(above), picked the same way; the shear-branch part is the record without the frequencies above "
+                  "the middle of the gap between the shear and the rotational branch (kt = 0: the whole record). Over the source stress: the peak over the stress of the source at "
+                  "t = 0+ (the shift times the stiffness of its 4 contacts along the polarisation, layer 1 at rest "
+                  "and not rotated), which for the S wave carries the rotations' frozen k + 3 kt; over rho V^2: the "
+                  "long-wave stress scale, (k + kt) for both waves. The coda's power above the shear branch's top "
+                  "frequency (Hann window over the coda window) is the part only the rotational branch can carry "
+                  "(kt = 0: the window's leakage).", ""]
     return "\n".join(lines)

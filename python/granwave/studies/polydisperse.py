@@ -56,7 +56,11 @@ __all__ = [
     "RelaxationStage",
     "analyse_relaxation_log",
     "decay_rate",
+    "local_decay_rates",
     "mode_decay_rate",
+    "network_modes",
+    "reset_acceleration",
+    "analyse_pulse_ends",
     "analyse",
     "plot",
     "markdown",
@@ -77,6 +81,20 @@ REST_POSITIONS = (150,)
 LATE_DECADE = 10.0
 #: Shift of the static-modulus source (m): the problem is linear, any value works.
 _UNIT_SHIFT = 1.0
+#: The acceleration a layer starts with after the deck's ``velocity all set 0 0 0``:
+#: the slope of v = a t over the first samples, up to this time (s), long before any
+#: wave reaches the layers checked (z/l0 >= 20: 28 mm, 0.1 ms at the fastest group velocity).
+RESET_FIT_TIME = 1e-5
+#: Layers from this z/l0 on enter the relaxation study's post-reset accelerations
+#: (its records are RESET_FIT_TIME long: the wave is within the first 3 layers).
+RESET_FIRST_LAYER = 20
+#: Slowest modes of the relaxed contact network computed (shift-invert Lanczos).
+N_NETWORK_MODES = 6
+#: A network mode is the column's (extended) fundamental when its participation ratio is at
+#: least this: a sin^2 profile over the layers has 2/3, a single loose particle ~1/N.
+EXTENDED_PARTICIPATION = 0.5
+#: Figure 8's time axis (s): the paper's 1.4 ms, or the record if shorter.
+FIG8_T_MAX = 1.4e-3
 
 
 # =============================================================================
@@ -504,6 +522,92 @@ def mode_decay_rate(omega: float, drag: float, mass: float, gamma_contact: float
     return 2.0 * (beta - np.sqrt(beta * beta - omega * omega))
 
 
+def local_decay_rates(step: np.ndarray, ratio: np.ndarray, dt: float, from_step: float = 0.0) -> np.ndarray:
+    """-d ln(E_kin/E_pot)/dt (1/s) between consecutive distinct thermo rows at or after
+    ``from_step`` (step and ratio as :func:`analyse_relaxation_log`'s series; dt the MD step, s)."""
+    st = np.asarray(step, dtype=float)
+    r = np.asarray(ratio, dtype=float)
+    sel = (st >= from_step) & (r > 0)
+    st, idx = np.unique(st[sel], return_index=True)
+    r = r[sel][idx]
+    if st.size < 2:
+        return np.array([])
+    return -np.diff(np.log(r)) / (np.diff(st) * dt)
+
+
+def network_modes(contacts: Contacts, n_atoms: int, held: np.ndarray, masses: np.ndarray, kn: float,
+                  n_modes: int = N_NETWORK_MODES) -> Dict[str, List[float]]:
+    """The slowest vibration modes of a contact network with the ``held`` particles fixed.
+
+    The frictionless linear spring network (kn n n^T per contact, as :func:`static_modulus`)
+    with the particle masses: the lowest ``n_modes`` eigenvalues omega^2 of M^-1/2 K M^-1/2 over
+    the free degrees of freedom (scipy's eigsh, shift-invert about omega^2 = 1 1/s^2, below
+    every elastic mode of the column; a mode without stiffness, a particle without contacts,
+    would come out at ~0 and is reported as it is). Returns omega (1/s, ascending), the axis
+    that carries most of each mode's kinetic energy ('x', 'y', 'z') and its participation
+    ratio (1 for a mode over every free particle alike, small for a localised one).
+    """
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spl
+
+    c = contacts.touching()
+    n = c.normals
+    blocks = kn * np.einsum("ca,cb->cab", n, n)
+    rows, cols, vals = [], [], []
+    for p, q, sg in ((c.i, c.i, 1.0), (c.j, c.j, 1.0), (c.i, c.j, -1.0), (c.j, c.i, -1.0)):
+        for a in range(3):
+            for b in range(3):
+                rows.append(3 * p + a)
+                cols.append(3 * q + b)
+                vals.append(sg * blocks[:, a, b])
+    K = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(3 * n_atoms, 3 * n_atoms))
+    free = ~np.asarray(held, dtype=bool)
+    dof = np.nonzero(np.repeat(free, 3))[0]
+    w = 1.0 / np.sqrt(np.repeat(np.asarray(masses, dtype=float), 3)[dof])
+    A = (sp.diags(w) @ K[dof][:, dof] @ sp.diags(w)).tocsc()
+    w2, vec = spl.eigsh(A, k=n_modes, sigma=1.0, which="LM")
+    order = np.argsort(w2)
+    omega, axes, part = [], [], []
+    for k in order:
+        v = (vec[:, k].reshape(-1, 3)) ** 2
+        omega.append(float(np.sqrt(max(w2[k], 0.0))))
+        axes.append("xyz"[int(np.argmax(v.sum(axis=0)))])
+        e = v.sum(axis=1)
+        part.append(float(e.sum() ** 2 / np.sum(e**2) / e.size))
+    return {"omega": omega, "axis": axes, "participation": part}
+
+
+def reset_acceleration(t: np.ndarray, v: np.ndarray, t_fit: float = RESET_FIT_TIME) -> Dict[str, float]:
+    """The acceleration (m/s^2) a layer starts with from rest (v(0) = 0, the deck's velocity
+    reset): least-squares slope of v = a t (through the origin) over the samples t <= t_fit,
+    and how far v is from that line there (largest |v - a t| over the largest |v|)."""
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(v, dtype=float)
+    sel = t <= t_fit * (1 + 1e-12)
+    tt, vv = t[sel], v[sel]
+    if tt.size < 3 or not np.any(tt > 0):
+        raise ValueError(f"fewer than three samples before t = {t_fit:.3g} s")
+    a = float(np.sum(vv * tt) / np.sum(tt * tt))
+    top = float(np.max(np.abs(vv)))
+    return {"accel": a, "nonlinear": float(np.max(np.abs(vv - a * tt)) / top) if top > 0 else 0.0,
+            "t_fit": float(tt[-1])}
+
+
+def analyse_pulse_ends(stress: np.ndarray, dt: float, t_end: np.ndarray, level: float = 0.01) -> List[Optional[float]]:
+    """End (s) of the first pulse of each column of stress[t, j] (Pa): the down-crossing of
+    ``level`` of its first peak after the peak (speed.pulse_duration on sigma/sigma0 - 1),
+    before its t_end (s); None where the record ends first (the pulse is cut) or has no peak."""
+    out: List[Optional[float]] = []
+    for j in range(stress.shape[1]):
+        x = stress[:, j] / stress[0, j] - 1.0
+        try:
+            out.append(float(speed.pulse_duration(x[:, None], dt, level=level, t_end=float(t_end[j])).end[0]))
+        except ValueError:
+            out.append(None)
+    return out
+
+
 # =============================================================================
 # reading the tree
 # =============================================================================
@@ -557,14 +661,24 @@ def _analyse_wave_run(run_dir: str, run=None) -> Dict[str, object]:
     layers = report.signal_layers(run)
     szz = run.fields["szz"][:, layers]
     peaks = analyse_first_peaks(szz, dt, res.t_end[layers])
+    ends = analyse_pulse_ends(szz, dt, res.t_end[layers])
+    t_record = float(run.t[-1])
+    out["t_record"] = t_record
     out["peaks"] = [{"z_over_l0": float((run.z[j] - run.z[0]) / l0), "time": None if p is None else p[0],
-                     "height": None if p is None else p[1]} for j, p in zip(layers, peaks)]
+                     "height": None if p is None else p[1], "pulse_end": e, "t_end": float(res.t_end[j]),
+                     "t_end_is_record": bool(res.t_end[j] >= t_record - 0.5 * dt)}
+                    for j, p, e in zip(layers, peaks, ends)]
     rest = []
     z_src = float(run.meta.get("z_source", run.z[0]))
     wave_v = float(np.max(np.abs(run.fields["vz"][:, layers[-1]])))
     for j in [int(np.argmin(np.abs(run.z - z_src - zl * l0))) for zl in REST_POSITIONS] + [n_layers - 2]:
         t_cut = REST_FRONT_FRACTION * (run.z[j] - z_src) / th.v_group_max
         r = analyse_rest(run.t, run.fields["uz"][:, j], run.fields["vz"][:, j], t_cut)
+        # the deck zeroes every velocity before the wave: what moves the layer is the residual
+        # force of the relaxed packing, i.e. the acceleration it starts with
+        acc = reset_acceleration(run.t, run.fields["vz"][:, j])
+        r.update({"accel": acc["accel"], "accel_nonlinear": acc["nonlinear"],
+                  "accel_bound": 0.5 * abs(acc["accel"]) * t_cut**2})
         r.update({"z_over_l0": float((run.z[j] - z_src) / l0),
                   "wave_velocity_at": float((run.z[layers[-1]] - z_src) / l0), "wave_velocity": wave_v,
                   "wave_velocity_here": float(np.max(np.abs(run.fields["vz"][:, j])))})
@@ -635,6 +749,7 @@ def analyse(runs: Mapping[str, Sequence[Mapping[str, object]]]) -> Dict[str, obj
                    "sliding_max": float(cd[:, 1].max()), "coordination_t0": float(cd[0, 3]),
                    "contacts_t0": float(cd[0, 2]), "n_atoms": int(rl.fields["count"][0].sum())}
         cost = analyse_relaxation_log(read_log_stages(os.path.join(d, "log.lammps"))[0])
+        cost["wave_modify_share"] = _modify_share(os.path.join(d, "log.lammps"), cost["wave_steps"])
         t_cut = wave["rest"][0]["t_cut"]
         est = {}
         for stage in ("stage1", "final"):
@@ -696,6 +811,26 @@ def _summary(entries: Sequence[Mapping[str, object]]) -> Dict[str, object]:
     return s
 
 
+def _modify_share(path: str, steps: Optional[int]) -> Optional[float]:
+    """Share of a run's loop time in fixes and computes: the 'Modify' %total of the timing
+    breakdown after the log's 'Loop time ... for <steps> steps' line (None if absent)."""
+    if not steps or not os.path.isfile(path):
+        return None
+    with open(path, "r", encoding="utf-8", errors="replace") as fh:
+        lines = fh.readlines()
+    for i, line in enumerate(lines):
+        m = _LOOP.match(line)
+        if m and int(m.group(2)) == int(steps):
+            for nxt in lines[i + 1:i + 15]:
+                words = [x.strip() for x in nxt.split("|")]
+                if words and words[0] == "Modify" and len(words) >= 6:
+                    try:
+                        return float(words[5]) / 100.0
+                    except ValueError:
+                        return None
+    return None
+
+
 def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object]) -> Dict[str, object]:
     """Cost of each relaxation method and the damped column modes that explain it."""
     from .. import lattice
@@ -714,10 +849,45 @@ def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object
                                                    np.asarray(cost["series_ratio"]))
         if meta is None and os.path.isfile(os.path.join(d, "run.txt")):
             meta = report.read_run_metadata(d)[0]
-        methods.append({"gamma": float(r["vars"].get("relax_gamma", relax.get("relax_gamma", "nan"))),
-                        "drag": float(r["vars"].get("relax_drag", relax.get("relax_drag", "nan"))),
-                        "run": str(r.get("name", os.path.basename(d))), "cost": cost, "late_rate": late,
-                        "coordination": float(relax["coordination"]) if "coordination" in relax else None})
+        mth = {"gamma": float(r["vars"].get("relax_gamma", relax.get("relax_gamma", "nan"))),
+               "drag": float(r["vars"].get("relax_drag", relax.get("relax_drag", "nan"))),
+               "run": str(r.get("name", os.path.basename(d))), "cost": cost, "late_rate": late,
+               "coordination": float(relax["coordination"]) if "coordination" in relax else None}
+        if dt is not None:
+            st, ra = np.asarray(cost["series_step"], dtype=float), np.asarray(cost["series_ratio"], dtype=float)
+            ok = ra > 0
+            rows = ok & (ra <= LATE_DECADE * ra[ok][-1]) if np.any(ok) else ok
+            first = int(np.nonzero(~rows & ok)[0][-1]) + 1 if np.any(~rows & ok) else 0
+            win = np.unique(st[first:][ok[first:]])
+            mth["late_window"] = {"rows": int(win.size), "steps": float(win[-1] - win[0]) if win.size else 0.0}
+            if cost["stage2_steps"] > 0:
+                loc = local_decay_rates(st, ra, dt, from_step=cost["stage1_steps"])
+                mth["stage2_local_rates"] = [float(x) for x in loc]
+                mth["stage2_rate"] = float(np.log(cost["stage1_ratio"] / cost["final_ratio"])
+                                           / (cost["stage2_steps"] * dt))
+        # the acceleration every layer starts the wave with (its record: RESET_FIT_TIME after the reset)
+        try:
+            rr = report.load_run(d)
+            l0_ = float(rr.meta["l0"])
+            js = [j for j in range(rr.z.size) if (rr.z[j] - rr.z[0]) / l0_ >= RESET_FIRST_LAYER and j <= rr.z.size - 2]
+            acc = np.array([reset_acceleration(rr.t, rr.fields["vz"][:, j])["accel"] for j in js])
+            j150 = int(np.argmin(np.abs(rr.z - rr.z[0] - REST_POSITIONS[0] * l0_)))
+            mth["reset_accel"] = {"rms": float(np.sqrt(np.mean(acc**2))), "max": float(np.max(np.abs(acc))),
+                                  "at_150": reset_acceleration(rr.t, rr.fields["vz"][:, j150])["accel"],
+                                  "layers": [int(js[0]), int(js[-1])]}
+            if os.path.isfile(os.path.join(d, "relaxed.dump")):
+                x, radii, box, periodic = _dump(d)
+                layer = layer_index(x[:, 2], box[2, 0], l0_)
+                nl = int(rr.meta["n_layers"])
+                masses = float(rr.meta["m"]) * (radii / float(rr.meta["a"])) ** 3
+                c = find_contacts(x, radii, box, periodic=periodic)
+                mth["network_modes"] = network_modes(c, radii.size, (layer == 0) | (layer == nl - 1), masses,
+                                                     float(rr.meta["k"]))
+            del rr
+        except (OSError, ValueError) as exc:
+            mth["reset_accel"] = None
+            mth["modes_reason"] = str(exc)
+        methods.append(mth)
     methods.sort(key=lambda m: (m["drag"], m["gamma"]))
     out: Dict[str, object] = {"methods": methods, "dt_md": dt_md, "wave": None, "modes": None}
     # the wave run for scale: the polydisperse run of the same packing (Da = 2 delta, seed 4711)
@@ -727,7 +897,8 @@ def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object
         c = same[0]["cost"]
         out["wave"] = {"steps": c["wave_steps"], "time": c["wave_time"], "relax_steps": c["total_steps"],
                        "relax_time": c["total_time"], "stage1_steps": c["stage1_steps"],
-                       "stage1_time": c["stage1_time"]}
+                       "stage1_time": c["stage1_time"],
+                       "wave_modify_share": c.get("wave_modify_share")}
     if meta is None:
         return out
     kn, m = float(meta["k"]), float(meta["m"])
@@ -741,17 +912,39 @@ def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object
         modes["omega1_P_relaxed"] = float(packing["static"]["v_p"] * np.pi / span)
         modes["omega1_S_relaxed"] = float(packing["static"]["v_s"] * np.pi / span)
     slow = "omega1_S_relaxed" if "omega1_S_relaxed" in modes else "omega1_S_ordered"
+    default = next((x for x in methods if x["drag"] > 0 and x["gamma"] > 0 and x.get("network_modes")), None)
+    if default is not None:
+        nm = default["network_modes"]
+        # the slowest elastic mode (above 1 1/s: a particle without stiffness would sit at 0) and the first P one
+        el = [(w, ax) for w, ax, pr in zip(nm["omega"], nm["axis"], nm["participation"])
+              if w > 1.0 and pr >= EXTENDED_PARTICIPATION]
+        if el:
+            modes["omega1_network"] = float(el[0][0])
+            modes["omega1_network_axis"] = el[0][1]
+            zs = [w for w, ax in el if ax == "z"]
+            if zs:
+                modes["omega1_P_network"] = float(zs[0])
     for mth in methods:
         pred = {key: mode_decay_rate(modes[key], mth["drag"], m, mth["gamma"], kn)
                 for key in ("omega1_P_ordered", "omega1_S_ordered", "omega1_P_relaxed", "omega1_S_relaxed")
                 if key in modes}
         pred["zone_edge_P"] = mode_decay_rate(modes["omega0_P"], mth["drag"], m, mth["gamma"], kn)
+        # the slowest mode of the method's own relaxed network (the eigenmodes), else the static estimate
+        nm = mth.get("network_modes") or {}
+        own = [w for w, pr in zip(nm.get("omega", []), nm.get("participation", []))
+               if w > 1.0 and pr >= EXTENDED_PARTICIPATION]
+        w1 = own[0] if own else modes[slow]
+        mth["omega1_from"] = "network" if own else "static modulus"
+        pred["network"] = mode_decay_rate(w1, mth["drag"], m, mth["gamma"], kn)
+        mth["omega1"] = float(w1)
         mth["predicted_energy_rate"] = pred
-        mth["predicted_late_rate"] = pred[slow]
-        mth["damping_ratio_slowest"] = (mth["drag"] / (2 * m) + mth["gamma"] * modes[slow] ** 2 / (2 * kn)) / modes[slow]
+        mth["predicted_late_rate"] = pred["network"]
+        mth["damping_ratio_slowest"] = (mth["drag"] / (2 * m) + mth["gamma"] * w1 ** 2 / (2 * kn)) / w1
     for pol in ("P", "S"):
         modes[f"critical_drag_{pol}_ordered"] = 2 * m * modes[f"omega1_{pol}_ordered"]
         modes[f"critical_drag_{pol}"] = 2 * m * modes.get(f"omega1_{pol}_relaxed", modes[f"omega1_{pol}_ordered"])
+    if "omega1_network" in modes:
+        modes["critical_drag_network"] = 2 * m * modes["omega1_network"]
     out["modes"] = modes
     return out
 
@@ -781,12 +974,15 @@ def _mono_run(runs):
 
 def plot_signals(runs, poly: str, delta_label: str, ax=None):
     """sigma_zz/sigma0_zz against t (ms) at z/l0 = 10, 80, 150 for every seed of one
-    polydispersity (solid) with the monodisperse column (dashed): figure 8 for 2 delta."""
+    polydispersity (solid) with the monodisperse column (dashed): figure 8 for 2 delta. The
+    time axis ends at min(record, FIG8_T_MAX), the paper's 1.4 ms."""
     ax = _axes(ax, (6.5, 4.2))
     colours = ("tab:blue", "tab:orange", "tab:green")
     layers = [int(round(z)) for z in paper.FIG2_POSITIONS]
+    t_max = 0.0
     for n, r in enumerate(_runs_of(runs, poly)):
         run = report.load_run(str(r["dir"]))
+        t_max = max(t_max, float(run.t[-1]))
         s = run.fields["szz"]
         for c, j, z in zip(colours, layers, paper.FIG2_POSITIONS):
             ax.plot(run.t * 1e3, s[:, j] / s[0, j], color=c, lw=0.9,
@@ -798,6 +994,9 @@ def plot_signals(runs, poly: str, delta_label: str, ax=None):
         for c, j, z in zip(colours, layers, paper.FIG2_POSITIONS):
             ax.plot(run.t * 1e3, s[:, j] / s[0, j], color=c, lw=0.9, ls="--", alpha=0.8,
                     label=f"monodisperse, z = {z:g} l0")
+    # the paper's figure 8 runs to 1.4 ms; the records may be shorter
+    if t_max > 0:
+        ax.set_xlim(0.0, 1e3 * min(t_max, FIG8_T_MAX))
     ax.set_xlabel("t (ms)")
     ax.set_ylabel("sigma_zz / sigma0_zz")
     ax.legend(fontsize=6.5, ncol=2, loc="upper right")
@@ -1145,8 +1344,49 @@ def _signals_text(result, fig) -> List[str]:
                  "(data not shown there); so it is here, and the first peak arrives later as the speed falls "
                  "(table: times). The paper prints no number for figure 8; the first-peak times and heights are "
                  "read before the far-end reflection can arrive (report.usable_record).")
+    L += _fig8_axis_text(result)
     L.append("")
     return L
+
+
+def _fig8_axis_text(result) -> List[str]:
+    """Figure 8's time axis and whether the pulse at the farthest signal layer is whole."""
+    bp = result["by_poly"]
+    runs = [(k, e) for k in sorted(bp, key=float) for e in bp[k]["runs"]]
+    if not runs:
+        return []
+    rec = min(e["wave"]["t_record"] for _, e in runs if e["wave"].get("t_record") is not None)
+    zl = paper.FIG2_POSITIONS[-1]
+    whole, cut = [], []
+    for k in sorted(bp, key=float):
+        ends = [e["wave"]["peaks"][-1] for e in bp[k]["runs"] if e["wave"]["peaks"]]
+        if not ends:
+            continue
+        if all(p["pulse_end"] is not None for p in ends):
+            whole.append(f"Da = {k} delta: {1e3 * min(p['pulse_end'] for p in ends):.4g} .. "
+                         f"{1e3 * max(p['pulse_end'] for p in ends):.4g} ms")
+        else:
+            why = ("the end of the record" if all(p["t_end_is_record"] for p in ends)
+                   else "the end of its usable record (the far-end reflection)")
+            n_cut = sum(p["pulse_end"] is None for p in ends)
+            first = [p["time"] for p in ends if p["time"] is not None]
+            cut.append(f"Da = {k} delta ({n_cut} of {len(ends)} seeds): cut by {why} at "
+                       f"{1e3 * min(p['t_end'] for p in ends):.4g} ms"
+                       + (f", after its first peak at {1e3 * min(first):.4g} .. {1e3 * max(first):.4g} ms" if first
+                          else ", before its first peak"))
+    axis = (f"the paper's {1e3 * FIG8_T_MAX:g} ms (the records are {1e3 * rec:.3g} ms long)" if rec >= FIG8_T_MAX
+            else f"the end of the records, {1e3 * rec:.3g} ms (the paper's axis: {1e3 * FIG8_T_MAX:g} ms)")
+    text = (f"Figure 8's time axis runs to {axis}. The first pulse at z/l0 = {zl:g} "
+            f"(its first peak until sigma/sigma0 - 1 falls to 1 % of it) ")
+    if whole:
+        text += "ends inside the record: " + "; ".join(whole)
+    if cut:
+        text += ("; " if whole else "is ") + "; ".join(cut)
+    mono = result.get("monodisperse")
+    if mono and mono.get("t_record") is not None and mono["t_record"] < rec - 1e-9:
+        text += (f". The monodisperse reference (dashed) is the cross_section run, whose record ends at "
+                 f"{1e3 * mono['t_record']:.3g} ms")
+    return [text + "."]
 
 
 def _speed_text(result, fig) -> List[str]:
@@ -1312,21 +1552,95 @@ def _rest_text(result) -> List[str]:
     L.append("")
     L.append(f"Largest over the polydisperse runs: drift {worst:.2g} Delta, velocity {worst_v:.2g} of the wave's: "
              "the receiver side is at rest on the scale of the wave.")
-    ests = [(k, e["seed"], e["wave"]["rest_estimate"], e["wave"]) for k in sorted(bp, key=float) for e in bp[k]["runs"]
-            if e["wave"].get("rest_estimate", {}).get("stage1") and e["wave"]["rest_estimate"].get("final")]
-    if ests:
-        d1 = [x[2]["stage1"]["drift"] / x[3]["source_shift"] for x in ests]
-        d2 = [x[2]["final"]["drift"] / x[3]["source_shift"] for x in ests]
-        measured = [abs(r["drift"]) / x[3]["source_shift"] for x in ests for r in x[3]["rest"][:1]]
-        L.append("The residual kinetic energy sets this scale: E_kin at the end of a relaxation stage gives a "
-                 "velocity sqrt(2 E_kin/M) (M the mobile mass), which moves a layer by at most that times t_cut "
-                 "before the front. At the paper's 1e-7 (end of stage 1) this is "
-                 f"{min(d1):.2g} .. {max(d1):.2g} Delta over the runs, i.e. the layers would drift by about the "
-                 f"source shift and mix with the signal; at the final 1e-12 it is {min(d2):.2g} .. {max(d2):.2g} Delta, "
-                 f"and the measured drifts at z/l0 = 150 are {min(measured):.2g} .. {max(measured):.2g} Delta, "
-                 "within it. This is why the deck relaxes on to 1e-12.")
+    rows = [(k, e, r) for k in sorted(bp, key=float) for e in bp[k]["runs"] for r in e["wave"]["rest"]
+            if r.get("accel") is not None]
+    if rows:
+        sh = rows[0][1]["wave"]["source_shift"]
+        at150 = [(k, e, r) for k, e, r in rows if r["z_over_l0"] == rows[0][2]["z_over_l0"]]
+        acc = [abs(r["accel"]) for _, _, r in at150]
+        bound = [r["accel_bound"] / sh for _, _, r in at150]
+        meas = [r["max_displacement"] / sh for _, _, r in at150]
+        within = all(r["max_displacement"] <= r["accel_bound"] for _, _, r in rows)
+        ratio = [r["max_displacement"] / r["accel_bound"] for _, _, r in rows if r["accel_bound"] > 0]
+        nonlin = max(r["accel_nonlinear"] for _, _, r in at150)
+        st1 = [e["cost"]["stage1_ratio"] for k, e, _ in at150 if e.get("cost")]
+        L.append(f"What moves the receiver side: the deck zeroes every velocity before the wave (`velocity all set 0 0 0` "
+                 "in examples/polydisperse/in.polydisperse, after the relaxation), so the relaxation's residual kinetic "
+                 "energy does not carry over into the wave run. What does is its residual force imbalance, the "
+                 "potential energy not yet relaxed: every layer starts from rest with an acceleration. Measured from the "
+                 f"first {1e6 * RESET_FIT_TIME:g} us of each record, long before any wave can arrive: at z/l0 = "
+                 f"{at150[0][2]['z_over_l0']:g} v = a t to {nonlin:.2g} of v, |a| = {min(acc):.2g} .. "
+                 f"{max(acc):.2g} m/s^2. Its scale over the time before the front is a t_cut^2/2 (a mode starting "
+                 "from rest with acceleration a moves by a (1 - cos omega t)/omega^2 <= a t^2/2): "
+                 f"{min(bound):.2g} .. {max(bound):.2g} Delta there, and the largest measured displacement before "
+                 f"t_cut is {min(meas):.2g} .. {max(meas):.2g} Delta, "
+                 + ("below it in every run, at z/l0 = 150 and at the last free layer" if within
+                    else "not below it in every run")
+                 + f" ({min(ratio):.2g} .. {max(ratio):.2g} of it).")
+        rel = result.get("relaxation")
+        if rel and any(m.get("reset_accel") for m in rel["methods"]):
+            parts = []
+            for m in rel["methods"]:
+                ra = m.get("reset_accel")
+                if ra:
+                    parts.append(f"{ra['rms']:.2g} m/s^2 (contact damping {m['gamma']:g}, drag {m['drag']:g} kg/s; "
+                                 f"E_kin/E_pot {m['cost']['final_ratio']:.2g} at the end)")
+            L.append("The relaxation study shows that the relaxation sets this imbalance: the same packing relaxed five "
+                     f"ways, each run then records {1e6 * RESET_FIT_TIME:g} us of the wave, which reach no layer beyond "
+                     f"z/l0 = {RESET_FIRST_LAYER:g}; the rms acceleration of layers {RESET_FIRST_LAYER:g} .. 198 after "
+                     "the reset is " + "; ".join(parts) + ". The three runs that reach 1e-12 differ by a factor "
+                     + f"{_ratio_spread([m for m in rel['methods'] if m.get('reset_accel') and m['cost']['final_ratio'] < 1e-11]):.3g}"
+                     + " in it at the same E_kin/E_pot, so E_kin/E_pot is a proxy of the imbalance, not its measure; "
+                     "relaxing further lowers both. No run stops at the paper's 1e-7 (the polydisperse runs reach "
+                     + (f"{min(st1):.2g} .. {max(st1):.2g} there and relax on" if st1 else "it and relax on")
+                     + "), so the drift a wave started there would have is not measured here.")
     L.append("")
     return L
+
+
+def _late_rate_text(default, drag_only, beta, w_s, m, kn) -> str:
+    """Why the default's late-decade fit is below its prediction: the fit window and the
+    oscillating local rate, against the rate over the whole of stage 2."""
+    win = default.get("late_window") or {}
+    loc = default.get("stage2_local_rates") or []
+    st2 = default.get("stage2_rate")
+    pred = default.get("predicted_late_rate")
+    if not (win and loc and st2 and pred):
+        return ""
+    out = (f"The measured value is the fit over the last decade, which here is {win['rows']} thermo rows over "
+           f"{win['steps']:.0f} steps, while the local rate between consecutive rows of stage 2 oscillates between "
+           f"{min(loc):.3g} and {max(loc):.3g} 1/s (" + ", ".join(f"{x:.3g}" for x in loc) + "); over the whole of "
+           f"stage 2 (from the 1e-7 halt at step {default['cost']['stage1_steps']} to step "
+           f"{default['cost']['total_steps']}, ln of the two halts' E_kin/E_pot over the time) it is "
+           f"{st2:.4g} 1/s, the prediction to {_p(_pct(st2, pred), 2)}. So the -"
+           f"{abs(_pct(default['late_rate'], pred)):.2g} % of the last-decade fit is its short window on an "
+           "oscillating decay, not the mode: with beta/omega_1 = "
+           f"{beta / w_s:.4g} the shear fundamental is underdamped and decays at 2 beta whatever omega_1 is; the "
+           "fit would give the measured value only for an overdamped omega_1 of "
+           f"{_omega_for_rate(default['late_rate'], beta):.5g} 1/s, "
+           f"{_p(_pct(_omega_for_rate(default['late_rate'], beta), w_s), 2)} from the network's.")
+    if drag_only and drag_only.get("stage2_local_rates"):
+        dl = drag_only["stage2_local_rates"]
+        out += (f" With drag alone the local rates are steady, {min(dl):.4g} .. {max(dl):.4g} 1/s, and its "
+                f"last-decade fit ({_f(drag_only.get('late_rate'), 4)}) and stage-2 rate "
+                f"({_f(drag_only.get('stage2_rate'), 4)}) agree with its prediction "
+                f"({_f(drag_only.get('predicted_late_rate'), 4)}).")
+    return out
+
+
+def _omega_for_rate(rate: Optional[float], beta: float) -> Optional[float]:
+    """omega_1 (1/s) of an overdamped mode whose energy decays at ``rate`` under the damping
+    rate beta: 2 (beta - sqrt(beta^2 - omega^2)) = rate."""
+    if rate is None or not 0 < rate < 2 * beta:
+        return None
+    r = rate / 2
+    return float(np.sqrt(beta**2 - (beta - r) ** 2))
+
+
+def _ratio_spread(methods) -> float:
+    """Largest over smallest rms post-reset acceleration of the given relaxation methods."""
+    v = [m["reset_accel"]["rms"] for m in methods if m.get("reset_accel")]
+    return max(v) / min(v) if v and min(v) > 0 else float("nan")
 
 
 def _relaxation_text(result, fig) -> List[str]:
@@ -1336,8 +1650,10 @@ def _relaxation_text(result, fig) -> List[str]:
     L = ["### Relaxation cost (section 2.2 A)", ""]
     if "polydisperse_relaxation.png" in fig:
         L += [f"![E_kin/E_pot during the relaxation]({fig['polydisperse_relaxation.png']})", ""]
-    L += ["| contact damping (kg/s) | drag (kg/s) | steps to 1e-7 | loop time (s) | steps to 1e-12 | loop time (s) "
-          "| E_kin/E_pot at the end | late decay rate (1/s) | predicted |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    L += ["| contact damping (kg/s) | drag (kg/s) | steps to 1e-7 | loop time (s) | steps to 1e-12 | loop time (s), "
+          "stages 1 + 2 | E_kin/E_pot at the end | late decay rate (1/s) | its fit: thermo rows, steps | predicted | "
+          "layer acceleration after the velocity reset, rms (m/s^2) |",
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for m in rel["methods"]:
         c = m["cost"]
         if c["reached_paper"]:
@@ -1350,13 +1666,22 @@ def _relaxation_text(result, fig) -> List[str]:
         s2 = f"{c['total_steps']}" if reached2 else "-"
         t2 = f"{c['total_time']:.3g}" if reached2 else "-"
         late = m.get("late_rate")
+        win = m.get("late_window") or {}
+        ra = m.get("reset_accel")
         L.append(f"| {m['gamma']:g} | {m['drag']:g} | {s1} | {t1} | {s2} | {t2} | {c['final_ratio']:.3g} | "
                  f"{_f(late, 3) if reached2 else 'n/a (capped)'} | "
-                 f"{_f(m.get('predicted_late_rate'), 3)} |")
+                 + (f"{win['rows']}, {win['steps']:.0f}" if win and reached2 else "-") + " | "
+                 f"{_f(m.get('predicted_late_rate'), 3)} | {'-' if not ra else format(ra['rms'], '.3g')} |")
     L.append("")
-    L.append("Late decay rate: the slope of -ln(E_kin/E_pot) against time over the last decade of the relaxation; "
-             "predicted: the energy decay rate of the slowest mode of the relaxed column (below), which a capped "
-             "run has not reached.")
+    L.append("Late decay rate: the slope of -ln(E_kin/E_pot) against time over the last decade of the relaxation "
+             "(the thermo rows within a factor 10 of the last, every 2000 steps and at each halt); predicted: the "
+             "energy decay rate of the slowest mode of the method's relaxed column (the slowest extended eigenmode "
+             "of its contact network, below; the static-modulus estimate for a capped run, whose network at the cap "
+             "has loose particles as its slowest modes), which a capped run has not reached. Loop time: the "
+             "'Loop time' of the relaxation's halted `run`s (stage 1 to 1e-7, stage 2 on to 1e-12), without the "
+             "setup and the `run 0` after each. Layer acceleration: the slope of the layers' v_z over the first "
+             f"{1e6 * RESET_FIT_TIME:g} us of the run's wave record, layers {RESET_FIRST_LAYER:g} .. 198 (the wave is "
+             "not there yet), after the deck's velocity reset: the residual force imbalance the relaxation leaves.")
     cd = next((x for x in rel["methods"] if x["drag"] == 0 and x["gamma"] > 0), None)
     if cd and cd.get("predicted_late_rate") and rel.get("dt_md"):
         need = np.log(cd["cost"]["final_ratio"] / 1e-12) / cd["predicted_late_rate"] / rel["dt_md"]
@@ -1373,13 +1698,23 @@ def _relaxation_text(result, fig) -> List[str]:
                  f"E_kin = {released / 2:.3g} J expected, {und['cost']['mean_ekin']:.3g} J measured (mean over "
                  "the run), hence the plateau of E_kin/E_pot; it never relaxes.")
     w = rel.get("wave")
-    if w:
+    if w and default:
+        dc = default["cost"]
+        same = "the same" if (w["relax_steps"] == dc["total_steps"] and w["stage1_steps"] == dc["stage1_steps"]) \
+            else f"other ({w['stage1_steps']} and {w['relax_steps']})"
         L.append("")
-        L.append(f"The wave run itself (Da = 2 delta, seed 4711, the same packing as the default method): "
-                 f"{w['steps']} steps in {w['time']:.3g} s. The relaxation to the paper's 1e-7 takes "
-                 f"{w['stage1_steps']} steps ({w['stage1_steps'] / w['steps']:.2g} times the wave run) and to 1e-12 "
-                 f"{w['relax_steps']} steps ({w['relax_steps'] / w['steps']:.2g} times, {w['relax_time']:.3g} s): "
-                 "as the paper says, the relaxation takes much longer than the wave; undamped it never ends.")
+        mod = w.get("wave_modify_share")
+        L.append(f"The wave run itself (Da = 2 delta, seed 4711, polydisperse study, the same packing as the default "
+                 f"method, relaxed in {same} numbers of steps): {w['steps']} steps. The default relaxation (table) "
+                 f"takes {dc['stage1_steps']} steps to the paper's 1e-7 ({dc['stage1_steps'] / w['steps']:.2g} times "
+                 f"the wave run) and {dc['total_steps']} to 1e-12 ({dc['total_steps'] / w['steps']:.2g} times; "
+                 f"{dc['total_time']:.3g} s of loop time, stages 1 and 2: {dc['stage1_time']:.3g} s + "
+                 f"{dc['stage2_time']:.3g} s): as the paper says, the relaxation takes much longer than the wave, "
+                 "in steps; undamped it never ends. The wave run's own loop time, "
+                 f"{w['time']:.3g} s, is not set against the table's: a wave step costs more (it records the layers "
+                 "and the contact census every sample"
+                 + (f", {100 * mod:.0f} % of its loop time in fixes and computes (Modify)" if mod is not None else "")
+                 + "), and loop times of different runs on the 2 shared cores differ with the load.")
     md = rel.get("modes")
     default = next((x for x in rel["methods"] if x["drag"] > 0 and x["gamma"] > 0), None)
     if md and default:
@@ -1387,7 +1722,7 @@ def _relaxation_text(result, fig) -> List[str]:
         gd, gc = default["drag"], default["gamma"]
         drag_only = next((x for x in rel["methods"] if x["drag"] > 0 and x["gamma"] == 0), None)
         contact_only = next((x for x in rel["methods"] if x["drag"] == 0 and x["gamma"] > 0), None)
-        w_s = md.get("omega1_S_relaxed", md["omega1_S_ordered"])
+        w_s = md.get("omega1_network") or md.get("omega1_S_relaxed", md["omega1_S_ordered"])
         L.append("")
         beta = gd / (2 * m)
 
@@ -1396,18 +1731,27 @@ def _relaxation_text(result, fig) -> List[str]:
             word = "near critical" if 0.8 <= q <= 1.25 else ("overdamped" if q > 1.25 else "underdamped")
             return f"{word}, beta/omega_1 = {q:.2f}"
 
-        w_p = md.get("omega1_P_relaxed") or md["omega1_P_ordered"]
+        w_p = md.get("omega1_P_network") or md.get("omega1_P_relaxed") or md["omega1_P_ordered"]
         text = (f"What makes the default fast. The column with both ends held is a chain of {md['n_gaps']} layer "
                 f"gaps; its slowest modes are the fundamentals omega_1 = omega0 sin(pi/(2 x {md['n_gaps']})): "
                 f"{md['omega1_P_ordered']:.4g} 1/s (P) and {md['omega1_S_ordered']:.4g} 1/s (shear) in the ordered "
                 f"packing; in the relaxed 2 delta packing, from its static moduli (omega_1 = V pi/span), "
-                f"{_f(md.get('omega1_P_relaxed'))} and {_f(md.get('omega1_S_relaxed'))} 1/s. A drag gamma_d damps "
+                f"{_f(md.get('omega1_P_relaxed'))} and {_f(md.get('omega1_S_relaxed'))} 1/s, and as the slowest "
+                f"eigenmodes of its contact network with the ends held "
+                + (", ".join(f"{w_:.5g} ({ax})" for w_, ax in zip(default["network_modes"]["omega"][:3],
+                                                                 default["network_modes"]["axis"][:3]))
+                   if default.get("network_modes") else "n/a")
+                + " 1/s (axis of the motion; extended over the column, participation "
+                + (f"{min(default['network_modes']['participation'][:3]):.2f}" if default.get("network_modes") else "n/a")
+                + "). A drag gamma_d damps "
                 f"every mode at beta = gamma_d/(2 m); the default {gd:g} kg/s (m/gamma_d = {m / gd:.3g} s) gives "
                 f"beta = {beta:.4g} 1/s: for the P fundamental {regime(w_p)} (critical drag 2 m omega_1 = "
-                f"{md['critical_drag_P']:.3g} kg/s), for the shear fundamental {regime(w_s)} (critical "
-                f"{md['critical_drag_S']:.3g} kg/s). The slowest root, beta - sqrt(beta^2 - omega_1^2) when "
+                f"{2 * m * w_p:.3g} kg/s), for the shear fundamental {regime(w_s)} (critical "
+                f"{2 * m * w_s:.3g} kg/s). The slowest root, beta - sqrt(beta^2 - omega_1^2) when "
                 f"overdamped and beta otherwise, sets the late decay of E_kin: predicted "
-                f"{default['predicted_late_rate']:.3g} 1/s, measured {_f(default['late_rate'], 3)} 1/s (table). "
+                f"{default['predicted_late_rate']:.4g} 1/s, measured {_f(default['late_rate'], 3)} 1/s (table). "
+                + _late_rate_text(default, drag_only, beta, w_s, m, kn)
+                + " "
                 f"A contact dashpot gamma_c adds gamma_c omega^2/(2 kn) "
                 f"to beta: {gc:g} kg/s gives {gc * md['omega0_P'] ** 2 / (2 * kn):.3g} 1/s at the P zone edge "
                 f"(omega0 = {md['omega0_P']:.4g} 1/s) but {gc * w_s ** 2 / (2 * kn):.2g} 1/s on the shear "
@@ -1424,7 +1768,9 @@ def _relaxation_text(result, fig) -> List[str]:
         for x in stronger:
             text += (f" A stronger drag, {x['drag']:g} kg/s (beta/omega_1 = {x['drag'] / (2 * m) / w_s:.2f} for "
                      f"the shear fundamental), overdamps it and needs {x['cost']['total_steps']} steps "
-                     f"({_p(_pct(x['cost']['total_steps'], default['cost']['total_steps']))} against the default).")
+                     f"({_p(_pct(x['cost']['total_steps'], default['cost']['total_steps']))} against the default); "
+                     f"its late rate, {_f(x.get('late_rate'), 4)} 1/s, is the overdamped slow root "
+                     f"{_f(x.get('predicted_late_rate'), 4)} 1/s to {_p(_pct(x.get('late_rate'), x.get('predicted_late_rate')), 2)}.")
         L.append(text)
     L.append("")
     return L
