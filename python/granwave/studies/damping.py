@@ -25,6 +25,7 @@ from typing import Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from .. import paper, speed
+from . import _common
 from .. import report as rp
 
 STUDIES = ("damping",)
@@ -366,11 +367,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
 # --- figures --------------------------------------------------------------------------------
 
 def _axes(ax, figsize=(6.4, 4.4)):
-    if ax is not None:
-        return ax
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(figsize=figsize)[1]
+    return _common.axes(ax, figsize)
 
 
 def plot_signals(signals: Mapping[float, rp.RunData], ax=None, positions: Sequence[float] = (10, 80)):

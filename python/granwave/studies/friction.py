@@ -40,6 +40,7 @@ from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import chain as gchain
+from . import _common
 from .. import dispersion as disp
 from .. import lattice, paper, speed, stiffness
 from .. import report as rp
@@ -101,18 +102,10 @@ SINE_DEVIATION_K: Tuple[float, ...] = (0.3, 0.6)
 AIRY_PEAK_ARGUMENT = -1.0187929716474710
 
 
-def _f(x) -> Optional[float]:
-    """float(x), or None for None/NaN/inf (JSON)."""
-    if x is None:
-        return None
-    x = float(x)
-    return x if np.isfinite(x) else None
+_f = _common.finite
 
 
-def _pct(x: Optional[float], ref: Optional[float]) -> Optional[float]:
-    if x is None or ref is None or ref == 0:
-        return None
-    return 100.0 * (x / ref - 1.0)
+_pct = _common.percent
 
 
 # --- theory: long-wave speeds and the Airy head ------------------------------------------------
@@ -1205,11 +1198,7 @@ def _analyse_sliding(rs: Sequence[Mapping[str, object]]) -> Dict[str, object]:
 # --- figures -----------------------------------------------------------------------------------------
 
 def _axes(ax, figsize=(6.4, 4.4)):
-    if ax is not None:
-        return ax
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(figsize=figsize)[1]
+    return _common.axes(ax, figsize)
 
 
 _MODE_COLOURS = {"P": "tab:blue", "S": "tab:red"}

@@ -34,6 +34,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import dispersion as disp
+from . import _common
 from .. import io as gio
 from .. import paper, report, speed, stiffness
 
@@ -637,10 +638,7 @@ def _stats(values: Sequence[Optional[float]]) -> Dict[str, Optional[float]]:
             "min": float(v.min()), "max": float(v.max()), "n": int(v.size)}
 
 
-def _pct(a: Optional[float], b: Optional[float]) -> Optional[float]:
-    if a is None or b is None or b == 0:
-        return None
-    return 100.0 * (a / b - 1.0)
+_pct = _common.percent
 
 
 def _analyse_wave_run(run_dir: str, run=None) -> Dict[str, object]:
@@ -955,11 +953,7 @@ def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object
 
 
 def _axes(ax, figsize=(6.0, 4.0)):
-    if ax is not None:
-        return ax
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(figsize=figsize)[1]
+    return _common.axes(ax, figsize)
 
 
 def _runs_of(runs, poly: str) -> List[Mapping[str, object]]:

@@ -31,6 +31,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import chain as gchain
+from . import _common
 from .. import dispersion as disp
 from .. import lattice, paper, report, speed, stiffness
 
@@ -413,17 +414,14 @@ def chain_peak_times(run, layers: np.ndarray, t_end: np.ndarray, fine: bool = Fa
     return speed.first_peaks(ref.stress[:, ref.columns(layers)], ref.dt, t_end=t_end[layers]).time
 
 
-def _f(x) -> Optional[float]:
-    return None if x is None or not np.isfinite(float(x)) else float(x)
+_f = _common.finite
 
 
 def _fl(a) -> List[Optional[float]]:
     return [_f(x) for x in np.asarray(a, dtype=float).ravel()]
 
 
-def _pct(x, ref) -> Optional[float]:
-    x, ref = _f(x), _f(ref)
-    return None if x is None or ref is None or ref == 0 else 100.0 * (x / ref - 1.0)
+_pct = _common.percent
 
 
 def contact_census(run_dir: str) -> Optional[Dict[str, float]]:
@@ -591,11 +589,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
 # --------------------------------------------------------------------------- figures
 
 def _axes(ax, figsize=(6.4, 4.2)):
-    if ax is not None:
-        return ax
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(figsize=figsize)[1]
+    return _common.axes(ax, figsize)
 
 
 def plot_signals(run, ax=None, positions: Sequence[float] = paper.FIG2_POSITIONS):
