@@ -20,6 +20,7 @@
 
 #include "granwave_args.h"
 #include "granwave_lammps_compat.h"
+#include "stress_layer.h"
 
 #if GRANWAVE_HAVE_FIX_STORE_ATOM
 #include "fix_store_atom.h"
@@ -36,9 +37,9 @@ using GranwaveFixStore = LAMMPS_NS::FixStore;
 
 using namespace LAMMPS_NS;
 
+using namespace granwave::layers;
+
 static const char *STYLE = "compute stress/layer";
-// per-layer sums, reduced over ranks: count, stress (6), displacement (3), velocity (3)
-enum Sum { SUM_COUNT = 0, SUM_STRESS = 1, SUM_DISPLACEMENT = 7, SUM_VELOCITY = 10, NSUM = 13 };
 
 /* ----------------------------------------------------------------------
    compute ID group stress/layer dim z spacing l0 [origin z0] [nlayers N] [stress yes|no]
@@ -211,24 +212,13 @@ void ComputeGranwaveStressLayer::compute_array()
       for (int k = 0; k < 3; k++) reference[i][k] = unwrapped[k];
       reference[i][3] = 1.0;
     }
-    const int layer = (int) floor((reference[i][dim] - origin) / spacing + 0.5);
-    if (layer < 0 || layer >= nlayers) {
+    const int layer = layer_of(reference[i][dim], origin, spacing, nlayers);
+    if (layer < 0) {
       outside++;
       continue;
     }
-    double *sum = &local[(size_t) NSUM * layer];
-    sum[SUM_COUNT] += 1.0;
-    if (stress_flag) {
-      // sigma = (sum m v v + virial)/V: positive in compression, as LAMMPS' pressure
-      const double m = (rmass ? rmass[i] : mass[type[i]]) * force->mvv2e;
-      const double kinetic[6] = {m * v[i][0] * v[i][0], m * v[i][1] * v[i][1], m * v[i][2] * v[i][2],
-                                 m * v[i][0] * v[i][1], m * v[i][0] * v[i][2], m * v[i][1] * v[i][2]};
-      for (int k = 0; k < 6; k++) sum[SUM_STRESS + k] += (kinetic[k] + virial[i][k]) * force->nktv2p;
-    }
-    for (int k = 0; k < 3; k++) {
-      sum[SUM_DISPLACEMENT + k] += unwrapped[k] - reference[i][k];
-      sum[SUM_VELOCITY + k] += v[i][k];
-    }
+    add_particle(&local[(size_t) NSUM * layer], rmass ? rmass[i] : mass[type[i]], unwrapped, reference[i],
+                 v[i], stress_flag ? virial[i] : nullptr, force->mvv2e, force->nktv2p);
   }
   MPI_Allreduce(local.data(), global.data(), (int) local.size(), MPI_DOUBLE, MPI_SUM, world);
   int alloutside;
@@ -241,14 +231,9 @@ void ComputeGranwaveStressLayer::compute_array()
 
   // a spacing that does not fit the packing's layers gives empty or uneven layers
   if (!warned_layers && comm->me == 0) {
-    double lo = global[0], hi = global[0];
-    int empty = 0;
-    for (int l = 0; l < nlayers; l++) {
-      const double count = global[(size_t) NSUM * l + SUM_COUNT];
-      lo = MIN(lo, count);
-      hi = MAX(hi, count);
-      if (count == 0.0) empty++;
-    }
+    double lo, hi;
+    int empty;
+    count_range(global, nlayers, lo, hi, empty);
     if (lo != hi)
       error->warning(FLERR,
                      "{} {}: its {} layers hold {} to {} atoms ({} empty): spacing {} and origin {} "
@@ -262,18 +247,7 @@ void ComputeGranwaveStressLayer::compute_array()
   for (int k = 0; k < 3; k++)
     if (k != dim && !(k == 2 && domain->dimension == 2)) volume *= domain->prd[k];
 
-  for (int l = 0; l < nlayers; l++) {
-    const double *sum = &global[(size_t) NSUM * l];
-    const double count = sum[SUM_COUNT];
-    array[l][INDEX] = l;
-    array[l][POSITION] = origin + l * spacing;
-    array[l][COUNT] = count;
-    for (int k = 0; k < 6; k++) array[l][SXX + k] = stress_flag ? sum[SUM_STRESS + k] / volume : NAN;
-    for (int k = 0; k < 3; k++) {
-      array[l][UX + k] = count > 0 ? sum[SUM_DISPLACEMENT + k] / count : 0.0;
-      array[l][VX + k] = count > 0 ? sum[SUM_VELOCITY + k] / count : 0.0;
-    }
-  }
+  fill_rows(array, global, nlayers, origin, spacing, volume, stress_flag);
 }
 
 int ComputeGranwaveStressLayer::pack_reverse_comm(int n, int first, double *buf)

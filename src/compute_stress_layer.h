@@ -8,6 +8,7 @@
 #define GRANWAVE_COMPUTE_STRESS_LAYER_H
 
 #include "compute.h"
+#include "stress_layer.h"
 
 #include <string>
 #include <vector>
@@ -23,8 +24,6 @@ class ComputeGranwaveStressLayer : public Compute {
   int pack_reverse_comm(int, int, double *) override;
   void unpack_reverse_comm(int, int *, double *) override;
   double memory_usage() override;
-
-  enum Column { INDEX, POSITION, COUNT, SXX, SYY, SZZ, SXY, SXZ, SYZ, UX, UY, UZ, VX, VY, VZ, NCOLUMNS };
 
  protected:
   int dim;             // layer normal: 0, 1, 2

@@ -19,6 +19,7 @@
 
 #include "granwave_args.h"
 #include "granwave_lammps_compat.h"
+#include "wave_source.h"
 
 #include <cmath>
 #include <cstring>
@@ -29,7 +30,6 @@ using namespace FixConst;
 
 static const char *STYLE = "fix wave/source";
 static const int NPERATOM = 4;
-static const double RICKER_DELAY = 1.5;    // ricker centre at 1.5/f0: u(0)/A ~ 1e-8
 static const int GUARD_EVERY = 500;         // steps between energy-balance checks
 static const double GUARD_TOLERANCE = 1.0;    // energy created / |source work|
 
@@ -39,7 +39,7 @@ static const double GUARD_TOLERANCE = 1.0;    // energy created / |source work|
 ------------------------------------------------------------------------- */
 
 FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), param(0.0), u_last(0.0), du(0.0), work(0.0), force_p(0.0), kicked(0),
+    Fix(lmp, narg, arg), param(0.0), work(0.0), force_p(0.0), kicked(0),
     guard_every(GUARD_EVERY), guard_tolerance(GUARD_TOLERANCE), energy_setup(0.0), work_setup(0.0),
     created(0.0), id_pe(nullptr), pe(nullptr), reference(nullptr)
 {
@@ -111,7 +111,10 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
       error->all(FLERR, "{}: unknown keyword '{}'", STYLE, key);
     }
   }
-  elapsed = current_time() - start;
+  clock.waveform = waveform;
+  clock.amplitude = amplitude;
+  clock.param = param;
+  clock.elapsed = current_time() - start;
   if (domain->dimension == 2 && pol[2] != 0.0)
     error->all(FLERR, "{}: polarisation must lie in the x-y plane for a 2d simulation", STYLE);
 
@@ -245,38 +248,12 @@ double FixGranwaveWaveSource::current_time() const
 
 double FixGranwaveWaveSource::displacement(int waveform, double a, double param, double tau)
 {
-  if (tau <= 0.0) return 0.0;
-  switch (waveform) {
-    case STEP:
-      return a;
-    case RAMP:
-      return tau < param ? a * tau / param : a;
-    case HALFSINE:
-      return tau < param ? a * sin(M_PI * tau / param) : 0.0;
-    case RICKER: {
-      if (tau > 2.0 * RICKER_DELAY / param) return 0.0;
-      const double s = M_PI * param * (tau - RICKER_DELAY / param);
-      return a * (1.0 - 2.0 * s * s) * exp(-s * s);
-    }
-  }
-  return 0.0;
+  return granwave::wave::displacement(waveform, a, param, tau);
 }
 
 double FixGranwaveWaveSource::displacement_rate(int waveform, double a, double param, double tau)
 {
-  if (tau <= 0.0) return 0.0;
-  switch (waveform) {
-    case RAMP:
-      return tau < param ? a / param : 0.0;
-    case HALFSINE:
-      return tau < param ? a * M_PI / param * cos(M_PI * tau / param) : 0.0;
-    case RICKER: {
-      if (tau > 2.0 * RICKER_DELAY / param) return 0.0;
-      const double s = M_PI * param * (tau - RICKER_DELAY / param);
-      return a * M_PI * param * exp(-s * s) * (4.0 * s * s * s - 6.0 * s);
-    }
-  }
-  return 0.0;    // STEP: instantaneous shift, then held at rest
+  return granwave::wave::displacement_rate(waveform, a, param, tau);
 }
 
 /* ----------------------------------------------------------------------
@@ -314,7 +291,7 @@ void FixGranwaveWaveSource::hold_source(int accumulate)
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double fp = f[i][0] * pol[0] + f[i][1] * pol[1] + f[i][2] * pol[2];
-    if (accumulate) local[0] -= 0.5 * (reference[i][3] + fp) * du;
+    if (accumulate) local[0] += granwave::wave::step_work(reference[i][3], fp, clock.du);
     reference[i][3] = fp;
     local[1] += fp;
     f[i][0] = f[i][1] = f[i][2] = 0.0;
@@ -330,9 +307,8 @@ void FixGranwaveWaveSource::hold_source(int accumulate)
 
 void FixGranwaveWaveSource::setup_pre_force(int)
 {
-  const double tau = elapsed;
   if (waveform == VELOCITY) {
-    if (kicked || tau < 0.0) return;
+    if (kicked || clock.elapsed < 0.0) return;
     // paper section 3.1: drive by an initial velocity, then let the layer move freely
     double **v = atom->v;
     double local = 0.0;
@@ -353,8 +329,8 @@ void FixGranwaveWaveSource::setup_pre_force(int)
     kicked = 1;
     return;
   }
-  u_last = displacement(waveform, amplitude, param, tau);
-  place_source(u_last, displacement_rate(waveform, amplitude, param, tau));
+  const double u = clock.setup_displacement();
+  place_source(u, clock.rate());
 }
 
 /* ----------------------------------------------------------------------
@@ -400,7 +376,7 @@ void FixGranwaveWaveSource::check_static_start()
 
 void FixGranwaveWaveSource::setup(int)
 {
-  if (waveform != VELOCITY && !checked_static && elapsed <= 0.0) check_static_start();
+  if (waveform != VELOCITY && !checked_static && clock.elapsed <= 0.0) check_static_start();
   checked_static = 1;
   if (waveform != VELOCITY) hold_source(0);
   if (guard_every > 0) {
@@ -474,23 +450,19 @@ void FixGranwaveWaveSource::end_of_step()
 
 void FixGranwaveWaveSource::initial_integrate(int)
 {
-  elapsed += update->dt;
-  if (waveform == VELOCITY) return;
-  const double tau = elapsed;
-  const double u = displacement(waveform, amplitude, param, tau);
-  du = u - u_last;
-  u_last = u;
-  // velocity Verlet: the forces of this step see the half-step velocity, which
-  // for a prescribed motion is the step's displacement over dt (a step shift
-  // thus stretches the tangential springs by its tangential part)
-  place_source(u, du / update->dt);
+  if (waveform == VELOCITY) {
+    clock.elapsed += update->dt;
+    return;
+  }
+  const double u = clock.advance(update->dt);
+  place_source(u, clock.du / update->dt);    // the half-step velocity (wave_source.h)
 }
 
 void FixGranwaveWaveSource::final_integrate()
 {
   if (waveform == VELOCITY) return;
   // full-step velocity at the end of the step (kinetic energy, output)
-  const double rate = displacement_rate(waveform, amplitude, param, elapsed);
+  const double rate = clock.rate();
   double **v = atom->v;
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++)
@@ -514,9 +486,8 @@ double FixGranwaveWaveSource::compute_vector(int n)
 {
   if (n == 3) return created;
   if (waveform == VELOCITY) return n == 1 ? amplitude * kicked : 0.0;
-  const double tau = elapsed;
-  if (n == 0) return u_last;
-  if (n == 1) return displacement_rate(waveform, amplitude, param, tau);
+  if (n == 0) return clock.u_last;
+  if (n == 1) return clock.rate();
   return force_p;
 }
 
@@ -527,7 +498,7 @@ void FixGranwaveWaveSource::write_restart(FILE *fp)
   // own clock: LAMMPS 29 Sep 2021 resets the simulation time on read_restart
   // Modify::write_restart() calls every rank; only rank 0 holds the file
   if (comm->me != 0) return;
-  double list[5] = {elapsed, u_last, work, (double) kicked, (double) waveform};
+  double list[5] = {clock.elapsed, clock.u_last, work, (double) kicked, (double) waveform};
   int size = 5 * sizeof(double);
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list, sizeof(double), 5, fp);
@@ -538,8 +509,8 @@ void FixGranwaveWaveSource::restart(char *buf)
   auto list = (double *) buf;
   if ((int) list[4] != waveform)
     error->all(FLERR, "{} {}: the restart file holds another waveform for this fix", STYLE, id);
-  elapsed = list[0];
-  u_last = list[1];
+  clock.elapsed = list[0];
+  clock.u_last = list[1];
   work = list[2];
   kicked = (int) list[3];
 }

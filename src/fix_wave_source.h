@@ -7,6 +7,7 @@
 #define GRANWAVE_FIX_WAVE_SOURCE_H
 
 #include "fix.h"
+#include "wave_source.h"
 
 namespace LAMMPS_NS {
 
@@ -37,7 +38,13 @@ class FixGranwaveWaveSource : public Fix {
   int size_restart(int) override;
   int maxsize_restart() override;
 
-  enum Waveform { STEP, RAMP, HALFSINE, RICKER, VELOCITY };
+  enum Waveform {
+    STEP = granwave::wave::STEP,
+    RAMP = granwave::wave::RAMP,
+    HALFSINE = granwave::wave::HALFSINE,
+    RICKER = granwave::wave::RICKER,
+    VELOCITY = granwave::wave::VELOCITY
+  };
 
   // Prescribed displacement u(tau) (length) and its rate, tau = t - start.
   static double displacement(int waveform, double amplitude, double param, double tau);
@@ -48,9 +55,7 @@ class FixGranwaveWaveSource : public Fix {
   double amplitude;    // displacement (length), or velocity for VELOCITY
   double param;        // T (time) for ramp/halfsine, f0 (1/time) for ricker
   double pol[3];       // unit polarisation vector
-  double elapsed;      // time since the waveform started (own clock, advanced by dt)
-  double u_last;       // displacement applied at the last step
-  double du;           // displacement increment of this step
+  granwave::wave::SourceClock clock;    // own clock (advanced by dt), u applied, du of the step
   double work;         // work done on the packing (energy)
   double force_p;      // force of the packing on the source along pol
   int kicked;          // VELOCITY: initial velocity given

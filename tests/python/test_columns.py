@@ -1,12 +1,13 @@
 """The layer record's layout is written once per language: the C++ enum of
-compute stress/layer (src/compute_stress_layer.h) and granwave.columns.
+the engine-neutral record (src/stress_layer.h, used by compute stress/layer of
+LAMMPS and of LIGGGHTS) and granwave.columns.
 They must name the same columns in the same order."""
 import re
 from pathlib import Path
 
 from granwave import columns
 
-HEADER = Path(__file__).resolve().parents[2] / "src" / "compute_stress_layer.h"
+HEADER = Path(__file__).resolve().parents[2] / "src" / "stress_layer.h"
 
 
 def test_python_layout_is_the_compute_layout():

@@ -1,0 +1,85 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   granwave - sound propagation in granular materials
+   The per-layer record of the wave (paper section 3.1), engine-neutral:
+   columns, per-layer sums and their reduction to stress, mean displacement
+   and mean velocity.  compute stress/layer of LAMMPS and of LIGGGHTS both
+   use it, so both engines write the same record.
+------------------------------------------------------------------------- */
+
+#ifndef GRANWAVE_STRESS_LAYER_H
+#define GRANWAVE_STRESS_LAYER_H
+
+#include <cmath>
+#include <vector>
+
+namespace granwave {
+namespace layers {
+
+  // the record, one row per layer (granwave.columns reads the same layout)
+  enum Column { INDEX, POSITION, COUNT, SXX, SYY, SZZ, SXY, SXZ, SYZ, UX, UY, UZ, VX, VY, VZ, NCOLUMNS };
+
+  // per-layer sums, reduced over ranks: count, stress (6), displacement (3), velocity (3)
+  enum Sum { SUM_COUNT = 0, SUM_STRESS = 1, SUM_DISPLACEMENT = 7, SUM_VELOCITY = 10, NSUM = 13 };
+
+  // layer of a reference position along the layer normal; -1 outside 0..nlayers-1
+  inline int layer_of(double position, double origin, double spacing, int nlayers)
+  {
+    const int layer = (int) std::floor((position - origin) / spacing + 0.5);
+    return (layer < 0 || layer >= nlayers) ? -1 : layer;
+  }
+
+  // Add one particle to its layer's sums.  Stress: (m v v + virial) summed,
+  // positive in compression as the engines' pressure; virial may be null
+  // (no stress asked for).  mvv2e, nktv2p: the engine's unit factors.
+  inline void add_particle(double *sum, double mass, const double *x, const double *reference,
+                           const double *v, const double *virial, double mvv2e, double nktv2p)
+  {
+    sum[SUM_COUNT] += 1.0;
+    if (virial) {
+      const double m = mass * mvv2e;
+      const double kinetic[6] = {m * v[0] * v[0], m * v[1] * v[1], m * v[2] * v[2],
+                                 m * v[0] * v[1], m * v[0] * v[2], m * v[1] * v[2]};
+      for (int k = 0; k < 6; k++) sum[SUM_STRESS + k] += (kinetic[k] + virial[k]) * nktv2p;
+    }
+    for (int k = 0; k < 3; k++) {
+      sum[SUM_DISPLACEMENT + k] += x[k] - reference[k];
+      sum[SUM_VELOCITY + k] += v[k];
+    }
+  }
+
+  // The rows from the reduced sums; volume = layer distance x cross-section.
+  // Stress columns NaN without stress, means 0 in an empty layer.
+  inline void fill_rows(double **array, const std::vector<double> &global, int nlayers, double origin,
+                        double spacing, double volume, bool stress)
+  {
+    for (int l = 0; l < nlayers; l++) {
+      const double *sum = &global[(size_t) NSUM * l];
+      const double count = sum[SUM_COUNT];
+      array[l][INDEX] = l;
+      array[l][POSITION] = origin + l * spacing;
+      array[l][COUNT] = count;
+      for (int k = 0; k < 6; k++) array[l][SXX + k] = stress ? sum[SUM_STRESS + k] / volume : NAN;
+      for (int k = 0; k < 3; k++) {
+        array[l][UX + k] = count > 0 ? sum[SUM_DISPLACEMENT + k] / count : 0.0;
+        array[l][VX + k] = count > 0 ? sum[SUM_VELOCITY + k] / count : 0.0;
+      }
+    }
+  }
+
+  // smallest and largest layer count, and empty layers (the spacing check)
+  inline void count_range(const std::vector<double> &global, int nlayers, double &lo, double &hi, int &empty)
+  {
+    lo = hi = global[SUM_COUNT];
+    empty = 0;
+    for (int l = 0; l < nlayers; l++) {
+      const double count = global[(size_t) NSUM * l + SUM_COUNT];
+      lo = std::fmin(lo, count);
+      hi = std::fmax(hi, count);
+      if (count == 0.0) empty++;
+    }
+  }
+
+}    // namespace layers
+}    // namespace granwave
+
+#endif
