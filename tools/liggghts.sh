@@ -99,9 +99,11 @@ opts=(-D CMAKE_C_COMPILER=mpicc -D CMAKE_CXX_COMPILER=mpicxx -D "CMAKE_CXX_FLAGS
       -D CMAKE_DISABLE_FIND_PACKAGE_VTK=ON -D CMAKE_DISABLE_FIND_PACKAGE_JPEG=ON)
 novtk=(src/dump_mesh_vtk.cpp src/dump_mesh_vtk.h)
 # added to LIGGGHTS' src/: our sub-models, fixes, computes and the whitelist
-# of model combinations to compile optimised, and the engine-neutral law
+# of model combinations to compile optimised, and the engine-neutral law,
+# wave source and layer record
 added=()
-for f in "$ours"/*.h "$ours"/*.cpp "$ours"/*.whitelist "$repo/src/contact_law.h"; do
+for f in "$ours"/*.h "$ours"/*.cpp "$ours"/*.whitelist "$repo/src/contact_law.h" "$repo/src/wave_source.h" \
+         "$repo/src/stress_layer.h"; do
   [ -f "$f" ] && added+=("$f")
 done
 patches=()

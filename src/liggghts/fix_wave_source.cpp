@@ -1,0 +1,333 @@
+/* ----------------------------------------------------------------------
+   granwave - LIGGGHTS 3.8 fix wave/source (see fix_wave_source.h).
+   The same steps as the LAMMPS fix (src/fix_wave_source.cpp): place the
+   source before the first forces, move it in initial_integrate by the
+   clock of src/wave_source.h, hold it (record its force, zero it) after
+   the forces, set its full-step velocity in final_integrate.
+------------------------------------------------------------------------- */
+
+#include "fix_wave_source.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "memory.h"
+#include "modify.h"
+#include "update.h"
+
+#include "granwave_liggghts.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+using granwave_liggghts::fail;
+namespace wave = granwave::wave;
+
+static const char *STYLE = "fix wave/source";
+static const int NPERATOM = 4;
+
+/* ----------------------------------------------------------------------
+   fix ID group wave/source waveform args [polarisation px py pz] [start t0]
+   waveform = step A | ramp A T | halfsine A T | ricker A f0 | velocity V
+------------------------------------------------------------------------- */
+
+FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), work(0.0), force_p(0.0), kicked(0), reference(NULL)
+{
+  if (narg < 5) fail(error, FLERR, "{}: expected a waveform and its arguments", STYLE);
+  clock.waveform = wave::waveform_named(arg[3]);
+  if (clock.waveform == wave::UNKNOWN)
+    fail(error, FLERR, "{}: unknown waveform '{}' (expected step, ramp, halfsine, ricker or velocity)", STYLE,
+         arg[3]);
+  const bool velocity = clock.waveform == wave::VELOCITY;
+  clock.amplitude = granwave_liggghts::number(error, STYLE, velocity ? "velocity V" : "amplitude A", arg[4]);
+  int iarg = 5;
+  if (wave::has_parameter((wave::Waveform) clock.waveform)) {
+    const char *name = clock.waveform == wave::RICKER ? "a peak frequency f0" : "a duration T";
+    if (iarg >= narg) fail(error, FLERR, "{}: waveform {} needs {}", STYLE, arg[3], name);
+    clock.param = granwave_liggghts::number(error, STYLE, name, arg[iarg]);
+    if (!(clock.param > 0.0)) fail(error, FLERR, "{}: {} must be > 0, got '{}'", STYLE, name, arg[iarg]);
+    iarg++;
+  }
+
+  pol[0] = 0.0, pol[1] = 0.0, pol[2] = 1.0;
+  double start = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  const double now = start;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key == "polarisation" || key == "polarization") {
+      if (iarg + 4 > narg) fail(error, FLERR, "{}: keyword {} needs 3 values", STYLE, key);
+      for (int k = 0; k < 3; k++)
+        pol[k] = granwave_liggghts::number(error, STYLE, "a polarisation component", arg[iarg + 1 + k]);
+      const double len = sqrt(pol[0] * pol[0] + pol[1] * pol[1] + pol[2] * pol[2]);
+      if (len == 0.0) fail(error, FLERR, "{}: polarisation vector must not be zero", STYLE);
+      for (int k = 0; k < 3; k++) pol[k] /= len;
+      iarg += 4;
+    } else if (key == "start") {
+      if (iarg + 2 > narg) fail(error, FLERR, "{}: keyword start needs a time", STYLE);
+      start = granwave_liggghts::number(error, STYLE, "start time t0", arg[iarg + 1]);
+      iarg += 2;
+    } else if (key == "guard") {
+      fail(error, FLERR, "{}: keyword guard (the energy balance) exists in the LAMMPS fix only", STYLE);
+    } else {
+      fail(error, FLERR, "{}: unknown keyword '{}' (expected polarisation or start)", STYLE, key);
+    }
+  }
+  clock.elapsed = now - start;
+  if (domain->dimension == 2 && pol[2] != 0.0)
+    fail(error, FLERR, "{}: polarisation must lie in the x-y plane for a 2d simulation", STYLE);
+
+  scalar_flag = 1;
+  extscalar = 1;
+  vector_flag = 1;
+  size_vector = 3;
+  extvector = 0;
+  global_freq = 1;
+  restart_global = 1;
+  restart_peratom = 1;
+  time_integrate = velocity ? 0 : 1;
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(0);    // grow
+  atom->add_callback(1);    // restart
+
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (atom->mask[i] & groupbit) domain->unmap(atom->x[i], atom->image[i], reference[i]);
+    else reference[i][0] = reference[i][1] = reference[i][2] = 0.0;
+    reference[i][3] = 0.0;
+  }
+}
+
+FixGranwaveWaveSource::~FixGranwaveWaveSource()
+{
+  atom->delete_callback(id, 0);
+  atom->delete_callback(id, 1);
+  memory->destroy(reference);
+}
+
+int FixGranwaveWaveSource::setmask()
+{
+  int mask = 0;
+  mask |= INITIAL_INTEGRATE;
+  mask |= FINAL_INTEGRATE;
+  mask |= PRE_FORCE;    // for setup_pre_force(): place the source before the first forces
+  mask |= POST_FORCE;
+  return mask;
+}
+
+void FixGranwaveWaveSource::init()
+{
+  if (group->count(igroup) == 0) fail(error, FLERR, "{}: group {} is empty", STYLE, group->names[igroup]);
+  if (clock.waveform != wave::VELOCITY && atom->radius_flag) {
+    double local = INFINITY, smallest;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) local = MIN(local, atom->radius[i]);
+    MPI_Allreduce(&local, &smallest, 1, MPI_DOUBLE, MPI_MIN, world);
+    if (fabs(clock.amplitude) >= smallest)
+      fail(error, FLERR,
+           "{} {}: amplitude {} is not smaller than the smallest radius {} of the source group: the "
+           "source would pass through its neighbours",
+           STYLE, id, clock.amplitude, smallest);
+  }
+  if (clock.waveform == wave::RICKER && 1.0 / (clock.param * update->dt) < 2.0)
+    fail(error, FLERR, "{} {}: ricker f0 = {} gives fewer than 2 steps per period at dt = {}", STYLE, id,
+         clock.param, update->dt);
+  // a prescribed source must not be moved by another integrator as well
+  for (int ifix = 0; ifix < modify->nfix; ifix++) {
+    Fix *other = modify->fix[ifix];
+    if (other == this || !other->time_integrate || clock.waveform == wave::VELOCITY) continue;
+    int local = 0, shared = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((atom->mask[i] & groupbit) && (atom->mask[i] & other->groupbit)) local++;
+    MPI_Allreduce(&local, &shared, 1, MPI_INT, MPI_SUM, world);
+    if (shared)
+      fail(error, FLERR,
+           "{} {}: {} source atoms are also integrated by fix {} ({}); exclude the source group from it",
+           STYLE, id, shared, other->id, other->style);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   Rigid motion of the group: x = x_ref + u pol, v = udot pol, no spin.
+------------------------------------------------------------------------- */
+
+void FixGranwaveWaveSource::place_source(double u, double udot)
+{
+  double **x = atom->x, **v = atom->v;
+  double **omega = atom->omega_flag ? atom->omega : NULL;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double xold[3] = {x[i][0], x[i][1], x[i][2]};
+    for (int k = 0; k < 3; k++) {
+      x[i][k] = reference[i][k] + u * pol[k];
+      v[i][k] = udot * pol[k];
+    }
+    domain->remap_near(x[i], xold);
+    if (omega) omega[i][0] = omega[i][1] = omega[i][2] = 0.0;
+  }
+}
+
+// record the packing's force on the source, accumulate its work, zero f and torque
+void FixGranwaveWaveSource::hold_source(int accumulate)
+{
+  double **f = atom->f;
+  double **torque = atom->torque_flag ? atom->torque : NULL;
+  const int *mask = atom->mask;
+  double local[2] = {0.0, 0.0};    // work increment, force along pol
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double fp = f[i][0] * pol[0] + f[i][1] * pol[1] + f[i][2] * pol[2];
+    if (accumulate) local[0] += wave::step_work(reference[i][3], fp, clock.du);
+    reference[i][3] = fp;
+    local[1] += fp;
+    f[i][0] = f[i][1] = f[i][2] = 0.0;
+    if (torque) torque[i][0] = torque[i][1] = torque[i][2] = 0.0;
+  }
+  double global[2];
+  MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, world);
+  work += global[0];
+  force_p = global[1];
+}
+
+void FixGranwaveWaveSource::setup_pre_force(int)
+{
+  if (clock.waveform == wave::VELOCITY) {
+    if (kicked || clock.elapsed < 0.0) return;
+    // paper section 3.1: drive by an initial velocity, then let the layer move freely
+    double **v = atom->v;
+    double local = 0.0;
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(atom->mask[i] & groupbit)) continue;
+      const double m = atom->rmass_flag ? atom->rmass[i] : atom->mass[atom->type[i]];
+      double v2 = 0.0;
+      for (int k = 0; k < 3; k++) {
+        const double vold = v[i][k];
+        v[i][k] += clock.amplitude * pol[k];
+        v2 += v[i][k] * v[i][k] - vold * vold;
+      }
+      local += 0.5 * m * v2 * force->mvv2e;
+    }
+    double given;
+    MPI_Allreduce(&local, &given, 1, MPI_DOUBLE, MPI_SUM, world);
+    work += given;
+    kicked = 1;
+    return;
+  }
+  const double u = clock.setup_displacement();
+  place_source(u, clock.rate());
+}
+
+void FixGranwaveWaveSource::setup(int)
+{
+  if (clock.waveform != wave::VELOCITY) hold_source(0);
+}
+
+void FixGranwaveWaveSource::initial_integrate(int)
+{
+  if (clock.waveform == wave::VELOCITY) {
+    clock.elapsed += update->dt;
+    return;
+  }
+  const double u = clock.advance(update->dt);
+  place_source(u, clock.du / update->dt);    // the half-step velocity (wave_source.h)
+}
+
+void FixGranwaveWaveSource::final_integrate()
+{
+  if (clock.waveform == wave::VELOCITY) return;
+  const double rate = clock.rate();    // full-step velocity at the end of the step
+  double **v = atom->v;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mask[i] & groupbit)
+      for (int k = 0; k < 3; k++) v[i][k] = rate * pol[k];
+}
+
+void FixGranwaveWaveSource::post_force(int)
+{
+  if (clock.waveform != wave::VELOCITY) hold_source(1);
+}
+
+double FixGranwaveWaveSource::compute_scalar() { return work; }
+
+// [1] displacement u, [2] its rate, [3] the packing's force on the source along pol
+double FixGranwaveWaveSource::compute_vector(int n)
+{
+  if (clock.waveform == wave::VELOCITY) return n == 1 ? clock.amplitude * kicked : 0.0;
+  if (n == 0) return clock.u_last;
+  if (n == 1) return clock.rate();
+  return force_p;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGranwaveWaveSource::write_restart(FILE *fp)
+{
+  if (comm->me != 0) return;
+  double list[5] = {clock.elapsed, clock.u_last, work, (double) kicked, (double) clock.waveform};
+  int size = 5 * sizeof(double);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), 5, fp);
+}
+
+void FixGranwaveWaveSource::restart(char *buf)
+{
+  double *list = (double *) buf;
+  if ((int) list[4] != clock.waveform)
+    fail(error, FLERR, "{} {}: the restart file holds another waveform for this fix", STYLE, id);
+  clock.elapsed = list[0];
+  clock.u_last = list[1];
+  work = list[2];
+  kicked = (int) list[3];
+}
+
+double FixGranwaveWaveSource::memory_usage() { return (double) atom->nmax * NPERATOM * sizeof(double); }
+
+void FixGranwaveWaveSource::grow_arrays(int nmax)
+{
+  memory->grow(reference, nmax, NPERATOM, "wave/source:reference");
+}
+
+void FixGranwaveWaveSource::copy_arrays(int i, int j, int)
+{
+  for (int k = 0; k < NPERATOM; k++) reference[j][k] = reference[i][k];
+}
+
+int FixGranwaveWaveSource::pack_exchange(int i, double *buf)
+{
+  for (int k = 0; k < NPERATOM; k++) buf[k] = reference[i][k];
+  return NPERATOM;
+}
+
+int FixGranwaveWaveSource::unpack_exchange(int nlocal, double *buf)
+{
+  for (int k = 0; k < NPERATOM; k++) reference[nlocal][k] = buf[k];
+  return NPERATOM;
+}
+
+int FixGranwaveWaveSource::pack_restart(int i, double *buf)
+{
+  buf[0] = NPERATOM + 1;    // first value: the count
+  for (int k = 0; k < NPERATOM; k++) buf[k + 1] = reference[i][k];
+  return NPERATOM + 1;
+}
+
+void FixGranwaveWaveSource::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  for (int k = 0; k < NPERATOM; k++) reference[nlocal][k] = extra[nlocal][m++];
+}
+
+int FixGranwaveWaveSource::size_restart(int) { return NPERATOM + 1; }
+
+int FixGranwaveWaveSource::maxsize_restart() { return NPERATOM + 1; }
