@@ -16,6 +16,7 @@
 #include "group.h"
 #include "memory.h"
 #include "modify.h"
+#include "output.h"
 #include "update.h"
 
 #include "granwave_liggghts.h"
@@ -118,6 +119,7 @@ int FixGranwaveWaveSource::setmask()
   mask |= FINAL_INTEGRATE;
   mask |= PRE_FORCE;    // for setup_pre_force(): place the source before the first forces
   mask |= POST_FORCE;
+  mask |= END_OF_STEP;    // restart steps: the contact history of this step (end_of_step())
   return mask;
 }
 
@@ -253,6 +255,23 @@ void FixGranwaveWaveSource::final_integrate()
 void FixGranwaveWaveSource::post_force(int)
 {
   if (clock.waveform != wave::VELOCITY) hold_source(1);
+}
+
+/* ----------------------------------------------------------------------
+   LIGGGHTS writes a periodic restart file at the end of a step with the
+   per-atom copy of the contact history that fix contacthistory made at the
+   step's start (pre_exchange, on the forced re-neighbouring), i.e. one
+   force update old: a resumed run would continue every spring and
+   stick/slip state one step behind.  Refresh the copy before the file is
+   written (end_of_step precedes output); the write_restart command does
+   the same through setup_pre_exchange.
+------------------------------------------------------------------------- */
+
+void FixGranwaveWaveSource::end_of_step()
+{
+  if (!output->restart_requested(update->ntimestep)) return;    // as Neighbor::decide() asks
+  for (int ifix = 0; ifix < modify->nfix; ifix++)
+    if (std::strcmp(modify->fix[ifix]->style, "contacthistory") == 0) modify->fix[ifix]->pre_exchange();
 }
 
 double FixGranwaveWaveSource::compute_scalar() { return work; }

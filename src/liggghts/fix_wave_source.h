@@ -31,6 +31,7 @@ class FixGranwaveWaveSource : public Fix {
   void initial_integrate(int);
   void final_integrate();
   void post_force(int);
+  void end_of_step();
   double compute_scalar();
   double compute_vector(int);
   void write_restart(FILE *);
