@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
 # The whole test suite: provision, then for each LAMMPS (bookworm's 29 Sep 2021,
 # trixie's 4 Feb 2025 and the newest source package apt offers, 4 Jul 2026 from
-# unstable when written) build the plugin, run the C++ unit tests and pytest.
+# unstable when written) build the plugin, run the C++ unit tests and pytest;
+# then LIGGGHTS 3.8 with granwave's sub-model (tools/liggghts.sh, cached; 11-16
+# minutes on a fresh machine) and tests/liggghts against it and the LAMMPS
+# plugin of the last version built.
 # Extra arguments go to pytest (e.g. -m slow for the heavier runs, -k dropin).
+# Environment: GRANWAVE_LAMMPS_VERSIONS (default "old new latest");
+# GRANWAVE_TEST_LIGGGHTS=0 skips the LIGGGHTS stage; GRANWAVE_LIGGGHTS_ENV=<the
+# env.sh of a LIGGGHTS build> makes the stage use that build instead of calling
+# tools/liggghts.sh (which rebuilds LIGGGHTS whenever src/liggghts changed).
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(dirname "$here")
@@ -15,8 +22,10 @@ unset GRANWAVE_LAMMPS_PREFIX
 results=$(mktemp -d)
 status=0
 first=1
+lammps_env=""   # env file of the last LAMMPS version built, for the LIGGGHTS stage
 for which in ${GRANWAVE_LAMMPS_VERSIONS:-old new latest}; do
   envfile=$(bash "$here/build.sh" "$which" | tail -n1) || { say "build against LAMMPS '$which' failed"; status=1; continue; }
+  lammps_env=$envfile
   # shellcheck disable=SC1090
   ( source "$envfile"
     say "C++ unit tests ($which)"
@@ -29,7 +38,40 @@ for which in ${GRANWAVE_LAMMPS_VERSIONS:-old new latest}; do
   first=0
 done
 
-# One closing line over all runs (C++ unit tests and pytest, all LAMMPS versions).
+# LIGGGHTS: tests/liggghts need GRANWAVE_LIGGGHTS (tools/liggghts.sh's env
+# file) and, for the checks against the LAMMPS plugin and for pytest itself,
+# the env of the last LAMMPS build above.
+if [ "${GRANWAVE_TEST_LIGGGHTS:-1}" = 0 ]; then
+  say "LIGGGHTS stage skipped (GRANWAVE_TEST_LIGGGHTS=0)"
+else
+  liggghts_env=""
+  if [ -n "${GRANWAVE_LIGGGHTS_ENV:-}" ]; then
+    if [ -f "$GRANWAVE_LIGGGHTS_ENV" ]; then
+      liggghts_env=$GRANWAVE_LIGGGHTS_ENV
+      say "LIGGGHTS from GRANWAVE_LIGGGHTS_ENV=$liggghts_env (tools/liggghts.sh not called)"
+    else
+      say "GRANWAVE_LIGGGHTS_ENV=$GRANWAVE_LIGGGHTS_ENV: no such file"; status=1
+    fi
+  else
+    liggghts_env=$(bash "$here/liggghts.sh" | tail -n1) \
+      || { say "LIGGGHTS build failed (tools/liggghts.sh): tests/liggghts not run"; status=1; liggghts_env=""; }
+  fi
+  if [ -n "$liggghts_env" ] && [ -z "$lammps_env" ]; then
+    say "no LAMMPS build to run tests/liggghts with (its python and the LAMMPS plugin): not run"; status=1
+  elif [ -n "$liggghts_env" ]; then
+    # shellcheck disable=SC1090
+    ( source "$lammps_env" && source "$liggghts_env"
+      say "pytest tests/liggghts ($GRANWAVE_LIGGGHTS, LAMMPS $GRANWAVE_LAMMPS_PREFIX)"
+      cd "$repo" && GRANWAVE_REQUIRE_LIGGGHTS=1 "$GRANWAVE_VENV/bin/python" -m pytest -p no:cacheprovider \
+          --junitxml="$results/pytest-liggghts.xml" tests/liggghts "$@"
+      rc=$?
+      # 5: no test selected (e.g. -m slow: tests/liggghts has no slow tests)
+      if [ "$rc" = 5 ]; then say "no test of tests/liggghts selected by: $*"; rc=0; fi
+      exit $rc ) || status=1
+  fi
+fi
+
+# One closing line over all runs (C++ unit tests and pytest, all LAMMPS versions, LIGGGHTS).
 /usr/bin/python3 - "$results" <<'PY'
 import glob, sys, xml.etree.ElementTree as ET
 tests = failed = skipped = 0
