@@ -6,7 +6,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 say() { printf '[granwave provision] %s\n' "$*" >&2; }
 die() { say "ERROR: $*"; exit 1; }
 
-packages=(build-essential g++ cmake ccache make dpkg-dev xz-utils
+packages=(build-essential g++ cmake ccache make dpkg-dev xz-utils patch
           libopenmpi-dev openmpi-bin libfftw3-dev libeigen3-dev libgtest-dev
           python3 python3-dev python3-venv python3-pip python3-setuptools
           python3-numpy python3-scipy python3-matplotlib python3-pytest

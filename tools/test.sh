@@ -2,9 +2,9 @@
 # The whole test suite: provision, then for each LAMMPS (bookworm's 29 Sep 2021,
 # trixie's 4 Feb 2025 and the newest source package apt offers, 4 Jul 2026 from
 # unstable when written) build the plugin, run the C++ unit tests and pytest;
-# then LIGGGHTS 3.8 with granwave's sub-model (tools/liggghts.sh, cached; 11-16
-# minutes on a fresh machine) and tests/liggghts against it and the LAMMPS
-# plugin of the last version built.
+# then tests/liggghts against LIGGGHTS 3.8 with granwave's styles
+# (tools/liggghts.sh, cached; 11-16 minutes on a fresh machine, built in the
+# background from the start) and the LAMMPS plugin of the last version built.
 # Extra arguments go to pytest (e.g. -m slow for the heavier runs, -k dropin).
 # Environment: GRANWAVE_LAMMPS_VERSIONS (default "old new latest");
 # GRANWAVE_TEST_LIGGGHTS=0 skips the LIGGGHTS stage; GRANWAVE_LIGGGHTS_ENV=<the
@@ -22,6 +22,17 @@ unset GRANWAVE_LAMMPS_PREFIX
 results=$(mktemp -d)
 status=0
 first=1
+# LIGGGHTS is built in the background, at the lowest CPU priority, beside the
+# LAMMPS builds and tests: it takes the core they leave idle (configure and
+# link steps, single-process pytest), which on a fresh 2-core machine saves
+# most of its 11-16 minutes.  Provisioning above did the apt work it needs.
+liggghts_pid=""
+liggghts_out="$results/liggghts-build.out"
+if [ "${GRANWAVE_TEST_LIGGGHTS:-1}" != 0 ] && [ -z "${GRANWAVE_LIGGGHTS_ENV:-}" ]; then
+  say "building LIGGGHTS in the background (log $liggghts_out)"
+  nice -n 19 bash "$here/liggghts.sh" >"$liggghts_out" 2>&1 &
+  liggghts_pid=$!
+fi
 lammps_env=""   # env file of the last LAMMPS version built, for the LIGGGHTS stage
 for which in ${GRANWAVE_LAMMPS_VERSIONS:-old new latest}; do
   envfile=$(bash "$here/build.sh" "$which" | tail -n1) || { say "build against LAMMPS '$which' failed"; status=1; continue; }
@@ -53,8 +64,13 @@ else
       say "GRANWAVE_LIGGGHTS_ENV=$GRANWAVE_LIGGGHTS_ENV: no such file"; status=1
     fi
   else
-    liggghts_env=$(bash "$here/liggghts.sh" | tail -n1) \
-      || { say "LIGGGHTS build failed (tools/liggghts.sh): tests/liggghts not run"; status=1; liggghts_env=""; }
+    say "waiting for the LIGGGHTS build"
+    if wait "$liggghts_pid"; then
+      liggghts_env=$(tail -n1 "$liggghts_out")
+    else
+      tail -n 20 "$liggghts_out"
+      say "LIGGGHTS build failed (tools/liggghts.sh, log above): tests/liggghts not run"; status=1
+    fi
   fi
   if [ -n "$liggghts_env" ] && [ -z "$lammps_env" ]; then
     say "no LAMMPS build to run tests/liggghts with (its python and the LAMMPS plugin): not run"; status=1
