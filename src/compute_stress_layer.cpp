@@ -184,42 +184,23 @@ void ComputeGranwaveStressLayer::compute_array()
   invoked_array = update->ntimestep;
   if (stress_flag) sum_virial();
 
-  const int nlocal = atom->nlocal;
   double **reference = dynamic_cast<GranwaveFixStore *>(store)->astore;
-  double **x = atom->x, **v = atom->v;
-  const double *rmass = atom->rmass_flag ? atom->rmass : nullptr;
-  const double *mass = atom->mass;
-  const int *type = atom->type;
+  double **x = atom->x;
   const imageint *image = atom->image;
-  const int *mask = atom->mask;
-
-  std::fill(local.begin(), local.end(), 0.0);
-  int outside = 0;
-  const bool orthogonal = !domain->triclinic;
   const double *prd = domain->prd;
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    double unwrapped[3];
-    if (orthogonal) {    // domain->unmap, inlined
-      const imageint im = image[i];
-      unwrapped[0] = x[i][0] + prd[0] * (double) ((int) (im & IMGMASK) - IMGMAX);
-      unwrapped[1] = x[i][1] + prd[1] * (double) ((int) (im >> IMGBITS & IMGMASK) - IMGMAX);
-      unwrapped[2] = x[i][2] + prd[2] * (double) ((int) (im >> IMG2BITS) - IMGMAX);
-    } else {
-      domain->unmap(x[i], image[i], unwrapped);
-    }
-    if (reference[i][3] == 0.0) {
-      for (int k = 0; k < 3; k++) reference[i][k] = unwrapped[k];
-      reference[i][3] = 1.0;
-    }
-    const int layer = layer_of(reference[i][dim], origin, spacing, nlayers);
-    if (layer < 0) {
-      outside++;
-      continue;
-    }
-    add_particle(&local[(size_t) NSUM * layer], rmass ? rmass[i] : mass[type[i]], unwrapped, reference[i],
-                 v[i], stress_flag ? virial[i] : nullptr, force->mvv2e, force->nktv2p);
-  }
+  Domain *const dom = domain;
+  // domain->unmap, inlined for an orthogonal box (the constructor refuses triclinic ones)
+  auto unmap = [=](int i, double *out) {
+    if (dom->triclinic) return dom->unmap(x[i], image[i], out);
+    const imageint im = image[i];
+    out[0] = x[i][0] + prd[0] * (double) ((int) (im & IMGMASK) - IMGMAX);
+    out[1] = x[i][1] + prd[1] * (double) ((int) (im >> IMGBITS & IMGMASK) - IMGMAX);
+    out[2] = x[i][2] + prd[2] * (double) ((int) (im >> IMG2BITS) - IMGMAX);
+  };
+  const int outside = granwave::layers::accumulate(local, atom->nlocal, atom->mask, groupbit, unmap, reference, atom->v,
+                                 atom->rmass_flag ? atom->rmass : nullptr, atom->mass, atom->type,
+                                 stress_flag ? virial : nullptr, dim, origin, spacing, nlayers, force->mvv2e,
+                                 force->nktv2p);
   MPI_Allreduce(local.data(), global.data(), (int) local.size(), MPI_DOUBLE, MPI_SUM, world);
   int alloutside;
   MPI_Allreduce(&outside, &alloutside, 1, MPI_INT, MPI_SUM, world);

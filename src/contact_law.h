@@ -220,26 +220,36 @@ struct ContactStep {
   Vec3 force;              // f_n n + f_t on i
   TangentialState next;    // spring at t (eq. 7 when sliding) and state
 };
+// Eqs. 2-8 of one contact whose kinematics (n, f_n, v_t) are known: the
+// tangential part of contact_step (an engine that computes eq. 1 itself, as
+// LIGGGHTS' normal models do, starts here).  Sets spring, ft, nxf and next.
+template <int MODEL>
+inline void tangential_step(const ContactParams &p, const Kinematics &k, const TangentialState &stored, double dt,
+                            ContactStep &out)
+{
+  if (MODEL == FRICTIONLESS) {
+    out.spring = out.ft = out.nxf = {0.0, 0.0, 0.0};
+    out.next = {{0.0, 0.0, 0.0}, 0.0};
+    return;
+  }
+  const Vec3 n = k.n();
+  out.spring = MODEL == SPRING_FRICTION ? rotate_spring(stored.spring, n) : Vec3{0.0, 0.0, 0.0};    // eq. 2
+  const TangentialResult t = tangential_force_half_step(p, {out.spring, stored.sliding}, k.vt(), std::fabs(k.fn),
+                                                        MODEL == SPRING_FRICTION ? dt : 0.0);
+  if (MODEL == SPRING_FRICTION) out.spring = out.spring + dt * k.vt();    // eq. 6
+  out.ft = t.force;
+  out.next = t.next;
+  out.nxf = cross(n, t.force);
+}
+
 template <int MODEL>
 inline ContactStep contact_step(const ContactParams &p, const ContactInput &c, const TangentialState &stored,
                                 double dt)
 {
   ContactStep out;
   out.k = kinematics<MODEL != FRICTIONLESS>(p, c);
-  const Vec3 n = out.k.n();
-  if (MODEL == FRICTIONLESS) {
-    out.spring = out.ft = out.nxf = {0.0, 0.0, 0.0};
-    out.next = {{0.0, 0.0, 0.0}, 0.0};
-  } else {
-    out.spring = MODEL == SPRING_FRICTION ? rotate_spring(stored.spring, n) : Vec3{0.0, 0.0, 0.0};    // eq. 2
-    const TangentialResult t = tangential_force_half_step(p, {out.spring, stored.sliding}, out.k.vt(),
-                                                          std::fabs(out.k.fn), MODEL == SPRING_FRICTION ? dt : 0.0);
-    if (MODEL == SPRING_FRICTION) out.spring = out.spring + dt * out.k.vt();    // eq. 6
-    out.ft = t.force;
-    out.next = t.next;
-    out.nxf = cross(n, t.force);
-  }
-  out.force = out.k.fn * n + out.ft;
+  tangential_step<MODEL>(p, out.k, stored, dt, out);
+  out.force = out.k.fn * out.k.n() + out.ft;
   return out;
 }
 

@@ -29,7 +29,7 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 static const char *STYLE = "fix wave/source";
-static const int NPERATOM = 4;
+using granwave::wave::NPERATOM;
 static const int GUARD_EVERY = 500;         // steps between energy-balance checks
 static const double GUARD_TOLERANCE = 1.0;    // energy created / |source work|
 
@@ -262,19 +262,10 @@ double FixGranwaveWaveSource::displacement_rate(int waveform, double a, double p
 
 void FixGranwaveWaveSource::place_source(double u, double udot)
 {
-  double **x = atom->x, **v = atom->v;
-  double **omega = atom->omega_flag ? atom->omega : nullptr;
-  const int *mask = atom->mask;
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    double xold[3] = {x[i][0], x[i][1], x[i][2]};
-    for (int k = 0; k < 3; k++) {
-      x[i][k] = reference[i][k] + u * pol[k];
-      v[i][k] = udot * pol[k];
-    }
-    domain->remap_near(x[i], xold);
-    if (omega) omega[i][0] = omega[i][1] = omega[i][2] = 0.0;
-  }
+  Domain *const dom = domain;
+  granwave::wave::place_rigid(atom->nlocal, atom->mask, groupbit, reference, u, udot, pol, atom->x, atom->v,
+                              atom->omega_flag ? atom->omega : nullptr,
+                              [dom](double *x, double *xold) { dom->remap_near(x, xold); });
 }
 
 /* ----------------------------------------------------------------------
@@ -284,19 +275,9 @@ void FixGranwaveWaveSource::place_source(double u, double udot)
 
 void FixGranwaveWaveSource::hold_source(int accumulate)
 {
-  double **f = atom->f;
-  double **torque = atom->torque_flag ? atom->torque : nullptr;
-  const int *mask = atom->mask;
   double local[2] = {0.0, 0.0};    // work increment, force along pol
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double fp = f[i][0] * pol[0] + f[i][1] * pol[1] + f[i][2] * pol[2];
-    if (accumulate) local[0] += granwave::wave::step_work(reference[i][3], fp, clock.du);
-    reference[i][3] = fp;
-    local[1] += fp;
-    f[i][0] = f[i][1] = f[i][2] = 0.0;
-    if (torque) torque[i][0] = torque[i][1] = torque[i][2] = 0.0;
-  }
+  granwave::wave::hold(atom->nlocal, atom->mask, groupbit, pol, clock.du, accumulate, reference, atom->f,
+                       atom->torque_flag ? atom->torque : nullptr, local);
   double global[2];
   MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, world);
   work += global[0];
@@ -310,19 +291,9 @@ void FixGranwaveWaveSource::setup_pre_force(int)
   if (waveform == VELOCITY) {
     if (kicked || clock.elapsed < 0.0) return;
     // paper section 3.1: drive by an initial velocity, then let the layer move freely
-    double **v = atom->v;
-    double local = 0.0;
-    for (int i = 0; i < atom->nlocal; i++) {
-      if (!(atom->mask[i] & groupbit)) continue;
-      const double m = atom->rmass_flag ? atom->rmass[i] : atom->mass[atom->type[i]];
-      double v2 = 0.0;
-      for (int k = 0; k < 3; k++) {
-        const double vold = v[i][k];
-        v[i][k] += amplitude * pol[k];
-        v2 += v[i][k] * v[i][k] - vold * vold;
-      }
-      local += 0.5 * m * v2 * force->mvv2e;
-    }
+    const double local = force->mvv2e * granwave::wave::kick(atom->nlocal, atom->mask, groupbit, amplitude, pol,
+                                                             atom->rmass_flag ? atom->rmass : nullptr, atom->mass,
+                                                             atom->type, atom->v);
     double given;
     MPI_Allreduce(&local, &given, 1, MPI_DOUBLE, MPI_SUM, world);
     work += given;
@@ -463,11 +434,7 @@ void FixGranwaveWaveSource::final_integrate()
   if (waveform == VELOCITY) return;
   // full-step velocity at the end of the step (kinetic energy, output)
   const double rate = clock.rate();
-  double **v = atom->v;
-  const int *mask = atom->mask;
-  for (int i = 0; i < atom->nlocal; i++)
-    if (mask[i] & groupbit)
-      for (int k = 0; k < 3; k++) v[i][k] = rate * pol[k];
+  granwave::wave::set_velocity(atom->nlocal, atom->mask, groupbit, rate, pol, atom->v);
 }
 
 void FixGranwaveWaveSource::post_force(int)
@@ -529,35 +496,27 @@ void FixGranwaveWaveSource::grow_arrays(int nmax)
 
 void FixGranwaveWaveSource::copy_arrays(int i, int j, int)
 {
-  for (int k = 0; k < NPERATOM; k++) reference[j][k] = reference[i][k];
+  granwave::wave::pack_row(reference[i], reference[j]);
 }
 
 int FixGranwaveWaveSource::pack_exchange(int i, double *buf)
 {
-  for (int k = 0; k < NPERATOM; k++) buf[k] = reference[i][k];
-  return NPERATOM;
+  return granwave::wave::pack_row(reference[i], buf);
 }
 
 int FixGranwaveWaveSource::unpack_exchange(int nlocal, double *buf)
 {
-  for (int k = 0; k < NPERATOM; k++) reference[nlocal][k] = buf[k];
-  return NPERATOM;
+  return granwave::wave::pack_row(buf, reference[nlocal]);
 }
 
 int FixGranwaveWaveSource::pack_restart(int i, double *buf)
 {
-  buf[0] = NPERATOM + 1;    // LAMMPS convention: first value is the count
-  for (int k = 0; k < NPERATOM; k++) buf[k + 1] = reference[i][k];
-  return NPERATOM + 1;
+  return granwave::wave::pack_restart_row(reference[i], buf);
 }
 
 void FixGranwaveWaveSource::unpack_restart(int nlocal, int nth)
 {
-  double **extra = atom->extra;
-  int m = 0;
-  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  m++;
-  for (int k = 0; k < NPERATOM; k++) reference[nlocal][k] = extra[nlocal][m++];
+  granwave::wave::unpack_restart_row(atom->extra[nlocal], nth, reference[nlocal]);
 }
 
 int FixGranwaveWaveSource::size_restart(int)

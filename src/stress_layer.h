@@ -9,6 +9,7 @@
 #ifndef GRANWAVE_STRESS_LAYER_H
 #define GRANWAVE_STRESS_LAYER_H
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -45,6 +46,38 @@ namespace layers {
       sum[SUM_DISPLACEMENT + k] += x[k] - reference[k];
       sum[SUM_VELOCITY + k] += v[k];
     }
+  }
+
+  // Add the group's atoms (i < nlocal, mask[i] & groupbit) to the local sums.
+  // A reference position is the unwrapped position at the first call
+  // (reference[i][3] = 0: not set yet); unmap(i, out) is the engine's
+  // unwrapped position.  virial null: no stress.  Returns the atoms outside
+  // the layers.
+  template <class Unmap>
+  int accumulate(std::vector<double> &local, int nlocal, const int *mask, int groupbit, Unmap unmap,
+                 double **reference, double **v, const double *rmass, const double *mass, const int *type,
+                 double **virial, int dim, double origin, double spacing, int nlayers, double mvv2e,
+                 double nktv2p)
+  {
+    std::fill(local.begin(), local.end(), 0.0);
+    int outside = 0;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      double unwrapped[3];
+      unmap(i, unwrapped);
+      if (reference[i][3] == 0.0) {
+        for (int k = 0; k < 3; k++) reference[i][k] = unwrapped[k];
+        reference[i][3] = 1.0;
+      }
+      const int layer = layer_of(reference[i][dim], origin, spacing, nlayers);
+      if (layer < 0) {
+        outside++;
+        continue;
+      }
+      add_particle(&local[(size_t) NSUM * layer], rmass ? rmass[i] : mass[type[i]], unwrapped, reference[i],
+                   v[i], virial ? virial[i] : nullptr, mvv2e, nktv2p);
+    }
+    return outside;
   }
 
   // The rows from the reduced sums; volume = layer distance x cross-section.

@@ -98,6 +98,93 @@ namespace wave {
   // (exact for linear springs): f_before, f_after along the polarisation.
   inline double step_work(double f_before, double f_after, double du) { return -0.5 * (f_before + f_after) * du; }
 
+  /* The source group, over the engine's per-atom arrays (atoms i < nlocal
+     with mask[i] & groupbit).  reference[i]: the reference position (3) and
+     the packing's force along pol at the last step (1). */
+
+  constexpr int NPERATOM = 4;
+
+  // rigid motion: x = x_ref + u pol, v = udot pol, no spin; remap(x, xold)
+  // is the engine's periodic remap near the old position
+  template <class Remap>
+  void place_rigid(int nlocal, const int *mask, int groupbit, double *const *reference, double u, double udot,
+                   const double *pol, double **x, double **v, double **omega, Remap remap)
+  {
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      double xold[3] = {x[i][0], x[i][1], x[i][2]};
+      for (int k = 0; k < 3; k++) {
+        x[i][k] = reference[i][k] + u * pol[k];
+        v[i][k] = udot * pol[k];
+      }
+      remap(x[i], xold);
+      if (omega) omega[i][0] = omega[i][1] = omega[i][2] = 0.0;
+    }
+  }
+
+  // hold: record the packing's force along pol, zero force and torque;
+  // sums[0] += the work of the step (accumulate), sums[1] += the force
+  inline void hold(int nlocal, const int *mask, int groupbit, const double *pol, double du, bool accumulate,
+                   double **reference, double **f, double **torque, double sums[2])
+  {
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const double fp = f[i][0] * pol[0] + f[i][1] * pol[1] + f[i][2] * pol[2];
+      if (accumulate) sums[0] += step_work(reference[i][3], fp, du);
+      reference[i][3] = fp;
+      sums[1] += fp;
+      f[i][0] = f[i][1] = f[i][2] = 0.0;
+      if (torque) torque[i][0] = torque[i][1] = torque[i][2] = 0.0;
+    }
+  }
+
+  // velocity source (paper section 3.1): v += V pol; returns the kinetic
+  // energy given (mass x velocity^2 units; rmass per atom or mass per type)
+  inline double kick(int nlocal, const int *mask, int groupbit, double velocity, const double *pol,
+                     const double *rmass, const double *mass, const int *type, double **v)
+  {
+    double given = 0.0;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const double m = rmass ? rmass[i] : mass[type[i]];
+      double v2 = 0.0;
+      for (int k = 0; k < 3; k++) {
+        const double vold = v[i][k];
+        v[i][k] += velocity * pol[k];
+        v2 += v[i][k] * v[i][k] - vold * vold;
+      }
+      given += 0.5 * m * v2;
+    }
+    return given;
+  }
+
+  // the full-step velocity at the end of a step
+  inline void set_velocity(int nlocal, const int *mask, int groupbit, double rate, const double *pol, double **v)
+  {
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit)
+        for (int k = 0; k < 3; k++) v[i][k] = rate * pol[k];
+  }
+
+  // a row in exchange buffers, and in restart buffers (first value: the count)
+  inline int pack_row(const double *row, double *buf)
+  {
+    for (int k = 0; k < NPERATOM; k++) buf[k] = row[k];
+    return NPERATOM;
+  }
+  inline int pack_restart_row(const double *row, double *buf)
+  {
+    buf[0] = NPERATOM + 1;
+    return 1 + pack_row(row, buf + 1);
+  }
+  // extra: the atom's restart values, nth: this fix's place among them
+  inline void unpack_restart_row(const double *extra, int nth, double *row)
+  {
+    int m = 0;
+    for (int i = 0; i < nth; i++) m += static_cast<int>(extra[m]);
+    pack_row(extra + m + 1, row);
+  }
+
 }    // namespace wave
 }    // namespace granwave
 

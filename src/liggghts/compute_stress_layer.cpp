@@ -147,32 +147,14 @@ void ComputeGranwaveStressLayer::compute_array()
   invoked_array = update->ntimestep;
   if (stress_flag) sum_virial();
 
-  const int nlocal = atom->nlocal;
-  double **reference = store->array_atom;
-  double **x = atom->x, **v = atom->v;
-  const double *rmass = atom->rmass_flag ? atom->rmass : NULL;
-  const double *mass = atom->mass;
-  const int *type = atom->type;
-  const int *mask = atom->mask;
-
-  std::fill(local.begin(), local.end(), 0.0);
-  int outside = 0;
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    double unwrapped[3];
-    domain->unmap(x[i], atom->image[i], unwrapped);
-    if (reference[i][3] == 0.0) {
-      for (int k = 0; k < 3; k++) reference[i][k] = unwrapped[k];
-      reference[i][3] = 1.0;
-    }
-    const int layer = layer_of(reference[i][dim], origin, spacing, nlayers);
-    if (layer < 0) {
-      outside++;
-      continue;
-    }
-    add_particle(&local[(size_t) NSUM * layer], rmass ? rmass[i] : mass[type[i]], unwrapped, reference[i], v[i],
-                 stress_flag ? virial[i] : NULL, force->mvv2e, force->nktv2p);
-  }
+  double **x = atom->x;
+  const tagint *image = atom->image;
+  Domain *const dom = domain;
+  auto unmap = [=](int i, double *out) { dom->unmap(x[i], image[i], out); };
+  const int outside = granwave::layers::accumulate(local, atom->nlocal, atom->mask, groupbit, unmap, store->array_atom, atom->v,
+                                 atom->rmass_flag ? atom->rmass : NULL, atom->mass, atom->type,
+                                 stress_flag ? virial : NULL, dim, origin, spacing, nlayers, force->mvv2e,
+                                 force->nktv2p);
   MPI_Allreduce(local.data(), global.data(), (int) local.size(), MPI_DOUBLE, MPI_SUM, world);
   int alloutside;
   MPI_Allreduce(&outside, &alloutside, 1, MPI_INT, MPI_SUM, world);

@@ -100,27 +100,33 @@ namespace ContactModels
       // keeps the contact (and its history) alive across neighbour-list builds
       if (sidata.contact_flags)
         *sidata.contact_flags |= CONTACT_TANGENTIAL_MODEL;
+      const double mus = coeffFrict[sidata.itype][sidata.jtype];
+      if (mus == 0.0) return;    // mud <= mus = 0: no tangential force, nothing to keep
       double * const h = &sidata.contact_history[history_offset];
       const bool update_history = sidata.computeflag && sidata.shearupdate;
       const double *vi = sidata.v_i, *vj = sidata.v_j, *wi = sidata.omega_i, *wj = sidata.omega_j;
-      const granwave::ContactParams p = {sidata.kn, sidata.gamman, sidata.kt, sidata.gammat,
-                                         coeffFrict[sidata.itype][sidata.jtype],
+      const granwave::ContactParams p = {sidata.kn, sidata.gamman, sidata.kt, sidata.gammat, mus,
                                          coeffFrictDyn[sidata.itype][sidata.jtype]};
-      const granwave::ContactInput in = {
-          {sidata.delta[0], sidata.delta[1], sidata.delta[2]}, sidata.rsq, sidata.radsum,
-          {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]},
-          {sidata.radi * wi[0] + sidata.radj * wj[0], sidata.radi * wi[1] + sidata.radj * wj[1],
-           sidata.radi * wi[2] + sidata.radj * wj[2]}};
+      // eqs. 1, 3, 4 from what LIGGGHTS computed: n = en (from j to i), f_n of
+      // the normal model (hooke/stiffness, absolute_damping on: eq. 1), and
+      // the tangential velocity with the lever arms a_i (not LIGGGHTS' vtr,
+      // whose arms are a_i - delta/2)
+      const granwave::Vec3 n = {sidata.en[0], sidata.en[1], sidata.en[2]};
+      const granwave::Vec3 vrel = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
+      const granwave::Vec3 w = {sidata.radi * wi[0] + sidata.radj * wj[0], sidata.radi * wi[1] + sidata.radj * wj[1],
+                                sidata.radi * wi[2] + sidata.radj * wj[2]};
+      const granwave::Vec3 vt = granwave::surface_tangential_velocity(vrel, sidata.vn, n, w);
+      const granwave::Kinematics k = {n.x, n.y, n.z, sidata.deltan, sidata.Fn, vt.x, vt.y, vt.z};
       // not updating (setup, run 0): the force of the stored spring, no increment
       const double dt = update_history ? update->dt : 0.0;
       granwave::ContactStep c;
       if (p.kt > 0.0) {
-        c = granwave::contact_step<granwave::SPRING_FRICTION>(p, in, granwave::load_history<granwave::SPRING_FRICTION>(h), dt);
+        granwave::tangential_step<granwave::SPRING_FRICTION>(p, k, granwave::load_history<granwave::SPRING_FRICTION>(h), dt, c);
         if (update_history) granwave::store_history<granwave::SPRING_FRICTION>(h, c.next);
       } else {
         // kt = 0: the dashpot law, no spring (as the LAMMPS style's model choice)
         const granwave::TangentialState stored = {{0.0, 0.0, 0.0}, h[3]};
-        c = granwave::contact_step<granwave::DASHPOT_FRICTION>(p, in, stored, dt);
+        granwave::tangential_step<granwave::DASHPOT_FRICTION>(p, k, stored, dt, c);
         if (update_history) {
           h[0] = h[1] = h[2] = 0.0;
           h[3] = c.next.sliding;
