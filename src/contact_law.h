@@ -9,21 +9,31 @@
 
 #include <cmath>
 
+// The law's functions are inlined into the engines' force loops whatever the
+// optimisation level: LIGGGHTS builds with -O2, at which GCC kept them as
+// calls that pass the contact's state through the stack (measured: 50 ns per
+// contact in the law, 3.5x LIGGGHTS' own tangential history model).
+#if defined(__GNUC__)
+#define GRANWAVE_INLINE inline __attribute__((always_inline))
+#else
+#define GRANWAVE_INLINE inline
+#endif
+
 namespace granwave {
 
 struct Vec3 {
   double x, y, z;
 };
 
-inline Vec3 operator+(const Vec3 &a, const Vec3 &b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline Vec3 operator-(const Vec3 &a, const Vec3 &b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline Vec3 operator*(double s, const Vec3 &a) { return {s * a.x, s * a.y, s * a.z}; }
-inline double dot(const Vec3 &a, const Vec3 &b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline Vec3 cross(const Vec3 &a, const Vec3 &b)
+GRANWAVE_INLINE Vec3 operator+(const Vec3 &a, const Vec3 &b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+GRANWAVE_INLINE Vec3 operator-(const Vec3 &a, const Vec3 &b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+GRANWAVE_INLINE Vec3 operator*(double s, const Vec3 &a) { return {s * a.x, s * a.y, s * a.z}; }
+GRANWAVE_INLINE double dot(const Vec3 &a, const Vec3 &b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+GRANWAVE_INLINE Vec3 cross(const Vec3 &a, const Vec3 &b)
 {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-inline double norm2(const Vec3 &a) { return dot(a, a); }
+GRANWAVE_INLINE double norm2(const Vec3 &a) { return dot(a, a); }
 
 // Coefficients of one type pair (SI units in the paper's scene).
 struct ContactParams {
@@ -49,7 +59,7 @@ struct TangentialResult {
 };
 
 // Eq. 1: f_n = k delta + gamma0 d(delta)/dt, positive = repulsive.
-inline double normal_force(const ContactParams &p, double overlap, double overlap_rate)
+GRANWAVE_INLINE double normal_force(const ContactParams &p, double overlap, double overlap_rate)
 {
   return p.kn * overlap + p.gamman * overlap_rate;
 }
@@ -58,16 +68,16 @@ inline double normal_force(const ContactParams &p, double overlap, double overla
 // sqrt(|xi|^2/|proj|^2) = (1 - c)^(-1/2) = 1 + c/2 + 3c^2/8 + O(c^3), c = s^2/|xi|^2;
 // the neglected 5c^3/16 < 1e-18 is below double precision (no sqrt, no division
 // by |proj|).  |xi| = 0 gives 1.
-inline double small_tilt_scale(double s2, double len2)
+GRANWAVE_INLINE double small_tilt_scale(double s2, double len2)
 {
   const double c = s2 * (1.0 / (len2 > 0.0 ? len2 : 1.0));    // 1/len2 does not wait for n
   return 1.0 + c * (0.5 + 0.375 * c);
 }
-inline bool small_tilt(double s2, double len2) { return s2 <= 1e-6 * len2; }
+GRANWAVE_INLINE bool small_tilt(double s2, double len2) { return s2 <= 1e-6 * len2; }
 
 // Eq. 2: rotate the old spring into the plane normal to n keeping its length;
 // zero when its projection vanishes.
-inline Vec3 rotate_spring(const Vec3 &spring, const Vec3 &n)
+GRANWAVE_INLINE Vec3 rotate_spring(const Vec3 &spring, const Vec3 &n)
 {
   const double len2 = norm2(spring);
   const double s = dot(n, spring);
@@ -82,11 +92,11 @@ inline Vec3 rotate_spring(const Vec3 &spring, const Vec3 &n)
 // Eqs. 3-4: tangential part of the relative surface velocity at the contact,
 // from v_i - v_j, its normal part vn = n.(v_i - v_j) and w = a_i omega_i + a_j omega_j
 // (n x w is already tangential).  n points from j to i.
-inline Vec3 surface_tangential_velocity(const Vec3 &vrel, double vn, const Vec3 &n, const Vec3 &w)
+GRANWAVE_INLINE Vec3 surface_tangential_velocity(const Vec3 &vrel, double vn, const Vec3 &n, const Vec3 &w)
 {
   return (vrel - vn * n) + cross(n, w);
 }
-inline Vec3 tangential_velocity(const Vec3 &vi, const Vec3 &vj, const Vec3 &wi, const Vec3 &wj,
+GRANWAVE_INLINE Vec3 tangential_velocity(const Vec3 &vi, const Vec3 &vj, const Vec3 &wi, const Vec3 &wj,
                                 double ai, double aj, const Vec3 &n)
 {
   const Vec3 vrel = vi - vj;
@@ -94,7 +104,7 @@ inline Vec3 tangential_velocity(const Vec3 &vi, const Vec3 &vj, const Vec3 &wi, 
 }
 
 // Eq. 5: tangential test force of the spring and the dashpot.
-inline Vec3 test_force(const ContactParams &p, const Vec3 &spring, const Vec3 &vt)
+GRANWAVE_INLINE Vec3 test_force(const ContactParams &p, const Vec3 &spring, const Vec3 &vt)
 {
   return -1.0 * (p.kt * spring + p.gammat * vt);
 }
@@ -102,14 +112,14 @@ inline Vec3 test_force(const ContactParams &p, const Vec3 &spring, const Vec3 &v
 // The Coulomb limit of a state: mus |f_n| when static (1), mud |f_n| when
 // sliding (2): sliding lasts while |f_o| > mud |f_n|, after which the static
 // limit applies again (stick-slip).  The limits use |f_n|.
-inline double coulomb_limit(const ContactParams &p, double sliding, double normal_force_abs)
+GRANWAVE_INLINE double coulomb_limit(const ContactParams &p, double sliding, double normal_force_abs)
 {
   return (sliding != 0.0 ? p.mud : p.mus) * normal_force_abs;
 }
 
 // Eqs. 7, 8, the sliding case: f_t = mud |f_n| t with t = f_o/|f_o|, and the
 // spring that gives back exactly that force in eq. 5 (none when kt = 0).
-inline void slide(const ContactParams &p, const Vec3 &test, double test2, const Vec3 &vt,
+GRANWAVE_INLINE void slide(const ContactParams &p, const Vec3 &test, double test2, const Vec3 &vt,
                   double normal_force_abs, Vec3 &force, Vec3 &spring)
 {
   const double fd = p.mud * normal_force_abs;
@@ -123,7 +133,7 @@ inline void slide(const ContactParams &p, const Vec3 &test, double test2, const 
 // one gets eq. 7's, which returns exactly mud |f_n| from eq. 5, so the next
 // step's increment decides: a driven contact keeps sliding, one whose drive
 // turns back re-sticks at once.
-inline TangentialResult tangential_force(const ContactParams &p, const TangentialState &now,
+GRANWAVE_INLINE TangentialResult tangential_force(const ContactParams &p, const TangentialState &now,
                                          const Vec3 &vt, double normal_force_abs)
 {
   const Vec3 test = test_force(p, now.spring, vt);
@@ -144,7 +154,7 @@ inline TangentialResult tangential_force(const ContactParams &p, const Tangentia
 // equations, would give the force of the spring one step late, a lag that pumps
 // energy into every stuck contact (growth rate ~ dt omega^2).  dt = 0 gives the
 // force of the stored spring, as at the setup of a run (full-step velocities).
-inline TangentialResult tangential_force_half_step(const ContactParams &p,
+GRANWAVE_INLINE TangentialResult tangential_force_half_step(const ContactParams &p,
                                                    const TangentialState &stored, const Vec3 &vt,
                                                    double normal_force_abs, double dt)
 {
@@ -160,13 +170,13 @@ enum Model : int { FRICTIONLESS = 0, DASHPOT_FRICTION = 1, SPRING_FRICTION = 2 }
 // neigh/history, LIGGGHTS contact history): xi in slots 0..2 with a spring,
 // the stick/slip state in the last slot.
 constexpr int history_size(int model) { return model == SPRING_FRICTION ? 4 : model == DASHPOT_FRICTION ? 1 : 0; }
-template <int MODEL> inline TangentialState load_history(const double *h)
+template <int MODEL> GRANWAVE_INLINE TangentialState load_history(const double *h)
 {
   if (MODEL == SPRING_FRICTION) return {{h[0], h[1], h[2]}, h[3]};
   if (MODEL == DASHPOT_FRICTION) return {{0.0, 0.0, 0.0}, h[0]};
   return {{0.0, 0.0, 0.0}, 0.0};
 }
-template <int MODEL> inline void store_history(double *h, const TangentialState &s)
+template <int MODEL> GRANWAVE_INLINE void store_history(double *h, const TangentialState &s)
 {
   if (MODEL == SPRING_FRICTION) {
     h[0] = s.spring.x;
@@ -176,7 +186,7 @@ template <int MODEL> inline void store_history(double *h, const TangentialState 
   if (MODEL != FRICTIONLESS) h[history_size(MODEL) - 1] = s.sliding;
 }
 // The same contact seen from the partner (j, i): -xi, the same state.
-inline void partner_history(const double *h, double *partner, int size)
+GRANWAVE_INLINE void partner_history(const double *h, double *partner, int size)
 {
   for (int m = 0; m < size - 1; m++) partner[m] = -h[m];
   if (size > 0) partner[size - 1] = h[size - 1];
@@ -195,7 +205,7 @@ struct Kinematics {
   Vec3 n() const { return {nx, ny, nz}; }
   Vec3 vt() const { return {vtx, vty, vtz}; }
 };
-template <bool FRICTION> inline Kinematics kinematics(const ContactParams &p, const ContactInput &c)
+template <bool FRICTION> GRANWAVE_INLINE Kinematics kinematics(const ContactParams &p, const ContactInput &c)
 {
   const double rsqinv = 1.0 / c.rsq;    // in parallel with the square root
   const double r = std::sqrt(c.rsq);
@@ -224,7 +234,7 @@ struct ContactStep {
 // tangential part of contact_step (an engine that computes eq. 1 itself, as
 // LIGGGHTS' normal models do, starts here).  Sets spring, ft, nxf and next.
 template <int MODEL>
-inline void tangential_step(const ContactParams &p, const Kinematics &k, const TangentialState &stored, double dt,
+GRANWAVE_INLINE void tangential_step(const ContactParams &p, const Kinematics &k, const TangentialState &stored, double dt,
                             ContactStep &out)
 {
   if (MODEL == FRICTIONLESS) {
@@ -243,7 +253,7 @@ inline void tangential_step(const ContactParams &p, const Kinematics &k, const T
 }
 
 template <int MODEL>
-inline ContactStep contact_step(const ContactParams &p, const ContactInput &c, const TangentialState &stored,
+GRANWAVE_INLINE ContactStep contact_step(const ContactParams &p, const ContactInput &c, const TangentialState &stored,
                                 double dt)
 {
   ContactStep out;
