@@ -351,8 +351,8 @@ def tables_markdown(summary, meta, profile):
                                                     if v is not None)]
     if profile:
         lines += ["", f"Where LIGGGHTS' Pair time goes: `perf record` (cpu-clock, 2 kHz) of {profile['steps']} steps, "
-                  f"{int(profile['size']):,} particles, by function (the build's -O2 leaves the models and "
-                  "granwave::contact_step out of line); share of all samples of the run, and of the Pair samples:", "",
+                  f"{int(profile['size']):,} particles, by function (LIGGGHTS' models are out of line at "
+                  "-O2, granwave's law is inlined since 29480d8); share of all samples of the run, and of the Pair samples:", "",
                   "| run | Pair % of loop | pair loop (compute_force) | surface + normal model "
                   "| tangential model | granwave law (contact_law.h) | rest (integration, comm, kernel) "
                   "| framework share of Pair | best Pair ratio of a free tangential model (1 / framework share) |",
