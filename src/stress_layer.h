@@ -99,6 +99,30 @@ namespace layers {
     }
   }
 
+  // layer volume: the layer distance times the box's cross-section across dim
+  inline double layer_volume(double spacing, const double *prd, int dim, int dimension)
+  {
+    double volume = spacing;
+    for (int k = 0; k < 3; k++)
+      if (k != dim && !(k == 2 && dimension == 2)) volume *= prd[k];
+    return volume;
+  }
+
+  // the per-atom virial (6 values) of ghosts, summed back to their owners
+  inline int pack_virial(double *const *virial, int n, int first, double *buf)
+  {
+    int m = 0;
+    for (int i = first; i < first + n; i++)
+      for (int k = 0; k < 6; k++) buf[m++] = virial[i][k];
+    return m;
+  }
+  inline void unpack_virial(double **virial, int n, const int *list, const double *buf)
+  {
+    int m = 0;
+    for (int i = 0; i < n; i++)
+      for (int k = 0; k < 6; k++) virial[list[i]][k] += buf[m++];
+  }
+
   // smallest and largest layer count, and empty layers (the spacing check)
   inline void count_range(const std::vector<double> &global, int nlayers, double &lo, double &hi, int &empty)
   {

@@ -176,25 +176,18 @@ void ComputeGranwaveStressLayer::compute_array()
   }
   warned_layers = 1;
 
-  double volume = spacing;
-  for (int k = 0; k < 3; k++)
-    if (k != dim && !(k == 2 && domain->dimension == 2)) volume *= domain->prd[k];
+  const double volume = layer_volume(spacing, domain->prd, dim, domain->dimension);
   fill_rows(array, global, nlayers, origin, spacing, volume, stress_flag);
 }
 
 int ComputeGranwaveStressLayer::pack_reverse_comm(int n, int first, double *buf)
 {
-  int m = 0;
-  for (int i = first; i < first + n; i++)
-    for (int k = 0; k < 6; k++) buf[m++] = virial[i][k];
-  return m;
+  return pack_virial(virial, n, first, buf);
 }
 
 void ComputeGranwaveStressLayer::unpack_reverse_comm(int n, int *list, double *buf)
 {
-  int m = 0;
-  for (int i = 0; i < n; i++)
-    for (int k = 0; k < 6; k++) virial[list[i]][k] += buf[m++];
+  unpack_virial(virial, n, list, buf);
 }
 
 double ComputeGranwaveStressLayer::memory_usage()
