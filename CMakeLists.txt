@@ -44,8 +44,11 @@ endif()
 find_package(MPI REQUIRED COMPONENTS CXX)
 
 # The engine-neutral contact law (src/contact_law.h, eqs. 1-8): one copy, used by
-# the LAMMPS plugin, the C++ tests and the LIGGGHTS sub-model.  No FP traps and no
-# errno from sqrt (LAMMPS and LIGGGHTS enable none): the batched law can vectorise.
+# the LAMMPS plugin and the C++ tests through this target; tools/liggghts.sh
+# copies the same header into LIGGGHTS' tree, which compiles it with LIGGGHTS'
+# own flags (without the two below: its sub-model uses the scalar law only).
+# No FP traps and no errno from sqrt (LAMMPS enables none): the batched law
+# can vectorise.
 set(granwave_fp_flags -fno-math-errno -fno-trapping-math)
 add_library(granwave_law INTERFACE)
 target_include_directories(granwave_law INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)

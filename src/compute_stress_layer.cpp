@@ -65,7 +65,8 @@ ComputeGranwaveStressLayer::ComputeGranwaveStressLayer(LAMMPS *lmp, int narg, ch
       origin = granwave_args::number(error, STYLE, "origin", value.c_str());
     } else if (key == "nlayers") {
       nlayers = granwave_args::integer(error, STYLE, "nlayers", value.c_str());
-      if (nlayers < 1) error->all(FLERR, "{}: nlayers must be >= 1, got '{}'", STYLE, value);
+      if (nlayers < 1 || nlayers > MAX_LAYERS)
+        error->all(FLERR, "{}: nlayers must be >= 1 and <= {}, got '{}'", STYLE, MAX_LAYERS, value);
     } else if (key == "stress") {
       if (value == "yes") stress_flag = 1;
       else if (value == "no") stress_flag = 0;
@@ -93,8 +94,14 @@ ComputeGranwaveStressLayer::ComputeGranwaveStressLayer(LAMMPS *lmp, int narg, ch
     MPI_Allreduce(&hi, &ghi, 1, MPI_DOUBLE, MPI_MAX, world);
     if (!std::isfinite(glo)) error->all(FLERR, "{}: group {} is empty", STYLE, group->names[igroup]);
     if (std::isnan(origin)) origin = glo;
-    if (nlayers == 0) nlayers = (int) floor((ghi - origin) / spacing + 0.5) + 1;
-    if (nlayers < 1) error->all(FLERR, "{}: no layer between origin {} and the group's top {}", STYLE, origin, ghi);
+    if (nlayers == 0) {
+      const double count = floor((ghi - origin) / spacing + 0.5) + 1.0;    // as a double: no int overflow
+      if (count < 1.0) error->all(FLERR, "{}: no layer between origin {} and the group's top {}", STYLE, origin, ghi);
+      if (count > MAX_LAYERS)
+        error->all(FLERR, "{}: spacing {} gives {} layers from origin {} to the group's top {}, more than {}; give "
+                   "nlayers or a larger spacing", STYLE, spacing, count, origin, ghi, MAX_LAYERS);
+      nlayers = (int) count;
+    }
   }
 
   array_flag = 1;

@@ -83,6 +83,7 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
         pol[k] = granwave_args::number(error, STYLE, "a polarisation component", arg[iarg + 1 + k]);
       const double len = sqrt(pol[0] * pol[0] + pol[1] * pol[1] + pol[2] * pol[2]);
       if (len == 0.0) error->all(FLERR, "{}: polarisation vector must not be zero", STYLE);
+      if (!std::isfinite(len)) error->all(FLERR, "{}: polarisation vector too long (its length overflows), got {} {} {}", STYLE, arg[iarg + 1], arg[iarg + 2], arg[iarg + 3]);
       for (double &c : pol) c /= len;
       iarg += 4;
     } else if (key == "start") {

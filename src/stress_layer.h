@@ -19,6 +19,10 @@ namespace layers {
   // the record, one row per layer (granwave.columns reads the same layout)
   enum Column { INDEX, POSITION, COUNT, SXX, SYY, SZZ, SXY, SXZ, SYZ, UX, UY, UZ, VX, VY, VZ, NCOLUMNS };
 
+  // at most this many layers: the record and its sums take 41 doubles per
+  // layer (3.3 GB here), and the sums' count must fit an int for MPI
+  constexpr int MAX_LAYERS = 10000000;
+
   // per-layer sums, reduced over ranks: count, stress (6), displacement (3), velocity (3)
   enum Sum { SUM_COUNT = 0, SUM_STRESS = 1, SUM_DISPLACEMENT = 7, SUM_VELOCITY = 10, NSUM = 13 };
 

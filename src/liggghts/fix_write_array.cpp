@@ -20,6 +20,21 @@ using granwave_liggghts::fail;
 
 static const char *STYLE = "fix write/array";
 
+static bool one_double_conversion(const char *f)
+{
+  const char *p = std::strchr(f, '%');
+  if (!p) return false;
+  p++;
+  while (*p && std::strchr("-+ #0", *p)) p++;
+  while (*p >= '0' && *p <= '9') p++;
+  if (*p == '.') {
+    p++;
+    while (*p >= '0' && *p <= '9') p++;
+  }
+  if (!*p || !std::strchr("eEfFgGaA", *p)) return false;
+  return std::strchr(p + 1, '%') == NULL;    // no second conversion (nor %%)
+}
+
 FixGranwaveWriteArray::FixGranwaveWriteArray(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), format(" %.12g"), compute(NULL), fp(NULL), last_written(-1)
 {
@@ -37,15 +52,19 @@ FixGranwaveWriteArray::FixGranwaveWriteArray(LAMMPS *lmp, int narg, char **arg) 
     else fail(error, FLERR, "{}: unknown keyword '{}' (expected file or format)", STYLE, arg[iarg]);
   }
   if (file.empty()) fail(error, FLERR, "{}: keyword file is required", STYLE);
-  // one conversion of a double, nothing else
-  const char *pct = std::strchr(format.c_str(), '%');
-  if (!pct || std::strchr(pct + 1, '%') || !std::strpbrk(pct, "eEfgG"))
+  // exactly one floating-point conversion: %[flags][width][.precision](e|E|f|F|g|G|a|A)
+  if (!one_double_conversion(format.c_str()))
     fail(error, FLERR, "{}: format must hold one floating-point conversion (e.g. \" %.12g\"), got '{}'", STYLE,
          format);
+  // rank 0 opens the file; every rank learns whether it could (no rank may
+  // wait in error->all alone)
+  int opened = 1;
   if (comm->me == 0) {
     fp = std::fopen(file.c_str(), "w");
-    if (!fp) fail(error, FLERR, "{}: cannot open file '{}'", STYLE, file);
+    opened = fp != NULL;
   }
+  MPI_Bcast(&opened, 1, MPI_INT, 0, world);
+  if (!opened) fail(error, FLERR, "{}: cannot open file '{}'", STYLE, file);
   const int icompute = modify->find_compute(id_compute.c_str());
   if (icompute < 0) fail(error, FLERR, "{}: compute {} does not exist", STYLE, id_compute);
   compute = modify->compute[icompute];

@@ -8,16 +8,18 @@
      fix ID all property/global coefficientFriction peratomtypepair N mus_11 ...
      fix ID all property/global coefficientFrictionDynamic peratomtypepair N mud_11 ...
 
-   The law is src/contact_law.h (granwave::contact_step), the same code as
-   the LAMMPS pair style gran/hooke/stickslip; this file only maps LIGGGHTS'
-   contact data in and out.  kn, kt, gamman, gammat come from the normal model
+   The law is src/contact_law.h (granwave::tangential_step, eqs. 2-8, the
+   code contact_step of the LAMMPS pair style gran/hooke/stickslip runs), from
+   LIGGGHTS' own n, overlap and f_n; this file only maps LIGGGHTS' contact
+   data in and out.  kn, kt, gamman, gammat come from the normal model
    (sidata), as for LIGGGHTS' own tangential models.  History: the spring xi
    (3 values, negated for the partner) and the state (1 value), the layout of
    contact_law.h.  Differences from LIGGGHTS' tangential history model, all
    from the paper: the spring is incremented (eq. 6), then rotated keeping its
    length (eq. 2); mud sets the sliding force (eqs. 7-8) and re-sticking;
    the lever arms are the radii a_i (eq. 4), not a_i - delta/2; the Coulomb
-   limit uses |f_n| of eq. 1 (the dashpot included, as limitForce off).
+   limit uses the normal model's |f_n| (eq. 1 with its dashpot when
+   limitForce is off; the clipped f_n when it is on).
 
    Registration: LIGGGHTS' Make.sh greps the line below (it must start the
    line) into style_tangential_model.h; the identifier 3 is free in 3.8.0
@@ -86,8 +88,13 @@ namespace ContactModels
       for (int i = 1; i <= n; i++)
         for (int j = 1; j <= n; j++) {
           const double mus = coeffFrict[i][j], mud = coeffFrictDyn[i][j];
+          char msg[256];
+          if (!std::isfinite(mus) || mus < 0.0) {
+            snprintf(msg, sizeof(msg), "tangential stickslip: coefficientFriction %d %d = %g must be finite and >= 0",
+                     i, j, mus);
+            error->all(FLERR, msg);
+          }
           if (!std::isfinite(mud) || mud < 0.0 || mud > mus) {
-            char msg[256];
             snprintf(msg, sizeof(msg), "tangential stickslip: coefficientFrictionDynamic %d %d = %g must be "
                      "finite, >= 0 and <= coefficientFriction (%g)", i, j, mud, mus);
             error->all(FLERR, msg);
@@ -125,12 +132,10 @@ namespace ContactModels
         if (update_history) granwave::store_history<granwave::SPRING_FRICTION>(h, c.next);
       } else {
         // kt = 0: the dashpot law, no spring (as the LAMMPS style's model choice)
-        const granwave::TangentialState stored = {{0.0, 0.0, 0.0}, h[3]};
+        // (the 4 slots keep the spring layout: the spring stays 0)
+        const granwave::TangentialState stored = granwave::load_history<granwave::SPRING_FRICTION>(h);
         granwave::tangential_step<granwave::DASHPOT_FRICTION>(p, k, stored, dt, c);
-        if (update_history) {
-          h[0] = h[1] = h[2] = 0.0;
-          h[3] = c.next.sliding;
-        }
+        if (update_history) granwave::store_history<granwave::SPRING_FRICTION>(h, c.next);
       }
       // f_t on i, -f_t on j; torques -a_i n x f_t and -a_j n x f_t (eq. 4)
       i_forces.delta_F[0] += c.ft.x;

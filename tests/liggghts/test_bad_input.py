@@ -15,6 +15,7 @@ CASES = {
     "mud_negative": (MUD, MUD.replace("0.5", "-0.1"), "coefficientFrictionDynamic"),
     "mud_missing": (MUD_LINE, "", "coefficientFrictionDynamic"),
     "mus_missing": (MUS_LINE, "", "coefficientFriction "),
+    "mus_negative": (MUS_LINE, MUS_LINE.replace(" 0.5", " -0.1"), "coefficientFriction 1 1 = -0.1"),
 }
 
 

@@ -29,11 +29,13 @@ SAMPLE = 1e-6
 # Round-off between two runs that sum in another order: a position is known to
 # an ulp of the largest coordinate (z up to NLAYERS l0 = 0.17 m: 2.8e-17 m), and
 # a contact force k delta to that ulp over the overlap delta = 1e-3 d = 2 um
-# (1.4e-11 of it); in this stable linear scene independent roundings of the
-# steps add as a random walk (sqrt(steps)).  The record prints 12 significant
-# digits: each value is known to 5e-13 of itself (sigma_zz carries the
-# pre-stress sigma0, about 1.4e5 Pa).
-PRINT_REL = 5e-13
+# (1.4e-11 of it); in this stable linear scene we take independent roundings
+# of the steps to add as a random walk (sqrt(steps)): an assumption, not a
+# strict bound (a strict linear sum would be 52x wider here).  The record
+# prints 12 significant digits: a value is known to half a unit of its 12th
+# digit, at most 5e-12 of itself (sigma_zz carries the pre-stress sigma0,
+# about 1.4e5 Pa).
+PRINT_REL = 5e-12
 L0 = 2e-3 * (1 - 1e-3) / np.sqrt(2.0)
 OVERLAP = 1e-3 * 2e-3
 OMEGA_MAX = 2 * np.sqrt(2 * 1e5 / (2000 * 4 / 3 * np.pi * 1e-9))
@@ -112,8 +114,16 @@ def test_signal_at_z80_equals_lammps(scene, liggghts, lammps, run):
     assert np.max(np.abs(lig.data[:, :, SZZ] - lmp.data[:, :, SZZ])) <= bound
 
 
-def test_two_ranks_equal_one_rank(liggghts, run):
-    variables = _scene(SCENES["frictional"])
+# kt = 0.2 k, mu = 0.5 (nothing slides), and the sliding scene of the restart
+# test (mu_s 0.001, mu_d = mu_s/2): with newton off LIGGGHTS computes a contact
+# across the rank boundary on both ranks, each copy with its own history and
+# stick/slip state
+TWO_RANK_SCENES = {"frictional": SCENES["frictional"], "sliding": {"kt": 2e4, "mus": 0.001, "mud": 0.0005}}
+
+
+@pytest.mark.parametrize("scene", sorted(TWO_RANK_SCENES))
+def test_two_ranks_equal_one_rank(scene, liggghts, run):
+    variables = _scene(TWO_RANK_SCENES[scene])
     one = _record(_liggghts(run, liggghts, "np1", variables) / "layers.dat")
     two = _record(_liggghts(run, liggghts, "np2", variables, nprocs=2) / "layers.dat")
     out = (run.keywords["cwd"] / "out.np2").read_text()
@@ -121,12 +131,12 @@ def test_two_ranks_equal_one_rank(liggghts, run):
     assert np.array_equal(one.timesteps, two.timesteps)
     bound = _roundoff(one.data[:, :, SZZ], NSAMPLES * STEPS_PER_SAMPLE)
     worst = np.max(np.abs(one.data[:, :, SZZ] - two.data[:, :, SZZ]))
-    print(f"1 vs 2 ranks: largest sigma_zz difference {worst:.3g} Pa (bound {bound:.3g})")
+    print(f"{scene}, 1 vs 2 ranks: largest sigma_zz difference {worst:.3g} Pa (bound {bound:.3g})")
     assert worst <= bound
     for col, kind in ((11, "displacement"), (14, "velocity")):    # u_z, v_z
         bound = _roundoff(one.data[:, :, col], NSAMPLES * STEPS_PER_SAMPLE, kind)
         worst = np.max(np.abs(one.data[:, :, col] - two.data[:, :, col]))
-        print(f"1 vs 2 ranks: column {col}: largest difference {worst:.3g} (bound {bound:.3g})")
+        print(f"{scene}, 1 vs 2 ranks: column {col}: largest difference {worst:.3g} (bound {bound:.3g})")
         assert worst <= bound
 
 
@@ -156,3 +166,29 @@ def test_restart_keeps_stick_slip_states(liggghts, run):
           f"mud = mus instead moves it by {effect:.3g} Pa")
     assert effect > 100 * bound
     assert worst <= bound
+
+
+def test_granwave_report_reads_the_liggghts_run(liggghts, lammps, run):
+    """The LIGGGHTS deck's output (run.txt, layers.dat of fix write/array) goes
+    through `granwave report` unchanged and gives the report of the LAMMPS run:
+    the same lattice theory from run.txt (the same parameters, to the last
+    digit) and the same front speed (a fit to records equal to ~1e-9, so to
+    far better than the 1e-6 asked here)."""
+    import json
+    import subprocess
+    import sys
+
+    variables = _scene({"nsamples": 400})
+    reports = {}
+    for name, out in (("liggghts", _liggghts(run, liggghts, "report_liggghts", variables)),
+                      ("lammps", _lammps(run, lammps, "report_lammps", variables))):
+        proc = subprocess.run([sys.executable, "-m", "granwave", "report", str(out)], capture_output=True,
+                              text=True, timeout=600)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        reports[name] = json.loads((out / "report" / "report.json").read_text())
+    lig, lmp = reports["liggghts"], reports["lammps"]
+    for key in ("v_long", "omega0"):
+        assert lig["theory"][key]["value"] == pytest.approx(lmp["theory"][key]["value"], rel=1e-12)
+    v_lig, v_lmp = lig["front_speed"]["velocity"]["value"], lmp["front_speed"]["velocity"]["value"]
+    print(f"front speed: LIGGGHTS {v_lig:.9g} m/s, LAMMPS {v_lmp:.9g} m/s")
+    assert v_lig == pytest.approx(v_lmp, rel=1e-6)

@@ -37,7 +37,21 @@ CASES = {
     "write_format_int": ("fix bad all write/array 3 c_layers file bad.dat format %d",
                          "format must hold one floating-point conversion"),
     "write_no_file": ("fix bad all write/array 3 c_layers format %.12g", "keyword file is required"),
+    "write_format_string": ("fix bad all write/array 3 c_layers file bad.dat format %s_e",
+                            "format must hold one floating-point conversion"),
+    "write_format_two": ("fix bad all write/array 3 c_layers file bad.dat format %g%g",
+                         "format must hold one floating-point conversion"),
+    "write_file_unwritable": ("fix bad all write/array 3 c_layers file /nonexistent/dir/bad.dat",
+                              "cannot open file '/nonexistent/dir/bad.dat'"),
+    "polarisation_overflow": ("fix bad receiver wave/source step 1e-7 polarisation 1e200 1e200 0",
+                              "polarisation vector too long"),
+    "layers_nlayers_huge": ("compute bad all stress/layer dim z spacing 1e-3 nlayers 2000000000",
+                            "nlayers must be >= 1 and <= 10000000"),
+    "layers_spacing_tiny": ("compute bad all stress/layer dim z spacing 1e-300", "spacing 1e-300 gives"),
 }
+# the style each error must name (fix|compute ID group style), where the bad
+# command is not the style that refuses it
+REFUSED_BY = {"source_integrated_twice": "wave/source"}
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
@@ -51,8 +65,21 @@ def test_bad_wave_style_argument_is_refused(liggghts, run, workdir, name):
     print(f"{name}: exit {result.returncode}: {line}")
     assert result.returncode != 0
     assert line is not None and needle in line, result.output[-2000:]
-    style = command.split()[3]    # fix|compute ID group style ...
+    style = REFUSED_BY.get(name, command.split()[3])    # fix|compute ID group style ...
     assert style in line, line
+
+
+# on 2 ranks too: every rank reaches the error (a rank alone in error->all
+# would wait for the others: a hang, caught by the run's timeout)
+@pytest.mark.parametrize("name", ["write_file_unwritable", "waveform_unknown", "layers_nlayers_huge"])
+def test_bad_wave_style_argument_is_refused_on_two_ranks(liggghts, run, workdir, name):
+    command, needle = CASES[name]
+    deck = workdir / f"in.{name}"
+    deck.write_text(f"include {PACKING}\n{command}\nrun 3\n")
+    result = run(liggghts, deck, name, nprocs=2, variables={"nlayers": 10}, check=False, timeout=60)
+    line = result.error_line()
+    assert result.returncode != 0
+    assert line is not None and needle in line, result.output[-2000:]
 
 
 def test_the_deck_runs_without_the_bad_command(liggghts, run, workdir):
