@@ -32,18 +32,37 @@ class Env:
     environ: Dict[str, str]
 
 
-def snapshot_plugin(name: str, plugin: str) -> str:
-    """Private copy of the plugin for the whole benchmark: the shared build
-    directory may be rebuilt by someone else while the runs go on."""
-    data = Path(plugin).read_bytes()
+def snapshot_file(path: str, folder: str, name: str, executable: bool = False) -> str:
+    """Private copy of a file (plugin, executable) for a whole benchmark,
+    named by its content: the shared build directory may be rebuilt by
+    someone else while the runs go on."""
+    data = Path(path).read_bytes()
     sha = hashlib.sha1(data).hexdigest()[:12]
-    dest = Path(os.environ.get("TMPDIR", "/tmp")) / "granwave-bench-plugins" / f"{name}-{sha}-granwaveplugin.so"
+    dest = Path(os.environ.get("TMPDIR", "/tmp")) / folder / name.format(sha=sha)
     if not dest.exists():
         dest.parent.mkdir(parents=True, exist_ok=True)
         tmp = dest.with_suffix(".tmp")
         tmp.write_bytes(data)
+        if executable:
+            tmp.chmod(0o755)
         tmp.replace(dest)
     return str(dest)
+
+
+def snapshot_plugin(name: str, plugin: str) -> str:
+    """Private copy of the plugin (snapshot_file)."""
+    return snapshot_file(plugin, "granwave-bench-plugins", f"{name}-{{sha}}-granwaveplugin.so")
+
+
+def cpu_model() -> str:
+    """The CPU's model name from /proc/cpuinfo."""
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown CPU"
 
 
 def read_env(name: str, path: str) -> Env:

@@ -34,7 +34,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from lmprun import BENCH_DECK, REPO, STOCK_LABEL, bench_value, git_state, parse_timing, read_env, run_deck, write_marked_block  # noqa: E402
+from lmprun import BENCH_DECK, REPO, STOCK_LABEL, bench_value, cpu_model, git_state, parse_timing, read_env, run_deck, write_marked_block  # noqa: E402
 
 KN = 1e5
 SIZES = {  # name: (ncell, nlayers)
@@ -272,14 +272,7 @@ def main(argv=None):
                       f"of {rec['loop']:.3f} s", flush=True)
 
     import platform
-    cpu = "unknown CPU"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cpu_model()
     meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "host": platform.node(), "cpu": cpu,
             "repeats": repeats, "git": git_at_start, "argv": [a.replace(os.path.expanduser("~"), "~") for a in sys.argv[1:]],
             "plugins": {e.name: {"path": e.plugin, "sha1": hashlib.sha1(Path(e.plugin).read_bytes()).hexdigest()[:12]}

@@ -6,7 +6,7 @@
 #   source "$(tools/liggghts.sh | tail -n1)"
 # sets GRANWAVE_LIGGGHTS (the MPI executable) and GRANWAVE_LIGGGHTS_SOURCE.
 #
-# Steps: Debian build dependencies; the highest liggghts source version apt
+# Steps: Debian build dependencies (tools/provision.sh); the highest liggghts source version apt
 # offers (all suites share one upstream tarball, 3.8.0+repack1); a copy of the
 # tree per hash of our files and this script, in which
 #   - the two GCC >= 11 build fixes of src/liggghts/patches/ are applied
@@ -33,30 +33,12 @@ ours="$repo/src/liggghts"
 [ -d "$ours" ] || die "no $ours"
 export LC_ALL=C   # Make.sh sorts and greps (Debian sets LC_ALL=C in debian/rules too)
 
-# ---- 1. Debian build dependencies (no VTK, no JPEG: both optional) ----------
-packages=(build-essential g++ cmake make ccache dpkg-dev xz-utils patch
-          libopenmpi-dev openmpi-bin)
-sudo=""
-if [ "$(id -u)" != 0 ]; then
-  command -v sudo >/dev/null || die "not root and no sudo: install as root: ${packages[*]}"
-  sudo=sudo
-fi
-missing=()
-for p in "${packages[@]}"; do
-  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
-  [ "$status" = "install ok installed" ] || missing+=("$p")
-done
-showsrc=$(apt-cache showsrc liggghts 2>/dev/null || true)
-if [ "${#missing[@]}" -gt 0 ] || ! grep -q '^Version:' <<<"$showsrc"; then
-  $sudo bash "$here/apt-sources.sh" >&2 || die "tools/apt-sources.sh failed"
-  say "apt-get update"
-  $sudo apt-get update -q >&2 || die "apt-get update failed"
-fi
-if [ "${#missing[@]}" -gt 0 ]; then
-  say "installing Debian packages: ${missing[*]}"
-  $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}" >&2 \
-    || die "apt-get install failed for: ${missing[*]}"
-fi
+# ---- 1. Debian build dependencies: tools/provision.sh installs them (a
+# superset: compilers, cmake, ccache, MPI, patch; no VTK, no JPEG, both
+# optional for LIGGGHTS) and the deb-src entries, and runs apt-get update --
+bash "$here/provision.sh" || die "tools/provision.sh failed"
+grep -q '^Version:' <<<"$(apt-cache showsrc liggghts 2>/dev/null || true)" \
+  || die "no liggghts source package visible to apt after tools/provision.sh"
 
 # ---- 2. the source package: highest version of any suite --------------------
 madison=$(apt-cache madison liggghts 2>/dev/null || true)

@@ -47,7 +47,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
-from lmprun import EXAMPLES, REPO, git_state, parse_timing, read_env, write_marked_block  # noqa: E402
+from lmprun import EXAMPLES, REPO, cpu_model, git_state, parse_timing, read_env, snapshot_file, write_marked_block  # noqa: E402
 
 LIGGGHTS_DECK = HERE / "in.bench.liggghts"
 LAMMPS_DECK = HERE / "in.bench.lammps"
@@ -77,20 +77,6 @@ ROUNDOFF = 1e-9
 def run_name(tangential, extra):
     name = tangential or "plugin"
     return name + ("-gap" if extra.get("gap") else "") + ("-kt" if "kt" in extra else "")
-
-
-def snapshot(path: str, name: str) -> str:
-    """Private copy of an executable (its cache directory may be rebuilt meanwhile)."""
-    data = Path(path).read_bytes()
-    sha = hashlib.sha1(data).hexdigest()[:12]
-    dest = Path(os.environ.get("TMPDIR", "/tmp")) / "granwave-bench-liggghts" / f"{name}-{sha}"
-    if not dest.exists():
-        dest.parent.mkdir(parents=True, exist_ok=True)
-        tmp = dest.with_suffix(".tmp")
-        tmp.write_bytes(data)
-        tmp.chmod(0o755)
-        tmp.replace(dest)
-    return str(dest)
 
 
 _LIG_TIMER = re.compile(r"^(Pair|Neigh|Comm|Outpt|Other)\s+time \(%\) = ([0-9.eE+-]+)", re.M)
@@ -448,7 +434,7 @@ def main(argv=None):
         m = re.match(r'export (\w+)="?([^"]*)"?', line.strip())
         if m:
             lig_env[m.group(1)] = m.group(2)
-    exe = {"liggghts": snapshot(lig_env["GRANWAVE_LIGGGHTS"], "liggghts")}
+    exe = {"liggghts": snapshot_file(lig_env["GRANWAVE_LIGGGHTS"], "granwave-bench-liggghts", "liggghts-{sha}", executable=True)}
     lmp_env = read_env("lammps", args.lammps_env)
     source = Path(lig_env.get("GRANWAVE_LIGGGHTS_SOURCE", "")) / "src"
     # the LIGGGHTS build must carry the sub-model and law of this tree
@@ -482,14 +468,7 @@ def main(argv=None):
     if not args.no_profile:
         profile = profile_runs(exe, work, args.profile_steps, "3200")
     uptime_after = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
-    cpu = "unknown CPU"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cpu_model()
     loads = [r["load1_at_start"] for r in records]
     summary = summarise(records)
     home = os.path.expanduser("~")
