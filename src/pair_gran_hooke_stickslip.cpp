@@ -33,12 +33,33 @@ using granwave::TangentialState;
 using granwave::Vec3;
 
 #if GRANWAVE_X86_64_V3
+// The environment variable GRANWAVE_ISA = baseline | avx2 caps the instruction
+// set chosen at run time (for tests and comparisons); unset: the best the CPU has.
+static bool isa_allowed(const char *isa)
+{
+  const char *cap = getenv("GRANWAVE_ISA");
+  if (!cap || !*cap) return true;
+  if (strcmp(cap, "baseline") == 0) return false;
+  if (strcmp(cap, "avx2") == 0) return strcmp(isa, "avx2") == 0;
+  return true;
+}
 static bool cpu_has_avx2_fma()
 {
   __builtin_cpu_init();    // may run before libgcc's own constructor
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && isa_allowed("avx2");
 }
 static const bool use_v3 = cpu_has_avx2_fma();
+static bool cpu_has_avx512()
+{
+  __builtin_cpu_init();
+  return use_v3 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
+      __builtin_cpu_supports("avx512cd") && isa_allowed("avx512");
+}
+static const bool use_v4 = cpu_has_avx512();
+static const char *force_loop_isa() { return use_v4 ? "AVX-512" : use_v3 ? "AVX2/FMA" : "x86-64 baseline"; }
+#else
+static const char *force_loop_isa() { return "generic"; }
 #endif
 
 #if defined(__GNUC__)
@@ -507,7 +528,9 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   }
 #if GRANWAVE_X86_64_V3
 #define GW_DISPATCH(M)                                                         \
-  if (use_v3) {                                                                \
+  if (use_v4) {                                                                \
+    GW_DISPATCH_ISA(eval_v3, eval_batch_v4, M)                                 \
+  } else if (use_v3) {                                                         \
     GW_DISPATCH_ISA(eval_v3, eval_batch_v3, M)                                 \
   } else {                                                                     \
     GW_DISPATCH_ISA(eval, eval_batch, M)                                       \
@@ -561,6 +584,16 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
 #define GW_BATCH eval_batch_v3
 #define GW_TARGET GRANWAVE_TARGET_AVX2
 #include "pair_gran_hooke_stickslip_kernel.inc"
+#undef GW_EVAL
+#undef GW_BATCH
+#undef GW_TARGET
+// AVX-512: the batched loop only (GW_EVAL is not used: eval_v3 serves)
+#define GW_EVAL eval_v4_unused
+#define GW_BATCH eval_batch_v4
+#define GW_TARGET GRANWAVE_TARGET_AVX512
+#define GW_NO_EVAL 1
+#include "pair_gran_hooke_stickslip_kernel.inc"
+#undef GW_NO_EVAL
 #undef GW_EVAL
 #undef GW_BATCH
 #undef GW_TARGET
@@ -709,6 +742,9 @@ void PairGranwaveHookeStickslip::report_timescales()
                                    model == FRICTIONLESS ? "frictionless (no history, no rotations)"
                                        : model == DASHPOT_FRICTION ? "friction, tangential dashpot only (history: stick/slip state)"
                                                                    : "friction with tangential spring (history: spring + stick/slip state)");
+    mesg += fmt::format("  force loop: {}, {}\n", force_loop_isa(),
+                        atom_ntypes == 1 ? "batched on steps without energy or global virial (one atom type)"
+                                         : "scalar (several atom types)");
     for (int i = 1; i <= atom_ntypes; i++)
       for (int j = i; j <= atom_ntypes; j++) {
         if (mall[2 * i + 1] == 0.0 || mall[2 * j + 1] == 0.0) continue;

@@ -18,9 +18,13 @@
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(GRANWAVE_NO_DISPATCH)
 #define GRANWAVE_X86_64_V3 1
 #define GRANWAVE_TARGET_AVX2 __attribute__((target("avx2,fma")))
+// and a third batched loop for CPUs with AVX-512 (eight doubles per instruction)
+#define GRANWAVE_TARGET_AVX512 \
+  __attribute__((target("avx512f,avx512dq,avx512vl,avx512bw,avx512cd,avx2,fma,prefer-vector-width=512")))
 #else
 #define GRANWAVE_X86_64_V3 0
 #define GRANWAVE_TARGET_AVX2
+#define GRANWAVE_TARGET_AVX512
 #endif
 
 namespace LAMMPS_NS {
@@ -98,6 +102,7 @@ class PairGranwaveHookeStickslip : public Pair {
   GRANWAVE_TARGET_AVX2 void eval_v3();    // AVX2 + FMA, chosen at run time
   template <int MODEL, int NEWTON, int EVFLAG> void eval_batch();    // one type, batches
   template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX2 void eval_batch_v3();
+  template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX512 void eval_batch_v4();
   void report_timescales();
   void count_contacts();    // pvector: sliding contacts, contacts (compute pair)
   void warn_friction_settings();

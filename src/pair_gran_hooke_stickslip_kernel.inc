@@ -12,6 +12,7 @@
    per-atom virial, as compute stress/layer asks: tallied inline).
 ------------------------------------------------------------------------- */
 
+#ifndef GW_NO_EVAL
 template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL()
 {
   if (list->inum == 0) return;
@@ -131,6 +132,8 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
       for (int m = 0; m < 6; m++) vatom_[i][m] += 0.5 * vi[m];
   }
 }
+
+#endif
 
 /* ----------------------------------------------------------------------
    The laws for one atom type in batches: gather the inputs of up to BATCH

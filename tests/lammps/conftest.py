@@ -84,9 +84,10 @@ class LammpsRunError(RuntimeError):
         self.output = output
 
 
-def run_lammps(script, workdir, nprocs=1, variables=None, timeout=600, check=True, plugin=True):
+def run_lammps(script, workdir, nprocs=1, variables=None, timeout=600, check=True, plugin=True, env=None):
     """Run the LAMMPS executable on `script` (text) in `workdir`, under mpirun
-    when nprocs > 1.  Returns the combined stdout/stderr text."""
+    when nprocs > 1, with `env` added to the environment.  Returns the combined
+    stdout/stderr text."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     text = (f"plugin load {PLUGIN}\n" if plugin else "") + script
@@ -97,7 +98,7 @@ def run_lammps(script, workdir, nprocs=1, variables=None, timeout=600, check=Tru
     if nprocs > 1:
         cmd = [shutil.which("mpirun") or "mpirun", "-np", str(nprocs), "--oversubscribe"] + cmd
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               OMP_NUM_THREADS="1")
+               OMP_NUM_THREADS="1", **(env or {}))
     proc = subprocess.run(cmd, cwd=workdir, env=env, capture_output=True, text=True,
                           timeout=timeout)
     out = proc.stdout + proc.stderr

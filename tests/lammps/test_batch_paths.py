@@ -2,7 +2,10 @@
 
 gran/hooke/stickslip evaluates one-type scenes in batches of 64 contacts (a
 vectorised pass, then the scalar law for tilted or sliding contacts); scenes
-with several atom types use the scalar loop.  Two types with identical
+with several atom types use the scalar loop.  The batched loop is compiled
+for three instruction sets, the best the CPU has chosen at run time
+(AVX-512, AVX2/FMA, x86-64 baseline); GRANWAVE_ISA caps the choice, so each
+one the machine has runs here.  Two types with identical
 coefficients are the same physics, so the trajectories must agree to
 round-off: the two loops differ only in the order of a few sums (the force
 and torque of an atom whose contacts span two batches) and in FMA
@@ -106,13 +109,15 @@ def runs(request, tmp_path_factory):
                       types=1 + np.arange(n) % 2)
     write_shuffled_data(root / "one.data", root / "shuffled.data", n, np.random.default_rng(3))
     out = {}
-    for name in ("one", "two", "shuffled"):
+    for name, data, isa in (("one", "one", ""), ("one-avx2", "one", "avx2"), ("one-baseline", "one", "baseline"),
+                            ("two", "two", ""), ("shuffled", "shuffled", "")):
         d = root / name
-        run_lammps(SCRIPT.format(boundary=boundary, newton=newton, data=root / f"{name}.data",
-                                 coeffs=coeffs, extra=extra, steps=1500), d)
+        text = run_lammps(SCRIPT.format(boundary=boundary, newton=newton, data=root / f"{data}.data",
+                                        coeffs=coeffs, extra=extra, steps=1500), d, env={"GRANWAVE_ISA": isa})
         atoms = read_dump(d / "atoms.dump")[-1][1]
+        loop = [ln.split("force loop:")[1].split(",")[0].strip() for ln in text.splitlines() if "force loop:" in ln]
         out[name] = {"state": np.stack([atoms[c] for c in FIELDS], axis=1),
-                     "contacts": atoms["c_contacts"],
+                     "contacts": atoms["c_contacts"], "loop": loop[0] if loop else None,
                      "sliding": [snap["c_sliding"].sum() for _, snap in read_dump(d / "contacts.dump")]}
     return request.param, out
 
@@ -127,10 +132,20 @@ def test_scene_exercises_the_batched_paths(runs):
         assert one["contacts"][0] > 2 * 64
 
 
-def test_two_types_equal_one_type_to_round_off(runs):
+def test_isa_cap_takes_effect(runs):
+    _, out = runs
+    assert out["one-baseline"]["loop"] == "x86-64 baseline"
+    assert out["one-avx2"]["loop"] in ("AVX2/FMA", "x86-64 baseline")    # the CPU may lack AVX2
+    assert out["one"]["loop"] in ("AVX-512", "AVX2/FMA", "x86-64 baseline")
+
+
+@pytest.mark.parametrize("isa", ["one", "one-avx2", "one-baseline"])
+def test_each_instruction_set_equals_the_scalar_loop_to_round_off(runs, isa):
+    """The batched loop of each instruction set against the two-type (scalar) run."""
     scene, out = runs
     for group, cols in (("positions", slice(0, 3)), ("velocities", slice(3, 6)),
                         ("spins", slice(6, 9))):
-        assert_within_round_off(out["one"]["state"][:, cols], out["two"]["state"][:, cols],
-                                out["shuffled"]["state"][:, cols], f"{scene} {group}", floor=1e-15)
-    np.testing.assert_array_equal(out["two"]["contacts"], out["one"]["contacts"])
+        assert_within_round_off(out[isa]["state"][:, cols], out["two"]["state"][:, cols],
+                                out["shuffled"]["state"][:, cols], f"{scene} {isa} {group}", floor=1e-15)
+    np.testing.assert_array_equal(out["two"]["contacts"], out[isa]["contacts"])
+
