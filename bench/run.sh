@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One command for the granwave benchmarks (issue 5, section 1):
-#   bash bench/run.sh [--large] [--quick] [--repeats N] [--lammps new|old|both] [...]
+#   bash bench/run.sh [--large] [--quick] [--repeats N] [--lammps new|old|latest|new,latest|both|all] [...]
 # Builds (cached) and sources the LAMMPS environments itself, then runs
 # bench/run.py, which writes bench/results/, doc/performance.png and the
 # generated tables of doc/performance.md.
@@ -19,9 +19,15 @@ done
 envs=()
 case "$which" in
   both) list="new old" ;;
-  new|old) list=$which ;;
-  *) echo "bench/run.sh: --lammps must be new, old or both" >&2; exit 2 ;;
+  all) list="new old latest" ;;
+  *) list=${which//,/ } ;;
 esac
+for v in $list; do
+  case "$v" in
+    new|old|latest) ;;
+    *) echo "bench/run.sh: --lammps must be new, old, latest, a comma list of them, both (new,old) or all" >&2; exit 2 ;;
+  esac
+done
 for v in $list; do
   envs+=(--env "$v=$(bench_env "$v")")
 done
