@@ -508,15 +508,20 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   const int onetype = atom_ntypes == 1;
   // per-atom virial only (compute stress/layer, stress/atom): tallied inside the loop
   const int vatom_only = evflag && vflag_atom && !eflag_either && !vflag_global && !cvflag_atom;
+  // global energy and virial (thermo, and in LAMMPS 4 Jul 2026 every step a fix
+  // ave/time samples a compute): batched too; per-atom energy and centroid stress not
+  const int batch_global = evflag && !eflag_atom && !cvflag_atom;
 #define GW_NEWTON(CALL_ON, CALL_OFF)                                           \
   if (newton) CALL_ON; else CALL_OFF;
-  // one type without energy or global virial: the batched loop (GW_BATCH);
-  // otherwise the scalar loop, with hoisted coefficients for one type
+  // one type without per-atom energy or centroid stress: the batched loop
+  // (GW_BATCH); otherwise the scalar loop, with hoisted coefficients for one type
 #define GW_DISPATCH_ISA(E, B, M)                                               \
   if (onetype && !evflag) {                                                    \
     GW_NEWTON((B<M, 1, EV_NONE>()), (B<M, 0, EV_NONE>()))                      \
   } else if (onetype && vatom_only) {                                          \
     GW_NEWTON((B<M, 1, EV_VATOM>()), (B<M, 0, EV_VATOM>()))                    \
+  } else if (onetype && batch_global) {                                        \
+    GW_NEWTON((B<M, 1, EV_GLOBAL>()), (B<M, 0, EV_GLOBAL>()))                  \
   } else if (!evflag) {                                                        \
     GW_NEWTON((E<M, 1, EV_NONE, 0>()), (E<M, 0, EV_NONE, 0>()))                \
   } else if (vatom_only) {                                                     \
@@ -743,7 +748,7 @@ void PairGranwaveHookeStickslip::report_timescales()
                                        : model == DASHPOT_FRICTION ? "friction, tangential dashpot only (history: stick/slip state)"
                                                                    : "friction with tangential spring (history: spring + stick/slip state)");
     mesg += fmt::format("  force loop: {}, {}\n", force_loop_isa(),
-                        atom_ntypes == 1 ? "batched on steps without energy or global virial (one atom type)"
+                        atom_ntypes == 1 ? "batched (one atom type; scalar on steps with per-atom energy or centroid stress)"
                                          : "scalar (several atom types)");
     for (int i = 1; i <= atom_ntypes; i++)
       for (int j = i; j <= atom_ntypes; j++) {

@@ -67,7 +67,7 @@ class PairGranwaveHookeStickslip : public Pair {
     SPRING_FRICTION = granwave::SPRING_FRICTION
   };
   // What a force pass tallies besides forces and torques.
-  enum Tally { EV_NONE = 0, EV_GENERIC = 1, EV_VATOM = 2 };
+  enum Tally { EV_NONE = 0, EV_GENERIC = 1, EV_VATOM = 2, EV_GLOBAL = 3 };
 
  protected:
   std::vector<granwave::ContactParams> coeffs;    // (ntypes+1)^2, symmetric after init_one

@@ -8,7 +8,8 @@
    FRICTIONLESS: eq. 1 only, no history, no rotations.
    DASHPOT_FRICTION: eqs. 3-8 with kt = 0, history = stick/slip state.
    SPRING_FRICTION: eqs. 1-8, history = spring xi (3) + state.
-   EVFLAG: EV_NONE, EV_GENERIC (Pair::ev_tally_xyz) or EV_VATOM (only the
+   EVFLAG: EV_NONE, EV_GENERIC (Pair::ev_tally_xyz), EV_GLOBAL (GW_BATCH only: the
+   global energy and virial and the per-atom virial if asked) or EV_VATOM (only the
    per-atom virial, as compute stress/layer asks: tallied inline).
 ------------------------------------------------------------------------- */
 
@@ -156,7 +157,13 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
   Vec3 *_noalias const f = reinterpret_cast<Vec3 *>(atom->f[0]);
   const Vec3 *_noalias const omega = FRICTION ? reinterpret_cast<const Vec3 *>(atom->omega[0]) : nullptr;
   Vec3 *_noalias const torque = FRICTION ? reinterpret_cast<Vec3 *>(atom->torque[0]) : nullptr;
-  double (*const vatom_)[6] = EVFLAG == EV_VATOM ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
+  // EV_GLOBAL: the global energy and virial (as Pair::ev_tally_xyz) and the per-atom
+  // virial if asked, summed here and added at the end
+  const bool tally_atom = EVFLAG == EV_VATOM || (EVFLAG == EV_GLOBAL && vflag_atom);
+  const bool tally_energy = EVFLAG == EV_GLOBAL && eflag_global;
+  const bool tally_virial = EVFLAG == EV_GLOBAL && vflag_global;
+  double (*const vatom_)[6] = tally_atom ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
+  double energy_sum = 0.0, virial_sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   const ContactParams law1 = coeffs[1 * (atom_ntypes + 1) + 1];
   const double *radius = atom->radius;
   const int nlocal = atom->nlocal;
@@ -211,9 +218,24 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
             torque[j].z -= radj * b.tz[k];
           }
         }
-        if (EVFLAG == EV_VATOM)
+        if (EVFLAG == EV_VATOM || (EVFLAG == EV_GLOBAL && tally_atom))
           tally_pair_virial(vi, (NEWTON || j < nlocal) ? vatom_[j] : nullptr, b.dx[k], b.dy[k],
                             b.dz[k], b.fx[k], b.fy[k], b.fz[k]);
+        if (EVFLAG == EV_GLOBAL) {
+          const double share = (NEWTON || j < nlocal) ? 1.0 : 0.5;    // ev_tally_xyz's halves
+          if (tally_energy) {
+            double e = 0.5 * law1.kn * b.overlap[k] * b.overlap[k];
+            if (MODEL == SPRING_FRICTION)    // the spring at t
+              e += 0.5 * law1.kt *
+                  (b.next_sx[k] * b.next_sx[k] + b.next_sy[k] * b.next_sy[k] + b.next_sz[k] * b.next_sz[k]);
+            energy_sum += share * e;
+          }
+          if (tally_virial) {
+            const double w[6] = {b.dx[k] * b.fx[k], b.dy[k] * b.fy[k], b.dz[k] * b.fz[k],
+                                 b.dx[k] * b.fy[k], b.dx[k] * b.fz[k], b.dy[k] * b.fz[k]};
+            for (int m = 0; m < 6; m++) virial_sum[m] += share * w[m];
+          }
+        }
       }
       f[i].x += fxi;
       f[i].y += fyi;
@@ -223,7 +245,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
         torque[i].y += tyi;
         torque[i].z += tzi;
       }
-      if (EVFLAG == EV_VATOM)
+      if (EVFLAG == EV_VATOM || (EVFLAG == EV_GLOBAL && tally_atom))
         for (int m = 0; m < 6; m++) vatom_[i][m] += 0.5 * vi[m];
     }
     count = 0;
@@ -284,4 +306,8 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
     }
   }
   if (count > 0) flush();
+  if (EVFLAG == EV_GLOBAL) {
+    eng_vdwl += energy_sum;
+    for (int m = 0; m < 6; m++) virial[m] += virial_sum[m];
+  }
 }

@@ -5,7 +5,9 @@ vectorised pass, then the scalar law for tilted or sliding contacts); scenes
 with several atom types use the scalar loop.  The batched loop is compiled
 for three instruction sets, the best the CPU has chosen at run time
 (AVX-512, AVX2/FMA, x86-64 baseline); GRANWAVE_ISA caps the choice, so each
-one the machine has runs here.  Two types with identical
+one the machine has runs here.  Thermo steps (energy and global virial,
+every 50 steps) run the batched loop too, tallying both; they are compared
+in the same way.  Two types with identical
 coefficients are the same physics, so the trajectories must agree to
 round-off: the two loops differ only in the order of a few sums (the force
 and torque of an atom whose contacts span two batches) and in FMA
@@ -28,7 +30,7 @@ import numpy as np
 import pytest
 
 from conftest import DENSITY, RADIUS, run_lammps
-from helpers import (assert_within_round_off, fcc_positions, read_dump, write_shuffled_data,
+from helpers import (assert_within_round_off, fcc_positions, read_dump, thermo, write_shuffled_data,
                      write_sphere_data)
 
 SCRIPT = """
@@ -47,6 +49,10 @@ fix integrate all nve/sphere
 {extra}
 compute contacts all contact/atom
 compute sliding all pair/local p7
+compute vir all pressure NULL virial
+thermo_style custom step pe c_vir[1] c_vir[2] c_vir[3] c_vir[4] c_vir[5] c_vir[6]
+thermo_modify format float %.17g
+thermo 50
 dump contacts all local 100 contacts.dump c_sliding
 run {steps}
 dump atoms all custom 1 atoms.dump id xu yu zu vx vy vz omegax omegay omegaz c_contacts
@@ -54,6 +60,8 @@ dump_modify atoms format float %.17g sort id
 run 0
 """
 FIELDS = ["xu", "yu", "zu", "vx", "vy", "vz", "omegax", "omegay", "omegaz"]
+# energy and global virial every 50 steps: the batched loop tallies them (EV_GLOBAL)
+THERMO = ["PotEng"] + [f"c_vir[{k}]" for k in range(1, 7)]
 
 
 def dashpot_scene():
@@ -116,7 +124,9 @@ def runs(request, tmp_path_factory):
                                         coeffs=coeffs, extra=extra, steps=1500), d, env={"GRANWAVE_ISA": isa})
         atoms = read_dump(d / "atoms.dump")[-1][1]
         loop = [ln.split("force loop:")[1].split(",")[0].strip() for ln in text.splitlines() if "force loop:" in ln]
+        steps = thermo(text, 0)
         out[name] = {"state": np.stack([atoms[c] for c in FIELDS], axis=1),
+                     "thermo": np.stack([steps[c] for c in THERMO], axis=1),
                      "contacts": atoms["c_contacts"], "loop": loop[0] if loop else None,
                      "sliding": [snap["c_sliding"].sum() for _, snap in read_dump(d / "contacts.dump")]}
     return request.param, out
@@ -148,4 +158,8 @@ def test_each_instruction_set_equals_the_scalar_loop_to_round_off(runs, isa):
         assert_within_round_off(out[isa]["state"][:, cols], out["two"]["state"][:, cols],
                                 out["shuffled"]["state"][:, cols], f"{scene} {isa} {group}", floor=1e-15)
     np.testing.assert_array_equal(out["two"]["contacts"], out[isa]["contacts"])
+    # energy and virial, every 50 steps: each column against its own round-off scale
+    for k, name in enumerate(THERMO):
+        assert_within_round_off(out[isa]["thermo"][:, k], out["two"]["thermo"][:, k],
+                                out["shuffled"]["thermo"][:, k], f"{scene} {isa} {name}", floor=1e-15)
 
