@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """The speed goals of issue 13 read off bench/run.py results (no runs of its own).
 
-    python3 bench/goals.py bench/results/issue13-none.json bench/results/issue13-all.json [--doc]
+    python3 bench/goals.py bench/results/issue13-none.json bench/results/issue13-all.json [...] [--doc]
+
+A later file's rows replace an earlier one's (same LAMMPS, output, model, size).
 
 Pair time of gran/hooke/history / Pair time of gran/hooke/stickslip in the same
 repeat (median, min-max), 1 rank, against the goals (frictional >= 2.5x,
@@ -31,33 +33,38 @@ def verdict(ms, goal):
 
 
 def tables(results):
-    rows, eff, meta = [], [], []
+    """A later file's rows replace an earlier one's of the same LAMMPS, output, model and size."""
+    rows, eff, meta = {}, {}, []
     for d in results:
         meta.append(d["meta"])
         for r in d["summary"]:
+            key = (r["version"], r["output"], r["model"], int(r["size"]))
             if r["style"] == "hooke_history" and r["ranks"] == 1 and "speedup_pair" in r:
                 ss = next(s for s in d["summary"] if s["style"] == "stickslip" and s["ranks"] == 1
                           and s["lammps"] == r["lammps"] and s["size"] == r["size"] and s["model"] == r["model"])
-                rows.append((r["version"], r["output"], r["model"], int(r["size"]), r["speedup_pair"],
-                             ss["pair_core_ns_per_contact"][0], r["pair_core_ns_per_contact"][0]))
+                rows[key] = key + (r["speedup_pair"], ss["pair_core_ns_per_contact"][0],
+                                   r["pair_core_ns_per_contact"][0], d["meta"]["git"])
             if r["style"] == "stickslip" and r["ranks"] == 2 and "efficiency" in r:
-                eff.append((r["version"], r["output"], r["model"], int(r["size"]), r["efficiency"]))
+                eff[key] = key + (r["efficiency"], d["meta"]["git"])
+    rows, eff = list(rows.values()), list(eff.values())
     out = []
     for m in meta:
         out.append(f"Measured {m['date']} on `{m['host']}` ({m['cpu']}), {m['repeats']} repeats, plugin "
                    f"{m['git']}, output `{m.get('output', '?')}`.")
-    out += ["", "| LAMMPS | output | model | particles | stickslip ns/contact | gran/hooke/history ns/contact "
-            "| Pair speed-up | goal | met? |", "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | --- |"]
-    for v, o, m, n, sp, a, b in sorted(rows, key=lambda t: (t[0], t[1], t[2], t[3])):
+    out += ["", "Pair time per contact (1 rank, median) and the Pair speed-up over gran/hooke/history in the "
+            "same repeat (median (min-max)):", "",
+            "| LAMMPS | output | model | particles | stickslip ns/contact | gran/hooke/history ns/contact "
+            "| Pair speed-up | goal | met? | plugin |", "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | --- | --- |"]
+    for v, o, m, n, sp, a, b, git in sorted(rows, key=lambda t: (t[0], t[1], t[2], t[3])):
         out.append(f"| {v} | {o} | {m} | {n:,} | {a:.1f} | {b:.1f} | {spread(sp)} | {PAIR_GOAL[m]:g}x "
-                   f"| {verdict(sp, PAIR_GOAL[m])} |")
+                   f"| {verdict(sp, PAIR_GOAL[m])} | {git} |")
     if eff:
-        out += ["", "| LAMMPS | output | model | particles | 2-rank efficiency (stickslip) | goal | met? |",
-                "| --- | --- | --- | ---: | ---: | ---: | --- |"]
-        for v, o, m, n, e in sorted(eff, key=lambda t: (t[0], t[1], t[2], t[3])):
+        out += ["", "| LAMMPS | output | model | particles | 2-rank efficiency (stickslip) | goal | met? | plugin |",
+                "| --- | --- | --- | ---: | ---: | ---: | --- | --- |"]
+        for v, o, m, n, e, git in sorted(eff, key=lambda t: (t[0], t[1], t[2], t[3])):
             goal = f"{EFFICIENCY_GOAL:g}" if str(n) in EFFICIENCY_SIZES else "-"
             met = verdict(e, EFFICIENCY_GOAL) if str(n) in EFFICIENCY_SIZES else "-"
-            out.append(f"| {v} | {o} | {m} | {n:,} | {spread(e)} | {goal} | {met} |")
+            out.append(f"| {v} | {o} | {m} | {n:,} | {spread(e)} | {goal} | {met} | {git} |")
     return "\n".join(out)
 
 

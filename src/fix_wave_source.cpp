@@ -184,6 +184,15 @@ void FixGranwaveWaveSource::init()
     static const char *sources[] = {"^gravity", "^langevin", "^addforce", "^aveforce", "^wave/source",
                                     "^pour", "^deposit", "^move", "^efield", "^spring", "^temp/",
                                     "^nvt", "^npt", "^nph", "^heat", "^press/", "^box/relax"};
+    // the stock granular pair styles tally no potential energy: the balance
+    // would miss the springs' energy
+    if (force->pair && force->pair_match("^gran", 0) && !force->pair_match("gran/hooke/stickslip", 1)) {
+      if (comm->me == 0)
+        error->warning(FLERR, "{} {}: energy-balance guard off: pair_style {} tallies no potential "
+                              "energy; give 'guard N' to check anyway",
+                       STYLE, id, force->pair_style);
+      guard_every = 0;
+    }
     for (int ifix = 0; ifix < modify->nfix && guard_every > 0; ifix++) {
       Fix *other = modify->fix[ifix];
       if (other == this) continue;

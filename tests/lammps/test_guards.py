@@ -194,3 +194,20 @@ def test_the_default_guard_yields_to_other_energy_sources(tmp_path):
     out = run_lammps(base + "unfix source\nfix source source wave/source step ${source_amp} "
                      "polarisation ${px} ${py} ${pz} guard 500\nrun 10\n", tmp_path / "explicit")
     assert "energy-balance guard off" not in out
+
+
+def test_the_default_guard_yields_to_stock_pair_styles(tmp_path):
+    # gran/hooke/history and granular tally no potential energy, so the balance
+    # would miss the springs' share of the source's work (a Ricker pulse: the
+    # kinetic energy alone is not the work): the default guard steps aside with
+    # a warning naming the style; an explicit 'guard N' stays on
+    base = packing(nlayers=20, waveform="ricker", wave_param=2e4, outdir=tmp_path)
+    for style in ("gran/hooke/history ${kn} 0 0 0 0 0", "granular"):
+        coeff = "* *" if style != "granular" else "* * hooke ${kn} 0 tangential linear_nohistory 0 0"
+        deck = base + f"pair_style {style}\npair_coeff {coeff}\n"
+        out = run_lammps(deck + "run 600\n", tmp_path / style.split()[0].replace("/", "_"))
+        name = style.split()[0]
+        assert f"energy-balance guard off: pair_style {name} tallies no potential energy" in out
+    out = run_lammps(deck + "unfix source\nfix source source wave/source ricker ${source_amp} 2e4 "
+                     "polarisation ${px} ${py} ${pz} guard 500\nrun 10\n", tmp_path / "explicit")
+    assert "energy-balance guard off" not in out
