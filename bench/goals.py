@@ -82,8 +82,7 @@ def main(argv=None):
     text = tables(results)
     print(text)
     if args.doc:
-        write_marked_block(REPO / "doc" / "performance.md", "GOALS13", "python3 bench/goals.py "
-                           + " ".join(args.results) + " --doc", "Performance", text)
+        write_marked_block(REPO / "doc" / "performance.md", "GOALS13", "bench/goals.py --doc", "Performance", text)
 
 
 if __name__ == "__main__":
