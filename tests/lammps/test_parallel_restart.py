@@ -32,7 +32,7 @@ import numpy as np
 import pytest
 
 from conftest import DENSITY, RADIUS, run_lammps
-from helpers import (assert_within_round_off, fcc_positions, read_dump, write_shuffled_data,
+from helpers import (assert_within_round_off, fcc_positions, read_dump, thermo, write_shuffled_data,
                      write_sphere_data)
 
 STEPS = 1500
@@ -59,7 +59,16 @@ COMMON = """
 fix integrate all nve/sphere
 compute contact all pair/local p7
 compute ids all property/local patom1 patom2
+compute vir all pressure NULL virial
+thermo_style custom step pe c_vir[1] c_vir[2] c_vir[3] c_vir[4] c_vir[5] c_vir[6]
+thermo_modify format float %.17g
+thermo 100
 """
+# energy and global virial every 100 steps (the batched loop tallies them with
+# ev_tally_xyz's halves for ghost pairs with newton off; the scalar loop for two types)
+THERMO = ["PotEng"] + [f"c_vir[{k}]" for k in range(1, 7)]
+RUN_DIR = {"base": "base", "shuffled": "shuffled", "newton off": "n1off", "2 ranks": "n2on",
+           "2 ranks newton off": "n2off", "two types": "types2"}
 FINAL = """
 dump atoms all custom 1 atoms.dump id xu yu zu vx vy vz omegax omegay omegaz
 dump_modify atoms format float %.17g sort id
@@ -192,3 +201,13 @@ def test_restart_equals_split_run_exactly(runs):
     for group in FIELDS:
         np.testing.assert_array_equal(restarted[group], split[group])
     assert restarted["contacts"] == split["contacts"]
+
+
+@pytest.mark.parametrize("name", ["newton off", "2 ranks", "2 ranks newton off", "two types"])
+def test_energy_and_virial_equal_serial_to_round_off(runs, name):
+    out = runs[1]
+    table = {key: thermo(out[RUN_DIR[key]], 0) for key in ("base", "shuffled", name)}
+    for column in THERMO:
+        base, other, shuffled = (table[key][column] for key in ("base", name, "shuffled"))
+        assert len(base) == len(other) > 1
+        assert_within_round_off(base, other, shuffled, f"{name} {column}", floor=1e-15)
