@@ -61,6 +61,13 @@ static const char *force_loop_isa() { return use_v4 ? "AVX-512" : use_v3 ? "AVX2
 #else
 static const char *force_loop_isa() { return "generic"; }
 #endif
+// a value of GRANWAVE_ISA other than avx2 or baseline is named in the setup report
+static std::string isa_request_note()
+{
+  const char *cap = getenv("GRANWAVE_ISA");
+  if (!cap || !*cap || strcmp(cap, "avx2") == 0 || strcmp(cap, "baseline") == 0) return "";
+  return fmt::format(" (GRANWAVE_ISA='{}' ignored: give avx2 or baseline)", cap);
+}
 
 #if defined(__GNUC__)
 #define _noalias __restrict
@@ -747,7 +754,7 @@ void PairGranwaveHookeStickslip::report_timescales()
                                    model == FRICTIONLESS ? "frictionless (no history, no rotations)"
                                        : model == DASHPOT_FRICTION ? "friction, tangential dashpot only (history: stick/slip state)"
                                                                    : "friction with tangential spring (history: spring + stick/slip state)");
-    mesg += fmt::format("  force loop: {}, {}\n", force_loop_isa(),
+    mesg += fmt::format("  force loop: {}{}, {}\n", force_loop_isa(), isa_request_note(),
                         atom_ntypes == 1 ? "batched (one atom type; scalar on steps with per-atom energy or centroid stress)"
                                          : "scalar (several atom types)");
     for (int i = 1; i <= atom_ntypes; i++)

@@ -142,6 +142,14 @@ def test_scene_exercises_the_batched_paths(runs):
         assert one["contacts"][0] > 2 * 64
 
 
+def test_an_unknown_isa_cap_is_named(tmp_path):
+    x, diameter, box, v, w, boundary, newton, coeffs, extra = dashpot_scene()
+    write_sphere_data(tmp_path / "one.data", x, diameter, DENSITY, box, v, w)
+    text = run_lammps(SCRIPT.format(boundary=boundary, newton=newton, data=tmp_path / "one.data",
+                                    coeffs=coeffs, extra=extra, steps=10), tmp_path, env={"GRANWAVE_ISA": "avx"})
+    assert "GRANWAVE_ISA='avx' ignored: give avx2 or baseline" in text
+
+
 def test_isa_cap_takes_effect(runs):
     _, out = runs
     assert out["one-baseline"]["loop"] == "x86-64 baseline"
