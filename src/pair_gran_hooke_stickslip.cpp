@@ -32,16 +32,22 @@ using granwave::ContactParams;
 using granwave::TangentialState;
 using granwave::Vec3;
 
-#if GRANWAVE_X86_64_V3
 // The environment variable GRANWAVE_ISA = baseline | avx2 caps the instruction
 // set chosen at run time (for tests and comparisons); unset: the best the CPU has.
-static bool isa_allowed(const char *isa)
+enum { ISA_BASELINE, ISA_AVX2, ISA_ANY, ISA_UNKNOWN };
+static int isa_cap()
 {
   const char *cap = getenv("GRANWAVE_ISA");
-  if (!cap || !*cap) return true;
-  if (strcmp(cap, "baseline") == 0) return false;
-  if (strcmp(cap, "avx2") == 0) return strcmp(isa, "avx2") == 0;
-  return true;
+  if (!cap || !*cap) return ISA_ANY;
+  if (strcmp(cap, "baseline") == 0) return ISA_BASELINE;
+  if (strcmp(cap, "avx2") == 0) return ISA_AVX2;
+  return ISA_UNKNOWN;
+}
+#if GRANWAVE_X86_64_V3
+static bool isa_allowed(const char *isa)
+{
+  const int cap = isa_cap();
+  return cap == ISA_ANY || (cap == ISA_AVX2 && strcmp(isa, "avx2") == 0);
 }
 static bool cpu_has_avx2_fma()
 {
@@ -64,9 +70,8 @@ static const char *force_loop_isa() { return "generic"; }
 // a value of GRANWAVE_ISA other than avx2 or baseline is named in the setup report
 static std::string isa_request_note()
 {
-  const char *cap = getenv("GRANWAVE_ISA");
-  if (!cap || !*cap || strcmp(cap, "avx2") == 0 || strcmp(cap, "baseline") == 0) return "";
-  return fmt::format(" (GRANWAVE_ISA='{}' ignored: give avx2 or baseline)", cap);
+  if (isa_cap() != ISA_UNKNOWN) return "";
+  return fmt::format(" (GRANWAVE_ISA='{}' ignored: give avx2 or baseline)", getenv("GRANWAVE_ISA"));
 }
 
 #if defined(__GNUC__)
@@ -578,6 +583,18 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
 {
   const double w[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dx * fz, dy * fz};
   for (int m = 0; m < 6; m++) vi[m] += w[m];
+  if (vatom_j)
+    for (int m = 0; m < 6; m++) vatom_j[m] += 0.5 * w[m];
+}
+// the same, also returning r_ij (x) f_ij (EV_GLOBAL adds it to the global virial)
+__attribute__((always_inline)) static inline void tally_pair_virial(double *vi, double *vatom_j,
+                                                                    double dx, double dy, double dz,
+                                                                    double fx, double fy, double fz,
+                                                                    double *w)
+{
+  w[0] = dx * fx, w[1] = dy * fy, w[2] = dz * fz, w[3] = dx * fy, w[4] = dx * fz, w[5] = dy * fz;
+  if (vi)
+    for (int m = 0; m < 6; m++) vi[m] += w[m];
   if (vatom_j)
     for (int m = 0; m < 6; m++) vatom_j[m] += 0.5 * w[m];
 }

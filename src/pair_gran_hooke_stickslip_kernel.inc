@@ -218,7 +218,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
             torque[j].z -= radj * b.tz[k];
           }
         }
-        if (EVFLAG == EV_VATOM || (EVFLAG == EV_GLOBAL && tally_atom))
+        if (EVFLAG == EV_VATOM)
           tally_pair_virial(vi, (NEWTON || j < nlocal) ? vatom_[j] : nullptr, b.dx[k], b.dy[k],
                             b.dz[k], b.fx[k], b.fy[k], b.fz[k]);
         if (EVFLAG == EV_GLOBAL) {
@@ -230,10 +230,13 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
                   (b.next_sx[k] * b.next_sx[k] + b.next_sy[k] * b.next_sy[k] + b.next_sz[k] * b.next_sz[k]);
             energy_sum += share * e;
           }
-          if (tally_virial) {
-            const double w[6] = {b.dx[k] * b.fx[k], b.dy[k] * b.fy[k], b.dz[k] * b.fz[k],
-                                 b.dx[k] * b.fy[k], b.dx[k] * b.fz[k], b.dy[k] * b.fz[k]};
-            for (int m = 0; m < 6; m++) virial_sum[m] += share * w[m];
+          if (tally_atom || tally_virial) {    // r_ij (x) f_ij once for both
+            double w[6];
+            tally_pair_virial(tally_atom ? vi : nullptr,
+                              tally_atom && (NEWTON || j < nlocal) ? vatom_[j] : nullptr, b.dx[k],
+                              b.dy[k], b.dz[k], b.fx[k], b.fy[k], b.fz[k], w);
+            if (tally_virial)
+              for (int m = 0; m < 6; m++) virial_sum[m] += share * w[m];
           }
         }
       }
