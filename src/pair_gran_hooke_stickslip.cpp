@@ -604,7 +604,9 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
 #define GW_EVAL eval
 #define GW_BATCH eval_batch
 #define GW_TARGET
+#define GW_LANES 2
 #include "pair_gran_hooke_stickslip_kernel.inc"
+#undef GW_LANES
 #undef GW_EVAL
 #undef GW_BATCH
 #undef GW_TARGET
@@ -612,7 +614,9 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
 #define GW_EVAL eval_v3
 #define GW_BATCH eval_batch_v3
 #define GW_TARGET GRANWAVE_TARGET_AVX2
+#define GW_LANES 4
 #include "pair_gran_hooke_stickslip_kernel.inc"
+#undef GW_LANES
 #undef GW_EVAL
 #undef GW_BATCH
 #undef GW_TARGET
@@ -621,7 +625,9 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
 #define GW_BATCH eval_batch_v4
 #define GW_TARGET GRANWAVE_TARGET_AVX512
 #define GW_NO_EVAL 1
+#define GW_LANES 8
 #include "pair_gran_hooke_stickslip_kernel.inc"
+#undef GW_LANES
 #undef GW_NO_EVAL
 #undef GW_EVAL
 #undef GW_BATCH

@@ -147,6 +147,7 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
 template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH()
 {
   constexpr int BATCH = 64;
+  constexpr int PREFETCH = 8;
   constexpr bool FRICTION = MODEL != FRICTIONLESS;
   granwave::ContactBatch<BATCH> b;
   int bi[BATCH], bj[BATCH];
@@ -181,10 +182,31 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
   int count = 0;
   // inlined: a lambda does not inherit GW_TARGET
   auto flush = [&]() __attribute__((always_inline)) {
+    // whole vectors: the tail slots repeat contact 0 (results unused), so that
+    // the law never runs its narrow epilogue
+    const int padded = (count + GW_LANES - 1) / GW_LANES * GW_LANES;
+    for (int k = count; k < padded; k++) {
+      b.dx[k] = b.dx[0];
+      b.dy[k] = b.dy[0];
+      b.dz[k] = b.dz[0];
+      b.radsum[k] = b.radsum[0];
+      b.vx[k] = b.vx[0];
+      b.vy[k] = b.vy[0];
+      b.vz[k] = b.vz[0];
+      if (FRICTION) {
+        b.wx[k] = b.wx[0];
+        b.wy[k] = b.wy[0];
+        b.wz[k] = b.wz[0];
+        b.sx[k] = b.sx[0];
+        b.sy[k] = b.sy[0];
+        b.sz[k] = b.sz[0];
+        b.sliding[k] = b.sliding[0];
+      }
+    }
     if constexpr (FRICTION)
-      granwave::batch_force<MODEL == SPRING_FRICTION>(law1, b, count, dt_step);
+      granwave::batch_force<MODEL == SPRING_FRICTION>(law1, b, padded, dt_step);
     else
-      granwave::batch_normal_force(law1, b, count);
+      granwave::batch_normal_force(law1, b, padded);
     // scatter; consecutive contacts of one atom i are summed first, as in GW_EVAL
     int k = 0;
     while (k < count) {
@@ -265,6 +287,11 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
     int *touch = FRICTION ? firsttouch[i] : nullptr;
     double *allhistory = FRICTION ? firsthistory[i] : nullptr;
     if (count + jnum > BATCH && count > 0) flush();    // keep an atom's contacts together
+    if (FRICTION && ii + PREFETCH < inum) {    // the history of a later atom, ahead of its use
+      const int ia = ilist[ii + PREFETCH];
+      const double *ahead = firsthistory[ia];
+      for (int line = 0; line < 4; line++) __builtin_prefetch(ahead + 8 * line, 1, 0);
+    }
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
