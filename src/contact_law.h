@@ -8,6 +8,7 @@
 #define GRANWAVE_CONTACT_LAW_H
 
 #include <cmath>
+#include <cstring>
 
 // The law's functions are inlined into the engines' force loops whatever the
 // optimisation level: LIGGGHTS builds with -O2, at which GCC kept them as
@@ -185,6 +186,18 @@ template <int MODEL> GRANWAVE_INLINE void store_history(double *h, const Tangent
   }
   if (MODEL != FRICTIONLESS) h[history_size(MODEL) - 1] = s.sliding;
 }
+// The same as a record of a ContactBatch (spring x, y, z, state), copied whole.
+template <int MODEL> GRANWAVE_INLINE void load_history(const double *h, double *record)
+{
+  static_assert(MODEL != SPRING_FRICTION || history_size(MODEL) == 4, "record = history");
+  if (MODEL == SPRING_FRICTION) std::memcpy(record, h, 4 * sizeof(double));
+  if (MODEL == DASHPOT_FRICTION) record[3] = h[0];
+}
+template <int MODEL> GRANWAVE_INLINE void store_history(double *h, const double *record)
+{
+  if (MODEL == SPRING_FRICTION) std::memcpy(h, record, 4 * sizeof(double));
+  if (MODEL == DASHPOT_FRICTION) h[0] = record[3];
+}
 // The same contact seen from the partner (j, i): -xi, the same state.
 GRANWAVE_INLINE void partner_history(const double *h, double *partner, int size)
 {
@@ -270,13 +283,39 @@ template <int N> struct ContactBatch {
   // stored spring and state
   alignas(64) double dx[N], dy[N], dz[N], radsum[N];
   alignas(64) double vx[N], vy[N], vz[N], wx[N], wy[N], wz[N];
-  alignas(64) double sx[N], sy[N], sz[N], sliding[N];
+  // (the history of contact k at [4k, 4k + 4): spring x, y, z, state, as the
+  // SPRING_FRICTION history, so that it is copied whole)
+  alignas(64) double stored[4 * N];
   // out: overlap, total force on i (eq. 1 + eq. 5 or 8), n x f_t (torques, eq. 4),
-  // spring at t and state for the next step
+  // spring at t and state for the next step (the same records)
   alignas(64) double overlap[N], fx[N], fy[N], fz[N], tx[N], ty[N], tz[N];
-  alignas(64) double next_sx[N], next_sy[N], next_sz[N], next_sliding[N];
+  alignas(64) double next[4 * N];
   alignas(64) int rare[N];    // work: tilted spring or sliding, done by the scalar law
 };
+
+// Pads contacts [0, count) to a whole number of LANES-wide vectors with copies of
+// contact 0 (their results are not used), so that the vectorised law never runs
+// its narrow epilogue; returns the padded count (at most N if N is a multiple).
+template <int LANES, bool FRICTION, int N> GRANWAVE_INLINE int batch_pad(ContactBatch<N> &b, int count)
+{
+  const int padded = (count + LANES - 1) / LANES * LANES;
+  for (int k = count; k < padded; k++) {
+    b.dx[k] = b.dx[0];
+    b.dy[k] = b.dy[0];
+    b.dz[k] = b.dz[0];
+    b.radsum[k] = b.radsum[0];
+    b.vx[k] = b.vx[0];
+    b.vy[k] = b.vy[0];
+    b.vz[k] = b.vz[0];
+    if (FRICTION) {
+      b.wx[k] = b.wx[0];
+      b.wy[k] = b.wy[0];
+      b.wz[k] = b.wz[0];
+      for (int m = 0; m < 4; m++) b.stored[4 * k + m] = b.stored[m];
+    }
+  }
+  return padded;
+}
 
 // Contact k of a batch as the input of kinematics() and contact_step().
 template <bool FRICTION, int N> inline ContactInput batch_input(const ContactBatch<N> &b, int k)
@@ -298,10 +337,10 @@ inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Ve
   b.tx[k] = nxf.x;
   b.ty[k] = nxf.y;
   b.tz[k] = nxf.z;
-  b.next_sx[k] = spring.x;
-  b.next_sy[k] = spring.y;
-  b.next_sz[k] = spring.z;
-  b.next_sliding[k] = sliding;
+  b.next[4 * k] = spring.x;
+  b.next[4 * k + 1] = spring.y;
+  b.next[4 * k + 2] = spring.z;
+  b.next[4 * k + 3] = sliding;
 }
 
 // Eqs. 1-8 for contacts [0, count) of a batch, one set of coefficients, with
@@ -329,14 +368,14 @@ GRANWAVE_ALWAYS_INLINE void batch_force(const ContactParams &law, ContactBatch<N
     Vec3 spring = {0.0, 0.0, 0.0};
     bool tilted = false;
     if (SPRING) {
-      const Vec3 stored = {b.sx[k], b.sy[k], b.sz[k]};
+      const Vec3 stored = {b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]};
       const double len2 = norm2(stored);
       const double s = dot(c.n(), stored);
       tilted = !small_tilt(s * s, len2);
       spring = small_tilt_scale(s * s, len2) * (stored - s * c.n()) + dt * c.vt();    // eqs. 2, 6
     }
     const Vec3 test = test_force(p, spring, c.vt());    // eq. 5
-    const double limit = coulomb_limit(p, b.sliding[k], std::fabs(c.fn));
+    const double limit = coulomb_limit(p, b.stored[4 * k + 3], std::fabs(c.fn));
     const bool sliding = norm2(test) > limit * limit;
     b.rare[k] = tilted || sliding;
     rare += b.rare[k];
@@ -348,7 +387,9 @@ GRANWAVE_ALWAYS_INLINE void batch_force(const ContactParams &law, ContactBatch<N
     // the rare contacts: the one contact step of the scalar loop
     const ContactStep t = contact_step<SPRING ? SPRING_FRICTION : DASHPOT_FRICTION>(
         p, batch_input<true>(b, k),
-        {SPRING ? Vec3{b.sx[k], b.sy[k], b.sz[k]} : Vec3{0.0, 0.0, 0.0}, b.sliding[k]}, dt);
+        {SPRING ? Vec3{b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]} : Vec3{0.0, 0.0, 0.0},
+         b.stored[4 * k + 3]},
+        dt);
     batch_store(b, k, t.k, t.ft, t.next.spring, t.next.sliding);
   }
 }

@@ -182,27 +182,8 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
   int count = 0;
   // inlined: a lambda does not inherit GW_TARGET
   auto flush = [&]() __attribute__((always_inline)) {
-    // whole vectors: the tail slots repeat contact 0 (results unused), so that
-    // the law never runs its narrow epilogue
-    const int padded = (count + GW_LANES - 1) / GW_LANES * GW_LANES;
-    for (int k = count; k < padded; k++) {
-      b.dx[k] = b.dx[0];
-      b.dy[k] = b.dy[0];
-      b.dz[k] = b.dz[0];
-      b.radsum[k] = b.radsum[0];
-      b.vx[k] = b.vx[0];
-      b.vy[k] = b.vy[0];
-      b.vz[k] = b.vz[0];
-      if (FRICTION) {
-        b.wx[k] = b.wx[0];
-        b.wy[k] = b.wy[0];
-        b.wz[k] = b.wz[0];
-        b.sx[k] = b.sx[0];
-        b.sy[k] = b.sy[0];
-        b.sz[k] = b.sz[0];
-        b.sliding[k] = b.sliding[0];
-      }
-    }
+    // whole vectors: the tail repeats contact 0 (results unused)
+    const int padded = granwave::batch_pad<GW_LANES, FRICTION>(b, count);
     if constexpr (FRICTION)
       granwave::batch_force<MODEL == SPRING_FRICTION>(law1, b, padded, dt_step);
     else
@@ -220,7 +201,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
         if (__builtin_expect(b.overlap[k] > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
           unstable_contact(i, j, b.overlap[k]);
         if (FRICTION && history_update)
-          granwave::store_history<MODEL>(bh[k], {{b.next_sx[k], b.next_sy[k], b.next_sz[k]}, b.next_sliding[k]});
+          granwave::store_history<MODEL>(bh[k], &b.next[4 * k]);
         fxi += b.fx[k];
         fyi += b.fy[k];
         fzi += b.fz[k];
@@ -249,7 +230,8 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
             double e = 0.5 * law1.kn * b.overlap[k] * b.overlap[k];
             if (MODEL == SPRING_FRICTION)    // the spring at t
               e += 0.5 * law1.kt *
-                  (b.next_sx[k] * b.next_sx[k] + b.next_sy[k] * b.next_sy[k] + b.next_sz[k] * b.next_sz[k]);
+                  (b.next[4 * k] * b.next[4 * k] + b.next[4 * k + 1] * b.next[4 * k + 1] +
+                   b.next[4 * k + 2] * b.next[4 * k + 2]);
             energy_sum += share * e;
           }
           if (tally_atom || tally_virial) {    // r_ij (x) f_ij once for both
@@ -324,11 +306,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
         b.wx[k] = wi.x + radj * omega[j].x;
         b.wy[k] = wi.y + radj * omega[j].y;
         b.wz[k] = wi.z + radj * omega[j].z;
-        const TangentialState stored = granwave::load_history<MODEL>(h);
-        b.sx[k] = stored.spring.x;
-        b.sy[k] = stored.spring.y;
-        b.sz[k] = stored.spring.z;
-        b.sliding[k] = stored.sliding;
+        granwave::load_history<MODEL>(h, &b.stored[4 * k]);
         bh[k] = h;
       }
       bi[k] = i;

@@ -408,18 +408,15 @@ template <int MODEL, int EVFLAG, int LAW> static void eval_batch(Scene &s, const
           b.tx[k] = b.wx[k];
           b.ty[k] = b.wy[k];
           b.tz[k] = b.wz[k];
-          b.next_sx[k] = b.sx[k];
-          b.next_sy[k] = b.sy[k];
-          b.next_sz[k] = b.sz[k];
-          b.next_sliding[k] = b.sliding[k];
+          for (int m = 0; m < 4; m++) b.next[4 * k + m] = b.stored[4 * k + m];
         }
       }
     } else if constexpr (FRICTION) {
-      granwave::batch_force<MODEL == SPRING_FRICTION>(law1, b, count, dt_step);
+      granwave::batch_force<MODEL == SPRING_FRICTION>(law1, b, granwave::batch_pad<4, true>(b, count), dt_step);
       if (__builtin_expect(count_rare, 0))
         for (int k = 0; k < count; k++) rare_total += b.rare[k];
     } else {
-      granwave::batch_normal_force(law1, b, count);
+      granwave::batch_normal_force(law1, b, granwave::batch_pad<4, false>(b, count));
     }
     int k = 0;
     while (k < count) {
@@ -433,7 +430,7 @@ template <int MODEL, int EVFLAG, int LAW> static void eval_batch(Scene &s, const
         if (__builtin_expect(b.overlap[k] > UNSTABLE_OVERLAP * std::min(radi, radj), 0))
           unstable_contact(i, j, b.overlap[k]);
         if (FRICTION && history_update)
-          granwave::store_history<MODEL>(bh[k], {{b.next_sx[k], b.next_sy[k], b.next_sz[k]}, b.next_sliding[k]});
+          granwave::store_history<MODEL>(bh[k], &b.next[4 * k]);
         fxi += b.fx[k];
         fyi += b.fy[k];
         fzi += b.fz[k];
@@ -481,6 +478,8 @@ template <int MODEL, int EVFLAG, int LAW> static void eval_batch(Scene &s, const
     int *touch = FRICTION ? firsttouch[i] : nullptr;
     double *allhistory = FRICTION ? firsthistory[i] : nullptr;
     if (count + jnum > BATCH && count > 0) flush();
+    if (FRICTION && ii + 8 < inum)    // as the plugin: the history of the atom 8 ahead
+      for (int line = 0; line < 4; line++) __builtin_prefetch(firsthistory[ilist[ii + 8]] + 8 * line, 1, 0);
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -513,11 +512,7 @@ template <int MODEL, int EVFLAG, int LAW> static void eval_batch(Scene &s, const
         b.wx[k] = wi.x + radj * omega[j].x;
         b.wy[k] = wi.y + radj * omega[j].y;
         b.wz[k] = wi.z + radj * omega[j].z;
-        const TangentialState stored = granwave::load_history<MODEL>(h);
-        b.sx[k] = stored.spring.x;
-        b.sy[k] = stored.spring.y;
-        b.sz[k] = stored.spring.z;
-        b.sliding[k] = stored.sliding;
+        granwave::load_history<MODEL>(h, &b.stored[4 * k]);
         bh[k] = h;
       }
       bi[k] = i;

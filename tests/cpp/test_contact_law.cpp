@@ -241,13 +241,28 @@ void expect_batch_equals_scalar_law(BatchFn batch)
       if (k % 4 != 1) s = s - (dot(s, dir) - 1e-4 * std::sqrt(norm2(s))) * dir;
       if (k == 11) s = {0.0, 0.0, 0.0};
       if (k == 13) s = 1e-6 * dir;    // parallel to n: eq. 2 projection vanishes
-      b.sx[k] = s.x;
-      b.sy[k] = s.y;
-      b.sz[k] = s.z;
-      b.sliding[k] = (k % 3 == 0) ? 1.0 : 0.0;
+      b.stored[4 * k] = s.x;
+      b.stored[4 * k + 1] = s.y;
+      b.stored[4 * k + 2] = s.z;
+      b.stored[4 * k + 3] = (k % 3 == 0) ? 1.0 : 0.0;
     }
     const ContactBatch<kBatch> in = b;
     batch(spring_law, p, b, count, dt);
+    // padded to whole 8-wide vectors (the AVX-512 loop): the same results for the
+    // contacts, the tail slots those of contact 0 (every lane is one contact's law)
+    ContactBatch<kBatch> padded = in;
+    const int whole = batch_pad<8, true>(padded, count);
+    EXPECT_EQ(whole % 8, 0);
+    EXPECT_GE(whole, count);
+    EXPECT_LT(whole - count, 8);
+    batch(spring_law, p, padded, whole, dt);
+    for (int k = 0; k < whole; k++) {
+      const int same = k < count ? k : 0;
+      EXPECT_NEAR(padded.fx[k], b.fx[same], kEps * kStiff * 2e-6) << k;
+      EXPECT_NEAR(padded.tz[k], b.tz[same], kEps * kStiff * 2e-6) << k;
+      EXPECT_NEAR(padded.next[4 * k], b.next[4 * same], kEps * 1e-5) << k;
+      EXPECT_EQ(padded.next[4 * k + 3], b.next[4 * same + 3]) << k;
+    }
     int slid = 0, stuck = 0, vectorised = 0;
     for (int k = 0; k < count; k++) {
       const Vec3 del = {in.dx[k], in.dy[k], in.dz[k]};
@@ -257,9 +272,9 @@ void expect_batch_equals_scalar_law(BatchFn batch)
       const double vn = dot(vrel, n);
       const double fn = normal_force(p, in.radsum[k] - r, -vn);
       const Vec3 vt = (vrel - vn * n) + cross(n, {in.wx[k], in.wy[k], in.wz[k]});
-      const Vec3 stored = spring_law ? rotate_spring({in.sx[k], in.sy[k], in.sz[k]}, n) : Vec3{0, 0, 0};
+      const Vec3 stored = spring_law ? rotate_spring({in.stored[4 * k], in.stored[4 * k + 1], in.stored[4 * k + 2]}, n) : Vec3{0, 0, 0};
       // the dashpot law (kt = 0) keeps no spring: no eq. 6 increment
-      const TangentialResult t = tangential_force_half_step(p, {stored, in.sliding[k]}, vt,
+      const TangentialResult t = tangential_force_half_step(p, {stored, in.stored[4 * k + 3]}, vt,
                                                             std::fabs(fn), spring_law ? dt : 0.0);
       const Vec3 force = fn * n + t.force;
       const Vec3 nxf = cross(n, t.force);
@@ -271,14 +286,15 @@ void expect_batch_equals_scalar_law(BatchFn batch)
       EXPECT_NEAR(b.tx[k], nxf.x, kEps * fscale) << k;
       EXPECT_NEAR(b.ty[k], nxf.y, kEps * fscale) << k;
       EXPECT_NEAR(b.tz[k], nxf.z, kEps * fscale) << k;
-      EXPECT_NEAR(b.next_sx[k], t.next.spring.x, kEps * sscale) << k;
-      EXPECT_NEAR(b.next_sy[k], t.next.spring.y, kEps * sscale) << k;
-      EXPECT_NEAR(b.next_sz[k], t.next.spring.z, kEps * sscale) << k;
-      EXPECT_EQ(b.next_sliding[k], t.next.sliding) << k;
-      EXPECT_TRUE(std::isfinite(b.fx[k] + b.fy[k] + b.fz[k] + b.next_sx[k] + b.next_sy[k] + b.next_sz[k])) << k;
+      EXPECT_NEAR(b.next[4 * k], t.next.spring.x, kEps * sscale) << k;
+      EXPECT_NEAR(b.next[4 * k + 1], t.next.spring.y, kEps * sscale) << k;
+      EXPECT_NEAR(b.next[4 * k + 2], t.next.spring.z, kEps * sscale) << k;
+      EXPECT_EQ(b.next[4 * k + 3], t.next.sliding) << k;
+      EXPECT_TRUE(std::isfinite(b.fx[k] + b.fy[k] + b.fz[k] + b.next[4 * k] + b.next[4 * k + 1] + b.next[4 * k + 2])) << k;
       // the one contact step of the scalar loop, single() and the rare pass: the same law
       const ContactInput ci = {del, norm2(del), in.radsum[k], vrel, {in.wx[k], in.wy[k], in.wz[k]}};
-      const TangentialState st = {spring_law ? Vec3{in.sx[k], in.sy[k], in.sz[k]} : Vec3{0, 0, 0}, in.sliding[k]};
+      const TangentialState st = {spring_law ? Vec3{in.stored[4 * k], in.stored[4 * k + 1], in.stored[4 * k + 2]} : Vec3{0, 0, 0},
+                                 in.stored[4 * k + 3]};
       const ContactStep cs = spring_law ? contact_step<SPRING_FRICTION>(p, ci, st, dt)
                                         : contact_step<DASHPOT_FRICTION>(p, ci, st, dt);
       EXPECT_NEAR(cs.force.x, force.x, kEps * fscale) << k;
@@ -328,6 +344,20 @@ TEST(History, LayoutRoundTripAndPartner)
   EXPECT_EQ(load_history<DASHPOT_FRICTION>(d).sliding, 1.0);
   EXPECT_EQ(norm2(load_history<DASHPOT_FRICTION>(d).spring), 0.0);
   EXPECT_EQ(history_size(FRICTIONLESS), 0);
+  // as a batch record (spring x, y, z, state): copied whole; the dashpot state to slot 3
+  double record[4] = {0, 0, 0, 0}, h2[4];
+  load_history<SPRING_FRICTION>(h, record);
+  EXPECT_EQ(record[1], -2e-6);
+  EXPECT_EQ(record[3], 1.0);
+  store_history<SPRING_FRICTION>(h2, record);
+  EXPECT_EQ(h2[2], 3e-6);
+  EXPECT_EQ(h2[3], 1.0);
+  double r2[4] = {0, 0, 0, 0};
+  load_history<DASHPOT_FRICTION>(d, r2);
+  EXPECT_EQ(r2[3], 1.0);
+  d[0] = 0.0;
+  store_history<DASHPOT_FRICTION>(d, r2);
+  EXPECT_EQ(d[0], 1.0);
 }
 
 TEST(ContactStep, FrictionlessIsEq1Alone)
