@@ -273,6 +273,17 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
       const int ia = ilist[ii + PREFETCH];
       const double *ahead = firsthistory[ia];
       for (int line = 0; line < 4; line++) __builtin_prefetch(ahead + 8 * line, 1, 0);
+      // its furthest neighbour, most often the first touch of that atom's data
+      const int n_ahead = numneigh[ia];
+      if (n_ahead > 0) {
+        const int ja = firstneigh[ia][n_ahead - 1] & NEIGHMASK;
+        __builtin_prefetch(&x[ja], 0, 0);
+        __builtin_prefetch(&v[ja], 0, 0);
+        __builtin_prefetch(&omega[ja], 0, 0);
+        __builtin_prefetch(&radius[ja], 0, 0);
+        __builtin_prefetch(&f[ja], 1, 0);
+        __builtin_prefetch(&torque[ja], 1, 0);
+      }
     }
 
     for (int jj = 0; jj < jnum; jj++) {
