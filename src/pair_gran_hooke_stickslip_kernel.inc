@@ -283,6 +283,10 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
         __builtin_prefetch(&radius[ja], 0, 0);
         __builtin_prefetch(&f[ja], 1, 0);
         __builtin_prefetch(&torque[ja], 1, 0);
+        if (tally_atom) {    // 48 bytes: one or two cache lines
+          __builtin_prefetch(&vatom_[ja][0], 1, 0);
+          __builtin_prefetch(&vatom_[ja][5], 1, 0);
+        }
       }
     }
 
