@@ -137,9 +137,9 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
 #endif
 
 /* ----------------------------------------------------------------------
-   The laws for one atom type in batches: gather the inputs of up to BATCH
-   contacts (whole neighbour lists) into arrays, evaluate eq. 1 or eqs. 1-8
-   over them in one vectorised loop (granwave::batch_normal_force,
+   The laws for one atom type in batches: gather the inputs of BATCH contacts
+   (an atom's contacts may span two batches) into arrays, evaluate eq. 1 or
+   eqs. 1-8 over them in one vectorised loop (granwave::batch_normal_force,
    granwave::batch_force), then scatter the forces, torques and history.
    Same results as GW_EVAL to round-off.
 ------------------------------------------------------------------------- */
@@ -189,6 +189,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
     else
       granwave::batch_normal_force(law1, b, padded);
     // scatter; consecutive contacts of one atom i are summed first, as in GW_EVAL
+    // (in two parts if they span two batches)
     int k = 0;
     while (k < count) {
       const int i = bi[k];
@@ -268,7 +269,6 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
     const int jnum = numneigh[i];
     int *touch = FRICTION ? firsttouch[i] : nullptr;
     double *allhistory = FRICTION ? firsthistory[i] : nullptr;
-    if (count + jnum > BATCH && count > 0) flush();    // keep an atom's contacts together
     if (FRICTION && ii + PREFETCH < inum) {    // the history of a later atom, ahead of its use
       const int ia = ilist[ii + PREFETCH];
       const double *ahead = firsthistory[ia];
