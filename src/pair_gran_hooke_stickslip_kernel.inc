@@ -269,20 +269,21 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
     const int jnum = numneigh[i];
     int *touch = FRICTION ? firsttouch[i] : nullptr;
     double *allhistory = FRICTION ? firsthistory[i] : nullptr;
-    if (FRICTION && ii + PREFETCH < inum) {    // the history of a later atom, ahead of its use
+    if (ii + PREFETCH < inum) {    // the data of a later atom, ahead of its use:
       const int ia = ilist[ii + PREFETCH];
-      const double *ahead = firsthistory[ia];
-      for (int line = 0; line < 4; line++) __builtin_prefetch(ahead + 8 * line, 1, 0);
-      // its furthest neighbour, most often the first touch of that atom's data
+      if (FRICTION)    // its history
+        for (int line = 0; line < 4; line++) __builtin_prefetch(firsthistory[ia] + 8 * line, 1, 0);
       const int n_ahead = numneigh[ia];
-      if (n_ahead > 0) {
+      if (n_ahead > 0) {    // its furthest neighbour's, most often that atom's first touch
         const int ja = firstneigh[ia][n_ahead - 1] & NEIGHMASK;
         __builtin_prefetch(&x[ja], 0, 0);
         __builtin_prefetch(&v[ja], 0, 0);
-        __builtin_prefetch(&omega[ja], 0, 0);
         __builtin_prefetch(&radius[ja], 0, 0);
         __builtin_prefetch(&f[ja], 1, 0);
-        __builtin_prefetch(&torque[ja], 1, 0);
+        if (FRICTION) {
+          __builtin_prefetch(&omega[ja], 0, 0);
+          __builtin_prefetch(&torque[ja], 1, 0);
+        }
         if (tally_atom) {    // 48 bytes: one or two cache lines
           __builtin_prefetch(&vatom_[ja][0], 1, 0);
           __builtin_prefetch(&vatom_[ja][5], 1, 0);
