@@ -104,10 +104,11 @@ PairGranwaveHookeStickslip::PairGranwaveHookeStickslip(LAMMPS *lmp) :
   writedata = 1;
   single_extra = 7;
   svector = new double[single_extra];
-  // compute pair gran/hooke/stickslip: [1] sliding contacts, [2] contacts
-  nextra = 2;
+  // compute pair gran/hooke/stickslip: [1] sliding contacts, [2] contacts,
+  // [3] contacts done by the scalar law
+  nextra = 3;
   pvector = new double[nextra];
-  pvector[0] = pvector[1] = 0.0;
+  pvector[0] = pvector[1] = pvector[2] = 0.0;
   comm_reverse = NSTIFF;
 
   // the partner's history is -xi with the same stick/slip state
@@ -518,6 +519,7 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   if (radii_may_change || neighbor->ago == 0) check_radii_fit_cutoffs();
 
   const int onetype = atom_ntypes == 1;
+  scalar_law_census = -1.0;    // set by the batched loop on energy steps
   // per-atom virial only (compute stress/layer, stress/atom): tallied inside the loop
   const int vatom_only = evflag && vflag_atom && !eflag_either && !vflag_global && !cvflag_atom;
   // global energy and virial (thermo, and in LAMMPS 4 Jul 2026 every step a fix
@@ -1018,8 +1020,11 @@ double PairGranwaveHookeStickslip::memory_usage()
 
 /* ----------------------------------------------------------------------
    pvector[0] = sliding contacts (stick/slip state of the history, eq. 6-8),
-   pvector[1] = contacts with overlap > 0 (eq. 1).  A pair with a ghost j
-   counts 1/2 with newton off (it is in both ranks' lists), as energies do.
+   pvector[1] = contacts with overlap > 0 (eq. 1),
+   pvector[2] = contacts whose law the scalar code evaluated this step: in the
+   batched loop those with a tilted spring (> 1e-3 rad) or sliding, in the
+   scalar loop all.  A pair with a ghost j counts 1/2 with newton off (it is
+   in both ranks' lists), as energies do.
 ------------------------------------------------------------------------- */
 
 void PairGranwaveHookeStickslip::count_contacts()
@@ -1048,6 +1053,7 @@ void PairGranwaveHookeStickslip::count_contacts()
   }
   pvector[0] = sliding;
   pvector[1] = contacts;
+  pvector[2] = scalar_law_census >= 0.0 ? scalar_law_census : contacts;
 }
 
 // "dtcrit": the critical time step estimate of the last setup (0: none)

@@ -104,7 +104,8 @@ class PairGranwaveHookeStickslip : public Pair {
   template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX2 void eval_batch_v3();
   template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX512 void eval_batch_v4();
   void report_timescales();
-  void count_contacts();    // pvector: sliding contacts, contacts (compute pair)
+  void count_contacts();    // pvector: sliding contacts, contacts, scalar-law contacts
+  double scalar_law_census = -1.0;    // the batched loop's fallbacks on an energy step; -1: scalar loop
   void warn_friction_settings();
   double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none
   bool dtcrit_by_damping = false;    // the dashpots, not the springs, set it

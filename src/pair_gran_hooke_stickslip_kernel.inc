@@ -165,6 +165,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
   const bool tally_virial = EVFLAG == EV_GLOBAL && vflag_global;
   double (*const vatom_)[6] = tally_atom ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
   double energy_sum = 0.0, virial_sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  double scalar_law_sum = 0.0;    // EV_GLOBAL: contacts the vectorised pass left to the scalar law
   const ContactParams law1 = coeffs[1 * (atom_ntypes + 1) + 1];
   const double *radius = atom->radius;
   const int nlocal = atom->nlocal;
@@ -227,6 +228,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
                             b.dz[k], b.fx[k], b.fy[k], b.fz[k]);
         if (EVFLAG == EV_GLOBAL) {
           const double share = (NEWTON || j < nlocal) ? 1.0 : 0.5;    // ev_tally_xyz's halves
+          if (FRICTION) scalar_law_sum += share * b.rare[k];
           if (tally_energy) {
             double e = 0.5 * law1.kn * b.overlap[k] * b.overlap[k];
             if (MODEL == SPRING_FRICTION)    // the spring at t
@@ -331,6 +333,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
   }
   if (count > 0) flush();
   if (EVFLAG == EV_GLOBAL) {
+    scalar_law_census = scalar_law_sum;
     eng_vdwl += energy_sum;
     for (int m = 0; m < 6; m++) virial[m] += virial_sum[m];
   }

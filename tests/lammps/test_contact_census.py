@@ -1,4 +1,5 @@
-"""`compute pair gran/hooke/stickslip`: [1] sliding contacts, [2] contacts.
+"""`compute pair gran/hooke/stickslip`: [1] sliding contacts, [2] contacts,
+[3] contacts whose law the scalar code evaluated.
 
 A frictional FCC block (ends held, the middle sheared by an initial velocity
 field) run so that some contacts slide (mu small) and some open.  At the
@@ -9,6 +10,11 @@ last step the census must equal, exactly (they are counts):
   of compute pair/local) is sliding.
 This holds on 1 and 2 ranks, newton on and off (a pair across ranks is in
 both ranks' lists with newton off and counts 1/2 on each).
+[3]: with one atom type the batched loop evaluates a contact's law in the
+vectorised pass, which leaves a state of 0 (sticking), unless its spring is
+tilted or it slides; those it redoes with the scalar law.  So every contact
+sliding after the step was done by the scalar law: [1] <= [3] <= [2].  With
+two atom types the scalar loop does every contact: [3] = [2].
 """
 import numpy as np
 import pytest
@@ -25,7 +31,7 @@ newton {newton}
 boundary p p f
 lattice custom 1.998e-3 a1 1 0 0 a2 0 1 0 a3 0 0 1.4142135623730951 basis 0 0 0 basis 0.5 0.5 0.5
 region box block 0 4 0 4 -0.4 11.6
-create_box 1 box
+create_box {ntypes} box
 create_atoms 1 box
 set type 1 diameter 2e-3
 set type 1 density 2000
@@ -52,7 +58,7 @@ dump contacts all local 400 contacts.dump c_pl
 dump_modify contacts format float %.3g
 dump atoms all custom 400 atoms.dump id x y z radius
 dump_modify atoms format float %.17g
-thermo_style custom step c_census[1] c_census[2]
+thermo_style custom step c_census[1] c_census[2] c_census[3]
 thermo_modify format float %.6f
 thermo 400
 run 400
@@ -75,11 +81,12 @@ def brute_force_contacts(atoms):
     return int(touch.sum() // 2)
 
 
-@pytest.mark.parametrize("nprocs,newton", [(1, "on"), (1, "off"), (2, "on"), (2, "off")])
-def test_census_counts_contacts_and_sliding(tmp_path, nprocs, newton):
-    out = run_lammps(SCRIPT.format(newton=newton), tmp_path, nprocs=nprocs)
+@pytest.mark.parametrize("nprocs,newton,ntypes", [(1, "on", 1), (1, "off", 1), (2, "on", 1), (2, "off", 1),
+                                                  (1, "on", 2), (2, "off", 2)])
+def test_census_counts_contacts_and_sliding(tmp_path, nprocs, newton, ntypes):
+    out = run_lammps(SCRIPT.format(newton=newton, ntypes=ntypes), tmp_path, nprocs=nprocs)
     rows = [l.split() for l in out.splitlines() if l.strip().startswith("400 ")]
-    sliding, contacts = float(rows[-1][1]), float(rows[-1][2])
+    sliding, contacts, scalar_law = float(rows[-1][1]), float(rows[-1][2]), float(rows[-1][3])
     step, atoms = read_dump(tmp_path / "atoms.dump")[-1]
     assert step == 400
     n_contacts = brute_force_contacts(atoms)
@@ -88,3 +95,8 @@ def test_census_counts_contacts_and_sliding(tmp_path, nprocs, newton):
     assert sliding == n_sliding
     # the scene must exercise both: contacts opened and contacts sliding
     assert 0 < n_sliding < n_contacts < 6 * len(atoms["x"])
+    if ntypes == 1:
+        assert sliding <= scalar_law <= contacts
+        assert scalar_law < contacts    # most contacts stick: the vectorised pass did them
+    else:
+        assert scalar_law == contacts
