@@ -191,7 +191,10 @@ template <int MODEL> GRANWAVE_INLINE void load_history(const double *h, double *
 {
   static_assert(MODEL != SPRING_FRICTION || history_size(MODEL) == 4, "record = history");
   if (MODEL == SPRING_FRICTION) std::memcpy(record, h, 4 * sizeof(double));
-  if (MODEL == DASHPOT_FRICTION) record[3] = h[0];
+  if (MODEL == DASHPOT_FRICTION) {    // no spring
+    record[0] = record[1] = record[2] = 0.0;
+    record[3] = h[0];
+  }
 }
 template <int MODEL> GRANWAVE_INLINE void store_history(double *h, const double *record)
 {

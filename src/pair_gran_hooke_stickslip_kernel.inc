@@ -148,6 +148,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
 {
   constexpr int BATCH = 64;
   constexpr int PREFETCH = 8;
+  static_assert(BATCH % GW_LANES == 0, "padding stays within the batch");
   constexpr bool FRICTION = MODEL != FRICTIONLESS;
   granwave::ContactBatch<BATCH> b;
   int bi[BATCH], bj[BATCH];
@@ -310,7 +311,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
         continue;
       }
       if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
-      if (count == BATCH) flush();    // only for atoms with more than BATCH neighbours
+      if (count == BATCH) flush();    // a full batch (the atom may continue in the next)
       const int k = count++;
       b.dx[k] = delx;
       b.dy[k] = dely;

@@ -478,17 +478,20 @@ template <int MODEL, int EVFLAG, int LAW> static void eval_batch(Scene &s, const
     int *touch = FRICTION ? firsttouch[i] : nullptr;
     double *allhistory = FRICTION ? firsthistory[i] : nullptr;
     // as the plugin: an atom's contacts may span two batches
-    if (FRICTION && ii + 8 < inum) {    // as the plugin: the history of the atom 8 ahead,
-      const int ia = ilist[ii + 8];      // the per-atom data of its furthest neighbour
-      for (int line = 0; line < 4; line++) __builtin_prefetch(firsthistory[ia] + 8 * line, 1, 0);
+    if (ii + 8 < inum) {    // as the plugin: the history of the atom 8 ahead and the
+      const int ia = ilist[ii + 8];    // per-atom data of its furthest neighbour
+      if (FRICTION)
+        for (int line = 0; line < 4; line++) __builtin_prefetch(firsthistory[ia] + 8 * line, 1, 0);
       if (numneigh[ia] > 0) {
         const int ja = firstneigh[ia][numneigh[ia] - 1] & NEIGHMASK;
         __builtin_prefetch(&x[ja], 0, 0);
         __builtin_prefetch(&v[ja], 0, 0);
-        __builtin_prefetch(&omega[ja], 0, 0);
         __builtin_prefetch(&radius[ja], 0, 0);
         __builtin_prefetch(&f[ja], 1, 0);
-        __builtin_prefetch(&torque[ja], 1, 0);
+        if (FRICTION) {
+          __builtin_prefetch(&omega[ja], 0, 0);
+          __builtin_prefetch(&torque[ja], 1, 0);
+        }
         if (EVFLAG == EV_VATOM) {
           __builtin_prefetch(&vatom_[ja][0], 1, 0);
           __builtin_prefetch(&vatom_[ja][5], 1, 0);

@@ -263,6 +263,17 @@ void expect_batch_equals_scalar_law(BatchFn batch)
       EXPECT_NEAR(padded.next[4 * k], b.next[4 * same], kEps * 1e-5) << k;
       EXPECT_EQ(padded.next[4 * k + 3], b.next[4 * same + 3]) << k;
     }
+    // eq. 1 alone (the frictionless loop) likewise
+    ContactBatch<kBatch> normal = in, normal_padded = in;
+    batch_normal_force(p, normal, count);
+    const int whole_normal = batch_pad<8, false>(normal_padded, count);
+    EXPECT_EQ(whole_normal, whole);
+    batch_normal_force(p, normal_padded, whole_normal);
+    for (int k = 0; k < whole_normal; k++) {
+      const int same = k < count ? k : 0;
+      EXPECT_NEAR(normal_padded.fz[k], normal.fz[same], kEps * kStiff * 2e-6) << k;
+      EXPECT_NEAR(normal_padded.overlap[k], normal.overlap[same], kEps * kRadius) << k;
+    }
     int slid = 0, stuck = 0, vectorised = 0;
     for (int k = 0; k < count; k++) {
       const Vec3 del = {in.dx[k], in.dy[k], in.dz[k]};
