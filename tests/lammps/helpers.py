@@ -174,7 +174,7 @@ def fcc_block_script(coeffs, eps=1e-3, radius=None, density=None):
     """Input lines of a fully periodic cubic FCC block (2x2x2 cells, 32 spheres)
     whose 12 neighbours touch at the contact distance d (1 - eps), with
     pair_style gran/hooke/stickslip and the given pair_coeff arguments."""
-    from conftest import DENSITY, RADIUS
+    from lammps_run import DENSITY, RADIUS
     radius = RADIUS if radius is None else radius
     density = DENSITY if density is None else density
     return f"""

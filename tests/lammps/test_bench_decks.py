@@ -14,7 +14,7 @@ import re
 
 import pytest
 
-from conftest import PLUGIN, REPO, run_lammps
+from lammps_run import PLUGIN, REPO, run_lammps
 
 BENCH = REPO / "examples" / "benchmark" / "in.bench"
 ACCURACY = REPO / "examples" / "benchmark" / "in.accuracy"

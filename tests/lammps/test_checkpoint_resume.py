@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from conftest import LMP, PLUGIN, REPO
+from lammps_run import LMP, PLUGIN, REPO
 
 SCENE = dict(nlayers=60, kt=2e4, mus=0.5, waveform="ricker", wave_param=5e4, nsamples=2000,
              checkpoint=150)

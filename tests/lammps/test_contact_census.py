@@ -19,7 +19,7 @@ two atom types the scalar loop does every contact: [3] = [2].
 import numpy as np
 import pytest
 
-from conftest import run_lammps
+from lammps_run import run_lammps
 from helpers import read_dump
 
 SCRIPT = """

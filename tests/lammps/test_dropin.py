@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import run_lammps
+from lammps_run import run_lammps
 from helpers import read_dump, thermo
 
 PREFIX = os.environ.get("GRANWAVE_LAMMPS_PREFIX")

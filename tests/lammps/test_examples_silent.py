@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from conftest import PLUGIN, REPO, run_lammps
+from lammps_run import PLUGIN, REPO, run_lammps
 
 OURS = re.compile(r"^(WARNING|ERROR).*(gran/hooke/stickslip|wave/source|stress/layer)", re.M)
 SHORT = {"nlayers": 40, "nsamples": 100}

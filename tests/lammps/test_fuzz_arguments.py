@@ -15,7 +15,7 @@ import random
 
 import pytest
 
-from conftest import PLUGIN, RADIUS, run_lammps, two_sphere_script
+from lammps_run import PLUGIN, RADIUS, run_lammps, two_sphere_script
 
 VALID = {
     "pair": ("pair_coeff * *", "kn 1e5 gamman 0.1 kt 2e4 gammat 0.05 mus 0.5 mud 0.3 cutoff 3e-3"),

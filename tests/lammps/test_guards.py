@@ -12,7 +12,7 @@ import re
 
 import pytest
 
-from conftest import KN, MASS, lammps_error, run_lammps
+from lammps_run import KN, MASS, lammps_error, run_lammps
 from test_wave_experiment import packing
 
 

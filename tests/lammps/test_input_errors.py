@@ -1,6 +1,6 @@
 """Invalid input to pair_style gran/hooke/stickslip fails with an error that names the problem.
 
-Each case runs the lmp executable on a two-sphere script (conftest.two_sphere_script)
+Each case runs the lmp executable on a two-sphere script (lammps_run.two_sphere_script)
 and checks LAMMPS' ERROR line: it must come from our style (its prefix) and name
 the offending argument and value, so that a user can fix the input from the
 message alone.
@@ -9,7 +9,7 @@ import math
 
 import pytest
 
-from conftest import DENSITY, RADIUS, lammps_error, two_sphere_script
+from lammps_run import DENSITY, RADIUS, lammps_error, two_sphere_script
 
 COEFF = "pair_coeff gran/hooke/stickslip:"
 GOOD = "kn 1e5 gamman 0.1 kt 2e4 gammat 0.05 mus 0.5 mud 0.3"
@@ -127,7 +127,7 @@ def test_unset_type_pair_that_cannot_be_mixed(tmp_path):
 def test_valid_input_runs(tmp_path):
     # the control case: the same script with good coefficients raises no error,
     # so every failure above is caused by its one changed argument
-    from conftest import run_lammps
+    from lammps_run import run_lammps
 
     out = run_lammps(two_sphere_script(X2, coeffs=GOOD) + "\nrun 10\n", tmp_path)
     assert "gran/hooke/stickslip: model friction with tangential spring" in out
@@ -136,7 +136,7 @@ def test_valid_input_runs(tmp_path):
 def test_coincident_particles_stop_with_a_clear_error(tmp_path):
     """Two particles at the same position have no contact normal (eq. 1 divides by
     |r_i - r_j|): the run stops naming both atoms instead of producing NaN."""
-    from conftest import lammps_error, two_sphere_script
+    from lammps_run import lammps_error, two_sphere_script
     line = lammps_error(two_sphere_script(0.0) + "run 1\n", tmp_path)
     assert "particles 1 and 2 are at the same position" in line
 

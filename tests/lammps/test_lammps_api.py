@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import PLUGIN, lammps_error, lammps_version, run_lammps
+from lammps_run import PLUGIN, lammps_error, lammps_version, run_lammps
 from helpers import read_dump, write_sphere_data
 
 KN = 1e5
@@ -245,7 +245,7 @@ def test_a_pair_cutoff_is_kept_in_data_and_restart_files(tmp_path):
 
 
 def test_plugin_load_twice_clear_and_unload(tmp_path):
-    from conftest import two_sphere_script, RADIUS
+    from lammps_run import two_sphere_script, RADIUS
     scene = two_sphere_script(1.9 * RADIUS, coeffs="kn 1e5 kt 2e4 mu 0.5") + """
 unfix integrate
 group source id 1

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import DENSITY, KN, RADIUS, two_sphere_script
+from lammps_run import DENSITY, KN, RADIUS, two_sphere_script
 
 
 def sphere_mass(radius):

@@ -31,7 +31,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import DENSITY, RADIUS, run_lammps
+from lammps_run import DENSITY, RADIUS, run_lammps
 from helpers import (assert_within_round_off, fcc_positions, read_dump, thermo, write_shuffled_data,
                      write_sphere_data)
 

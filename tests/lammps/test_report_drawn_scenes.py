@@ -24,7 +24,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import REPO, run_lammps
+from lammps_run import REPO, run_lammps
 
 WAVEFORMS = ["step", "ricker", "halfsine", "ramp"]
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import LMP, PLUGIN, REPO
+from lammps_run import LMP, PLUGIN, REPO
 
 SPEC = REPO / "examples" / "section3.toml"
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import (DENSITY, KN, MASS, PLUGIN, RADIUS, lammps_version, run_lammps,
+from lammps_run import (DENSITY, KN, MASS, PLUGIN, RADIUS, lammps_version, run_lammps,
                       two_sphere_script)
 from helpers import fcc_block_script, fcc_positions, read_dump, write_sphere_data
 

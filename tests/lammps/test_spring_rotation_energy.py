@@ -22,7 +22,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import DENSITY, KN, MASS, RADIUS
+from lammps_run import DENSITY, KN, MASS, RADIUS
 from helpers import fcc_block_script, read_dump
 
 
@@ -126,7 +126,7 @@ thermo_style custom step c_ke c_erot c_pe
     import lammps
     from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
-    from conftest import PLUGIN
+    from lammps_run import PLUGIN
 
     lmp = lammps.lammps(cmdargs=["-screen", "none", "-log", "none", "-nocite"])
     try:

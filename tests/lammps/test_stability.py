@@ -49,7 +49,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import DENSITY, KN, MASS, RADIUS, run_lammps
+from lammps_run import DENSITY, KN, MASS, RADIUS, run_lammps
 from helpers import thermo
 
 from granwave.lattice import dt_crit

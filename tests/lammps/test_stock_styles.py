@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from conftest import KN, MASS, PLUGIN, RADIUS
+from lammps_run import KN, MASS, PLUGIN, RADIUS
 from helpers import thermo
 
 DATA = Path(__file__).parent / "data" / "packing_287.data"

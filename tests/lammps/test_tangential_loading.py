@@ -25,7 +25,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import DENSITY, KN, RADIUS
+from lammps_run import DENSITY, KN, RADIUS
 from helpers import ReferenceContact, read_dump
 
 LOAD = 0.1             # N, normal load F: overlap F/kn = 1e-6 m = 1e-3 a

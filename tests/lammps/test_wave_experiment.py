@@ -6,7 +6,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import DENSITY, KN, MASS, RADIUS, REPO, run_lammps, lammps_error
+from lammps_run import DENSITY, KN, MASS, RADIUS, REPO, run_lammps, lammps_error
 from granwave.io import read_ave_time_vector
 from granwave.speed import front_speed
 

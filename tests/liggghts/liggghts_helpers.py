@@ -2,8 +2,8 @@
 deck with a timeout, the thermo table of its output, the scene of in.smoke,
 the linear spring-dashpot and a head-on contact measured step by step.
 
-(Its own module name: tests/lammps has a helpers.py and a conftest.py of its
-own, and both directories may be collected in one pytest session.)
+(Its own module name: tests/lammps has a helpers.py and a lammps_run.py, and
+all test directories may be collected in one pytest session.)
 """
 import math
 import os

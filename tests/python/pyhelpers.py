@@ -1,4 +1,5 @@
-"""Helpers shared by the Python tests (a module of its own: tests/lammps has a conftest too)."""
+"""Helpers shared by the Python tests (a module of its own: `pytest tests` imports
+every conftest.py under the one module name "conftest")."""
 
 import numpy as np
 
