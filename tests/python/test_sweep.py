@@ -2,7 +2,16 @@
 
 The engine is a stand-in script that records its -var arguments and
 exits 1 when given -var fail yes: these tests check the runner's
-bookkeeping, not physics (tests/lammps/test_sweep_lammps.py runs LAMMPS).
+bookkeeping, not physics (test_sweep_drives_lammps in
+tests/lammps/test_section3.py runs LAMMPS through it).
+
+Concurrency is proven by events, never by wall time: with -var meet DIR the
+stand-in writes DIR/started-<i>.  In mode "pair" a run that is the n-th to
+start, n odd, runs until an (n+1)-th has started: it finishes only if another
+run started beside it.  The wait times out after HANG_S and exits 3: that
+only turns a hang into a failed run.  In mode
+"serial" a run records which runs had started before it and were not done
+(no done.json, which the runner writes after the engine exits).
 """
 import json
 import os
@@ -13,15 +22,44 @@ import pytest
 
 from granwave import sweep
 
+# a run waits this long for an event before it gives up (exit 3): far above the
+# start-up of a few Python processes, it only detects a hang
+HANG_S = 120
+
 ENGINE = textwrap.dedent("""\
-    import json, sys, time
+    import glob, json, os, sys, time
     args = sys.argv[1:]
     v = {args[i + 1]: args[i + 2] for i in range(len(args)) if args[i] == "-var"}
     with open("vars.json", "w") as fh:
         json.dump(v, fh)
     with open("calls.txt", "a") as fh:
         fh.write("1\\n")
-    time.sleep(float(v.get("sleep", "0")))
+    meet = v.get("meet")
+    if meet:
+        def started():
+            return sorted(os.path.basename(f)[8:] for f in glob.glob(os.path.join(meet, "started-*[0-9]")))
+        me = v["i"]
+        if v["mode"] == "serial":
+            # the runs that started before this one and have no done.json yet (the
+            # runner writes it after the engine exited, before it frees the slots)
+            with open(os.path.join(meet, "seen-" + me), "w") as fh:
+                json.dump([i for i in started() if not os.path.exists(f"../i-{i}/done.json")], fh)
+        mine = os.path.join(meet, "started-" + me)
+        with open(mine + ".tmp", "w"):
+            pass
+        os.replace(mine + ".tmp", mine)    # seen whole or not at all
+        if v["mode"] == "pair":
+            # the n-th run to start (n odd) waits for the (n+1)-th to start
+            n = len(started())
+            deadline = time.monotonic() + float(v["hang_s"])
+            while len(started()) < n + n % 2:
+                if time.monotonic() > deadline:
+                    sys.exit(3)    # no run started beside this one
+                time.sleep(0.01)
+        else:
+            # not a measurement: holds the run open, so that a runner that wrongly
+            # started two at once would start the second inside the first
+            time.sleep(0.2)
     sys.exit(1 if v.get("fail") == "yes" else 0)
 """)
 
@@ -118,19 +156,31 @@ def test_runs_resume_and_failures(tmp_path):
     assert len(sweep.study_runs(str(out), "s")) == 3
 
 
+def _meet(tmp_path, mode):
+    d = tmp_path / "meet"
+    d.mkdir()
+    return d, f"meet = {json.dumps(str(d))}, mode = \"{mode}\", hang_s = {HANG_S}"
+
+
 def test_runs_go_side_by_side(tmp_path):
-    # four runs of 0.5 s on two slots take about 1 s, not 2 s
-    spec = _spec(tmp_path, """
+    # four runs on two slots: the first and third to start each wait until one
+    # more has started, so they finish only if two ran at once (one after the
+    # other, the first waits in vain: exit 3, a failed run)
+    meet, meet_vars = _meet(tmp_path, "pair")
+    spec = _spec(tmp_path, f"""
         [[study]]
         name = "s"
         deck = "deck/in.scene"
-        grid = { i = [1, 2, 3, 4] }
-        vars = { sleep = 0.5 }
+        grid = {{ i = [1, 2, 3, 4] }}
+        vars = {{ {meet_vars} }}
     """)
     res = sweep.run_sweep(sweep.load_spec(spec), str(tmp_path / "o"), _engine(tmp_path), "/p.so", jobs=2,
                           progress=False, log=lambda s: None)
+    exits = {r.name: json.loads((tmp_path / "o" / "s" / r.name / "failed.json").read_text())["returncode"]
+             for r in res.failed}
+    assert not exits, f"exit 3: no run started beside it: {exits}"
     assert len(res.done) == 4
-    assert res.wall_s < 1.9
+    assert sorted(p.name for p in meet.glob("started-*")) == [f"started-{i}" for i in (1, 2, 3, 4)]
 
 
 def test_missing_engine_is_a_failed_run(tmp_path):
@@ -153,7 +203,7 @@ def test_section3_spec_is_valid():
     studies = sweep.load_spec(spec)
     runs = sweep.expand(studies)
     names = {s.name for s in studies}
-    # every study of section 3 (issue list): friction, damping, polydispersity, wavelengths,
+    # every study of the paper's section 3: friction, damping, polydispersity, wavelengths,
     # anisotropy, cross-section, velocity source
     assert {"friction", "damping", "polydisperse", "p_wave", "anisotropy", "cross_section", "velocity"} <= names
     damping = [r for r in runs if r.study == "damping"]
@@ -161,13 +211,17 @@ def test_section3_spec_is_valid():
 
 
 def test_multi_rank_runs_take_their_slots_at_once(tmp_path):
-    # two runs of 2 ranks on 2 slots: one after the other, never both waiting for one slot
-    spec = _spec(tmp_path, """
+    # runs of 2 ranks on 2 slots: one after the other, never both waiting for one
+    # slot.  Each run records the runs that had started before it and were not
+    # done (no done.json) when it started: none, for every run, when the runner
+    # starts a run only after the one before it has ended
+    meet, meet_vars = _meet(tmp_path, "serial")
+    spec = _spec(tmp_path, f"""
         [[study]]
         name = "s"
         deck = "deck/in.scene"
-        grid = { i = [1, 2, 3] }
-        vars = { sleep = 0.3 }
+        grid = {{ i = [1, 2, 3] }}
+        vars = {{ {meet_vars} }}
         ranks = 2
     """)
     # the stand-in engine ignores mpirun: give a launcher that drops "-np N"
@@ -176,7 +230,8 @@ def test_multi_rank_runs_take_their_slots_at_once(tmp_path):
     res = sweep.run_sweep(sweep.load_spec(spec), str(tmp_path / "o"), _engine(tmp_path), "/p.so", jobs=2,
                           mpirun=[sys.executable, str(launcher)], progress=False, log=lambda s: None)
     assert len(res.done) == 3
-    assert res.wall_s > 0.85    # serial: 3 x 0.3 s
+    seen = {p.name: json.loads(p.read_text()) for p in meet.glob("seen-*")}
+    assert seen == {f"seen-{i}": [] for i in (1, 2, 3)}, seen
 
 
 def test_python_engine_command(tmp_path):
