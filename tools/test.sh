@@ -40,7 +40,7 @@ for which in ${GRANWAVE_LAMMPS_VERSIONS:-old new latest}; do
   # shellcheck disable=SC1090
   ( source "$envfile"
     say "C++ unit tests ($which)"
-    ctest --test-dir "$GRANWAVE_PLUGIN_BUILD" --output-on-failure -j2 --output-junit "$results/ctest-$which.xml" || exit 1
+    ctest --test-dir "$GRANWAVE_PLUGIN_BUILD" --no-tests=error --output-on-failure -j2 --output-junit "$results/ctest-$which.xml" || exit 1
     dirs=(tests/lammps)
     [ "$first" = 1 ] && dirs=(tests/python tests/lammps)
     say "pytest against LAMMPS '$which' ($GRANWAVE_LAMMPS_PREFIX)"

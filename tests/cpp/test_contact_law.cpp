@@ -205,6 +205,12 @@ __attribute__((target("avx2,fma"))) void batch_avx2(bool spring, const ContactPa
 {
   if (spring) batch_force<true>(p, b, n, dt); else batch_force<false>(p, b, n, dt);
 }
+// and of the AVX-512 loop (eval_v4; GRANWAVE_TARGET_AVX512 of pair_gran_hooke_stickslip.h)
+__attribute__((target("avx512f,avx512dq,avx512vl,avx512bw,avx512cd,avx2,fma,prefer-vector-width=512")))
+void batch_avx512(bool spring, const ContactParams &p, ContactBatch<kBatch> &b, int n, double dt)
+{
+  if (spring) batch_force<true>(p, b, n, dt); else batch_force<false>(p, b, n, dt);
+}
 #endif
 
 void expect_batch_equals_scalar_law(BatchFn batch)
@@ -395,5 +401,20 @@ TEST(BatchForce, AVX2VariantEqualsScalarLaw)
   expect_batch_equals_scalar_law(batch_avx2);
 #else
   GTEST_SKIP() << "no AVX2 variant with this compiler";
+#endif
+}
+
+TEST(BatchForce, AVX512VariantEqualsScalarLaw)
+{
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+  __builtin_cpu_init();
+  // the flags the plugin asks for before it chooses the AVX-512 loop (cpu_has_avx512)
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma") || !__builtin_cpu_supports("avx512f") ||
+      !__builtin_cpu_supports("avx512dq") || !__builtin_cpu_supports("avx512vl") ||
+      !__builtin_cpu_supports("avx512bw") || !__builtin_cpu_supports("avx512cd"))
+    GTEST_SKIP() << "this CPU lacks AVX-512 (F, DQ, VL, BW, CD): the plugin uses the AVX2 or the baseline loop";
+  expect_batch_equals_scalar_law(batch_avx512);
+#else
+  GTEST_SKIP() << "no AVX-512 variant with this compiler";
 #endif
 }
