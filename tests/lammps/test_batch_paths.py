@@ -5,9 +5,10 @@ vectorised pass, then the scalar law for tilted or sliding contacts); scenes
 with several atom types use the scalar loop.  The batched loop is compiled
 for three instruction sets, the best the CPU has chosen at run time
 (AVX-512, AVX2/FMA, x86-64 baseline); GRANWAVE_ISA caps the choice, so each
-one the machine has runs here.  Thermo steps (energy and global virial,
-every 50 steps) run the batched loop too, tallying both; they are compared
-in the same way.  Two types with identical
+one the machine has runs here (one it lacks is skipped with the reason; the
+choice itself is checked against the CPU's flags in /proc/cpuinfo).  Thermo
+steps (energy and global virial, every 50 steps) run the batched loop too,
+tallying both; they are compared in the same way.  Two types with identical
 coefficients are the same physics, so the trajectories must agree to
 round-off: the two loops differ only in the order of a few sums (the force
 and torque of an atom whose contacts span two batches) and in FMA
@@ -150,17 +151,54 @@ def test_an_unknown_isa_cap_is_named(tmp_path):
     assert "GRANWAVE_ISA='avx' ignored: give avx2 or baseline" in text
 
 
+# the loops in the order of preference, each with the CPU flags the plugin asks
+# for before it chooses it (cpu_has_avx2_fma, cpu_has_avx512 in
+# src/pair_gran_hooke_stickslip.cpp), and the run that caps the choice there
+LOOPS = [("AVX-512", {"avx2", "fma", "avx512f", "avx512dq", "avx512vl", "avx512bw", "avx512cd"}, "one"),
+         ("AVX2/FMA", {"avx2", "fma"}, "one-avx2"),
+         ("x86-64 baseline", set(), "one-baseline")]
+
+
+def cpu_flags():
+    """The flags of this CPU (/proc/cpuinfo), or None where there is none to read."""
+    try:
+        text = open("/proc/cpuinfo").read()
+    except OSError:
+        return None
+    for line in text.splitlines():
+        if line.startswith("flags"):
+            return set(line.split(":", 1)[1].split())
+    return None
+
+
+def expected_loop(run):
+    """The loop the plugin must choose for a run: the best the CPU has, at most the cap."""
+    flags = cpu_flags()
+    if flags is None:
+        pytest.skip("no /proc/cpuinfo flags: the loop the plugin should choose is not known here")
+    runs = [r for _, _, r in LOOPS]
+    for name, needs, _ in LOOPS[runs.index(run):]:
+        if needs <= flags:
+            return name
+    raise AssertionError("the baseline needs no flags")
+
+
 def test_isa_cap_takes_effect(runs):
     _, out = runs
-    assert out["one-baseline"]["loop"] == "x86-64 baseline"
-    assert out["one-avx2"]["loop"] in ("AVX2/FMA", "x86-64 baseline")    # the CPU may lack AVX2
-    assert out["one"]["loop"] in ("AVX-512", "AVX2/FMA", "x86-64 baseline")
+    for _, _, run in LOOPS:
+        assert out[run]["loop"] == expected_loop(run), run
 
 
 @pytest.mark.parametrize("isa", ["one", "one-avx2", "one-baseline"])
 def test_each_instruction_set_equals_the_scalar_loop_to_round_off(runs, isa):
     """The batched loop of each instruction set against the two-type (scalar) run."""
     scene, out = runs
+    loop = {run: name for name, _, run in LOOPS}[isa]
+    if expected_loop(isa) != loop:
+        # the run fell back to a lower loop, which its own parameter tests: the
+        # comparison here would repeat that one, not test this instruction set
+        pytest.skip(f"this CPU has no {loop}: run '{isa}' ran the {expected_loop(isa)} loop, "
+                    "which its own case compares")
     for group, cols in (("positions", slice(0, 3)), ("velocities", slice(3, 6)),
                         ("spins", slice(6, 9))):
         assert_within_round_off(out[isa]["state"][:, cols], out["two"]["state"][:, cols],

@@ -6,11 +6,18 @@ never an uncaught C++ exception, a signal or a hang.
 The mutations touch the style's own arguments (after `pair_coeff I J`,
 `fix ID group wave/source`, `compute ID group stress/layer`): the type
 ranges, IDs and groups before them are parsed by LAMMPS.  Each case runs in
-a fresh in-process LAMMPS (exceptions on), 300 cases per LAMMPS version by
-default, 1,500 more under -m slow; a few run on 2 ranks under mpirun with a
-timeout (an error on one rank must stop both).
+a fresh LAMMPS instance of LAMMPS' Python module (exceptions on), 300 cases
+per LAMMPS version by default, 1,500 more under -m slow; a few run on 2 ranks
+under mpirun with a timeout (an error on one rank must stop both).
+
+The in-process cases run one after the other in a child Python process
+(multiprocessing, spawn) that reports each case before and after it: a case
+that gives no answer within CASE_TIMEOUT fails the test as a hang, and a
+child that dies (a signal, an abort from an uncaught C++ exception) fails it
+naming the case, instead of taking pytest down with it.
 """
 import math
+import multiprocessing
 import random
 
 import pytest
@@ -109,30 +116,88 @@ def check(name, command, message):
         assert leak not in message, f"{command!r}: {message!r}"
 
 
-def fuzz(seed, count):
+# One case (a LAMMPS instance, 20 steps of two spheres) takes well under a second,
+# the first one with the import of LAMMPS' module and MPI start-up a few seconds:
+# a case without an answer after this long hangs.
+CASE_TIMEOUT = 60
+
+
+def _run_cases(seed, count, conn):
+    """In the child process: run each case, sending ("start", k) before it and
+    ("done", k, message, failure) after it (failure: an assertion of run_case)."""
     import lammps
-    tried = 0
-    for name, command in cases(seed, count):
-        check(name, command, run_case(lammps, name, command))
-        tried += 1
-    return tried
+    for k, (name, command) in enumerate(cases(seed, count)):
+        conn.send(("start", k))
+        try:
+            conn.send(("done", k, run_case(lammps, name, command), None))
+        except AssertionError as exc:
+            conn.send(("done", k, None, str(exc)))
+    conn.close()
+
+
+def run_cases(seed, count):
+    """[(name, command, message)] of every case, each run in a fresh LAMMPS in one
+    child process; a hang (CASE_TIMEOUT) or a dead child fails the test, naming
+    the case it was running."""
+    listing = list(cases(seed, count))
+    ctx = multiprocessing.get_context("spawn")    # no fork of a process that may hold MPI
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_run_cases, args=(seed, count, send), daemon=True)
+    child.start()
+    send.close()
+    results, current = [], None
+    try:
+        while len(results) < count:
+            if not receive.poll(CASE_TIMEOUT):
+                where = f"case {current}: {listing[current][1]!r}" if current is not None else "start-up"
+                pytest.fail(f"no answer from the fuzz process in {CASE_TIMEOUT} s: a hang at {where}")
+            try:
+                msg = receive.recv()
+            except EOFError:
+                child.join(5)
+                where = f"case {current}: {listing[current][1]!r}" if current is not None else "start-up"
+                pytest.fail(f"the fuzz process died (exit code {child.exitcode}) at {where}")
+            if msg[0] == "start":
+                current = msg[1]
+                continue
+            _, k, message, failure = msg
+            assert failure is None, failure
+            results.append(listing[k] + (message,))
+    finally:
+        child.kill()
+        child.join()
+    return results
+
+
+def fuzz(seed, count):
+    """Run and check every case; the cases that ran and that stopped, by style."""
+    ran, stopped = {}, {}
+    for name, command, message in run_cases(seed, count):
+        check(name, command, message)
+        kind = name.split("_")[0]
+        tally = ran if message is None else stopped
+        tally[kind] = tally.get(kind, 0) + 1
+    return ran, stopped
 
 
 def test_fuzzed_arguments_run_or_stop_with_a_named_error():
-    assert fuzz(seed=20261216, count=300) == 300
+    ran, stopped = fuzz(seed=20261216, count=300)
+    # the mutations reach both outcomes for each style: some still valid (the
+    # scene runs), some stopped by the style's own parser
+    assert set(ran) == set(stopped) == set(PREFIX), (ran, stopped)
 
 
 @pytest.mark.slow
 def test_more_fuzzed_arguments():
-    assert fuzz(seed=4242, count=1500) == 1500
+    ran, stopped = fuzz(seed=4242, count=1500)
+    assert set(ran) == set(stopped) == set(PREFIX), (ran, stopped)
 
 
 @pytest.mark.parametrize("seed", [11, 12, 13, 14])
 def test_fuzzed_errors_stop_both_ranks(tmp_path, seed):
     # the first erroring cases of a seed, under mpirun -np 2 (timeout: no hang)
-    import lammps
-    picked = [(n, c) for n, c in cases(seed, 60) if run_case(lammps, n, c)][:2]
-    assert picked
+    picked = [(n, c) for n, c, message in run_cases(seed, 60) if message][:2]
+    assert picked, f"none of the 60 cases of seed {seed} stopped with an error"
     for k, (name, command) in enumerate(picked):
         out = run_lammps(scene(name, command), tmp_path / str(k), nprocs=2, timeout=60, check=False)
         errors = [l for l in out.splitlines() if l.startswith("ERROR")]

@@ -222,7 +222,8 @@ write_dump all custom grown.dump id x y z radius fx fy fz modify sort id format 
     np.testing.assert_allclose(f, f_ref, rtol=0, atol=1e-9 * KN * 0.1e-3)
 
 
-def test_a_pair_cutoff_is_kept_in_data_and_restart_files(tmp_path):
+@pytest.mark.parametrize("read", ["data", "restart"])
+def test_a_pair_cutoff_is_kept_in_data_and_restart_files(tmp_path, read):
     x, radius, types, box, script = cutoff_script(coeff_extra="cutoff 2.2e-3")
     write_sphere_data(tmp_path / "packing.data", x, 2 * radius, 2000.0, box, ntypes=2, types=types)
     out = run_lammps(script + "run 0\nwrite_data out.data pair ij\nwrite_restart out.restart\n",
@@ -230,18 +231,20 @@ def test_a_pair_cutoff_is_kept_in_data_and_restart_files(tmp_path):
     assert "master list distance cutoff = 0.0023" in out
     coeffs = (tmp_path / "out.data").read_text().split("PairIJ Coeffs")[1]
     assert coeffs.count("cutoff 0.0022") == 3    # pairs 1 1, 1 2, 2 2
-    reads = {"data": "units si\natom_style sphere\npair_style gran/hooke/stickslip\nread_data out.data",
-             "restart": "read_restart out.restart"}
-    for name, read in reads.items():
-        out = run_lammps(read + "\ncomm_modify vel yes\nneighbor 1e-4 bin\nrun 0\n", tmp_path,
-                         check=False)
-        if name == "data" and "Fix command before simulation box is defined" in out:
-            # LAMMPS 29 Sep 2021: a granular pair style (ours and the stock ones) creates
-            # its history fix at once, so it cannot precede read_data
-            assert lammps_version() < 20250204
-            continue
-        assert "ERROR" not in out, out[-2000:]
-        assert "master list distance cutoff = 0.0023" in out, name
+    command = {"data": "units si\natom_style sphere\npair_style gran/hooke/stickslip\nread_data out.data",
+               "restart": "read_restart out.restart"}[read]
+    out = run_lammps(command + "\ncomm_modify vel yes\nneighbor 1e-4 bin\nrun 0\n", tmp_path,
+                     check=False)
+    if read == "data" and "Fix command before simulation box is defined" in out:
+        # LAMMPS 29 Sep 2021: a granular pair style (ours and the stock ones) creates
+        # its history fix at once, so it cannot precede read_data
+        version = lammps_version()
+        assert version < 20250204, f"LAMMPS {version}: {out[-2000:]}"
+        pytest.skip(f"LAMMPS {version}: a granular pair_style before read_data stops with "
+                    "'Fix command before simulation box is defined' (the style creates its history "
+                    "fix at once); the cutoff kept in a data file is not testable here")
+    assert "ERROR" not in out, out[-2000:]
+    assert "master list distance cutoff = 0.0023" in out, read
 
 
 def test_plugin_load_twice_clear_and_unload(tmp_path):

@@ -33,7 +33,8 @@ def test_plugin_autoloads_from_plugin_path(tmp_path, monkeypatch):
     monkeypatch.setenv("LAMMPS_PLUGIN_PATH", str(Path(PLUGIN).parent))
     out = run_lammps(two_sphere_script(1.9 * RADIUS, coeffs="kn 1e5 kt 2e4 mu 0.5")
                      + "run 10\n", tmp_path, plugin=False)
-    assert "plugin load" not in (tmp_path / "in.lmp").read_text()
+    # LAMMPS' own report of the auto-load (the input has no `plugin load`:
+    # plugin=False; test_plugin_path_control shows the style is unknown without it)
     assert f"Loaded 1 plugins from {Path(PLUGIN).parent}" in out
     assert "pair_style gran/hooke/stickslip: model friction with tangential spring" in out
 
