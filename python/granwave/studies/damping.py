@@ -46,6 +46,21 @@ FIRST_LOBE_REL_HEIGHT = 0.2
 #: z/l0 of the first-pulse width that explains the speed change (figure 2's middle layer).
 WIDTH_Z_OVER_L0 = 80
 
+# --- thresholds of the verdicts in doc/reproduction.md ---------------------------------------
+
+#: Precision of the paper's "t_gamma ~ 2 tc" (section 3.2): half a unit of its one printed digit.
+TGAMMA_OVER_TC_HALF_UNIT = _common.half_unit("2")
+#: Resolution of :func:`strongest_decay` on the sweep's grid (three gamma0 per decade): it finds
+#: the steepest point of exp(-gamma0/gamma_c) within 0.05 decade
+#: (test_strongest_decay_of_the_paper_grid_and_its_slope). The measured t_gamma/tc carries it
+#: through :func:`contact_scales` at gamma0 x 10^(+-0.05).
+STRONGEST_DECAY_RESOLUTION_DECADES = 0.05
+#: Precision of the paper's Vp1 ~ 216 m/s (section 3.3), the first-peak speed that "hardly
+#: changes" with damping (section 3.2): half a unit of its last printed digit, 0.5 m/s (0.23 %).
+VP1_HALF_UNIT = _common.half_unit("216")
+#: Precision of the paper's r = 0.78 (figure 3 caption): half a unit of its last printed digit.
+R_HALF_UNIT = _common.half_unit("0.78")
+
 
 # --- section 2.1: one contact -----------------------------------------------------------------
 
@@ -222,6 +237,134 @@ def relative_change(values: Sequence[float], reference: float) -> float:
     return float(np.max(np.abs(v / reference - 1.0)))
 
 
+def exponent_bound(x: Sequence[float], error_decades: float) -> float:
+    """Largest change of the least-squares slope of log10 y against log10 x when every
+    log10 y moves by at most ``error_decades``: error sum|dx| / sum dx^2, dx = log10 x - mean.
+    A bound, not a standard error: the grid's resolution is a bound too."""
+    lx = np.log10(np.asarray(x, dtype=float))
+    dx = lx - lx.mean()
+    return float(error_decades * np.sum(np.abs(dx)) / np.sum(dx * dx))
+
+
+# --- verdicts (doc/reproduction.md) ---------------------------------------------------------
+
+Verdict = _common.Verdict
+
+
+def verdict_strongest_decay(ratio_lo: float, ratio_hi: float, paper_ratio: float = paper.STRONGEST_DECAY_TGAMMA_OVER_TC,
+                            half_unit: float = TGAMMA_OVER_TC_HALF_UNIT) -> Verdict:
+    """Does a measured t_gamma/tc, known to lie in [ratio_lo, ratio_hi] (the grid's
+    resolution), meet the paper's "t_gamma ~ 2 tc" read to its printed digit, 2 +- 0.5?"""
+    lo, hi = paper_ratio - half_unit, paper_ratio + half_unit
+    holds = ratio_lo <= hi and ratio_hi >= lo
+    span = f"{ratio_lo:.3g} .. {ratio_hi:.3g} within the grid's resolution"
+    if holds:
+        return Verdict(True, f"agrees: {span} meets {paper_ratio:g} +- {half_unit:g} (the paper's printed digit)")
+    return Verdict(False, f"differs: {span} is outside {paper_ratio:g} +- {half_unit:g} (the paper's printed digit)")
+
+
+def verdict_strongest_decay_range(rows: Sequence[Mapping[str, object]],
+                                  paper_ratio: float = paper.STRONGEST_DECAY_TGAMMA_OVER_TC,
+                                  half_unit: float = TGAMMA_OVER_TC_HALF_UNIT) -> Verdict:
+    """Over which positions the strongest decay is at t_gamma ~ 2 tc. rows: dicts with
+    z_over_l0, t_gamma_over_tc and t_gamma_over_tc_range [lo, hi] (None where not measured),
+    in the order of distance from the source. ``holds`` only if it holds at every position."""
+    rows = [r for r in rows if r.get("t_gamma_over_tc") is not None and r.get("t_gamma_over_tc_range")]
+    if not rows:
+        return Verdict(False, "not measured")
+    ok = [verdict_strongest_decay(*r["t_gamma_over_tc_range"], paper_ratio, half_unit).holds for r in rows]
+    z = [f"{r['z_over_l0']:g}" for r in rows]
+    val = [f"{r['t_gamma_over_tc']:.3g}" for r in rows]
+    yes = [i for i, o in enumerate(ok) if o]
+    no = [i for i, o in enumerate(ok) if not o]
+    thr = (f"threshold: the paper's {paper_ratio:g} +- {half_unit:g}, half a unit of its printed digit, against our "
+           f"value widened by the grid's {STRONGEST_DECAY_RESOLUTION_DECADES:g} decade")
+    if not no:
+        return Verdict(True, f"t_gamma ~ {paper_ratio:g} tc holds at every position, z/l0 = {_common.listing(z)} "
+                             f"(t_gamma/tc {', '.join(val)}; {thr})")
+    if not yes:
+        return Verdict(False, f"t_gamma ~ {paper_ratio:g} tc holds at no position: t_gamma/tc is "
+                              f"{', '.join(val)} at z/l0 = {', '.join(z)} ({thr})")
+    near = yes == list(range(len(yes)))
+    where = (f"only near the source, z/l0 = {z[0]} .. {z[yes[-1]]}" if near and len(yes) > 1 else
+             f"only near the source, at z/l0 = {z[0]}" if near else
+             f"only at z/l0 = {_common.listing(z[i] for i in yes)}")
+    return Verdict(False, f"t_gamma ~ {paper_ratio:g} tc holds {where} (t_gamma/tc "
+                          f"{', '.join(val[i] for i in yes)}), not at z/l0 = {_common.listing(z[i] for i in no)} "
+                          f"(t_gamma/tc {', '.join(val[i] for i in no)}; {thr})")
+
+
+def direction_to_lattice(v_ref: float, v: float, v_lattice: float) -> str:
+    """'toward' when v is nearer the lattice speed than v_ref is, else 'away from'."""
+    return "toward" if abs(v - v_lattice) < abs(v_ref - v_lattice) else "away from"
+
+
+def verdict_speed_change(max_change_percent: float, threshold_percent: float) -> Verdict:
+    """The paper's "hardly changes the wave speed of the first peak" against the largest
+    relative change of V1 (percent) over the damping runs."""
+    thr = _common.fmt_threshold(threshold_percent)
+    if max_change_percent <= threshold_percent:
+        return Verdict(True, f"V1 changes by at most {max_change_percent:.2f} %, within the {thr} % threshold (half a "
+                             "unit of the paper's printed Vp1 ~ 216 m/s): it hardly changes, as the paper says")
+    return Verdict(False, f"V1 changes by up to {max_change_percent:.2f} %, beyond the {thr} % threshold (half a unit "
+                          "of the paper's printed Vp1 ~ 216 m/s): more than the paper's 'hardly changes' at its precision")
+
+
+def verdict_width_explains(change_percent: float, v_group_ref: float, v_group: float) -> Verdict:
+    """Does the lattice group velocity at the pulse's wavelength (lambda = V1 T) move the
+    same way as V1? A longer pulse holds fewer short, slow waves (section 3.4's dispersion)."""
+    same = (v_group - v_group_ref) * change_percent > 0
+    move = "rises" if v_group > v_group_ref else "falls"
+    if same:
+        return Verdict(True, f"the lattice group velocity at the pulse's wavelength {move} the same way "
+                             f"({v_group_ref:.5g} -> {v_group:.5g} m/s): damping removes the short, slow waves first")
+    return Verdict(False, f"the lattice group velocity at the pulse's wavelength {move} ({v_group_ref:.5g} -> "
+                          f"{v_group:.5g} m/s), the other way: the pulse's length does not explain this change, which "
+                          "is not explained here")
+
+
+def coda_at_floor(coda_ratio: float, level: float = PULSE_END_LEVEL) -> bool:
+    """A coda no larger than the level at which the first lobe ends is at the measure's floor:
+    a signal that falls monotonically after that point gives exactly its value there."""
+    return coda_ratio <= level
+
+
+def verdict_coda_gone(ratios_above: Sequence[float], level: float = PULSE_END_LEVEL) -> Verdict:
+    """The paper's "the coda has almost disappeared" (gamma0 > 0.1 kg/s, after ten layers):
+    every coda ratio above that gamma0 at the measure's floor."""
+    if not ratios_above:
+        return Verdict(False, "not measured")
+    top = max(ratios_above)
+    if all(coda_at_floor(r, level) for r in ratios_above):
+        return Verdict(True, f"at the measure's floor at every gamma0 above (at most {top:.3g} of the first peak, "
+                             f"threshold {100 * level:g} %, the level where the first lobe ends): almost disappeared, "
+                             "as the paper says")
+    return Verdict(False, f"above the measure's floor (up to {top:.3g} of the first peak, threshold {100 * level:g} %, "
+                          "the level where the first lobe ends): a coda remains")
+
+
+def verdict_pulse_vs_coda(peak_kept: float, coda_kept: float, sampling_error: float) -> Verdict:
+    """The paper's "the first pulse is affected much less than the coda": the damped over the
+    undamped height of each. The coda is a sampled maximum, low by up to ``sampling_error``
+    (relative); the first peak is interpolated, its error is below that."""
+    if coda_kept * (1.0 + sampling_error) < peak_kept:
+        return Verdict(True, f"the first peak keeps {peak_kept:.2f} of its height, the coda {coda_kept:.3g}, "
+                             f"{peak_kept / coda_kept:.2g} times less (threshold: less by more than the coda's "
+                             f"{100 * sampling_error:.2g} % sampling error)")
+    return Verdict(False, f"the first peak keeps {peak_kept:.2f} of its height, the coda {coda_kept:.3g}: the coda is "
+                          f"not affected more (threshold: less by more than its {100 * sampling_error:.2g} % sampling "
+                          "error)")
+
+
+def verdict_exponent(predicted: float, measured: float, bound: float) -> Verdict:
+    """A predicted power-law exponent against a measured one known to +-bound."""
+    if abs(predicted - measured) <= bound:
+        return Verdict(True, f"the estimate's exponent {predicted:.3f} agrees with the measured {measured:.3f} within "
+                             f"its +-{bound:.2g} (the grid's resolution carried through the fit)")
+    return Verdict(False, f"the estimate's exponent {predicted:.3f} differs from the measured {measured:.3f} by more "
+                          f"than its +-{bound:.2g} (the grid's resolution carried through the fit)")
+
+
 # --- analysis of the runs --------------------------------------------------------------------
 
 def _gamma(r: Mapping[str, object]) -> float:
@@ -316,11 +459,21 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
         try:
             sd = strongest_decay(gammas, amp)
             ratio = contact_scales(k, m, m, sd.gamma0)
+            # the grid's resolution in gamma0, carried to t_gamma/tc (a larger gamma0, a smaller ratio)
+            span = []
+            for e in (1, -1):
+                try:
+                    sc = contact_scales(k, m, m, sd.gamma0 * 10 ** (e * STRONGEST_DECAY_RESOLUTION_DECADES))
+                    span.append(sc.t_gamma / sc.tc)
+                except ValueError:        # overdamped: no tc, the ratio is below any grid value
+                    span.append(0.0)
             decay.append({"z_over_l0": zl, "gamma0": sd.gamma0, "slope": sd.slope, "at_edge": sd.at_edge,
-                          "t_gamma_over_tc": ratio.t_gamma / ratio.tc, "gamma0_estimate": est, "reason": None})
+                          "t_gamma_over_tc": ratio.t_gamma / ratio.tc, "t_gamma_over_tc_range": span,
+                          "gamma0_estimate": est, "reason": None})
         except ValueError as exc:
             decay.append({"z_over_l0": zl, "gamma0": None, "slope": None, "at_edge": None,
-                          "t_gamma_over_tc": None, "gamma0_estimate": est, "reason": str(exc)})
+                          "t_gamma_over_tc": None, "t_gamma_over_tc_range": None, "gamma0_estimate": est,
+                          "reason": str(exc)})
 
     exponents = {"T": None, "gamma0": None}
     zs = [d["z_over_l0"] for d in decay]
@@ -334,6 +487,9 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
         exponents["gamma0"] = power_law_exponent(zs, [np.nan if d["gamma0"] is None else d["gamma0"] for d in decay])
     except ValueError:
         pass
+    measured_z = [d["z_over_l0"] for d in decay if d["gamma0"] is not None]
+    exponents["gamma0_bound"] = (exponent_bound(measured_z, STRONGEST_DECAY_RESOLUTION_DECADES)
+                                 if len(measured_z) >= 2 else None)
 
     v1 = [pr["V1"] for pr in per_run]
     front = [pr["front"] for pr in per_run]
@@ -356,7 +512,11 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
                     "t_gamma": scales.t_gamma, "t_gamma_over_tc": scales.t_gamma / scales.tc,
                     "tc_undamped": undamped.tc},
         "strongest_decay": {"gamma0_t_gamma_2tc": g_star, "by_position": decay,
-                            "exponent_T_undamped": exponents["T"], "exponent_gamma0": exponents["gamma0"]},
+                            "exponent_T_undamped": exponents["T"], "exponent_gamma0": exponents["gamma0"],
+                            "exponent_gamma0_bound": exponents["gamma0_bound"]},
+        # the coda rings at the zone edge omega0 = 2 sqrt(2 k/m) (layer chain); its largest sample
+        # is below the true maximum by up to 1 - cos(omega0 dt/2)
+        "coda_sampling_error": float(1.0 - np.cos(np.sqrt(2.0 * k / m) * float(meta["dt"]))),
         "speed": speeds,
         "coda": coda,
         "coda_gamma0": CODA_GAMMA0,
@@ -494,6 +654,46 @@ def _at(result: Mapping[str, object], g: float) -> Optional[int]:
     return result["gamma0"].index(g) if g in result["gamma0"] else None
 
 
+def speed_text(result: Mapping[str, object], threshold_percent: float) -> List[str]:
+    """The speed paragraph: V1's largest change against the paper's "hardly changes", the
+    direction of its largest rise and fall relative to the lattice long-wave speed, whether
+    the pulse's length explains each, and the front speed."""
+    sp = result["speed"]
+    g = result["gamma0"]
+    v1 = sp["V1"]
+    i0 = _at(result, 0.0)
+    v_ref, v_lat, w = v1[i0], sp["v_long"], sp["width"]
+    out = [f"Speed (V1 = {v_ref:.5g} m/s undamped, lattice long-wave speed {v_lat:.5g} m/s): "
+           f"{verdict_speed_change(100 * sp['V1_max_change'], threshold_percent)}."]
+    changes = [(i, 100 * (v / v_ref - 1)) for i, v in enumerate(v1) if v is not None and i != i0]
+    rise = max((c for c in changes if c[1] > 0), key=lambda c: c[1], default=None)
+    fall = min((c for c in changes if c[1] < 0), key=lambda c: c[1], default=None)
+    for name, ext in (("largest rise", rise), ("largest fall", fall)):
+        if ext is None:
+            continue
+        i, c = ext
+        text = (f"Its {name}, {c:+.2f} % to {v1[i]:.5g} m/s at gamma0 = {g[i]:g} kg/s, is "
+                f"{direction_to_lattice(v_ref, v1[i], v_lat)} the lattice long-wave speed")
+        if w[i0] is not None and w[i] is not None:
+            text += (f": at z/l0 = {sp['width_z_over_l0']} the first pulse lasts T = {1e6 * w[i0]['T']:.1f} us "
+                     f"undamped and {1e6 * w[i]['T']:.1f} us there (1 % arrival to 1 % end), lambda = V1 T = "
+                     f"{w[i0]['lambda_over_l0']:.1f} and {w[i]['lambda_over_l0']:.1f} l0; "
+                     f"{verdict_width_explains(c, w[i0]['v_group'], w[i]['v_group'])}.")
+        else:
+            text += "; the pulse's length there is not measured, so this change is not explained here."
+        out.append(text)
+    if sp["front_max_change"] is not None and sp["front"][i0] is not None:
+        kmax = int(np.nanargmax([np.nan if v is None else v for v in sp["front"]]))
+        out.append(
+            f"The front speed (arrivals at 5 % of the source shift fitted by the Airy head of an undamped "
+            f"lattice: {sp['front'][i0]:.5g} m/s at gamma0 = 0) grows to {sp['front'][kmax]:.5g} m/s "
+            f"at gamma0 = {g[kmax]:g} kg/s: the damped pulse spreads ahead of its peak "
+            f"(at z/l0 = {sp['width_z_over_l0']} T grows {w[kmax]['T'] / w[i0]['T']:.1f} times), which the "
+            "t^(1/3) head does not model; the paper's statement is about the first peak." if w[kmax] and w[i0] else
+            f"The front speed grows to {sp['front'][kmax]:.5g} m/s at gamma0 = {g[kmax]:g} kg/s.")
+    return out
+
+
 def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
     c = result["contact"]
     sd = result["strongest_decay"]
@@ -505,7 +705,9 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
              f"{', '.join(f'{g:g}' for g in result['gamma0'])} kg/s (sweep study `damping`).", ""]
     lines += ["| quantity | paper | ours | difference | why |", "| --- | --- | --- | --- | --- |"]
     lines.append(f"| r at gamma0 = {c['gamma0']:g} kg/s (section 2.1: exp(-eta0 tc)) | {paper.DAMPING_RESTITUTION:g} | "
-                 f"{c['r']:.4f} | {_pct(c['r'], paper.DAMPING_RESTITUTION)} | the paper rounds to two digits |")
+                 f"{c['r']:.4f} | {_pct(c['r'], paper.DAMPING_RESTITUTION)} | "
+                 + str(_common.absolute_agreement(c["r"] - paper.DAMPING_RESTITUTION, R_HALF_UNIT, "", 2,
+                                                  "half a unit of the paper's two digits")) + " |")
     lines.append(f"| tc at gamma0 = {c['gamma0']:g} kg/s (pi/sqrt(k/m_ij - eta0^2)) | "
                  f"{paper.DAMPING_CONTACT_DURATION:.4g} s | "
                  f"{c['tc']:.4g} s | {_pct(c['tc'], paper.DAMPING_CONTACT_DURATION)} | |")
@@ -516,18 +718,24 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                  f"{_pct(c['tc_undamped'], paper.CONTACT_DURATION)} | |")
     lines.append(f"| t_gamma/tc at gamma0 = {c['gamma0']:g} kg/s | ~{paper.STRONGEST_DECAY_TGAMMA_OVER_TC:g} | "
                  f"{c['t_gamma_over_tc']:.3f} | {_pct(c['t_gamma_over_tc'], paper.STRONGEST_DECAY_TGAMMA_OVER_TC)} | "
-                 f"so the paper's gamma0 = {c['gamma0']:g} kg/s is its t_gamma ~ 2 tc; exactly 2 at "
-                 f"gamma0 = {sd['gamma0_t_gamma_2tc']:.4g} kg/s |")
+                 + ("within" if abs(c["t_gamma_over_tc"] - paper.STRONGEST_DECAY_TGAMMA_OVER_TC)
+                    <= TGAMMA_OVER_TC_HALF_UNIT else "outside")
+                 + f" the paper's {paper.STRONGEST_DECAY_TGAMMA_OVER_TC:g} +- {TGAMMA_OVER_TC_HALF_UNIT:g} (its printed "
+                 f"digit): the paper's gamma0 = {c['gamma0']:g} kg/s "
+                 + ("is" if abs(c["t_gamma_over_tc"] - paper.STRONGEST_DECAY_TGAMMA_OVER_TC) <= TGAMMA_OVER_TC_HALF_UNIT
+                    else "is not")
+                 + f" its t_gamma ~ 2 tc; exactly 2 at gamma0 = {sd['gamma0_t_gamma_2tc']:.4g} kg/s |")
     for d in sd["by_position"]:
         if d["gamma0"] is None:
             lines.append(f"| strongest decay at z/l0 = {d['z_over_l0']:g} | t_gamma ~ 2 tc | "
                          f"not measured: {d['reason']} | | |")
             continue
-        why = ""
-        if abs(d["t_gamma_over_tc"] / paper.STRONGEST_DECAY_TGAMMA_OVER_TC - 1) > 0.01:
-            why = ("the steepest gamma0 depends on z" + ("" if d["gamma0_estimate"] is None else
-                   f": estimate from the pulse duration {d['gamma0_estimate']:.3g} kg/s (below)"))
         edge = " (at the grid's edge)" if d["at_edge"] else ""
+        span = d.get("t_gamma_over_tc_range")
+        verdict = verdict_strongest_decay(*span) if span else Verdict(False, "resolution not recorded")
+        why = str(verdict)
+        if not verdict.holds and d["gamma0_estimate"] is not None:
+            why += f"; the steepest gamma0 depends on z: estimate from the pulse duration {d['gamma0_estimate']:.3g} kg/s (below)"
         lines.append(f"| strongest decay at z/l0 = {d['z_over_l0']:g}: t_gamma/tc at the largest -dA/dlog gamma0 | "
                      f"~{paper.STRONGEST_DECAY_TGAMMA_OVER_TC:g} | {d['t_gamma_over_tc']:.3f} "
                      f"(gamma0 = {d['gamma0']:.3g} kg/s{edge}) | "
@@ -536,9 +744,13 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
         v0 = sp["V1"][i0]
         lines.append(f"| Vp1 at gamma0 = 0 (section 3.3) | {paper.VP1:g} m/s | {v0:.5g} m/s | "
                      f"{_pct(v0, paper.VP1)} | |")
+    speed_threshold = 100 * VP1_HALF_UNIT / paper.VP1
     if sp["V1_max_change"] is not None:
+        sv = verdict_speed_change(100 * sp["V1_max_change"], speed_threshold)
         lines.append(f"| V1 change over gamma0 = 0 .. {max(result['gamma0']):g} kg/s | \"hardly changes\" | "
-                     f"{100 * sp['V1_max_change']:.2f} % at most | | below |")
+                     f"{100 * sp['V1_max_change']:.2f} % at most | "
+                     f"{'within' if sv.holds else 'beyond'} the {_common.fmt_threshold(speed_threshold)} % threshold "
+                     "(the paper's Vp1 ~ 216 m/s to half a unit) | below |")
     z = str(CODA_Z_OVER_L0)
     cz = result["coda"][z]
     if i0 is not None and cz[i0] is not None:
@@ -548,40 +760,58 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                ([f"at most {max(above):.4f} above"] if above else [])
         lines.append(f"| largest abs(coda) / first peak at z/l0 = {z}, gamma0 > {result['coda_gamma0']:g} kg/s | "
                      f"\"almost disappeared\" | {'; '.join(ours)} (undamped {cz[i0]['coda_ratio']:.3f}) | | "
-                     f"above {result['coda_gamma0']:g} kg/s it is at the measure's floor, the "
-                     f"{100 * PULSE_END_LEVEL:g} % "
-                     "level where the first lobe ends |")
+                     f"above {result['coda_gamma0']:g} kg/s: {verdict_coda_gone(above)} |")
     lines.append("")
 
     # explanations, each from the measured numbers
+    sampling = result.get("coda_sampling_error", 0.0)
     if i1 is not None and i0 is not None:
         text = []
         for zl in (str(CODA_Z_OVER_L0), str(WIDTH_Z_OVER_L0)):
             a, b = result["coda"][zl][i0], result["coda"][zl][i1]
             if a is not None and b is not None:
                 floor = (" (at most: the damped coda is at the measure's floor)"
-                         if b["coda_ratio"] < 1.5 * PULSE_END_LEVEL else "")
-                text.append(f"at z/l0 = {zl} the first peak keeps {b['peak'] / a['peak']:.2f} of its undamped "
-                            f"height and the coda {b['coda'] / a['coda']:.3f}{floor}")
+                         if coda_at_floor(b["coda_ratio"]) else "")
+                v = verdict_pulse_vs_coda(b["peak"] / a["peak"], b["coda"] / a["coda"], sampling)
+                text.append((f"at z/l0 = {zl}: {v}{floor}", v.holds))
         if text:
-            lines.append(f"Figure 3 (left), gamma0 = {paper.DAMPING_GAMMA0:g} kg/s against 0: " + "; ".join(text)
-                         + " (the coda is the largest |signal| after the first lobe has fallen to "
-                         f"{100 * PULSE_END_LEVEL:g} % of its peak), as the paper says: the first pulse is "
-                         "affected much less than the coda.")
+            every = all(h for _, h in text)
+            lines.append(f"Figure 3 (left), gamma0 = {paper.DAMPING_GAMMA0:g} kg/s against 0 (damped over undamped "
+                         "height; the coda is the largest |signal| after the first lobe has fallen to "
+                         f"{100 * PULSE_END_LEVEL:g} % of its peak): " + "; ".join(t for t, _ in text) + ". "
+                         + ("So the first pulse is affected less than the coda at both positions, as the paper says."
+                            if every else "So the paper's 'the first pulse is affected much less than the coda' does "
+                            "not hold at every position here."))
     good = [d for d in sd["by_position"] if d["gamma0"] is not None]
     if good:
+        rng = verdict_strongest_decay_range(sd["by_position"])
+        bound = sd.get("exponent_gamma0_bound")
+        eg = sd.get("exponent_gamma0")
+        moves = ""
+        if eg is not None and bound is not None:
+            moves = (f" Fitted over the positions, the steepest gamma0 goes as z^{eg:.3f} +- {bound:.2g} (the grid's "
+                     f"{STRONGEST_DECAY_RESOLUTION_DECADES:g} decade carried through the fit): "
+                     + ("it moves to smaller gamma0 with distance." if eg + bound < 0 else
+                        "it moves to larger gamma0 with distance." if eg - bound > 0 else
+                        "no trend with distance beyond that resolution."))
         lines.append("")
         lines.append(
             "Figure 3 (right): the paper's \"strongest decay rate is the point with the largest (negative) slope\" "
             "on its logarithmic gamma0 axis, i.e. the largest -dA/dlog gamma0 (on a linear axis dA/dgamma0 "
             "is steepest at the smallest gamma0 of every curve, which says nothing). Measured per position "
             "(parabola through the finite-difference slopes; on the grid's three points per decade it finds "
-            "the steepest point of exp(-gamma0/gamma_c) within 0.05 decade, 12 %, test_study_damping): "
+            f"the steepest point of exp(-gamma0/gamma_c) within {STRONGEST_DECAY_RESOLUTION_DECADES:g} decade, "
+            "test_study_damping): "
             + ", ".join(f"z/l0 = {d['z_over_l0']:g}: {d['gamma0']:.3g} kg/s" for d in good)
-            + f"; t_gamma = 2 tc is gamma0 = {sd['gamma0_t_gamma_2tc']:.4g} kg/s. The paper's single value "
-            "is closest to the curves nearest the source; the steepest point moves to smaller gamma0 with distance.")
+            + f"; t_gamma = 2 tc is gamma0 = {sd['gamma0_t_gamma_2tc']:.4g} kg/s. Verdict: {rng}." + moves)
         est = [d for d in good if d["gamma0_estimate"] is not None]
         if est:
+            trend = ""
+            if sd["exponent_T_undamped"] is not None and eg is not None:
+                trend = (f" Fitted over the five positions: p = {sd['exponent_T_undamped']:.3f}, so 2p - 1 = "
+                         f"{2 * sd['exponent_T_undamped'] - 1:.3f}; the measured steepest gamma0 falls as "
+                         f"z^{eg:.3f}" + ("" if bound is None else
+                                         f": {verdict_exponent(2 * sd['exponent_T_undamped'] - 1, eg, bound)}") + ".")
             lines.append(
                 "Why: a layer-chain mode of frequency omega decays as exp(-gamma0 omega^2 t/(2 k)); with the "
                 "undamped first pulse's measured duration T(z) (1 % arrival to 1 % end) for omega = 2 pi/T and "
@@ -589,35 +819,12 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                 "gamma_c = k V1 T^2/(2 pi^2 z) (`decay_gamma_estimate`): "
                 + ", ".join(f"z/l0 = {d['z_over_l0']:g}: {d['gamma0_estimate']:.3g} kg/s "
                             f"({_pct(d['gamma0'], d['gamma0_estimate'])} measured vs estimate)" for d in est)
-                + ". The estimate uses one frequency, 2 pi/T, of a pulse that is a band of them; it has the "
-                "measured trend: T grows only as z^p (the Airy widening, p = 1/3 in the long-wave limit) while "
-                "the travel time grows as z, so gamma_c falls as z^(2p - 1)."
-                + (f" Fitted over the five positions: p = {sd['exponent_T_undamped']:.3f}, so 2p - 1 = "
-                   f"{2 * sd['exponent_T_undamped'] - 1:.3f}; the measured steepest gamma0 falls as "
-                   f"z^{sd['exponent_gamma0']:.3f}." if sd["exponent_T_undamped"] is not None
-                   and sd["exponent_gamma0"] is not None else ""))
-    w = sp["width"]
-    if i0 is not None and w[i0] is not None:
-        j = max((i for i, x in enumerate(w) if x is not None and sp["V1"][i] is not None),
-                key=lambda i: sp["V1"][i])
+                + ". The estimate uses one frequency, 2 pi/T, of a pulse that is a band of them. T grows only as "
+                "z^p (the Airy widening, p = 1/3 in the long-wave limit) while the travel time grows as z, so "
+                "gamma_c falls as z^(2p - 1)." + trend)
+    if i0 is not None and sp["V1"][i0] is not None and sp["V1_max_change"] is not None:
         lines.append("")
-        lines.append(
-            f"Speed: V1 changes by at most {100 * sp['V1_max_change']:.2f} % (largest {sp['V1'][j]:.5g} m/s at "
-            f"gamma0 = {result['gamma0'][j]:g} kg/s, {sp['V1'][i0]:.5g} m/s undamped), toward the lattice "
-            f"long-wave speed {sp['v_long']:.5g} m/s. Damping removes the short, slow waves first: at "
-            f"z/l0 = {sp['width_z_over_l0']} the first pulse lasts T = {1e6 * w[i0]['T']:.1f} us undamped and "
-            f"{1e6 * w[j]['T']:.1f} us at gamma0 = {result['gamma0'][j]:g} kg/s (1 % arrival to 1 % end), "
-            f"lambda = V1 T = {w[i0]['lambda_over_l0']:.1f} and {w[j]['lambda_over_l0']:.1f} l0, where the "
-            f"lattice group velocity is {w[i0]['v_group']:.5g} and {w[j]['v_group']:.5g} m/s.")
-        if sp["front_max_change"] is not None and sp["front"][i0] is not None:
-            kmax = int(np.nanargmax([np.nan if v is None else v for v in sp["front"]]))
-            lines.append(
-                f"The front speed (arrivals at 5 % of the source shift fitted by the Airy head of an undamped "
-                f"lattice: {sp['front'][i0]:.5g} m/s at gamma0 = 0) grows to {sp['front'][kmax]:.5g} m/s "
-                f"at gamma0 = {result['gamma0'][kmax]:g} kg/s: the damped pulse spreads ahead of its peak "
-                f"(at z/l0 = {sp['width_z_over_l0']} T grows {w[kmax]['T'] / w[i0]['T']:.1f} times), which the "
-                "t^(1/3) head does not model; the paper's statement is about the first peak." if w[kmax] else
-                f"The front speed grows to {sp['front'][kmax]:.5g} m/s at gamma0 = {result['gamma0'][kmax]:g} kg/s.")
+        lines += speed_text(result, speed_threshold)
     if result["not_measured"]:
         lines += ["", "Not measured:", ""] + [f"- gamma0 = {n['gamma0']:g} kg/s, {n['quantity']}: {n['reason']}"
                                            for n in result["not_measured"]]
