@@ -58,6 +58,7 @@ target_compile_options(granwave_law INTERFACE ${granwave_fp_flags})
 add_library(granwaveplugin MODULE
   src/granwaveplugin.cpp
   src/pair_gran_hooke_stickslip.cpp
+  src/fix_neigh_history_granwave.cpp
   src/fix_wave_source.cpp
   src/compute_stress_layer.cpp)
 target_include_directories(granwaveplugin PRIVATE src ${LAMMPS_SOURCE_DIR}/src)

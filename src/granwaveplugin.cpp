@@ -6,6 +6,7 @@
 #include "version.h"
 
 #include "compute_stress_layer.h"
+#include "fix_neigh_history_granwave.h"
 #include "fix_wave_source.h"
 #include "pair_gran_hooke_stickslip.h"
 
@@ -19,6 +20,11 @@ static Pair *stickslip_creator(LAMMPS *lmp)
 static Fix *wave_source_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixGranwaveWaveSource(lmp, argc, argv);
+}
+
+static Fix *neigh_history_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixGranwaveNeighHistory(lmp, argc, argv);
 }
 
 static Compute *stress_layer_creator(LAMMPS *lmp, int argc, char **argv)
@@ -45,6 +51,13 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "wave/source";
   plugin.info = "granwave: prescribed displacement or velocity of a source layer";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &wave_source_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  // created by gran/hooke/stickslip itself, not by input scripts
+  plugin.style = "fix";
+  plugin.name = "GRANWAVE/NEIGH_HISTORY";
+  plugin.info = "granwave: contact history of gran/hooke/stickslip, exact in write_restart files";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &neigh_history_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "compute";

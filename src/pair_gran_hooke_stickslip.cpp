@@ -10,7 +10,7 @@
 #include "domain.h"
 #include "error.h"
 #include "fix_dummy.h"
-#include "fix_neigh_history.h"
+#include "fix_neigh_history_granwave.h"
 #include "force.h"
 #include "memory.h"
 #include "modify.h"
@@ -359,13 +359,13 @@ void PairGranwaveHookeStickslip::init_style()
 
   // the history fix replaces the placeholder, keeping the input-script order
   if (size_history > 0 && fix_history == nullptr) {
-    auto cmd = fmt::format("NEIGH_HISTORY_GWSS{} all NEIGH_HISTORY {}", instance_me, size_history);
-    fix_history = dynamic_cast<FixNeighHistory *>(
+    auto cmd = fmt::format("NEIGH_HISTORY_GWSS{} all GRANWAVE/NEIGH_HISTORY {}", instance_me, size_history);
+    fix_history = dynamic_cast<FixGranwaveNeighHistory *>(
         modify->replace_fix("NEIGH_HISTORY_GWSS_DUMMY" + std::to_string(instance_me), cmd, 1));
     fix_history->pair = this;
   }
   if (fix_history) {
-    fix_history = dynamic_cast<FixNeighHistory *>(
+    fix_history = dynamic_cast<FixGranwaveNeighHistory *>(
         granwave_compat::fix_by_id(modify, "NEIGH_HISTORY_GWSS" + std::to_string(instance_me)));
     if (!fix_history) error->all(FLERR, "{}: could not find its neighbor history fix", STYLE);
   }
@@ -516,6 +516,7 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   const int newton = force->newton_pair;
+  if (fix_history) fix_history->pages_ahead = true;    // see fix_neigh_history_granwave.h
   if (radii_may_change || neighbor->ago == 0) check_radii_fit_cutoffs();
 
   const int onetype = atom_ntypes == 1;

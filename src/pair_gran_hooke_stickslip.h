@@ -93,7 +93,7 @@ class PairGranwaveHookeStickslip : public Pair {
   std::vector<double> stiffness_sum;    // per atom, 24 values: see report_timescales()
 
   class FixDummy *fix_dummy;
-  class FixNeighHistory *fix_history;
+  class FixGranwaveNeighHistory *fix_history;
 
   void allocate();
   int choose_model() const;

@@ -1,0 +1,219 @@
+"""Restart files of gran/hooke/stickslip are exact whichever command wrote
+them: the write_restart command after a run, as well as periodic restart
+files (test_parallel_restart, test_checkpoint_resume).
+
+Scene: a periodic FCC block of 256 spheres, radii spread by +-0.2 %, random
+velocities (1 m/s rms) and spins, low friction with mu_d < mu_s (kn 2e5, kt
+6e4, mus 0.5, mud 0.2: contacts open, close, slide and stick again),
+reneighbouring whenever an atom moved half the 0.4 mm skin.  LAMMPS'
+write_restart command remaps and exchanges the atoms and rebuilds the ghosts
+before it asks the history fix for its data; LAMMPS' own FixNeighHistory then
+copies the neighbour lists' history through lists that no longer match the
+atoms (doc/pair_gran_hooke_stickslip.rst, "Restart").
+
+Checks, on 1 and 2 ranks with newton on and off:
+- the forces and torques a fresh process computes after read_restart (run 0)
+  equal those of step 300 before the write, to the round-off of remapping the atoms into the box and of summing an atom's
+  contact forces in another order (derived at FORCE_ULPS);
+- the run continued from the file for 300 steps equals the straight 600-step
+  run to round-off, measured by the same straight run with the atoms stored in
+  another order (helpers.assert_within_round_off).
+Both checks are shown to fail when the history is lost on purpose (the test
+hook GRANWAVE_TEST_HISTORY_MUTATION of src/fix_neigh_history_granwave.h):
+copying the pages in write_restart as FixNeighHistory does, and reading
+every stick/slip state as sticking.
+"""
+import numpy as np
+import pytest
+
+from lammps_run import DENSITY, RADIUS, run_lammps
+from helpers import assert_within_round_off, fcc_positions, read_dump, write_shuffled_data, write_sphere_data
+
+HALF = 300
+FIELDS = {"positions": ["xu", "yu", "zu"], "velocities": ["vx", "vy", "vz"],
+          "spins": ["omegax", "omegay", "omegaz"]}
+
+HEAD = """
+units si
+atom_style sphere
+atom_modify map array sort 0 0.0
+boundary p p p
+newton {newton}
+comm_modify vel yes
+"""
+PHYSICS = """
+pair_style gran/hooke/stickslip
+pair_coeff * * 2e5 0 6e4 0 0.5 0.2
+neighbor 0.0004 bin
+neigh_modify delay 0 every 1 check yes
+timestep 2e-7
+fix integrate all nve/sphere
+compute census all pair gran/hooke/stickslip
+compute ids all property/local patom1 patom2
+compute contact all pair/local p7 force
+thermo_style custom step c_census[1] c_census[2]
+thermo_modify format float %.17g
+thermo 100
+"""
+# the forces, torques and contacts of every step that is a multiple of HALF
+DUMPS = f"""
+dump forces all custom {HALF} forces.dump id fx fy fz tqx tqy tqz
+dump_modify forces format float %.17g sort id
+dump contacts all local {HALF} contacts.dump c_ids[1] c_ids[2] c_contact[1] c_contact[2]
+dump_modify contacts format float %.17g
+"""
+FINAL = """
+dump atoms all custom 1 atoms.dump id xu yu zu vx vy vz omegax omegay omegaz
+dump_modify atoms format float %.17g sort id
+run 0
+"""
+CASES = [(1, "on"), (1, "off"), (2, "on"), (2, "off")]
+
+# Round-off of the forces recomputed after read_restart, from two sources:
+# - the write remaps the atoms that left the box since the last reneighbouring
+#   (x + L, rounded to the ulp of the box length L): a contact's overlap moves
+#   by at most 2 ulp(L), its force by kn 2 ulp(L), an atom's by C times that
+#   (C <= 12 contacts of an FCC sphere); FORCE_ULPS = 2 x 12;
+# - the same contact forces (the spring read back bit for bit, eq. 2's
+#   rotation into a plane it already lies in changing it by a few ulps) summed
+#   over an atom's contacts in the order of a new neighbour list: a sum of C
+#   terms reordered changes by at most (C - 1) eps sum |f_c|, eps = 2^-53,
+#   i.e. 11 x 12 eps of the largest contact force, 4x that for the rotation's
+#   ulps and the torque's cross products.
+FORCE_ULPS = 2 * 12
+SUM_ROUND_OFF = 4 * 11 * 12 * 2.0**-53
+KN = 2e5
+
+
+def write_scene(directory):
+    rng = np.random.default_rng(23)
+    spacing = 2 * RADIUS * (1 - 1e-3)
+    x, box = fcc_positions((4, 4, 4), spacing)
+    # atoms on the box faces: the write remaps those that moved out (without
+    # remapped atoms the ghosts come back in the same order and a stale copy
+    # goes unseen)
+    x -= 0.25 * np.sqrt(2) * spacing
+    count = len(x)
+    diameter = 2 * RADIUS * (1 + 4e-3 * (rng.random(count) - 0.5))    # +-0.2 %
+    v = rng.normal(size=(count, 3)) / np.sqrt(3)    # 1 m/s rms
+    v -= v.mean(axis=0)
+    w = rng.normal(size=(count, 3)) / RADIUS / np.sqrt(3)
+    write_sphere_data(directory / "block.data", x, diameter, DENSITY, box, v, w)
+    write_shuffled_data(directory / "block.data", directory / "shuffled.data", count, rng)
+    return box[0][1] - box[0][0]
+
+
+def at(path, step):
+    return dict(read_dump(path))[step]
+
+
+def atoms_state(directory):
+    atoms = read_dump(directory / "atoms.dump")[-1][1]
+    return {name: np.stack([atoms[c] for c in cols], axis=1) for name, cols in FIELDS.items()}
+
+
+def forces_at(directory):
+    f = at(directory / "forces.dump", HALF)
+    c = at(directory / "contacts.dump", HALF)
+    return (np.stack([f[k] for k in ("fx", "fy", "fz")], axis=1),
+            np.stack([f[k] for k in ("tqx", "tqy", "tqz")], axis=1),
+            c)
+
+
+def census(out):
+    """(sliding, contacts) of every thermo line of a log text."""
+    rows = []
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[0].isdigit():
+            try:
+                rows.append((float(parts[1]), float(parts[2])))
+            except ValueError:
+                pass
+    return np.array(rows)
+
+
+def scenario(root, nprocs, newton, mutation=None):
+    """The straight 600-step run, its shuffled twin, and the run split at step
+    300 by write_restart and a fresh process (which starts with run 0)."""
+    head = HEAD.format(newton=newton)
+    env = {"GRANWAVE_TEST_HISTORY_MUTATION": mutation} if mutation else None
+    tag = f"{nprocs}-{newton}-{mutation or 'exact'}"
+    runs = {}
+    if mutation is None:
+        for name, data in (("straight", "block.data"), ("shuffled", "shuffled.data")):
+            d = root / f"{name}-{tag}"
+            runs[name + "_log"] = run_lammps(head + f"read_data {root / data}\n" + PHYSICS
+                                             + DUMPS + f"run {2 * HALF}\n" + FINAL,
+                                             d, nprocs=nprocs)
+            runs[name] = d
+    write = root / f"write-{tag}"
+    run_lammps(head + f"read_data {root / 'block.data'}\n" + PHYSICS + f"run {HALF}\n"
+               + "write_restart state.restart\n", write, nprocs=nprocs, env=env)
+    read = root / f"read-{tag}"
+    # the pair style, its coefficients and the atoms come from the file
+    physics = "\n".join(line for line in PHYSICS.splitlines()
+                        if not line.startswith(("pair_style", "pair_coeff")))
+    run_lammps(head.replace("atom_style sphere\n", "").replace("boundary p p p\n", "")
+               + f"read_restart {write / 'state.restart'}\n" + physics + "\n" + DUMPS
+               + f"run 0\nrun {HALF}\n" + FINAL, read, nprocs=nprocs, env=env)
+    runs["read"] = read
+    return runs
+
+
+@pytest.fixture(scope="module")
+def root(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("write_restart")
+    length = write_scene(directory)
+    return directory, length
+
+
+def force_error(before, after, box_length):
+    """Largest force and torque (over the radius) differences, in units of
+    the round-off bound derived above."""
+    f0, t0, c0 = before
+    f1, t1, _ = after
+    bound = FORCE_ULPS * KN * np.spacing(box_length) + SUM_ROUND_OFF * np.abs(c0["c_contact[2]"]).max()
+    return np.abs(f1 - f0).max() / bound, np.abs(t1 - t0).max() / (RADIUS * bound)
+
+
+@pytest.mark.parametrize("nprocs,newton", CASES)
+def test_write_restart_after_a_run_is_exact(root, nprocs, newton):
+    root, length = root
+    runs = scenario(root, nprocs, newton)
+    # the scene exercises the stick/slip state: contacts slide at the write, and
+    # the number sliding changes during the run (slip, then stick again)
+    table = census(runs["straight_log"])
+    sliding = table[:, 0]
+    assert sliding[len(sliding) // 2] >= 5, table
+    assert len(set(sliding)) > 2, table
+    before, after = forces_at(runs["straight"]), forces_at(runs["read"])
+    assert len(after[2]["c_ids[1]"]) == len(before[2]["c_ids[1]"])
+    df, dt = force_error(before, after, length)
+    assert df <= 1 and dt <= 1, (df, dt)
+    base, shuffled, other = (atoms_state(runs[k]) for k in ("straight", "shuffled", "read"))
+    for group in FIELDS:
+        assert_within_round_off(base[group], other[group], shuffled[group], group)
+
+
+@pytest.mark.parametrize("mutation", ["stale_copy", "drop_state"])
+def test_lost_history_fails_the_checks(root, mutation):
+    """The checks above see a lost history: the pages copied through stale
+    lists (the stock behaviour) or every state read as sticking."""
+    root, length = root
+    runs = scenario(root, 1, "on")
+    lost = scenario(root, 1, "on", mutation=mutation)
+    before, after = forces_at(runs["straight"]), forces_at(lost["read"])
+    df, dt = force_error(before, after, length)
+    base, shuffled, other = (atoms_state(r) for r in (runs["straight"], runs["shuffled"], lost["read"]))
+    round_off = max(np.abs(shuffled[g] - base[g]).max() / np.abs(base[g]).max() for g in FIELDS)
+    drift = max(np.abs(other[g] - base[g]).max() / np.abs(base[g]).max() for g in FIELDS)
+    if mutation == "stale_copy":
+        # springs on the wrong pairs: the forces right after the read are off
+        assert max(df, dt) > 1e6, (df, dt)
+    else:
+        # the springs are right, so the forces right after the read are too; the
+        # states matter once a sliding contact would stay sliding at mud f_n
+        # but, read as sticking, holds up to mus f_n
+        assert max(df, dt) <= 1, (df, dt)
+    assert drift > 1e3 * max(round_off, 1e-15), (drift, round_off)
