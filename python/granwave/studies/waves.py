@@ -63,6 +63,22 @@ SPEED_METHODS: Tuple[Tuple[str, str], ...] = (
     ("mean_from_source_shifted", "z / (t_peak - 1 sample interval)"),
 )
 
+# --- thresholds of the verdicts in doc/reproduction.md ---------------------------------------
+
+#: Precision of the paper's lambda = 2 pi/k values (section 3.4, 8.3 ... 17.0 l0, one decimal each):
+#: half a unit of the last printed digit, in l0.
+WAVELENGTH_K_HALF_UNIT = _common.half_unit("8.3")
+#: Precision of the paper's "V(z/l0) ~ 208 m/s at z/l0 ~ 20" (section 3.4): half a unit of its last digit, m/s.
+V20_HALF_UNIT = _common.half_unit("208")
+#: The paper's own sine-fit speed against its eq. 10 speed, V_omega/Vpz - 1 (section 3.4: 218.59 against
+#: 218.50 m/s, 154.45 against 154.50 m/s), which it calls "perfect agreement": the threshold at which
+#: our fits are judged against the paper's and against the lattice, per mode (percent).
+PAPER_FIT_VS_THEORY_PERCENT = {"P": abs(100.0 * (paper.V_OMEGA_PZ / paper.VPZ - 1.0)),
+                               "S": abs(100.0 * (paper.V_OMEGA_SZ / paper.VSZ - 1.0))}
+#: Local-slope V(z) methods whose spread at a position is the resolution of our V there
+#: (they are different finite differences of the same peak times).
+LOCAL_SPEED_METHODS = ("five_layer", "centred", "linear_window")
+
 #: Pulse-duration definitions T of lambda = V T, in the order of the tables.
 DURATIONS: Tuple[Tuple[str, str], ...] = (
     ("full", "the first full oscillation: 1 % arrival, through the positive lobe and the negative one, "
@@ -633,7 +649,7 @@ def plot_speed(run, res, result_mode: Mapping[str, object], wavelengths: Optiona
     ax.plot(x(zc), vc, "--", color="k", lw=0.8, label="pre-loaded layer chain (lattice)")
     near = x(zm) >= 5   # t - dt -> 0 at the source
     ax.plot(x(zm)[near], vm[near], "-.", color="tab:brown", lw=0.8,
-            label=f"mean speed from the source z / (t - {dt * 1e6:g} us)")
+            label=f"z / (t - {dt * 1e6:g} us): mean from the source, time origin moved after the fact")
     ax.axhline(result_mode["V1"]["value"], ls="--", color="tab:blue", lw=0.8,
                label=f"V1 linear fit {result_mode['V1']['value']:.5g} m/s")
     ax.axhline(th["v_long"], color="tab:green", lw=1.2, label=f"lattice long-wave {th['v_long']:.5g} m/s")
@@ -703,7 +719,7 @@ def plot_wavelengths(wl: Mapping[str, object], ax=None):
     ax.plot(z, f(g["five_layer"]), "o-", color="tab:red", ms=4,
             label="ours, 2 pi / k(V), V local (five-layer), V0 of our fit")
     ax.plot(z, f(g["mean_from_source_shifted"]), "o--", color="tab:red", mfc="none", ms=4,
-            label=f"ours, 2 pi / k(V), V = z / (t - {wl['dt'] * 1e6:g} us), V0 of our fit")
+            label=f"ours, 2 pi / k(V), V = z / (t - {wl['dt'] * 1e6:g} us) (origin moved after the fact)")
     ax.set_xlabel("z / l0")
     ax.set_ylabel("lambda / l0")
     ax.set_ylim(0, None)
@@ -765,6 +781,91 @@ def plot(result: Mapping[str, object], runs: Mapping[str, List[dict]], out_dir: 
 
 # --------------------------------------------------------------------------- markdown
 
+# --------------------------------------------------------------------------- verdicts
+
+Verdict = _common.Verdict
+
+
+def verdict_signal_trend(signals: Sequence[Mapping[str, float]], dt: float) -> Verdict:
+    """Section 3.1's description of figure 2 against the signals at increasing z: "an increase in
+    stress with a time delay and also with smaller amplitude and a slower rate of change".
+
+    signals: dicts with z_over_l0, arrival, peak_time (s) and peak_height, by increasing z.
+    A delay or a longer rise counts when it exceeds the sample interval dt (the arrival is a
+    linear and the peak a parabolic interpolation between samples, each better than dt); a
+    smaller peak when the drop exceeds the parabola's height error, (dt/sigma)^2/8 of the
+    height for a lobe of width sigma (test_study_damping's Gaussian), sigma taken as a third
+    of the rise time (a Gaussian rises from 1 % to its top in 3 sigma).
+    """
+    s = list(signals)
+    if len(s) < 2:
+        return Verdict(False, "not measured: fewer than two positions")
+    fails = []
+    for a, b in zip(s[:-1], s[1:]):
+        pair = f"z/l0 = {a['z_over_l0']:g} to {b['z_over_l0']:g}"
+        ra, rb = a["peak_time"] - a["arrival"], b["peak_time"] - b["arrival"]
+        err = sum(abs(x["peak_height"]) * (3 * dt / max(r, dt)) ** 2 / 8 for x, r in ((a, ra), (b, rb)))
+        if not b["arrival"] - a["arrival"] > dt:
+            fails.append(f"no delay beyond dt from {pair}")
+        if not abs(a["peak_height"]) - abs(b["peak_height"]) > err:
+            fails.append(f"no smaller peak beyond its interpolation error from {pair}")
+        if not rb - ra > dt:
+            fails.append(f"no slower rise beyond dt from {pair}")
+    basis = (f"thresholds: a delay and a longer rise beyond the sample interval {dt * 1e6:g} us, a drop beyond "
+             "the peak's interpolation error")
+    if not fails:
+        return Verdict(True, f"later, smaller and slower at every step in z, as the paper describes ({basis})")
+    return Verdict(False, "not as the paper describes: " + "; ".join(fails) + f" ({basis})")
+
+
+def verdict_structure(census: Mapping[str, float]) -> Verdict:
+    """Does the contact structure change during the wave (contacts.dat)? Counts are exact, so
+    the threshold is none: one contact opened, closed or sliding is a change."""
+    changed = census["contacts_max"] - census["contacts_min"]
+    if changed == 0 and census["sliding_max"] == 0:
+        return Verdict(True, "no contact opens, closes or slides (threshold: none, the counts are exact): the "
+                             "structure does not change (section 2.2), the response is that of the linear contact law")
+    return Verdict(False, f"the contact count varies by {changed:.0f} and up to {census['sliding_max']:.0f} contacts "
+                          "slide (threshold: none, the counts are exact): the structure changes during the wave")
+
+
+def verdict_largest(diffs: Sequence[Tuple[str, Optional[float]]], threshold_percent: float, against: str,
+                    basis: str) -> Verdict:
+    """The largest |difference| (percent) of labelled rows against a threshold."""
+    d = [(lab, x) for lab, x in diffs if x is not None]
+    if not d:
+        return Verdict(False, f"against {against}: not measured")
+    lab, x = max(d, key=lambda r: abs(r[1]))
+    v = _common.agreement(x, threshold_percent, basis=basis)
+    word = "every row " + v.text if v.holds else f"the largest ({lab}) {v.text}"
+    return Verdict(v.holds, f"against {against}, {word}")
+
+
+def verdict_positions(ours: Sequence[Optional[float]], ref: Sequence[float], tol: Sequence[float],
+                      z: Sequence[float]) -> Verdict:
+    """At how many positions |ours - ref| <= tol (None: not measured there); ``holds`` when
+    it does at every measured position and at least one is measured."""
+    measured = [i for i, o in enumerate(ours) if o is not None]
+    ok = [i for i in measured if abs(ours[i] - ref[i]) <= tol[i]]
+    missing = [f"{z[i]:g}" for i in range(len(ours)) if ours[i] is None]
+    tail = f", not measured at z/l0 = {_common.listing(missing)}" if missing else ""
+    n = len(measured)
+    if n and len(ok) == n:
+        return Verdict(True, f"reproduced at {n} of {n} positions measured{tail}")
+    if not ok:
+        return Verdict(False, f"reproduced at none of the {n} positions measured{tail}")
+    where = _common.listing(f"{z[i]:g}" for i in ok)
+    return Verdict(False, f"reproduced at {len(ok)} of {n} positions measured (z/l0 = {where}){tail}")
+
+
+def paper_speed_precision(lambda_k_over_l0: Sequence[float], v0: float,
+                          half_unit: float = WAVELENGTH_K_HALF_UNIT) -> np.ndarray:
+    """How precisely the paper's printed lambda = 2 pi/k (l0) fix the V behind them (m/s):
+    |dV/dlambda| half_unit of V = V0 cos(pi/lambda), i.e. V0 sin(pi/lambda) pi/lambda^2 half_unit."""
+    lam = np.asarray(lambda_k_over_l0, dtype=float)
+    return v0 * np.sin(np.pi / lam) * np.pi / lam ** 2 * half_unit
+
+
 def _fmt(x, digits: int = 6) -> str:
     return "n/a" if x is None else f"{x:.{digits}g}"
 
@@ -814,17 +915,18 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                          f"{(s['peak_time'] - s['arrival']) * 1e6:.1f} | {h} |")
     sP = P.get("signals", [])
     if sP:
-        lines += ["", f"The P peak falls from {1 + sP[0]['peak_height']:.4f} to {1 + sP[-1]['peak_height']:.4f} "
-                      f"sigma0 and its rise time grows from {(sP[0]['peak_time'] - sP[0]['arrival']) * 1e6:.0f} to "
-                      f"{(sP[-1]['peak_time'] - sP[-1]['arrival']) * 1e6:.0f} us, as described; the z/l0 = 10 peak "
-                      f"lies inside the paper's axis (below {FIG2_SIGMA_MAX} sigma0)."]
+        top = 1 + sP[0]["peak_height"]
+        axis = ("lies inside the paper's axis (below" if top < FIG2_SIGMA_MAX else "lies above the top of the paper's axis (")
+        lines += ["", f"The P peak goes from {1 + sP[0]['peak_height']:.4f} to {1 + sP[-1]['peak_height']:.4f} "
+                      f"sigma0 and its rise time from {(sP[0]['peak_time'] - sP[0]['arrival']) * 1e6:.0f} to "
+                      f"{(sP[-1]['peak_time'] - sP[-1]['arrival']) * 1e6:.0f} us: {verdict_signal_trend(sP, P['dt'])}; "
+                      f"the z/l0 = {sP[0]['z_over_l0']:g} peak {axis} {FIG2_SIGMA_MAX} sigma0)."]
     cc = P.get("contacts")
     if cc:
         lines.append(f"Contacts during the P wave (contacts.dat, {cc['n_samples']} samples): "
                      f"{cc['contacts_min']:.0f} ... {cc['contacts_max']:.0f} contacts, at most "
                      f"{cc['sliding_max']:.0f} sliding, coordination of the mobile particles "
-                     f"{cc['coordination_min']:.4f} ... {cc['coordination_max']:.4f}: the structure does not change "
-                     "(section 2.2), the response is linear.")
+                     f"{cc['coordination_min']:.4f} ... {cc['coordination_max']:.4f}: {verdict_structure(cc)}.")
     lines.append("")
 
     # ---- speeds
@@ -861,13 +963,18 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
         i20 = list(wl["z_over_l0"]).index(20) if 20 in wl["z_over_l0"] else None
         if i20 is not None:
             v20 = wl["speeds"]["five_layer"][i20]
-            sh20 = wl["speeds"]["mean_from_source_shifted"][i20]
-            lines.append(_row("V(z/l0 = 20) of the P peak, five-layer weighted (m/s)", paper.V_OMEGA_PZ_AT_20, v20,
-                              wl["speeds"]["chain"][i20],
-                              "pre-loaded chain sampled every MD step (lattice): our local speed is the lattice's; "
-                              f"the mean speed from the source z/(t - dt) is {_fmt(sh20, 5)} m/s "
-                              f"({_fp(_pct(sh20, paper.V_OMEGA_PZ_AT_20))} from the paper's), see 'Which V(z)' below",
-                              5))
+            mean20 = wl["speeds"]["mean_from_source"][i20]
+            spread = _method_spread(wl)[i20]
+            tol = V20_HALF_UNIT + (0.0 if spread is None or v20 is None else spread / 100 * v20)
+            v = _common.absolute_agreement(None if v20 is None else v20 - paper.V_OMEGA_PZ_AT_20, tol, "m/s", 3,
+                                           "half a unit of the paper's '208' plus the spread of our local-slope "
+                                           "methods")
+            lines.append(_row("V(z/l0 = 20) of the P peak, five-layer weighted (figure 4's recipe, m/s)",
+                              paper.V_OMEGA_PZ_AT_20, v20, wl["speeds"]["chain"][i20],
+                              f"{v}; the pre-loaded chain sampled every MD step (lattice theory) gives the "
+                              f"theory column: our local speed is the lattice's; the mean speed from the source "
+                              f"z/t_peak is {_fmt(mean20, 5)} m/s ({_fp(_pct(mean20, paper.V_OMEGA_PZ_AT_20))}); "
+                              "see 'Wavelengths' below", 5))
     lines.append("")
 
     # ---- dispersion
@@ -910,27 +1017,87 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
             lines.append(f"| ridge vs the exact {mode} branch, no fit | | rms {r['rms_percent']:.2g} %, max "
                          f"{r['max_percent']:.2g} % | | | | {r['rms_bins']:.2f} and {r['max_bins']:.2f} frequency bins; "
                          f"long-wave slope of the ridge {r['v_long_ridge']:.5g} m/s |")
-    lines += ["", "All differences above are below 1 %. The paper's Vpz = 218.50 m/s against its V_omega = 218.59 "
-                  "m/s is +0.04 %; ours (front speed against the sine fit) agree to the same order."
-              if _all_small(P, S) else "", ""]
+    lines += ["", dispersion_summary(P, S), ""]
 
     # ---- wavelengths
     lines += _wavelength_markdown(wl, fig)
     return "\n".join(lines).rstrip() + "\n"
 
 
-def _all_small(P, S) -> bool:
-    vals = []
-    for R, p_w, p_vw in ((P, paper.OMEGA0_PZ, paper.V_OMEGA_PZ), (S, paper.OMEGA0_SZ, paper.V_OMEGA_SZ)):
-        for key in ("fft", "paper_spacing"):
-            f = (R.get("sine_fit") or {}).get(key)
-            if f:
-                vals += [_pct(f["omega0"], p_w), _pct(f["v_omega"], p_vw)]
-    return bool(vals) and all(v is not None and abs(v) < 1 for v in vals)
+def dispersion_summary(P: Mapping[str, object], S: Mapping[str, object]) -> str:
+    """The verdicts under the dispersion table: our sine fits (omega0 and V_omega, both
+    spacings) against the paper's values, the lattice and the pre-loaded chain, and our front
+    speed against our sine fit, each at the paper's own fit-vs-theory difference of the mode."""
+    out = []
+    for mode, R, p_w, p_vw, p_v in (("P", P, paper.OMEGA0_PZ, paper.V_OMEGA_PZ, paper.VPZ),
+                                     ("S", S, paper.OMEGA0_SZ, paper.V_OMEGA_SZ, paper.VSZ)):
+        if "theory" not in R:
+            continue
+        th = R["theory"]
+        thr = PAPER_FIT_VS_THEORY_PERCENT[mode]
+        basis = (f"the paper's own V_omega = {p_vw:g} against its Vpz = {p_v:g} m/s, which it calls perfect "
+                 "agreement" if mode == "P" else
+                 f"the paper's own V_omega = {p_vw:g} against its Vsz = {p_v:g} m/s")
+        fits = [(key, what, (R.get("sine_fit") or {}).get(key)) for key, what in
+                (("fft", "exact spacing"), ("paper_spacing", "paper's spacing"))]
+        fits = [(k, w, f) for k, w, f in fits if f]
+        if not fits:
+            continue
+        vs_paper = [(f"omega0, {w}", _pct(f["omega0"], p_w)) for _, w, f in fits] + \
+                   [(f"V_omega, {w}", _pct(f["v_omega"], p_vw)) for _, w, f in fits]
+        vs_lattice = [(f"omega0, {w}", _pct(f["omega0"], th["omega0"])) for _, w, f in fits] + \
+                     [(f"V_omega, {w}", _pct(f["v_omega"], th["v_omega"])) for _, w, f in fits]
+        vs_chain = [(f"omega0, {w}", _pct(f["omega0"], th["omega0_preload"])) for _, w, f in fits] + \
+                   [(f"V_omega, {w}", _pct(f["v_omega"], th["v_long_preload"])) for _, w, f in fits]
+        parts = [str(verdict_largest(vs_paper, thr, "the paper", basis)),
+                 str(verdict_largest(vs_lattice, thr, "the lattice at our contact distance", "")),
+                 str(verdict_largest(vs_chain, thr, "the pre-loaded chain", ""))]
+        nw = (R.get("sine_fit") or {}).get("n_window_samples")
+        if nw and any(k == "paper_spacing" for k, _, _ in fits):
+            parts[-1] += (f" (the paper's spacing 2 pi/t_max = 2 pi/((N - 1) dt) raises omega0 by 1/(N - 1) = "
+                          f"{100 / (nw - 1):.3f} % by construction, N = {nw})")
+        text = f"{mode}: our sine fits, " + "; ".join(parts) + "."
+        fr = R.get("front_speed") or {}
+        fft = (R.get("sine_fit") or {}).get("fft")
+        if fr.get("value") is not None and fft:
+            paper_gap = _pct(p_v, p_vw)
+            v = _common.agreement(_pct(fr["value"], fft["v_omega"]), thr)
+            text += (f" Our front speed against our sine fit's V_omega: {v}; the paper's Vpz against its V_omega: "
+                     f"{paper_gap:+.3f} %.")
+        out.append(text)
+    return " ".join(out)
+
+
+def _method_spread(wl: Mapping[str, object]) -> List[Optional[float]]:
+    """Per position, the largest |difference| (percent) of the local-slope V(z) methods from the
+    finely sampled chain: the resolution of our local V there."""
+    out = []
+    for i in range(len(wl["z_over_l0"])):
+        d = [_pct(wl["speeds"][m][i], wl["speeds"]["chain"][i]) for m in LOCAL_SPEED_METHODS]
+        d = [abs(x) for x in d if x is not None]
+        out.append(max(d) if d else None)
+    return out
+
+
+def _pct_range(values, refs) -> str:
+    """'+0.91 % ... +2.77 %': the smallest and largest difference (percent) over the positions measured."""
+    d = [_pct(v, r) for v, r in zip(values, refs)]
+    d = [x for x in d if x is not None]
+    return "n/a" if not d else f"{_fp(min(d))} ... {_fp(max(d))}"
+
+
+def _cells(values, digits=3, paper_values=None) -> List[str]:
+    out = []
+    for i, v in enumerate(values):
+        c = _fmt(v, digits)
+        if paper_values is not None and v is not None:
+            c += f" ({_fp(_pct(v, paper_values[i]))})"
+        out.append(c)
+    return out
 
 
 def _wavelength_markdown(wl: Mapping[str, object], fig: Mapping[str, str]) -> List[str]:
-    lines = ["### Wavelengths (section 3.4)", ""]
+    lines = ["### Wavelengths and V(z) (section 3.4)", ""]
     if "lambda_vt" not in wl:
         return lines + [f"Not measured: {wl.get('reason', 'no P-wave run')}.", ""]
     if "waves_wavelengths.png" in fig:
@@ -939,23 +1106,82 @@ def _wavelength_markdown(wl: Mapping[str, object], fig: Mapping[str, str]) -> Li
     n = len(z)
     g = wl["lambda_k"]["group"]
     v0 = wl["v0"]
-    vt = wl["lambda_vt"]["full"]
+    five = wl["speeds"]["five_layer"]
     lk = g["fit"]["five_layer"]
+    pv = wl["paper_v_implied"]
+    amp = wl["amplification"]
+    spread = _method_spread(wl)
+    # the thresholds, per position: the paper's printed precision plus our V's method spread
+    pv_tol = paper_speed_precision(wl["paper_k"], paper.V_OMEGA_PZ)
+    sp_rel = [0.0 if x is None else x / 100 for x in spread]
+    v_tol = [float(pv_tol[i]) + sp_rel[i] * (five[i] or 0.0) for i in range(n)]
+    lk_tol = [WAVELENGTH_K_HALF_UNIT + sp_rel[i] * (amp[i] or 0.0) * (lk[i] or 0.0) for i in range(n)]
+    vt_tol = [wl["paper_vt_margin"] + sp_rel[i] * (wl["lambda_vt"]["full"][i] or 0.0) for i in range(n)]
+    zs = ", ".join(f"{x:g}" for x in z)
     lines += [
-        "The paper prints both estimates at z/l0 = " + ", ".join(f"{x:g}" for x in z) +
-        ": lambda = V T (T the duration of the first oscillation from the 1 % first arrival, V of figure 4, "
-        "+-1) and lambda = 2 pi/k with k = (2/l0) arccos(V/V(k = 0)), the inverse of the sine branch's "
-        "group velocity V0 cos(k l0/2) (the formula printed; its lambda follow from it with its V0 = "
-        f"{paper.V_OMEGA_PZ:g} m/s, see 'V behind' below). Ours: V the five-layer weighted local speed, "
-        f"T the first full oscillation, k(V) with V0 = {v0['fit']:.5g} m/s of our sine fit.", "",
-        "| z/l0 | paper V T | ours V T | diff | paper 2 pi/k(V) | ours 2 pi/k(V) | diff |",
-        "| --- | --- | --- | --- | --- | --- | --- |"]
-    for i in range(n):
-        lines.append(f"| {z[i]:g} | {wl['paper_vt'][i]:g} | {_fmt(vt[i], 4)} | {_fp(_pct(vt[i], wl['paper_vt'][i]))} | "
-                     f"{wl['paper_k'][i]:g} | {_fmt(lk[i], 4)} | {_fp(_pct(lk[i], wl['paper_k'][i]))} |")
+        f"The paper estimates the wavelength of the P pulse at z/l0 = {zs} two ways, both from V(z), the speed of "
+        "the first peak of figure 4 (\"a centre-weighted average over five layers\" of the layer-to-layer speed; it "
+        f"prints V ~ {paper.V_OMEGA_PZ_AT_20:g} m/s at z/l0 ~ 20, and its lambda = 2 pi/k values give V = V0 cos(pi l0/lambda) "
+        f"at every position, V0 = {paper.V_OMEGA_PZ:g} m/s): lambda = 2 pi/k with k = (2/l0) arccos(V/V(k = 0)), the "
+        "inverse of the sine branch's group velocity V0 cos(k l0/2); and lambda = V T, T \"the duration of the first "
+        "oscillation of a signal (based on first-arrival time - one per cent peak level)\", error margin +-1. Each "
+        f"method redone on our run, V0 = {v0['fit']:.5g} m/s of our sine fit:", "",
+        "| method | " + " | ".join(f"z/l0 = {x:g}" for x in z) + " | verdict |", "| --- |" + " --- |" * (n + 1),
+        "| paper: V behind its lambda = 2 pi/k (m/s) | " + " | ".join(
+            f"{pv[i]:.4g} +- {pv_tol[i]:.2g}" for i in range(n)) + " | |"]
+    v_verdict = verdict_positions(five, pv, v_tol, z)
+    lines.append("| ours: V, five-layer centre-weighted slope of the parabolic peak times (m/s) | "
+                 + " | ".join(_cells(five, 5, pv)) + f" | {v_verdict} |")
+    lines.append("| paper: lambda = 2 pi/k(V) (l0) | " + " | ".join(f"{x:g}" for x in wl["paper_k"]) + " | |")
+    k_verdict = verdict_positions(lk, wl["paper_k"], lk_tol, z)
+    lines.append("| ours: lambda = 2 pi/k(V), V as above | " + " | ".join(_cells(lk, 3, wl["paper_k"]))
+                 + f" | {k_verdict} |")
+    lines.append("| paper: lambda = V T (l0) | " + " | ".join(f"{x:g} +- {wl['paper_vt_margin']:g}"
+                                                          for x in wl["paper_vt"]) + " | |")
+    vt_verdicts = {}
+    for name, what in DURATIONS:
+        lam = wl["lambda_vt"][name]
+        vt_verdicts[name] = verdict_positions(lam, wl["paper_vt"], vt_tol, z)
+        lines.append(f"| ours: lambda = V T, T = {what} | " + " | ".join(_cells(lam, 3, wl["paper_vt"]))
+                     + f" | {vt_verdicts[name]} |")
+    lines += ["", "Thresholds, per position: for V, the precision with which the paper's printed lambda (one "
+                  f"decimal, +-{WAVELENGTH_K_HALF_UNIT:g} l0) fixes the V behind it ("
+              + ", ".join(f"{x:.2g}" for x in pv_tol) + " m/s); for lambda = 2 pi/k, half a unit of its printed "
+              f"digit ({WAVELENGTH_K_HALF_UNIT:g} l0); for lambda = V T, its error margin +-{wl['paper_vt_margin']:g}; "
+              "each plus our own resolution, the spread of the local-slope methods (" + ", ".join(
+                  "n/a" if x is None else f"{x:.2g} %" for x in spread) + " of V, carried through the inversion "
+              "for lambda = 2 pi/k).", ""]
+    good_T = [what for name, what in DURATIONS if vt_verdicts[name].holds]
+    lines.append(
+        "Which of the paper's methods reproduce: its V(z) " + ("does" if v_verdict.holds else "does not")
+        + f" ({v_verdict.text}; ours {_pct_range(five, pv)}), its "
+        "lambda = 2 pi/k " + ("does" if k_verdict.holds else "does not")
+        + f" ({k_verdict.text}; ours {_pct_range(lk, wl['paper_k'])}), and its lambda = V T "
+        + (f"does with T = {_common.listing(good_T)}" if good_T else "does with none of the durations")
+        + ". The paper's text does not say which duration its 'first oscillation' is (a lobe, or up, down and back "
+        "to sigma0); the table gives each reading, and which one agrees is a finding about that reading, not a "
+        "definition of the paper's.")
+    # what can be explained
+    ch_spread = max((x for x in spread if x is not None), default=None)
+    off = [_pct(pv[i], five[i]) for i in range(n)]
+    both = [i for i in range(n) if spread[i] is not None and off[i] is not None]
+    lattice_not_paper = bool(both) and all(spread[i] < abs(off[i]) for i in both)
+    lines += ["", "What is explained, and what is not. The local-slope methods (the table below) agree with the "
+                  "pre-loaded layer chain (lattice theory, sampled every MD step) to "
+              + ("n/a" if ch_spread is None else f"{ch_spread:.2f} %") + "; the paper's V is "
+              f"{_pct_range(pv, five)} from our five-layer V, "
+              + ("farther than that spread at every position: our local V is the lattice's, the paper's is not, "
+                 "and its difference from the lattice is not explained here. " if lattice_not_paper else
+                 "within that spread at some position: there the paper's V cannot be told from the lattice's. ")
+              + 
+              "Its lambda = 2 pi/k follows from its V: the inversion amplifies V by (V0/lambda) d lambda/dV = "
+              + ", ".join(_fmt(a, 3) for a in amp)
+              + " at the five positions (1 % of V0 moves lambda by that many %, the paper's 'too large error margin' "
+              f"far from the source), so our {_pct_range(five, pv)} in V become {_pct_range(lk, wl['paper_k'])} "
+              "in lambda. lambda = V T depends on V only linearly (for T see 'Which T' below).", ""]
     # durations
-    lines += ["", "**Which T.** lambda = V T (five-layer V) for each definition of the first pulse's duration; "
-                  "the chain column is the lattice (pre-loaded chain, same definition, its own V):", "",
+    lines += ["**Which T.** lambda = V T (five-layer V) for each reading of the first pulse's duration; "
+              "the chain column is the lattice (pre-loaded chain, same definition, its own V):", "",
               "| T | " + " | ".join(f"z/l0 = {x:g}" for x in z) + " |", "| --- |" + " --- |" * n,
               "| paper V T | " + " | ".join(f"{x:g} +- 1" for x in wl["paper_vt"]) + " |"]
     for name, what in DURATIONS:
@@ -965,57 +1191,43 @@ def _wavelength_markdown(wl: Mapping[str, object], fig: Mapping[str, str]) -> Li
         lines.append(f"| {what} | " + " | ".join(
             f"{_fmt(ours[i], 3)} (T {_fmt(None if T[i] is None else T[i] * 1e6, 3)} us; chain {_fmt(ch[i], 3)})"
             for i in range(n)) + " |")
-    full = wl["lambda_vt"]["full"]
-    within = [abs(full[i] - wl["paper_vt"][i]) <= wl["paper_vt_margin"] for i in range(n) if full[i] is not None]
-    lvl = wl["lambda_vt"]["level"]
-    dev_chain = max(abs(_pct(wl["lambda_vt"][nm][i], wl["lambda_vt_chain"][nm][i]) or 0.0)
-                    for nm, _ in DURATIONS for i in range(n))
-    lines += ["", f"With T the first full oscillation our V T is within the paper's +-1 at "
-                  f"{sum(within)} of {len(within)} positions; T of the first lobe alone (granwave report's "
-                  f"pulse_duration) gives {_fmt(lvl[0], 3)} ... {_fmt(lvl[-1], 3)}, "
-                  f"{_fp(_pct(lvl[0], wl['paper_vt'][0]))} ... {_fp(_pct(lvl[-1], wl['paper_vt'][-1]))} from the "
-                  "paper: the paper's 'first oscillation' is the full one (up, down, back to sigma0). The chain's "
-                  f"V T agree with ours to {dev_chain:.2f} % for every definition: the durations are the lattice's.",
-              ""]
+    devs = [abs(_pct(wl["lambda_vt"][nm][i], wl["lambda_vt_chain"][nm][i]) or 0.0)
+            for nm, _ in DURATIONS for i in range(n)]
+    same = ch_spread is not None and max(devs) <= ch_spread
+    lines += ["", f"The chain's V T differ from ours by at most {max(devs):.2f} % over every reading, "
+              + (f"within the {ch_spread:.2g} % spread of our V (the threshold): the durations are the lattice's."
+                 if same else f"more than the {_fmt(ch_spread, 2)} % spread of our V (the threshold): the durations "
+                              "are not the lattice's alone."), ""]
     # speeds
-    pv = wl["paper_v_implied"]
-    lines += ["**Which V(z).** The paper's k(V) values invert to the speeds V = V0 cos(pi l0/lambda) "
-              f"(its V0 = {paper.V_OMEGA_PZ:g} m/s; {pv[2]:.4g} m/s at z/l0 = 20, its '208 m/s'). Our V(z) by each "
-              "peak-picking method, and lambda = 2 pi/k(V) (group velocity, V0 of our fit) from each:", "",
-              "| V(z) method | " + " | ".join(f"z/l0 = {x:g}" for x in z) + " |", "| --- |" + " --- |" * n,
+    lines += ["**Which V(z).** Our V(z) by each peak-picking method (against the V behind the paper's lambda), "
+              "and lambda = 2 pi/k(V) (group velocity, V0 of our fit) from each:", "",
+              "| V(z) method | " + " | ".join(f"z/l0 = {x:g}" for x in z) + " | verdict |",
+              "| --- |" + " --- |" * (n + 1),
               "| paper (behind its lambda) | " + " | ".join(
-                  f"{pv[i]:.4g} m/s -> {wl['paper_k'][i]:g}" for i in range(n)) + " |"]
+                  f"{pv[i]:.4g} m/s -> {wl['paper_k'][i]:g}" for i in range(n)) + " | |"]
     for name, what in SPEED_METHODS:
         v = wl["speeds"][name]
         lam = g["fit"][name]
-        lines.append(f"| {what} | " + " | ".join(
-            f"{_fmt(v[i], 5)} m/s ({_fp(_pct(v[i], pv[i]))}) -> {_fmt(lam[i], 3)}" for i in range(n)) + " |")
-    amp = wl["amplification"]
-    five = wl["speeds"]["five_layer"]
+        label = what + (" (a time origin moved by one sample after seeing the numbers; no method the paper states)"
+                        if name == "mean_from_source_shifted" else "")
+        verdict = verdict_positions(v, pv, [float(x) for x in pv_tol], z)
+        lines.append(f"| {label} | " + " | ".join(
+            f"{_fmt(v[i], 5)} m/s ({_fp(_pct(v[i], pv[i]))}) -> {_fmt(lam[i], 3)}" for i in range(n))
+            + f" | {verdict} |")
+    mean = wl["speeds"]["mean_from_source"]
     sh = wl["speeds"]["mean_from_source_shifted"]
-    spread = max(abs(_pct(wl["speeds"][m][i], wl["speeds"]["chain"][i]) or 0.0)
-                 for m in ("five_layer", "centred", "linear_window") for i in range(n))
-    lines += ["", f"The local-slope methods agree with each other and with the lattice chain to {spread:.2f} %: "
-                  f"our local V is the lattice's, {_fp(_pct(five[0], pv[0]))} ... {_fp(_pct(five[-1], pv[-1]))} "
-                  "above the paper's. The sample maximum without interpolation steps between "
-                  f"l0/(6 dt) = {wl['l0'] / (6 * wl['dt']):.4g} and l0/(7 dt) = {wl['l0'] / (7 * wl['dt']):.4g} m/s "
-                  "from layer to layer (the paper: 'a higher output frequency was needed'). What reproduces the "
-                  "paper's V is the "
-                  f"mean speed from the source z/t_peak, taken one sample interval ({wl['dt'] * 1e6:g} us) later: "
-                  + ", ".join(f"{_fp(_pct(sh[i], pv[i]))}" for i in range(n)) +
-                  " from the paper's at the five positions (with t from our shift, z/t_peak is "
-                  + ", ".join(f"{_fp(_pct(wl['speeds']['mean_from_source'][i], pv[i]))}" for i in range(n)) +
-                  "). So the paper's figure-4 speeds behave as a distance-over-time mean from the source with a "
-                  "time origin one sample later than ours (its t = our t - 1 sample), not as a local slope: a reading consistent with its "
-                  "numbers, not stated in its text.",
-              "",
-              "The inversion amplifies V: (V0/lambda) d lambda/dV = " + ", ".join(f"{_fmt(a, 3)}" for a in amp) +
-              " at the five positions, i.e. 1 % of V0 moves lambda by " + ", ".join(
-                  f"{_fmt(None if a is None else a, 2)} %" for a in amp) +
-              "; this is the paper's 'too large error margin' far from the source, and why our local V, "
-              f"{_fp(_pct(five[-1], pv[-1]))} ... {_fp(_pct(five[0], pv[0]))} above the paper's, gives a "
-              f"{_fp(_pct(lk[0], wl['paper_k'][0]))} ... {_fp(_pct(lk[-1], wl['paper_k'][-1]))} longer lambda. "
-              "With the paper's V0 or the phase velocity instead:", "",
+    lines += ["", "Verdicts at the paper's precision alone (its lambda's digit carried to V). The sample maximum "
+                  "without interpolation steps between "
+              f"l0/(6 dt) = {wl['l0'] / (6 * wl['dt']):.4g} and l0/(7 dt) = {wl['l0'] / (7 * wl['dt']):.4g} m/s "
+              "from layer to layer (the paper: 'a higher output frequency was needed'). A distance-over-time mean "
+              "from the source, z/t_peak, is not the paper's stated method either; it is "
+              + ", ".join(_fp(_pct(mean[i], pv[i])) for i in range(n))
+              + " from the paper's V, and moving its time origin by one sample interval "
+              f"({wl['dt'] * 1e6:g} us) brings it to " + ", ".join(_fp(_pct(sh[i], pv[i])) for i in range(n))
+              + ": a shift chosen to fit the paper's numbers, which its text does not state, so it is no "
+              "reproduction of its method.", "",
+              "The inversion with other long-wave speeds V0, or with the phase velocity V0 sin(x)/x of the same "
+              "branch instead of the group velocity (the paper's formula is the group one):", "",
               "| 2 pi/k(V) of the five-layer V | " + " | ".join(f"z/l0 = {x:g}" for x in z) + " |",
               "| --- |" + " --- |" * n]
     for inv in ("group", "phase"):
@@ -1023,10 +1235,10 @@ def _wavelength_markdown(wl: Mapping[str, object], fig: Mapping[str, str]) -> Li
                          ("paper", f"V0 = {v0['paper']:.5g} (paper)")):
             lam = wl["lambda_k"][inv][vk]["five_layer"]
             lines.append(f"| {inv} velocity, {what} | " + " | ".join(_fmt(lam[i], 3) for i in range(n)) + " |")
-    lam_sh = g["paper"]["mean_from_source_shifted"]
-    lines += ["", "The paper's formula is the group-velocity inversion; the phase velocity V0 sin(x)/x of the same "
-                  "branch gives shorter wavelengths (above), not the paper's. With the paper's V0 and V = z/(t - dt) "
-                  "the group inversion gives " + ", ".join(_fmt(x, 3) for x in lam_sh) +
-              " against the paper's " + ", ".join(f"{x:g}" for x in wl["paper_k"]) + ": "
-              + ", ".join(_fp(_pct(lam_sh[i], wl["paper_k"][i])) for i in range(n)) + ".", ""]
+    lam_p = wl["lambda_k"]["group"]["paper"]["five_layer"]
+    pk_verdict = verdict_positions(lam_p, wl["paper_k"], lk_tol, z)
+    lines += ["", f"With the paper's own V0 the group inversion of our V is {pk_verdict.text} of its lambda "
+                  "(the thresholds above): "
+              + ("with its V0 our V gives its lambda, so the V0 separates them." if pk_verdict.holds else
+                 "the V0 does not close the gap."), ""]
     return lines
