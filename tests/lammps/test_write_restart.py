@@ -133,26 +133,26 @@ def census(out):
     return np.array(rows)
 
 
-def scenario(root, nprocs, newton, mutation=None):
+def scenario(root, nprocs, newton, mutation=None, physics=PHYSICS, write_commands="", tag=""):
     """The straight 600-step run, its shuffled twin, and the run split at step
     300 by write_restart and a fresh process (which starts with run 0)."""
     head = HEAD.format(newton=newton)
     env = {"GRANWAVE_TEST_HISTORY_MUTATION": mutation} if mutation else None
-    tag = f"{nprocs}-{newton}-{mutation or 'exact'}"
+    tag = f"{nprocs}-{newton}-{mutation or 'exact'}{tag}"
     runs = {}
     if mutation is None:
         for name, data in (("straight", "block.data"), ("shuffled", "shuffled.data")):
             d = root / f"{name}-{tag}"
-            runs[name + "_log"] = run_lammps(head + f"read_data {root / data}\n" + PHYSICS
+            runs[name + "_log"] = run_lammps(head + f"read_data {root / data}\n" + physics
                                              + DUMPS + f"run {2 * HALF}\n" + FINAL,
                                              d, nprocs=nprocs)
             runs[name] = d
     write = root / f"write-{tag}"
-    run_lammps(head + f"read_data {root / 'block.data'}\n" + PHYSICS + f"run {HALF}\n"
-               + "write_restart state.restart\n", write, nprocs=nprocs, env=env)
+    run_lammps(head + f"read_data {root / 'block.data'}\n" + physics + f"run {HALF}\n"
+               + write_commands + "write_restart state.restart\n", write, nprocs=nprocs, env=env)
     read = root / f"read-{tag}"
     # the pair style, its coefficients and the atoms come from the file
-    physics = "\n".join(line for line in PHYSICS.splitlines()
+    physics = "\n".join(line for line in physics.splitlines()
                         if not line.startswith(("pair_style", "pair_coeff")))
     run_lammps(head.replace("atom_style sphere\n", "").replace("boundary p p p\n", "")
                + f"read_restart {write / 'state.restart'}\n" + physics + "\n" + DUMPS
@@ -217,3 +217,32 @@ def test_lost_history_fails_the_checks(root, mutation):
         # but, read as sticking, holds up to mus f_n
         assert max(df, dt) <= 1, (df, dt)
     assert drift > 1e3 * max(round_off, 1e-15), (drift, round_off)
+
+
+STOCK = "pair_style gran/hooke/history 2e5 6e4 0 0 0.2 0\npair_coeff * *"
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_stock_style_as_documented(root, newton):
+    """doc/pair_gran_hooke_stickslip.rst, "Restart": LAMMPS' own
+    gran/hooke/history (here with mu = mud = 0.2, the same springs) restarts
+    wrong after `run N` + `write_restart` (its forces tens of percent off:
+    more than 1 % is asserted), and exactly with `run 0 post no` between the
+    two (the run's setup has remapped the atoms already, so the write's remap
+    keeps the lists valid)."""
+    root, length = root
+    physics = PHYSICS.replace("pair_style gran/hooke/stickslip\npair_coeff * * 2e5 0 6e4 0 0.5 0.2", STOCK) \
+        .replace("compute census all pair gran/hooke/stickslip\n", "") \
+        .replace("thermo_style custom step c_census[1] c_census[2]", "thermo_style custom step pe")
+    assert physics.count("gran/hooke/history") == 1
+    runs = scenario(root, 1, newton, physics=physics, tag="-stock")
+    before = forces_at(runs["straight"])
+    scale = np.abs(before[2]["c_contact[2]"]).max()
+    bound = FORCE_ULPS * KN * np.spacing(length) + SUM_ROUND_OFF * scale
+    lost = max(force_error(before, forces_at(runs["read"]), length)) * bound / scale
+    print(f"gran/hooke/history, newton {newton}: forces after write_restart off by {lost:.3g} "
+          "of the largest contact force")
+    assert lost > 1e-2
+    mended = scenario(root, 1, newton, physics=physics, write_commands="run 0 post no\n",
+                      tag="-stock-run0")
+    assert max(force_error(before, forces_at(mended["read"]), length)) <= 1
