@@ -94,6 +94,22 @@ N_NETWORK_MODES = 6
 #: A network mode is the column's (extended) fundamental when its participation ratio is at
 #: least this: a sin^2 profile over the layers has 2/3, a single loose particle ~1/N.
 EXTENDED_PARTICIPATION = 0.5
+# --- thresholds of the verdicts in doc/reproduction.md ---------------------------------------
+
+#: A packing's value is "inside the spread between seeds" when it lies within one standard
+#: deviation over our seeds of the mean: the scatter of a single packing, which the paper's one
+#: packing (section 3.6 reports one value) shares.
+SEED_SPREAD_SIGMAS = 1.0
+#: Precision of the paper's "discrepancies up to 9 %" (section 3.6): half a unit of its digit, percent.
+SPEED_DISCREPANCY_HALF_UNIT = _common.half_unit("9")
+#: The paper's "a relaxation typically takes much longer than a typical wave propagation simulation"
+#: (section 2.2 A) gives no number; "much longer" is read here as at least an order of magnitude.
+MUCH_LONGER_FACTOR = 10.0
+#: The receiver side counts as at rest on the scale of the wave when its drift (over the source
+#: shift) and its velocity (over the wave's) stay below the paper's first-arrival level, 1 % of the
+#: peak (section 3.4): below it no wave has arrived by the paper's own criterion.
+REST_LEVEL = 0.01
+
 #: Figure 8's time axis (s): the paper's 1.4 ms, or the record if shorter.
 FIG8_T_MAX = 1.4e-3
 
@@ -1161,6 +1177,113 @@ def plot(result: Mapping[str, object], runs, out_dir: str) -> List[str]:
 # =============================================================================
 
 
+Verdict = _common.Verdict
+
+
+def verdict_within_seeds(mean: float, std: float, value: float, what: str, sigmas: float = SEED_SPREAD_SIGMAS) -> Verdict:
+    """Is ``value`` (the paper's) within ``sigmas`` seed standard deviations of our mean?"""
+    if not std or std <= 0:
+        return Verdict(False, f"not judged: no spread between seeds for {what}")
+    k = abs(value - mean) / std
+    basis = f"threshold: {sigmas:g} standard deviation over the seeds, the scatter of one packing"
+    if k <= sigmas:
+        return Verdict(True, f"{k:.2g} standard deviations from our mean ({std:.2g}), inside the spread between "
+                             f"seeds ({basis})")
+    return Verdict(False, f"{k:.2g} standard deviations from our mean ({std:.2g}), outside the spread between seeds "
+                          f"({basis})")
+
+
+def verdict_height_change(ratio: Optional[float], scatter: Optional[float]) -> Verdict:
+    """First-peak height over the monodisperse one: changed beyond the seed scatter (the relative
+    standard deviation of the height over the seeds), or not?"""
+    if ratio is None or scatter is None:
+        return Verdict(False, "not measured")
+    if scatter <= 0:
+        return Verdict(False, f"{ratio:.3g} (no seed scatter to judge it)")
+    if abs(ratio - 1) <= scatter:
+        return Verdict(True, f"{ratio:.3g}, unchanged within the seed scatter ({100 * scatter:.2g} %)")
+    return Verdict(False, f"{ratio:.3g}, changed by {100 * (ratio - 1):+.2g} %, beyond the seed scatter "
+                          f"({100 * scatter:.2g} %)")
+
+
+def verdict_discrepancy(ranges: Mapping[str, Tuple[float, float]], paper_percent: float,
+                        half_unit: float = SPEED_DISCREPANCY_HALF_UNIT) -> Verdict:
+    """Which of our speed discrepancies against eq. 10 (name -> (smallest, largest) |percent|)
+    meets the paper's "up to 9 %" read to its digit (9 +- 0.5)?"""
+    lo, hi = paper_percent - half_unit, paper_percent + half_unit
+    match = [n for n, (a, b) in ranges.items() if a <= hi and b >= lo]
+    rest = [n for n in ranges if n not in match]
+    spans = {n: f"{a:.3g} .. {b:.3g} %" for n, (a, b) in ranges.items()}
+    basis = f"{paper_percent:g} +- {half_unit:g} %, half a unit of its printed digit"
+    if match:
+        return Verdict(True, f"the paper's {paper_percent:g} % ({basis}) matches our "
+                             + _common.listing(f"{n} discrepancy ({spans[n]})" for n in match)
+                             + ("" if not rest else ", not the " + _common.listing(f"{n}'s ({spans[n]})" for n in rest)))
+    return Verdict(False, f"the paper's {paper_percent:g} % ({basis}) matches none of ours: "
+                          + _common.listing(f"{n} {spans[n]}" for n in ranges))
+
+
+def verdict_static_explains(front_vs_eq10: float, front_vs_static: Mapping[str, float]) -> Verdict:
+    """Does the static modulus of the network explain the front speed's discrepancy from eq. 10?
+    front_vs_static: stats (mean, std) of the per-packing residual (percent); explained when the
+    mean residual is within its own scatter over the seeds."""
+    m, sd = front_vs_static["mean"], front_vs_static["std"]
+    share = 100 * (1 - m / front_vs_eq10) if front_vs_eq10 else None
+    head = (f"the static modulus accounts for {share:.3g} % of the front's {front_vs_eq10:+.3g} % against eq. 10"
+            if share is not None else "")
+    if sd and abs(m) <= sd:
+        return Verdict(True, f"{head}; the residual {m:+.3g} % is within its scatter over the seeds ({sd:.2g} %, the "
+                             "threshold): explained")
+    return Verdict(False, f"{head}; the residual {m:+.3g} % is beyond its scatter over the seeds ({sd or 0:.2g} %, the "
+                          "threshold) and is not explained here")
+
+
+def verdict_at_risk(runs: Sequence[Tuple[float, float, float, float]]) -> Verdict:
+    """Do the contacts at risk account for those that open and close? runs: (lost, opening at
+    risk, gained, closing at risk) per run. A contact can only open if its overlap is below the
+    stretch of its gap, so every lost contact must be at risk (and every gained one)."""
+    ok = [lost <= op and gained <= cl for lost, op, gained, cl in runs]
+    n = len(ok)
+    text = (f"lost <= at risk of opening and gained <= at risk of closing in {sum(ok)} of {n} runs (threshold: "
+            "every changed contact at risk)")
+    return Verdict(all(ok) and n > 0, text)
+
+
+def verdict_relaxation_cost(relax_steps: Sequence[Tuple[str, int]], wave_steps: int,
+                            relax_time: Sequence[Tuple[str, float]], wave_time: float,
+                            factor: float = MUCH_LONGER_FACTOR) -> Verdict:
+    """The paper's "a relaxation typically takes much longer than a typical wave propagation
+    simulation", in steps (exact counts) and in loop time (a plain comparison: the runs were
+    timed under different loads, their timing noise is not measured). ``holds`` when the
+    relaxation is at least ``factor`` times longer in both."""
+    st = [(what, n / wave_steps) for what, n in relax_steps]
+    lt = [(what, t / wave_time) for what, t in relax_time]
+
+    def word(r):
+        return (f"at least {factor:g} times longer" if r >= factor else "longer" if r > 1 else
+                "as long" if r == 1 else "shorter")
+
+    steps = "; ".join(f"{what} {r:.2g} times the wave run's, {word(r)}" for what, r in st)
+    loop = "; ".join(f"{what} {r:.2g} times the wave run's, {word(r)}" for what, r in lt)
+    holds = all(r >= factor for _, r in st + lt)
+    much = (f"'much longer' (read as at least {factor:g} times, the paper gives no number) "
+            + ("holds in steps and in loop time" if holds else
+               "holds in steps only" if all(r >= factor for _, r in st) else
+               "holds in loop time only" if lt and all(r >= factor for _, r in lt) else
+               "holds in neither"))
+    return Verdict(holds, f"in steps (exact counts): {steps}; in loop time: {loop}; {much}")
+
+
+def verdict_at_rest(drift: float, velocity: float, level: float = REST_LEVEL) -> Verdict:
+    """Receiver side at rest: largest drift over the source shift and largest velocity over the
+    wave's, both against the paper's 1 % first-arrival level."""
+    if drift <= level and velocity <= level:
+        return Verdict(True, f"below the {100 * level:g} % first-arrival level of section 3.4 (the threshold): "
+                             "the receiver side is at rest on the scale of the wave")
+    return Verdict(False, f"not below the {100 * level:g} % first-arrival level of section 3.4 (the threshold): the "
+                          "receiver side moves on the scale of the wave")
+
+
 def _f(x: Optional[float], digits: int = 4) -> str:
     return "n/a" if x is None else f"{x:.{digits}g}"
 
@@ -1221,17 +1344,25 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
         L.append(f"| size variation Da/a at 2 delta | {100 * paper.POLYDISPERSITY_SIZE_VARIATION:.1f} % | "
                  f"{100 * rs / paper.RADIUS:.3g} % (measured half-range of the radii) | "
                  f"{_p(_pct(rs / paper.RADIUS, paper.POLYDISPERSITY_SIZE_VARIATION))} |")
-        L += ["", "Differences above 1 %, with their measured reasons (details in the subsections):", "",
-              f"- Oscillation of the coordination: about 16000 contacts, so one contact is 0.006 % and the paper's "
-              f"bound allows one; ours lose up to {max(e['oscillation']['contacts']['lost'] for e in two['runs'] if e['oscillation']):.0f}, "
-              "as many as the contacts whose overlap is below the wave's own stretch of their layer gap.",
-              f"- Speed discrepancy: the paper does not say which simulated speed; ours is {abs(df['max']):.3g} .. "
-              f"{abs(df['min']):.3g} % with the front speed and {abs(d1['max']):.3g} .. {abs(d1['min']):.3g} % with V1, "
-              f"the difference being the peak's lag behind the front (V1 {_p(_pct(two['v1']['mean'], two['front']['mean']))} "
-              "from the front speed); the paper's 9 % lies between. Both are explained by the static modulus of the "
-              f"same network (front within {abs(two['front_vs_static']['min']):.2g} % of it), below.",
+        osc_runs = [e for e in two["runs"] if e["oscillation"]]
+        risk = verdict_at_risk([(e["oscillation"]["contacts"]["lost"], e["packing"]["at_risk"]["opening"],
+                                 e["oscillation"]["contacts"]["gained"], e["packing"]["at_risk"]["closing"])
+                                for e in osc_runs])
+        disc = verdict_discrepancy({"V1": (abs(d1["max"]), abs(d1["min"])), "front": (abs(df["max"]), abs(df["min"]))},
+                                   top)
+        static = verdict_static_explains(two["front_vs_eq10"]["mean"], two["front_vs_static"])
+        L += ["", f"Differences above {_common.REASON_THRESHOLD_PERCENT:g} %, with their reasons (details in the "
+                  "subsections):", "",
+              f"- Oscillation of the coordination: about {min(e['oscillation']['contacts']['first'] for e in osc_runs):.0f} "
+              f"contacts, so one contact is {100 / min(e['oscillation']['contacts']['first'] for e in osc_runs):.2g} % and "
+              f"the paper's bound allows {paper.MAX_COORDINATION_OSCILLATION * min(e['oscillation']['contacts']['first'] for e in osc_runs):.2g}; "
+              f"ours lose up to {max(e['oscillation']['contacts']['lost'] for e in osc_runs):.0f}; the contacts whose "
+              f"overlap is below the wave's own stretch of their layer gap: {risk}.",
+              f"- Speed discrepancy: the paper does not say which simulated speed; {disc}. The V1 lies "
+              f"{_p(_pct(two['v1']['mean'], two['front']['mean']))} from the front speed (the peak's lag behind the "
+              f"front). Against the static modulus of the same network (below): {static}.",
               "- Size variation: the paper's two definitions of delta (delta/d = 1e-3 in section 2.2, delta/a = 1e-3 "
-              "in 3.6); we use delta/d, which reproduces its coordination number (below, 'Which delta')."]
+              "in 3.6); we use delta/d (below, 'Which delta')."]
     L.append("")
     L += _coordination_text(result)
     L += _signals_text(result, fig)
@@ -1263,9 +1394,8 @@ def _coordination_text(result) -> List[str]:
     if two:
         c = two["coordination_relax"]
         L.append(f"At Da = 2 delta the mean over the seeds, {c['mean']:.4g} (seeds {c['min']:.4g} .. {c['max']:.4g}), "
-                 f"is {_p(_pct(c['mean'], paper.COORDINATION_2DELTA), 2)} from the paper's {paper.COORDINATION_2DELTA}, "
-                 f"well inside the spread between seeds (standard deviation {c['std']:.2g}, "
-                 f"{100 * c['std'] / c['mean']:.2g} %).")
+                 f"is {_p(_pct(c['mean'], paper.COORDINATION_2DELTA), 2)} from the paper's {paper.COORDINATION_2DELTA}: "
+                 f"{verdict_within_seeds(c['mean'], c['std'], paper.COORDINATION_2DELTA, 'C at 2 delta')}.")
     L.append("Our definition: the contacts with overlap > 0 (|r_ij| < a_i + a_j, LAMMPS' contact/atom) averaged "
              "over the mobile particles, i.e. without the held source and receiver layers. It gives exactly 12 for "
              "the ordered column, the paper's C = 12, which an average over all particles would not (the end layers "
@@ -1284,13 +1414,20 @@ def _coordination_text(result) -> List[str]:
                  "(columns 2 to 4).")
         one = bp.get("1")
         if one:
+            c2, c1 = two["coordination_relax"], one["coordination_relax"]
+            v2 = verdict_within_seeds(c2["mean"], c2["std"], paper.COORDINATION_2DELTA, "C at 2 delta")
+            v1 = verdict_within_seeds(c1["mean"], c1["std"], paper.COORDINATION_2DELTA, "C at delta")
+            if v2.holds and not v1.holds:
+                which = "the coordination supports delta/d = 1e-3, and the 0.2 % of the text is the slip"
+            elif v1.holds and not v2.holds:
+                which = "the coordination supports delta/a = 1e-3, the text's 0.2 %"
+            else:
+                which = "the coordination does not decide between the two"
             L.append(f"Which delta: section 2.2 has delta/d = 1e-3, section 3.6 says 2 delta is \"0.2 % of the radius\" "
                      f"(delta/a = 1e-3, half ours). With delta/d = 1e-3 our Da = 2 delta "
-                     f"({100 * two['radius_spread']['mean'] / paper.RADIUS:.2g} % of a) gives the paper's C = 9.975 "
-                     f"to {abs(_pct(two['coordination_relax']['mean'], paper.COORDINATION_2DELTA)):.2g} %; "
-                     f"Da = 0.2 % of a is our Da = delta, where C = {one['coordination_relax']['mean']:.4g} "
-                     f"({_p(_pct(one['coordination_relax']['mean'], paper.COORDINATION_2DELTA), 3)}): the coordination "
-                     "supports delta/d = 1e-3, and the 0.2 % of the text is the slip.")
+                     f"({100 * two['radius_spread']['mean'] / paper.RADIUS:.2g} % of a) gives C = {c2['mean']:.4g}, "
+                     f"{v2}; Da = 0.2 % of a is our Da = delta, where C = {c1['mean']:.4g} "
+                     f"({_p(_pct(c1['mean'], paper.COORDINATION_2DELTA), 3)}), {v1}: {which}.")
     L.append("")
     return L
 
@@ -1326,18 +1463,29 @@ def _signals_text(result, fig) -> List[str]:
         L.append(f"| {k} | " + " | ".join(cells([e["wave"]["peaks"] for e in bp[k]["runs"]])) + " |")
     L.append("")
     if mono_peaks:
-        rows = []
+        rows, changes = [], {}
         for k in sorted(bp, key=float):
-            ratios = []
+            vs = []
             for n in range(2):
                 hs = [e["wave"]["peaks"][n]["height"] for e in bp[k]["runs"] if e["wave"]["peaks"][n]["height"]]
-                ratios.append(np.mean(hs) / mono_peaks[n]["height"] if hs and mono_peaks[n]["height"] else None)
-            rows.append(f"Da = {k} delta: {_f(ratios[0], 3)} and {_f(ratios[1], 3)}")
-        L.append("First-peak height against the monodisperse one at z/l0 = 10 and 80: " + "; ".join(rows) + ". "
+                ratio = np.mean(hs) / mono_peaks[n]["height"] if hs and mono_peaks[n]["height"] else None
+                scatter = float(np.std(hs, ddof=1) / np.mean(hs)) if len(hs) > 1 else None
+                vs.append(verdict_height_change(ratio, scatter))
+                changes.setdefault(k, []).append(None if ratio is None else abs(ratio - 1))
+            rows.append(f"Da = {k} delta: {vs[0]} (z/l0 = {paper.FIG2_POSITIONS[0]:g}) and {vs[1]} "
+                        f"(z/l0 = {paper.FIG2_POSITIONS[1]:g})")
+        order = [k for k in sorted(bp, key=float)]
+        ordered = all(all(changes[a][n] is not None and changes[b][n] is not None and changes[a][n] < changes[b][n]
+                          for n in range(2)) for a, b in zip(order[:-1], order[1:]))
+        L.append("First-peak height against the monodisperse one (threshold: the relative standard deviation of "
+                 "the height over the seeds, the scatter of one packing): " + "; ".join(rows) + ". "
                  "The paper: practically unchanged at delta/2, strongly affected at 2 delta, in between at delta "
-                 "(data not shown there); so it is here, and the first peak arrives later as the speed falls "
-                 "(table: times). The paper prints no number for figure 8; the first-peak times and heights are "
-                 "read before the far-end reflection can arrive (report.usable_record).")
+                 "(data not shown there). Here the change "
+                 + ("grows with Da at both positions, so delta lies in between" if ordered else
+                    "does not grow with Da at both positions")
+                 + "; the first peak arrives later as the speed falls (table: times). The paper prints no number "
+                 "for figure 8; the first-peak times and heights are read before the far-end reflection can arrive "
+                 "(report.usable_record).")
     L += _fig8_axis_text(result)
     L.append("")
     return L
@@ -1419,18 +1567,22 @@ def _speed_text(result, fig) -> List[str]:
                  f"about sqrt of the fraction of contacts kept, sqrt({two['coordination_relax']['mean']:.4g}/12) = "
                  f"{np.sqrt(two['coordination_relax']['mean'] / 12):.4f}. The simulation is slower still: V1 "
                  f"{_p(two['v1_vs_eq10']['min'])} .. {_p(two['v1_vs_eq10']['max'])} and the front "
-                 f"{_p(two['front_vs_eq10']['min'])} .. {_p(two['front_vs_eq10']['max'])} against eq. 10, the paper's "
-                 f"\"discrepancies up to 9 %\". Measured reason: eq. 10 assumes an affine deformation. The static "
+                 f"{_p(two['front_vs_eq10']['min'])} .. {_p(two['front_vs_eq10']['max'])} against eq. 10; "
+                 + str(verdict_discrepancy({"V1": (abs(two["v1_vs_eq10"]["max"]), abs(two["v1_vs_eq10"]["min"])),
+                                            "front": (abs(two["front_vs_eq10"]["max"]), abs(two["front_vs_eq10"]["min"]))},
+                                           100 * paper.MAX_SPEED_DISCREPANCY_2DELTA))
+                 + ". Eq. 10 assumes an affine deformation. The static "
                  f"modulus of the same contact network under the source shift with the receiver held "
                  f"(every free particle in equilibrium, still linear springs and no contact opening) gives "
                  f"{two['static_p']['mean']:.4g} m/s, {_p(two['static_vs_eq10']['mean'])} from eq. 10, and the "
-                 f"front speed is within {_p(two['front_vs_static']['min'])} .. {_p(two['front_vs_static']['max'])} "
-                 "of it. So the discrepancy is the non-affine relaxation of the disordered contact network, which a "
-                 "linear theory with the exact network already has; the opening and closing of contacts during the "
-                 "wave (below: about 0.1 % of them) is not needed to explain it. The V1 fit lies another "
-                 f"{_p(_pct(two['v1']['mean'], two['front']['mean']))} below the front speed (monodisperse: "
-                 f"{_p(_pct(mono['v1'], mono['front']))}): the peak of a dispersive pulse lags its front, and "
-                 "more in the more dispersive packing.")
+                 f"front speed is {_p(two['front_vs_static']['min'])} .. {_p(two['front_vs_static']['max'])} from it "
+                 f"(per packing): {verdict_static_explains(two['front_vs_eq10']['mean'], two['front_vs_static'])}. The "
+                 "static modulus is the non-affine relaxation of the disordered contact network, which a linear "
+                 "theory with the exact network already has, without any contact opening or closing. The V1 fit lies "
+                 f"another {_p(_pct(two['v1']['mean'], two['front']['mean']))} from the front speed (monodisperse: "
+                 f"{_p(_pct(mono['v1'], mono['front']))}): the peak of a dispersive pulse lags its front"
+                 + (", more in the polydisperse packing" if abs(_pct(two['v1']['mean'], two['front']['mean']))
+                    > abs(_pct(mono['v1'], mono['front'])) else ", not more in the polydisperse packing") + ".")
         L.append(f"Against the ordered lattice ({mono['v_lattice']:.5g} m/s, eq. 10 = the lattice's long-wave "
                  f"speed) V1 is {_p(two['v1_vs_lattice']['mean'])} and the front {_p(two['front_vs_lattice']['mean'])} "
                  "at 2 delta (the earlier doc's -16.8 % was V1 of one seed against the ordered lattice). "
@@ -1457,12 +1609,14 @@ def _dispersion_text(result, fig) -> List[str]:
     if rows:
         L += ["| Da/delta | width of the ridge (1/s) | in frequency bins | ridge vs monodisperse branch, rms | "
               "long-wave slope of the ridge (m/s) | energy at k < 0 |", "| --- | --- | --- | --- | --- | --- |"]
+        backs = {}
         for k, ds in rows:
             w = np.mean([d["width"] for d in ds])
             dw = ds[0]["d_omega"]
             rms = np.mean([d["ridge_rms_percent"] for d in ds if d["ridge_rms_percent"] is not None])
             vl = np.mean([d["v_long_ridge"] for d in ds if d["v_long_ridge"] is not None])
             back = np.mean([d["backscatter"] for d in ds])
+            backs[k] = [d["backscatter"] for d in ds]
             L.append(f"| {k} | {w:.4g} | {w / dw:.3g} | {rms:.3g} % | {vl:.4g} | {100 * back:.3g} % |")
         L.append("")
         L.append("The paper gives no number for figure 9 right: \"much broader, more noisy, random gaps ... although "
@@ -1471,11 +1625,28 @@ def _dispersion_text(result, fig) -> List[str]:
                  "compared point by point with the monodisperse lattice branch over the same band; the long-wave "
                  "slope of the ridge is a third measure of the long-wave speed (cf. the front speeds above); the "
                  "last column is the share of the spectral energy (omega > 0) at negative k, waves running back to "
-                 "the source: the disorder scatters the wave backwards (the mirror branch at k < 0 in the map). "
+                 "the source (the mirror branch at k < 0 in the map): "
+                 + _backscatter_text(backs) + " "
                  "No sine fit is given as a result: the paper gives none for figure 9 and compares with the "
                  "monodisperse branch, as the figure does here.")
     L.append("")
     return L
+
+
+def _backscatter_text(backs: Mapping[str, Sequence[float]]) -> str:
+    """Whether the share of energy at k < 0 rises above the monodisperse one (the window's
+    leakage, threshold: every seed of the packing above it)."""
+    ref = backs.get("0")
+    if not ref:
+        return "no monodisperse reference to compare it with."
+    above = [k for k, v in backs.items() if k != "0" and v and min(v) > max(ref)]
+    not_above = [k for k, v in backs.items() if k != "0" and k not in above]
+    text = (f"every seed above the monodisperse {100 * max(ref):.3g} % (the window's leakage, the threshold) at "
+            f"Da = {_common.listing(above)} delta, where the disorder scatters the wave backwards" if above else
+            f"no packing above the monodisperse {100 * max(ref):.3g} % (the window's leakage) in every seed")
+    if above and not_above:
+        text += f"; not at Da = {_common.listing(not_above)} delta"
+    return text + "."
 
 
 def _oscillation_text(result, fig) -> List[str]:
@@ -1500,14 +1671,28 @@ def _oscillation_text(result, fig) -> List[str]:
     two = bp.get("2")
     if two:
         o = two["oscillation_contacts"]
-        L.append(f"The paper bounds the oscillation by {100 * paper.MAX_COORDINATION_OSCILLATION:g} %; ours is "
-                 f"{100 * o['min']:.3g} .. {100 * o['max']:.3g} % at 2 delta, {o['min'] / paper.MAX_COORDINATION_OSCILLATION:.3g} .. "
-                 f"{o['max'] / paper.MAX_COORDINATION_OSCILLATION:.3g} times the bound, and within it at delta/2. "
-                 "Measured reason: with about 16000 contacts one contact is 0.006 %, so the paper's bound means that "
-                 "at most one contact opened or closed; ours open by up to the numbers in the table. They are the "
-                 "contacts whose overlap is below the wave's own stretch of their layer gap (column 'at risk', "
-                 "counted from relaxed.dump and the layer displacements: interlayer contacts with overlap < |n_z| "
-                 "times the largest stretch of their gap in the record), which is of the same size as the loss; "
+        bound = paper.MAX_COORDINATION_OSCILLATION
+        others = []
+        for k in sorted(bp, key=float):
+            ok = bp[k]["oscillation_contacts"]
+            if k == "2" or ok["max"] is None:
+                continue
+            others.append(f"{'within' if ok['max'] <= bound else 'beyond'} it at Da = {k} delta "
+                          f"(up to {100 * ok['max']:.3g} %)")
+        osc_runs = [e for e in two["runs"] if e["oscillation"]]
+        risk = verdict_at_risk([(e["oscillation"]["contacts"]["lost"], e["packing"]["at_risk"]["opening"],
+                                 e["oscillation"]["contacts"]["gained"], e["packing"]["at_risk"]["closing"])
+                                for e in osc_runs])
+        n_c = min(e["oscillation"]["contacts"]["first"] for e in osc_runs)
+        L.append(f"The paper bounds the oscillation by {100 * bound:g} %; ours is "
+                 f"{100 * o['min']:.3g} .. {100 * o['max']:.3g} % at 2 delta, {o['min'] / bound:.3g} .. "
+                 f"{o['max'] / bound:.3g} times the bound ({'within' if o['max'] <= bound else 'beyond'} it)"
+                 + (", " + ", ".join(others) if others else "") + ". "
+                 f"With about {n_c:.0f} contacts one contact is {100 / n_c:.2g} %, so the paper's bound means that "
+                 f"at most {bound * n_c:.2g} contacts opened or closed; ours open by up to the numbers in the table. "
+                 "The contacts at risk are those whose overlap is below the wave's own stretch of their layer gap "
+                 "(column 'at risk', counted from relaxed.dump and the layer displacements: interlayer contacts with "
+                 f"overlap < |n_z| times the largest stretch of their gap in the record): {risk}; "
                  "the stretch is largest next to the source (a few 1e-8 m, the source shift is "
                  f"{two['runs'][0]['wave']['source_shift']:.2g} m), where the held source layer makes the first "
                  "layers oscillate. The number follows the relaxed packing's overlaps near zero (the table of the "
@@ -1544,8 +1729,8 @@ def _rest_text(result) -> List[str]:
                      f"{abs(r['drift']) / mono['source_shift']:.2g} | {r['max_velocity']:.3g} | "
                      f"{r['max_velocity'] / r['wave_velocity']:.2g} |")
     L.append("")
-    L.append(f"Largest over the polydisperse runs: drift {worst:.2g} Delta, velocity {worst_v:.2g} of the wave's: "
-             "the receiver side is at rest on the scale of the wave.")
+    L.append(f"Largest over the polydisperse runs: drift {worst:.2g} Delta, velocity {worst_v:.2g} of the wave's, "
+             f"{verdict_at_rest(worst, worst_v)}.")
     rows = [(k, e, r) for k in sorted(bp, key=float) for e in bp[k]["runs"] for r in e["wave"]["rest"]
             if r.get("accel") is not None]
     if rows:
@@ -1698,15 +1883,25 @@ def _relaxation_text(result, fig) -> List[str]:
             else f"other ({w['stage1_steps']} and {w['relax_steps']})"
         L.append("")
         mod = w.get("wave_modify_share")
+        cost = verdict_relaxation_cost(
+            [("to the paper's 1e-7", dc["stage1_steps"]), ("to 1e-12", dc["total_steps"])], w["steps"],
+            [("to the paper's 1e-7", dc["stage1_time"]), ("to 1e-12", dc["total_time"])], w["time"])
+        und_text = ""
+        if und is not None:
+            uc = und["cost"]
+            und_text = (" Undamped, the relaxation "
+                        + (f"reaches 1e-7 in {uc['stage1_steps']} steps." if uc["reached_paper"] else
+                           f"does not reach 1e-7 in its {uc['stage1_steps']} steps (capped; E_kin/E_pot "
+                           f"{uc['final_ratio']:.2g} at the end)."))
         L.append(f"The wave run itself (Da = 2 delta, seed 4711, polydisperse study, the same packing as the default "
-                 f"method, relaxed in {same} numbers of steps): {w['steps']} steps. The default relaxation (table) "
-                 f"takes {dc['stage1_steps']} steps to the paper's 1e-7 ({dc['stage1_steps'] / w['steps']:.2g} times "
-                 f"the wave run) and {dc['total_steps']} to 1e-12 ({dc['total_steps'] / w['steps']:.2g} times; "
-                 f"{dc['total_time']:.3g} s of loop time, stages 1 and 2: {dc['stage1_time']:.3g} s + "
-                 f"{dc['stage2_time']:.3g} s): as the paper says, the relaxation takes much longer than the wave, "
-                 "in steps; undamped it never ends. The wave run's own loop time, "
-                 f"{w['time']:.3g} s, is not set against the table's: a wave step costs more (it records the layers "
-                 "and the contact census every sample"
+                 f"method, relaxed in {same} numbers of steps): {w['steps']} steps and {w['time']:.3g} s of loop time. "
+                 f"The default relaxation (table) takes {dc['stage1_steps']} steps and {dc['stage1_time']:.3g} s to the "
+                 f"paper's 1e-7, {dc['total_steps']} steps and {dc['total_time']:.3g} s to 1e-12 (stages 1 and 2: "
+                 f"{dc['stage1_time']:.3g} s + {dc['stage2_time']:.3g} s). Against the wave run, {cost}." + und_text
+                 + f" Per step, the wave run's loop time is {w['time'] / w['steps'] * 1e3:.3g} ms against the "
+                 f"relaxation's {dc['total_time'] / dc['total_steps'] * 1e3:.3g} ms "
+                 f"({w['time'] / w['steps'] / (dc['total_time'] / dc['total_steps']):.2g} times; the wave run records "
+                 "the layers and the contact census every sample"
                  + (f", {100 * mod:.0f} % of its loop time in fixes and computes (Modify)" if mod is not None else "")
                  + "), and loop times of different runs on the 2 shared cores differ with the load.")
     md = rel.get("modes")
