@@ -4,6 +4,8 @@
 - ReferenceContact and PaperOrderContact: Python versions of the tangential law of
   Mouraille & Luding 2006, eqs. 2-8 (written from the paper, not from
   src/contact_law.h), stepped over the same kinematics as a LAMMPS run.
+- ReferenceCluster: many spheres in a periodic cube with eqs. 1-8 per contact
+  (one of the laws above each), integrated as fix nve/sphere does.
 - thermo(): the thermo table of the last run in a LAMMPS log text.
 """
 import math
@@ -253,3 +255,153 @@ class PaperOrderContact(_Contact):
         if update:
             self.spring, self.sliding = nxt, sliding
         return force, sliding
+
+
+def _cross(a, b):
+    """Row-wise cross product of (M, 3) arrays (np.cross, spelled out)."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+                     a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
+class ReferenceCluster:
+    """Spheres in a periodic cube with the contact law of Mouraille & Luding 2006
+    (eqs. 1-8), integrated as LAMMPS' fix nve/sphere does: a Python many-body
+    reference for pair_style gran/hooke/stickslip, written from the paper and
+    doc/pair_gran_hooke_stickslip.rst (not from src/contact_law.h).
+
+    x, v, omega: (N, 3) positions (m), velocities (m/s), angular velocities
+    (rad/s); radius: (N,) in m; density in kg/m^3, the mass m = 4/3 pi a^3 rho as
+    read_data sets it; length: side of the periodic cube (m), more than twice the
+    largest a_i + a_j, so that only the nearest image of a pair can touch;
+    kn (N/m), gamman (kg/s): eq. 1; tangential(): a new contact's tangential
+    law, e.g. functools.partial(ReferenceContact, kt=..., gammat=..., mus=...,
+    mud=..., dt=dt), stepped once per evaluation (its step(n, v_t, f_n, update)).
+
+    Every pair i < j (0-based indices) with delta = a_i + a_j - r > 0 is a
+    contact, n = (r_i - r_j)/r (nearest image), f_n = kn delta + gamman
+    delta_dot with delta_dot = -(v_i - v_j).n (eq. 1); the surface velocity
+    v_ij = v_i - v_j + a_i n x omega_i + a_j n x omega_j and v_t its part
+    normal to n (eqs. 4, 3: lever arms equal to the radii); the law returns f_t
+    on i; i receives f_n n + f_t and torque -a_i n x f_t, j the opposite force
+    and -a_j n x f_t.  A contact's history (the law object) is created static
+    with zero spring and dropped when the pair separates.
+
+    Time stepping (fix nve/sphere, units si, moment of inertia 0.4 m a^2):
+    the constructor evaluates the forces as LAMMPS' setup does (full-step
+    velocities, update=False: no history changes); each step() is
+    v += dt/2 f/m, x += dt v, omega += dt/2 torque/(0.4 m a^2), forces with
+    update=True (half-step velocities, as the law's documented order expects),
+    v += dt/2 f/m, omega += dt/2 torque/(0.4 m a^2).
+
+    After every evaluation: `touching` (pairs in contact), `sliding_pairs`
+    (pairs whose stored state is sliding; after the setup that is the state
+    before it, as the contact census of the pair doc counts it),
+    `contact_count`; over the steps after the setup: `formed`, `broken` (pairs
+    that touch and did not at the evaluation before, and the reverse),
+    `restuck` (sliding -> static of a lasting contact), `ever_slid` (pairs
+    that slid at least once), `margin` (closest approach of any test force
+    to the Coulomb limit it was tested against, | |f_o| - mu |f_n| |, in N,
+    from the `margin` of ReferenceContact; inf with a law that does not
+    record one), `gap` (closest approach of any pair's |delta| to 0, m).
+    Round-off decides neither a branch nor a contact while these stay far
+    above the round-off of the forces and positions.
+    """
+
+    def __init__(self, x, v, omega, radius, density, length, kn, gamman, tangential, dt):
+        self.x = np.array(x, float)
+        self.v = np.array(v, float)
+        self.omega = np.array(omega, float)
+        self.radius = np.array(radius, float)
+        self.mass = 4.0 * math.pi / 3.0 * self.radius**3 * density
+        self.length = float(length)
+        assert 2 * self.radius.max() < self.length / 2, "a pair could touch through two images"
+        self.kn, self.gamman, self.tangential, self.dt = kn, gamman, tangential, dt
+        self.i, self.j = np.triu_indices(len(self.x), 1)
+        self.contacts = {}
+        self.touching = set()
+        self.formed = self.broken = self.restuck = 0
+        self.ever_slid = set()
+        self.margin = self.gap = math.inf
+        self.force, self.torque = self._forces(update=False)    # LAMMPS' setup
+
+    def _forces(self, update):
+        i, j = self.i, self.j
+        d = self.x[i] - self.x[j]
+        d -= self.length * np.round(d / self.length)                     # nearest image
+        r = np.sqrt(np.einsum("ck,ck->c", d, d))
+        radsum = self.radius[i] + self.radius[j]
+        self.gap = min(self.gap, float(np.abs(radsum - r).min()))
+        touch = r < radsum
+        keys = list(zip(i[touch].tolist(), j[touch].tolist()))
+        now = set(keys)
+        if update:
+            for key in [key for key in self.contacts if key not in now]:
+                del self.contacts[key]                                   # separated: history dropped
+            self.formed += len(now - self.touching)
+            self.broken += len(self.touching - now)
+        self.touching = now
+        ci, cj = i[touch], j[touch]
+        n = d[touch] / r[touch, None]
+        vrel = self.v[ci] - self.v[cj]
+        fn = self.kn * (radsum[touch] - r[touch]) \
+            - self.gamman * np.einsum("ck,ck->c", vrel, n)                # eq. 1
+        vij = vrel + self.radius[ci, None] * _cross(n, self.omega[ci]) \
+            + self.radius[cj, None] * _cross(n, self.omega[cj])           # eq. 4
+        vt = vij - n * np.einsum("ck,ck->c", n, vij)[:, None]             # eq. 3
+        ft = np.zeros_like(n)
+        for c, key in enumerate(keys):
+            law = self.contacts.get(key)
+            if law is None:
+                law = self.tangential()
+                if update:
+                    self.contacts[key] = law
+            was = law.sliding
+            limit = (law.mud if was else law.mus) * abs(fn[c])
+            law.margin = math.inf     # ReferenceContact records this evaluation's |(|f_o| - limit)|/limit
+            ft[c], _ = law.step(n[c], vt[c], fn[c], update=update)       # eqs. 2, 5-8
+            if limit > 0:
+                self.margin = min(self.margin, law.margin * limit)
+            if update and law.sliding:
+                self.ever_slid.add(key)
+            if update and was and not law.sliding:
+                self.restuck += 1
+        stored = [self.contacts.get(key) for key in keys]
+        self.sliding_pairs = {key for key, law in zip(keys, stored) if law is not None and law.sliding}
+        self.contact_count = len(keys)
+        pair = fn[:, None] * n + ft
+        arm = -_cross(n, ft)
+        f = np.zeros_like(self.x)
+        t = np.zeros_like(self.x)
+        np.add.at(f, ci, pair)
+        np.add.at(f, cj, -pair)
+        np.add.at(t, ci, self.radius[ci, None] * arm)
+        np.add.at(t, cj, self.radius[cj, None] * arm)
+        return f, t
+
+    def step(self):
+        """One velocity-Verlet step of fix nve/sphere (dtf = dt/2, inertia 0.4)."""
+        dtf = 0.5 * self.dt
+        dtfm = (dtf / self.mass)[:, None]
+        dtirotate = (dtf / 0.4 / (self.radius**2 * self.mass))[:, None]
+        self.v += dtfm * self.force
+        self.x += self.dt * self.v
+        self.omega += dtirotate * self.torque
+        self.force, self.torque = self._forces(update=True)
+        self.v += dtfm * self.force
+        self.omega += dtirotate * self.torque
+
+    def trajectory(self, steps):
+        """Run `steps` steps; the setup and every step as a dump would show them:
+        {x, v, omega, f, torque: (steps + 1, N, 3) arrays; sliding: list of sets
+        of pairs; contacts: (steps + 1,) counts}."""
+        names = {"x": "x", "v": "v", "omega": "omega", "f": "force", "torque": "torque"}
+        out = {k: [getattr(self, a).copy()] for k, a in names.items()}
+        out["sliding"], out["contacts"] = [set(self.sliding_pairs)], [self.contact_count]
+        for _ in range(steps):
+            self.step()
+            for k, a in names.items():
+                out[k].append(getattr(self, a).copy())
+            out["sliding"].append(set(self.sliding_pairs))
+            out["contacts"].append(self.contact_count)
+        return {k: (v if k == "sliding" else np.array(v)) for k, v in out.items()}
