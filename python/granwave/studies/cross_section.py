@@ -26,6 +26,7 @@ import numpy as np
 
 from .. import paper, speed
 from .. import report as rp
+from . import _common
 
 STUDIES = ("cross_section", "cross_section_poly", "polydisperse")
 
@@ -38,6 +39,10 @@ NOISE_TARGET = 0.01
 
 #: Significant digits of layers.dat (examples/common/record.lmp: format " %.12g").
 RECORD_DIGITS = 12
+
+#: Contacts per particle of the ordered FCC column (section 2.2, C = 12): a layer's stress sums
+#: 12 n^2 contact terms for n x n particles per layer.
+CONTACTS_PER_PARTICLE = 12
 
 
 # --- numerics on arrays -----------------------------------------------------------------------
@@ -96,6 +101,84 @@ def signal_difference(xa: np.ndarray, xb: np.ndarray, t_end: float, dt: float, p
     """max_t |xa - xb| up to t_end (s) of two signals sampled at dt from t = 0, over ``peak``."""
     n = int(np.floor(t_end / dt * (1 + 1e-12))) + 1
     return float(np.max(np.abs(np.asarray(xa[:n]) - np.asarray(xb[:n]))) / peak)
+
+
+# --- verdicts (doc/reproduction.md) ---------------------------------------------------------
+
+Verdict = _common.Verdict
+
+
+def roundoff_ulps(ncell: int, contacts_per_particle: int = CONTACTS_PER_PARTICLE) -> float:
+    """Round-off threshold (units in the last place) of a layer's stress with ncell x ncell
+    particles: summing its N = 12 ncell^2 contact terms in another order changes the sum by
+    about sqrt(N) units when the roundings are independent (the statistical estimate of a
+    reordered floating-point sum); a dependence on the cross-section would show above it."""
+    return float(np.sqrt(contacts_per_particle * ncell ** 2))
+
+
+def verdict_roundoff(differences: Sequence[Mapping[str, object]], ulp_scale: float) -> Verdict:
+    """Do the monodisperse cross-sections differ by round-off only? differences: dicts with
+    ncell, value (largest difference over the first peak), at_t0 and over_time; each must start
+    identical (exactly 0 at t = 0) and stay within :func:`roundoff_ulps` of the larger one."""
+    if not differences:
+        return Verdict(False, "not measured")
+    parts, ok = [], True
+    for d in differences:
+        ulps, thr = d["value"] / ulp_scale, roundoff_ulps(int(d["ncell"]))
+        within = d["at_t0"] == 0 and ulps <= thr
+        ok &= within
+        parts.append(f"{d['ncell']} x {d['ncell']}: {ulps:.2g} ulps, {'within' if within else 'beyond'} "
+                     f"sqrt({CONTACTS_PER_PARTICLE} x {d['ncell']}^2) = {thr:.3g}"
+                     + ("" if d["at_t0"] == 0 else f", {d['at_t0']:.2g} at t = 0"))
+    growth = []
+    for d in differences:
+        y = np.asarray(d.get("over_time") or [], dtype=float)
+        if y.size >= 4:
+            growth.append(float(np.max(y[y.size // 2:])) > float(np.max(y[: y.size // 2])))
+    grows = (" The difference grows with time (larger in the second half of the record), as accumulated "
+             "roundings do." if growth and all(growth) else "")
+    if ok:
+        return Verdict(True, "; ".join(parts) + " (threshold: a reordered sum of a layer's contact terms; every run "
+                                                "identical at t = 0): round-off only, no dependence on the "
+                                                "cross-section." + grows)
+    return Verdict(False, "; ".join(parts) + " (threshold: a reordered sum of a layer's contact terms, and identical "
+                                             "at t = 0): more than round-off, the cross-section changes the signal."
+                   + grows)
+
+
+def verdict_noise_model(ratios: Mapping[str, Sequence[float]], seed_pairs: Mapping[str, Sequence[float]]) -> Verdict:
+    """Measured over modelled difference at each z against the scatter of the 4 x 4 seed pairs at
+    that z (largest over smallest pair difference, s): the model holds where every ratio lies in
+    [1/s, s], the spread that three equivalent differences themselves show."""
+    parts, ok = [], True
+    for z, r in ratios.items():
+        pairs = [p for p in seed_pairs.get(z, []) if p and p > 0]
+        if not r or len(pairs) < 2:
+            continue
+        sc = max(pairs) / min(pairs)
+        inside = min(r) >= 1 / sc and max(r) <= sc
+        ok &= inside
+        parts.append(f"z/l0 = {z}: {min(r):.2f} .. {max(r):.2f}, {'inside' if inside else 'outside'} 1/{sc:.2f} .. "
+                     f"{sc:.2f}")
+    if not parts:
+        return Verdict(False, "not measured")
+    return Verdict(ok, "; ".join(parts) + " (threshold: the scatter of the three 4 x 4 seed pairs at that z)")
+
+
+def verdict_speed_trend(v_cells: Sequence[float], v_seeds: Sequence[float]) -> Verdict:
+    """V1 over the cross-sections against its range over the 4 x 4 seeds: a trend with n counts
+    only if it is monotonic and larger than the seeds' range."""
+    rc = max(v_cells) / min(v_cells) - 1
+    rs = max(v_seeds) / min(v_seeds) - 1
+    mono = len(v_cells) > 2 and (all(b < a for a, b in zip(v_cells[:-1], v_cells[1:]))
+                                 or all(b > a for a, b in zip(v_cells[:-1], v_cells[1:])))
+    if mono and rc > rs:
+        return Verdict(True, f"it changes monotonically with n, by {100 * rc:.2f} %, more than the seed range "
+                             f"({100 * rs:.2f} %, the threshold): a dependence on the cross-section")
+    return Verdict(False, ("it changes monotonically with n" if mono else "it does not change monotonically with n")
+                   + f", by {100 * rc:.2f} %, " + ("less" if rc <= rs else "more") + f" than the seed range "
+                   f"({100 * rs:.2f} %, the threshold): one packing per cross-section cannot tell such a change "
+                   "from the noise")
 
 
 # --- analysis of the runs ------------------------------------------------------------------
@@ -413,8 +496,7 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
               f"box length). One unit in the last place of the largest z (the far end) in the overlap "
               f"delta = 2 a - sqrt(2) l0 changes sigma_zz by sigma0 spacing(z)/delta, {mono['ulp_scale']:.2g} of "
               f"the first peak (`ulp_stress_scale`); layers.dat prints {RECORD_DIGITS} digits, "
-              f"{mono['print_scale']:.2g} of it. The runs start identical and differ by a few ulps, growing with "
-              "time as the roundings accumulate: no dependence on the cross-section."]
+              f"{mono['print_scale']:.2g} of it. Measured: {verdict_roundoff(mono['differences'], mono['ulp_scale'])}"]
     v1 = [v for v in mono["V1"].values() if v is not None]
     if len(v1) > 1:
         per = ", ".join(f"{n} x {n}: {_f(v, '.8g')}" for n, v in mono["V1"].items())
@@ -463,32 +545,29 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                           f"z/l0 = {z}: " + ", ".join(f"{n} x {n} {m['single_run_noise'][n]:.3f}"
                                                       for n in ('4', '8', '16'))
                           for z, m in model.items()) + "."]
-            ratio = [(d["by_z"][z], model[z]["pairs"][f"{d['a']}-{d['b']}"]) for d in poly["differences"]
-                     for z in zs if z in model and d["by_z"][z] is not None]
-            if ratio:
-                r = [a / b for a, b in ratio]
-                scatter = max(max(v) / min(v) for v in sd["pairs"].values() if v and min(v) > 0)
+            ratios = {z: [d["by_z"][z] / model[z]["pairs"][f"{d['a']}-{d['b']}"] for d in poly["differences"]
+                          if d["by_z"][z] is not None and model[z]["pairs"][f"{d['a']}-{d['b']}"]]
+                      for z in zs if z in model}
+            r = [x for v in ratios.values() for x in v]
+            if r:
+                vm = verdict_noise_model(ratios, sd["pairs"] if sd else {})
                 n1 = {z: 4 * m["single_run_noise"]["4"] / NOISE_TARGET for z, m in model.items()}
-                lines.append(f"Measured over model: {min(r):.2f} .. {max(r):.2f} over the {len(r)} differences, inside "
-                             f"the scatter of the three 4 x 4 seed pairs themselves (largest over smallest up to "
-                             f"{scatter:.2f} at one z): the cross-sections differ by what the sample noise of a layer "
-                             "average predicts, and no systematic dependence on the cross-section shows above it. "
-                             "So the mean signal converges as 1/n, with no cross-section at which it has converged: "
-                             "16 x 16 still carries the noise estimated above, and one run reaches "
-                             f"{100 * NOISE_TARGET:g} % of the first peak at n = "
-                             + ", ".join(f"{v:.0f} (z/l0 = {z})" for z, v in n1.items())
-                             + " (extrapolated). The paper's 4 x 4 polydisperse signals (figure 8) carry the 4 x 4 "
-                             "noise; the ordered packing has none (above).")
+                lines.append(f"Measured over model: {min(r):.2f} .. {max(r):.2f} over the {len(r)} differences; {vm}. "
+                             + ("The cross-sections differ by what the sample noise of a layer average predicts, and "
+                                "no systematic dependence on the cross-section shows above it. So the mean signal "
+                                "converges as 1/n, with no cross-section at which it has converged: 16 x 16 still "
+                                "carries the noise estimated above, and one run reaches "
+                                f"{100 * NOISE_TARGET:g} % of the first peak at n = "
+                                + ", ".join(f"{v:.0f} (z/l0 = {z})" for z, v in n1.items())
+                                + " (extrapolated). The paper's 4 x 4 polydisperse signals (figure 8) carry the 4 x 4 "
+                                "noise; the ordered packing has none (above)." if vm.holds else
+                                "The differences are not those of the 1/n sample noise alone: a dependence on the "
+                                "cross-section (or a noise the model misses) shows above the seed scatter."))
             v = [poly["V1"][str(n)] for n in poly["ncell"] if poly["V1"][str(n)] is not None]
             sv = [x for x in sd["V1"].values() if x is not None] if sd else []
             if len(v) > 1 and len(sv) > 1:
-                mono_v = len(v) > 2 and (all(b < a for a, b in zip(v[:-1], v[1:]))
-                                         or all(b > a for a, b in zip(v[:-1], v[1:])))
-                lines.append(f"P speed V1: {min(v):.5g} .. {max(v):.5g} m/s over the cross-sections "
-                             f"({100 * (max(v) / min(v) - 1):.2f} %), {min(sv):.5g} .. {max(sv):.5g} m/s over the "
-                             f"4 x 4 seeds ({100 * (max(sv) / min(sv) - 1):.2f} %)"
-                             + (": it changes monotonically with n, by less than the seed range; one packing per "
-                                "cross-section cannot tell such a trend from the noise." if mono_v else "."))
+                lines.append(f"P speed V1: {min(v):.5g} .. {max(v):.5g} m/s over the cross-sections, {min(sv):.5g} .. "
+                             f"{max(sv):.5g} m/s over the 4 x 4 seeds: {verdict_speed_trend(v, sv)}.")
         if poly["not_measured"]:
             lines += ["", "Not measured:", ""] + [f"- {n}" for n in poly["not_measured"]]
     if mono["not_measured"]:
