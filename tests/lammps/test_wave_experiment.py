@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from lammps_run import DENSITY, KN, MASS, RADIUS, REPO, run_lammps, lammps_error
+from granwave.chain import simulate_chain
 from granwave.io import read_ave_time_vector
 from granwave.speed import front_speed
 
@@ -142,13 +143,25 @@ run 1500
         assert w[-1] == pytest.approx(linear + quad, rel=2e-3)
 
 
+def layer_chain_springs(direction, pol):
+    """(K1, K2) (N/m per particle): the springs to the next and next-nearest plane of
+    the pre-loaded packing for a plane wave (doc/theory.md, "Lattice dynamics").  A
+    contact of normal n couples the displacement along pol by kn (n.e)^2 - (f0/d_c)
+    (1 - (n.e)^2), its normal spring and the transverse stiffness of the static
+    force f0 = k delta (the "Overlap" paragraph there)."""
+    soft = F_CONTACT / DC
+    return {("z", "z"): (4 * (KN / 2 - soft / 2), 0.0),       # 4 contacts, (n.e)^2 = 1/2
+            ("z", "x"): (4 * (KN / 4 - 3 * soft / 4), 0.0),   # 4 contacts, (n.e)^2 = 1/4
+            ("x", "x"): (4 * (KN / 4 - 3 * soft / 4), KN)}[(direction, pol)]    # and 1 at +-d, n = e
+
+
 @pytest.mark.parametrize("direction,pol,expected,nlayers,fit_layers", [
     ("z", "z", VPZ, 100, (10, 70)),    # P along z (section 3.3)
     ("z", "x", VSZ, 100, (10, 50)),    # S along z polarised x (section 3.3)
     ("x", "x", VPX, 160, (10, 110)),   # P along x: Cxxxx/Czzzz = 1.25 (section 3.3)
 ])
 def test_front_speed_matches_micro_macro_theory(tmp_path, direction, pol, expected, nlayers, fit_layers):
-    nsamples = 500
+    nsamples, steps_per_sample, dt = 500, 3, 1e-6 / 3
     script = packing(nlayers=nlayers, direction=direction, pol=pol, nsamples=nsamples,
                      outdir=tmp_path) + record() + "run $(v_nsamples*v_steps_per_sample)\n"
     run_lammps(script, tmp_path)
@@ -159,9 +172,34 @@ def test_front_speed_matches_micro_macro_theory(tmp_path, direction, pol, expect
     lo, hi = fit_layers
     # first arrival at 5% of the source shift, Airy-head fit (granwave.speed.front_speed)
     speed = front_speed(z[lo:hi], u[:, lo:hi], 1e-6, 1e-4 * D).velocity
-    # 1% (issue): the lattice's long-wave speed differs from eq. 10 by -0.1% (contact
-    # distance d(1 - delta/d)) and the Airy-head fit resolves the front to ~0.1%.
+    # Against eq. 10 within 1 %: the paper's own agreement (section 3.3: its fits give
+    # Vp1 = 216 and Vs1 = 153 against eq. 10's 218.5 and 154.5 m/s, -1.1 % and -1.0 %).
+    # The lattice lies below eq. 10 by the contact distance d_c = d (1 - delta/d) and
+    # the pre-load (-0.15 % P, -0.25 % S along z, doc/theory.md).
     assert speed == pytest.approx(expected, rel=0.01)
+    # At the fit's own resolution: the same fit of the layer chain of this packing
+    # (granwave.chain, springs above, the same Verlet steps) gives the same speed,
+    # whatever the fit's bias.  fix wave/source shifts the source at the first
+    # position update, the chain before the first forces: the packing lags by dt/2
+    # (its first neighbour's half-step kick comes a half step later), so the chain is
+    # read at t - dt/2 (linear interpolation between its steps: error (dt/2)^2 |u''|/8,
+    # second order in dt).  What remains is the contacts' geometric nonlinearity, of
+    # relative size (relative layer displacement)/d_c <= Delta/d_c = 1e-4 in the
+    # springs, 0.5e-4 in the speed (V ~ sqrt(K)): 1e-4 is twice that.  (Read at t
+    # instead, the chain is up to 1.1e-4 faster; without the pre-load, 3e-4 to 1.5e-3.)
+    ends = 1 if direction == "z" else 2    # planes held at each end (examples/common/fcc_packing.lmp)
+    k1, k2 = layer_chain_springs(direction, pol)
+    steps = nsamples * steps_per_sample
+    run = simulate_chain(nlayers - 2 * ends, k1, MASS, dt, steps, amplitude=1e-4 * D, K2=k2)
+    chain = np.zeros((steps + 1, nlayers))
+    chain[:, :ends] = 1e-4 * D
+    chain[:, ends:nlayers - ends] = run.displacement
+    t = np.arange(nsamples + 1) * steps_per_sample - 0.5    # in chain steps
+    i = np.clip(np.floor(t).astype(int), 0, steps - 1)
+    w = (t - i)[:, None]
+    lagged = np.where(t[:, None] < 0, 0.0, (1 - w) * chain[i] + w * chain[i + 1])
+    chain_speed = front_speed(z[lo:hi], lagged[:, lo:hi], 1e-6, 1e-4 * D).velocity
+    assert speed == pytest.approx(chain_speed, rel=1e-4)
 
 
 def test_layer_sums_equal_global_pressure(lmp, tmp_path):
