@@ -32,7 +32,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import paper, report, speed, stiffness
-from . import waves
+from . import _common, waves
 
 STUDIES = ("anisotropy", "p_wave", "s_wave")
 
@@ -293,6 +293,30 @@ def plot(result: Mapping[str, object], runs: Mapping[str, List[dict]], out_dir: 
 
 # --------------------------------------------------------------------------- markdown
 
+Verdict = _common.Verdict
+
+#: eq. 10 and the ideal lattice give the paper's ratios "exactly" when they agree to the
+#: lattice speeds' own precision: each is the slope omega/k of the branch at k = 1e-4 pi/l,
+#: exact to its dispersion (k l)^2/24 ~ 4e-10 and the eigen-solver's round-off ~1e-7 of
+#: omega^2 there (test_study_anisotropy, 1e-6 relative): 1e-4 %.
+EXACT_PERCENT = 1e-4
+
+
+def verdict_preload_residuals(rows: Sequence[Tuple[str, Optional[float], Optional[float], Optional[float]]]) -> Verdict:
+    """Are the front-speed ratios' residuals the pre-load's? rows: (name, paper/ideal ratio,
+    pre-loaded chain ratio, front ratio). A residual is the pre-load's when the front ratio lies
+    nearer the pre-loaded chain's than the ideal lattice's (the threshold: their midpoint)."""
+    got = [(n, ideal, pre, f) for n, ideal, pre, f in rows if None not in (ideal, pre, f)]
+    near = [n for n, ideal, pre, f in got if abs(f - pre) < abs(f - ideal)]
+    basis = "threshold: nearer the pre-loaded chain's ratio than the ideal lattice's"
+    if got and len(near) == len(got):
+        return Verdict(True, f"the front-speed ratios lie nearer the pre-loaded chain's than the ideal lattice's in "
+                             f"{len(got)} of {len(got)} ratios ({basis}): their residuals are the pre-load's")
+    return Verdict(False, f"the front-speed ratios lie nearer the pre-loaded chain's than the ideal lattice's in "
+                          f"{len(near)} of {len(got)} ratios ({basis}): the pre-load does not account for every "
+                          "residual")
+
+
 def _fmt(x, digits=6) -> str:
     return "n/a" if x is None else f"{x:.{digits}g}"
 
@@ -361,14 +385,15 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
             v = r.get(key)
             p = waves._pct(v, r["paper"])
             cells.append("n/a" if v is None else f"{v:.5g} ({waves._fp(p)})")
-            if p is not None and abs(p) > 1:
+            if p is not None and abs(p) > _common.REASON_THRESHOLD_PERCENT:
                 big.append((r, key, name, v, p))
         lines.append(f"| {r['name']} = ({r['numerator']} / {r['denominator']})^2 | {r['paper']:g} | " +
                      " | ".join(cells) + " |")
     lines += ["", "In brackets: against the paper's ratio. Sine fits are n/a where a wave of the ratio is the P wave "
                   "along x (not a sine)."]
     if big:
-        lines += ["", "Differences above 1 %:", ""]
+        lines += ["", f"Differences above {_common.REASON_THRESHOLD_PERCENT:g} % (the doc's rule for a written "
+                      "reason, not an agreement test):", ""]
         for r, key, name, v, p in big:
             if key in ("V1", "theory_V1_chain"):
                 la, lb = r[f"lag_{key}"]
@@ -385,9 +410,16 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                 expl = "see the speeds table and the ridge resolution above"
             lines.append(f"- {r['name']}, {name}: {v:.5g} ({waves._fp(p)}): {expl}.")
     else:
-        lines += ["", "No estimate differs from the paper's ratio by more than 1 %."]
+        lines += ["", f"No estimate differs from the paper's ratio by more than {_common.REASON_THRESHOLD_PERCENT:g} %."]
     pre = [(r["name"], r.get("theory_preload"), r.get("front")) for r in result["ratios"]]
-    lines += ["", "The residuals of the front-speed ratios are the pre-load's: the pre-loaded chain gives " +
-              "; ".join(f"{n} {_fmt(p, 5)} (front {_fmt(f, 5)})" for n, p, f in pre) +
-              ", the ideal lattice and eq. 10 the paper's values exactly.", ""]
+    vp = verdict_preload_residuals([(r["name"], r["paper"], r.get("theory_preload"), r.get("front"))
+                                    for r in result["ratios"]])
+    exact = [abs(waves._pct(r.get(k), r["paper"])) for r in result["ratios"] for k in ("eq10", "theory_lattice")
+             if r.get(k) is not None]
+    worst = max(exact) if exact else None
+    lines += ["", "The pre-loaded chain gives " + "; ".join(f"{n} {_fmt(p, 5)} (front {_fmt(f, 5)})" for n, p, f in pre)
+              + f": {vp}. The ideal lattice and eq. 10 give the paper's ratios "
+              + ("n/a" if worst is None else
+                 f"to {worst:.1e} %, " + ("exactly (round-off; threshold " if worst <= EXACT_PERCENT else
+                                          "not exactly (threshold ") + f"{EXACT_PERCENT:g} %)") + ".", ""]
     return "\n".join(lines).rstrip() + "\n"

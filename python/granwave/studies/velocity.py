@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import paper, speed
 from .. import report as rp
+from . import _common
 from .damping import FIRST_LOBE_REL_HEIGHT, PULSE_END_LEVEL, pulse_and_coda
 
 STUDIES = ("velocity", "cross_section")
@@ -48,6 +49,17 @@ RINGING_START_PERIODS = 5
 #: Layers skipped at each end of the column (the source and held layers and their
 #: neighbours), as the report's peak tracking.
 SKIP_LAYERS = 2
+
+# --- thresholds of the verdicts in doc/reproduction.md ---------------------------------------
+
+#: "Same properties" of the two sources' speeds, judged at the precision of the paper's own
+#: speed of this wave, Vp1 ~ 216 m/s (section 3.3): half a unit of its last digit, percent.
+SAME_SPEED_PERCENT = 100.0 * _common.half_unit("216") / paper.VP1
+#: The ringing is "the zone-edge frequency omega0" when within the pre-load's shift of omega0,
+#: 1 - sqrt(1 - delta/d_c) (the P plane spring 2 kn (1 - delta/d_c) at the contact distance
+#: d_c = 2a - delta, delta = 1e-3 x 2a; studies.waves.plane_springs): the difference between
+#: the unloaded lattice and the pre-loaded packing the run integrates.
+RINGING_PERCENT = 100.0 * (1.0 - np.sqrt(1.0 - paper.OVERLAP_OVER_DIAMETER / (1.0 - paper.OVERLAP_OVER_DIAMETER)))
 
 
 # --- numerics on arrays -----------------------------------------------------------------------
@@ -344,6 +356,34 @@ def _span(values: Sequence[float], fmt: str) -> str:
     return "n/a" if not values else f"{min(values):{fmt}} .. {max(values):{fmt}}"
 
 
+Verdict = _common.Verdict
+
+
+def verdict_same_speed(v_kick: float, v_step: float, threshold_percent: float = SAME_SPEED_PERCENT) -> Verdict:
+    """The paper's "a wave of the same nature and with the same properties" for one speed."""
+    return _common.agreement(100 * (v_kick / v_step - 1), threshold_percent,
+                             basis="the paper's Vp1 ~ 216 m/s to half a unit")
+
+
+def verdict_weaker_primary(kick_ratios: Sequence[float], step_ratios: Sequence[float],
+                           floor: float = PULSE_END_LEVEL) -> Verdict:
+    """The paper's "a weaker primary pulse relative to the coda" for the velocity source:
+    its coda/first-lobe ratio above the step's at every position, by more than the measure's
+    floor (the level where the first lobe ends, below which a coda is not told from none)."""
+    ok = [k > s + floor for k, s in zip(kick_ratios, step_ratios)]
+    basis = f"threshold: above the step's by more than the measure's floor, {floor:g} of the first lobe"
+    if ok and all(ok):
+        return Verdict(True, f"weaker relative to the coda at every position ({basis})")
+    return Verdict(False, f"not weaker relative to the coda at {len(ok) - sum(ok)} of {len(ok)} positions ({basis})")
+
+
+def verdict_ringing(omega: float, omega0: float, threshold_percent: float = RINGING_PERCENT) -> Verdict:
+    """Is the ringing of the layer next to the source the zone-edge frequency omega0?"""
+    v = _common.agreement(100 * (omega / omega0 - 1), threshold_percent,
+                          basis="the pre-load's shift of omega0, 1 - sqrt(1 - delta/d_c)")
+    return Verdict(v.holds, v.text)
+
+
 def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
     kick, step = result["velocity"], result.get("step")
     lines = ["## The velocity source (section 3.1)", "",
@@ -368,25 +408,31 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
     if step and step["V1"] is not None:
         lines.append(f"| Vp1, step source (first-peak tracking) | {paper.VP1:g} m/s | {step['V1']:.5g} m/s | "
                      f"{_pct(step['V1'], paper.VP1)} | |")
+    same = []
     if step and step["V1"] is not None and kick["V1"] is not None:
-        d = kick["V1"] / step["V1"] - 1
+        v = verdict_same_speed(kick["V1"], step["V1"])
+        same.append(v)
         lines.append(f"| V1 velocity source vs step source | \"same properties\" | {kick['V1']:.5g} vs "
-                     f"{step['V1']:.5g} m/s | {100 * d:+.2f} % | "
-                     + ("not explained: the kicked signal is the step's derivative (below), but the "
-                                               "speed of the step's steepest rise is not measured |"
-                                               if abs(d) > 0.01 else "|"))
+                     f"{step['V1']:.5g} m/s | {v} | "
+                     + ("not explained: the kicked signal is the step's derivative (below), so its first lobe is "
+                        "where the step's signal rises fastest, whose speed is not measured |" if not v.holds else "|"))
     if step and step["front"] is not None and kick["front"] is not None:
+        v = verdict_same_speed(kick["front"], step["front"])
+        same.append(v)
         lines.append(f"| front speed ({100 * FRONT_FRACTION:g} % of the first-lobe peak, Airy-head fit), "
                      "velocity vs step | "
-                     f"\"same properties\" | {kick['front']:.5g} vs {step['front']:.5g} m/s | "
-                     f"{_pct(kick['front'], step['front'])} | |")
+                     f"\"same properties\" | {kick['front']:.5g} vs {step['front']:.5g} m/s | {v} | |")
+    weaker = None
     if step:
-        rs = [t["coda_ratio"] for t in step["signals"] if not t.get("reason")]
-        rk = [s["coda_ratio"] for s in kick["signals"] if not s.get("reason")]
-        if rs and rk:
+        by_step = {t["z_over_l0"]: t for t in step["signals"] if not t.get("reason")}
+        both = [(s["coda_ratio"], by_step[s["z_over_l0"]]["coda_ratio"]) for s in kick["signals"]
+                if not s.get("reason") and s["z_over_l0"] in by_step]
+        if both:
+            rk, rs = [a for a, _ in both], [b for _, b in both]
+            weaker = verdict_weaker_primary(rk, rs)
             lines.append(f"| primary pulse relative to the coda | weaker for the velocity source | coda/first lobe "
                          f"{min(rk):.2f} .. {max(rk):.2f} (velocity) vs {min(rs):.2f} .. {max(rs):.2f} (step) at "
-                         f"z/l0 = {', '.join(f'{p:g}' for p in paper.FIG2_POSITIONS)} | | |")
+                         f"z/l0 = {', '.join(f'{p:g}' for p in paper.FIG2_POSITIONS)} | {weaker} | |")
     lines.append("")
     der = result.get("derivative")
     if der:
@@ -406,18 +452,25 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                                                 if not x.get("reason")], "+.3f")
             + " for the step), and it weighs each frequency by omega, so the "
             "long waves that make the compact, fast first peak are suppressed relative to the short, slow waves near "
-            "omega0 that make the coda: the primary pulse is weaker relative to the coda, at the same speeds.")
+            "omega0 that make the coda: measured, the primary pulse is "
+            + ("weaker relative to the coda" if weaker is not None and weaker.holds else
+               "not weaker relative to the coda at every position" if weaker is not None else "(not compared)")
+            + (", at the same speeds" if same and all(v.holds for v in same) else
+               ", and the speeds differ beyond the threshold (table)" if same else "") + ".")
     rings = [(src, result[src]["ringing_omega"]) for src in ("step", "velocity")
              if result.get(src) and result[src].get("ringing_omega")]
     if rings:
         lines.append(
             "The layer next to the source rings (section 3.2: the coda \"created by the oscillation of the layer "
             "closest to the shifted layer\") at " + ", ".join(
-                f"{w:.6g} 1/s ({_pct(w, result['omega0'])} vs omega0) for the {src} source" for src, w in rings)
+                f"{w:.6g} 1/s for the {src} source, against omega0: {verdict_ringing(w, result['omega0'])}"
+                for src, w in rings)
             + f" (zero crossings of its velocity after {RINGING_START_PERIODS * 2e6 * np.pi / result['omega0']:.0f} "
-            "us): the zone-edge "
-            "frequency omega0 of the lattice branch, whose group velocity is zero; the components near it travel "
-            "slowest and arrive after the first lobe, as the coda.")
+            "us). "
+            + ("That is the zone-edge frequency omega0 of the lattice branch, whose group velocity is zero; the "
+               "components near it travel slowest and arrive after the first lobe, as the coda."
+               if all(verdict_ringing(w, result["omega0"]).holds for _, w in rings) else
+               "That is not the zone-edge frequency omega0 within the threshold."))
     if result["not_measured"]:
         lines += ["", "Not measured:", ""] + [f"- {n}" for n in result["not_measured"]]
     lines += [""] + [f"![{os.path.basename(f)}]({f})" for f in figures]
