@@ -7,10 +7,11 @@ report must exit 0; in every direction the measured dispersion ridge must
 follow the exact lattice branch within its frequency resolution and give
 the long-wave speed within 3 of its resolution (report.json
 ridge_vs_lattice); along z, where the branch is a sine, omega0 of the sine
-fit must be within 0.5 % of the lattice zone-edge frequency (the fit's
-resolution on 200 layers: the paper's own fits differ from theory by
-0.04 %).  Along x the layers couple to next-nearest layers and the branch
-is no sine (doc/theory.md).  S waves are drawn frictionless: with tangential springs the S
+fit must be the pre-loaded lattice's zone-edge frequency within 3 standard
+errors of the fit (from the fitted band and the ridge's 0.188-bin rms
+resolution, at most the 0.5 % this test first asserted; check()).  Along x
+the layers couple to next-nearest layers and the branch is no sine
+(doc/theory.md).  S waves are drawn frictionless: with tangential springs the S
 branch is not a sine (section 3.5), so a sine fit has no lattice value.
 
 Two scenes run by default; `-m slow` runs twelve more (all four waveforms,
@@ -93,7 +94,28 @@ def check(variables, data):
     fit = rows["omega0_fft"]
     assert fit["measured"] is not None, f"no sine fit: {fit.get('reason')} ({variables})"
     err = fit["measured"] / fit["theory"] - 1
-    assert abs(err) < 5e-3, f"omega0 {100 * err:+.2f} % of the lattice for {variables}"
+    # The report's lattice leaves out the static pre-load, which lowers omega0 by
+    # delta/(2 d_c) k/(k + kt) for P and 3 delta/(2 d_c) for S (delta/d_c = 1e-3:
+    # -0.05 %/(1 + kt/k) and -0.15 %; doc/theory.md, "Overlap").
+    p_wave = variables["pol"] == variables["direction"]
+    preload = -0.5e-3 / (1 + variables["kt"] / variables["kn"]) if p_wave else -1.5e-3
+    # The fit's resolution: each ridge point is off the branch by 0.188 bins rms
+    # (report.json ridge_vs_lattice.expected_rms_bins), independently from column to
+    # column, so omega0 = sum(s omega)/sum(s^2), s = sin(k l0/2) over the fitted
+    # columns, is off by sigma = 0.188 d_omega/sqrt(sum s^2).  The bin: d_omega/omega0 = 2 pi/340 =
+    # 1.85 % (window 0.85 x 200 l0 at the long-wave speed omega0 l0/2).  This is the
+    # column fit's sigma; the row fit that fit_sine_both_ridges averages in is taken to
+    # be no worse.  3 sigma is 0.15 % on the widest band (99 columns) and 1.5 % on the
+    # narrowest (18 columns, k < 0.18 pi/l0, where s is small); where it is above the
+    # 0.5 % this test always asserted, 0.5 % is kept (not widened).
+    band = data["spectrum"]["fit_band"]
+    s = np.sin(0.5 * np.pi * np.linspace(band["k_lo_over_zone"], band["k_hi_over_zone"], band["n_k"]))
+    per_point = ridge["expected_rms_bins"]["value"] * ridge["d_omega"]["value"] / fit["theory"]
+    sigma = per_point / np.sqrt(np.sum(s * s))
+    tolerance = min(3 * sigma, 5e-3)
+    assert abs(err - preload) < tolerance, (f"omega0 {100 * err:+.3f} % of the lattice, "
+                                            f"{100 * (err - preload):+.3f} % of the pre-loaded one "
+                                            f"(tolerance {100 * tolerance:.3f} %) for {variables}")
 
 
 @pytest.mark.parametrize("seed", [13, 14])    # S along z (Ricker); P with kt = 0.2 k, mu = 0.5
