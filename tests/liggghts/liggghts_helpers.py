@@ -22,8 +22,11 @@ REPO = HERE.parents[1]
 
 REQUIRE = os.environ.get("GRANWAVE_REQUIRE_LIGGGHTS") == "1"
 
-# one run of these decks takes well under a second (600 or 8,000 steps of two
-# spheres); a run that takes this long hangs (e.g. an MPI rank waiting for a dead one)
+# The longest run of these tests is a wave run of test_wave.py: 120 layers of 16
+# spheres for 2,700 steps, about 5e6 sphere-steps, a few seconds at LIGGGHTS'
+# 0.4 us per sphere-step (doc/performance.md, "LIGGGHTS 3.8"); the two-sphere
+# decks (600 or 8,000 steps) take well under a second.  A run that takes this
+# long hangs (e.g. an MPI rank waiting for a dead one).
 RUN_TIMEOUT = 120
 
 
