@@ -40,7 +40,7 @@ from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import chain as gchain
-from . import _common
+from . import _common, waves
 from .. import dispersion as disp
 from .. import lattice, paper, speed, stiffness
 from .. import report as rp
@@ -1461,6 +1461,84 @@ def _g(x: Optional[float], fmt: str = ".5g") -> str:
 VISIBLE_CONTRAST = 5.0
 
 
+# --- verdicts (doc/reproduction.md) ---------------------------------------------------------------
+
+Verdict = _common.Verdict
+
+#: "The same agreement as in section 3.4" for the P-wave sine fits with friction: the paper's own
+#: fit against its theory there, V_omega/Vpz - 1 = 0.041 % (studies.waves).
+SECTION_34_AGREEMENT_PERCENT = waves.PAPER_FIT_VS_THEORY_PERCENT["P"]
+PRELOAD_BASIS = "the pre-load's largest shift of a frictionless long-wave speed"
+
+
+def preload_speed_percent(prestress_over_k: float) -> float:
+    """The largest shift of a frictionless long-wave speed by the pre-load, the threshold of
+    "the front matches the lattice (or eq. 10)": the S plane spring kn - 3 f/l per particle
+    (studies.waves.plane_springs) lowers the speed by 1 - sqrt(1 - 3 f/(l kn)); with kt the
+    relative shift is smaller. Percent."""
+    return 100.0 * (1.0 - np.sqrt(1.0 - 3.0 * prestress_over_k))
+
+
+def verdict_identical(max_differences: Sequence[float], max_sliding: Optional[float]) -> Verdict:
+    """mus != mud at mus = 0.5: the runs are identical when no contact slides and the signals
+    differ by exactly nothing (the threshold: zero, the same arithmetic gives the same bits)."""
+    if max_sliding == 0 and all(d == 0 for d in max_differences):
+        return Verdict(True, "no contact slides, so mud never acts: the runs are identical to the last bit "
+                             "(threshold: zero difference)")
+    return Verdict(False, f"the runs differ (largest {max(max_differences):.3g} of the first peak, threshold: zero; "
+                          f"sliding contacts at most {max_sliding})")
+
+
+def verdict_matches(diffs_percent: Sequence[Optional[float]], threshold_percent: float, what: str,
+                    basis: str = "") -> Verdict:
+    """Largest |difference| (percent) of a set of speeds against ``what``, at a threshold."""
+    d = [x for x in diffs_percent if x is not None]
+    if not d:
+        return Verdict(False, f"{what}: not measured")
+    v = _common.agreement(max(d, key=abs), threshold_percent, basis=basis)
+    return Verdict(v.holds, f"{what}: the largest {v.text}")
+
+
+def verdict_ratio_to_chain(ratios: Sequence[Tuple[float, float]], residual: float) -> Verdict:
+    """First-peak ratios (LAMMPS, exact chain): equal when within twice the largest record-vs-chain
+    residual (relative to the first peak), the error a ratio of two such peaks can carry."""
+    dev = max(abs(c / r - 1) for r, c in ratios)
+    thr = 2 * residual
+    if dev <= thr:
+        return Verdict(True, f"all ratios of both waves within {100 * dev:.2g} % of LAMMPS (threshold {100 * thr:.2g} %, "
+                             "twice the records' largest residual from their chains): the rise is the linear lattice's")
+    return Verdict(False, f"the ratios differ from LAMMPS by up to {100 * dev:.2g} %, beyond {100 * thr:.2g} % (twice the "
+                          "records' largest residual from their chains)")
+
+
+def verdict_same_coda(c0: Optional[float], c1: Optional[float], shape: Optional[float]) -> Verdict:
+    """The P coda at kt against kt = 0 in the rescaled window: the same when it differs by less
+    than the rescaled wave's own largest shape difference at that z (relative to the peak)."""
+    if c0 is None or c1 is None or shape is None:
+        return Verdict(False, "not measured")
+    d = abs(c1 - c0)
+    if d <= shape:
+        return Verdict(True, f"the P coda is the same in the time of the wave ({c0:.3f} -> {c1:.3f} in the scaled window, "
+                             f"within the rescaled wave's shape difference {shape:.2g} of the peak, the threshold): the "
+                             "fixed window covers more of its decay")
+    return Verdict(False, f"the P coda changes in the time of the wave too ({c0:.3f} -> {c1:.3f} in the scaled window, "
+                          f"beyond the rescaled wave's shape difference {shape:.2g} of the peak, the threshold)")
+
+
+def verdict_precursor(levels: Mapping[Tuple[float, float], float]) -> Verdict:
+    """Which coefficient sets the precursor's height: the change from (0.001, 0.001) when mus
+    doubles (0.002, 0.001) against the change when mud halves (0.001, 0.0005); a plain
+    comparison of the two measured changes (threshold: the larger of the two)."""
+    ref = levels.get((0.001, 0.001))
+    a, b = levels.get((0.002, 0.001)), levels.get((0.001, 0.0005))
+    if not ref or a is None or b is None:
+        return Verdict(False, "not measured")
+    da, db = a / ref - 1, b / ref - 1
+    holds = abs(da) > abs(db)
+    return Verdict(holds, f"doubling mus moves its height by {100 * da:+.0f} %, halving mud by {100 * db:+.0f} %: "
+                          + ("mus sets its height, mud moves it less" if holds else "mud moves it as much as mus or more"))
+
+
 def _visible(m: Mapping[str, object]) -> bool:
     off = m["offset"]["rms_bins"]
     return m["forward"] is not None and m["forward"] >= VISIBLE_CONTRAST and off is not None and off <= 1.0
@@ -1473,6 +1551,23 @@ def _trend(a: Mapping[str, object], b: Mapping[str, object]) -> str:
         if x is not None and y is not None:
             words.append(f"{'rises' if y > x else 'falls'} ({name} window)")
     return " and ".join(words) or "n/a"
+
+
+def _shape_at(result: Mapping[str, object], kt_over_k: float, zl: str) -> Optional[float]:
+    """The P-scaling table's largest shape difference (over the peak) at kt_over_k and z/l0 = zl."""
+    c = next((c for c in result.get("p_scaling", []) if c["kt_over_k"] == kt_over_k), None)
+    if c is None:
+        return None
+    return c["shape_max"].get(zl, c["shape_max"].get(f"{float(zl):g}"))
+
+
+def _shape_growth_text(ps: Sequence[Mapping[str, object]]) -> str:
+    """Whether the rescaled P wave's shape difference grows with z (at every kt) and with kt (at every z)."""
+    by_z = all(all(np.diff(list(c["shape_max"].values())) > 0) for c in ps)
+    zs = list(ps[0]["shape_max"]) if ps else []
+    by_kt = all(all(np.diff([c["shape_max"][z] for c in ps]) > 0) for z in zs)
+    return ("the shape difference grows with the distance travelled " + ("" if by_z else "not everywhere ")
+            + "and with kt" + ("" if by_kt else " not everywhere") + ".")
 
 
 def _rows_at(rows: Sequence[Mapping[str, object]], kt_over_k: float) -> Optional[Mapping[str, object]]:
@@ -1498,6 +1593,22 @@ def _first_split(S: Sequence[Mapping[str, object]], zl: str, tol: float = 0.01) 
     return None
 
 
+def _chain_residual_verdict(result: Mapping[str, object], vals_all: Sequence[float]) -> str:
+    """The records' largest residual from their chains against the smallest difference the section
+    explains by them (the P-scaling table's shape differences)."""
+    shapes = [v for c in result.get("p_scaling", []) for v in c["shape_max"].values() if v is not None]
+    if not vals_all or not shapes:
+        return "The residual is not compared with the differences this section explains."
+    top, low = max(vals_all), min(shapes)
+    if top < low:
+        return (f"The largest residual, {top:.1e} of the first peak, is below the smallest difference this section "
+                f"explains with the chains ({low:.2g}, the P-scaling table; the threshold): the LAMMPS columns are "
+                "these linear chains to that resolution (the residual itself is not analysed further).")
+    return (f"The largest residual, {top:.1e} of the first peak, is not below the smallest difference this section "
+            f"explains with the chains ({low:.2g}, the P-scaling table; the threshold): there the chains do not "
+            "explain the records.")
+
+
 def _chain_record_text(result: Mapping[str, object]) -> str:
     """How close every friction record is to its exact layer chain (record_chain)."""
     parts = []
@@ -1511,8 +1622,9 @@ def _chain_record_text(result: Mapping[str, object]) -> str:
             "{u_x, theta_y} chain of the lattice with the geometric term on u_x, -3 f/l per gap; both with fix "
             "wave/source's start and LAMMPS' virial): largest |sigma - sigma_chain| over the first peak at z/l0 = "
             + ", ".join(f"{z:g}" for z in paper.FIG2_POSITIONS) + ": " + "; ".join(parts)
-            + ". So the LAMMPS columns are these linear chains; the residual (largest for P, where it grows with "
-            "z; not analysed further) is below every difference this section prints and explains with them.")
+            + ". " + _chain_residual_verdict(result, vals_all=[v for mode in ("P", "S") for r in result.get(mode, [])
+                                                           for v in r.get("chain_difference", {}).values()
+                                                           if v is not None]))
 
 
 def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
@@ -1550,7 +1662,7 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      f"{sl['position']:g}, ({same[0]['other'][0]:g}, {same[0]['other'][1]:g}) vs "
                      f"({paper.FRICTION_MU:g}, {paper.FRICTION_MU:g}) | not relevant (data not shown) | "
                      + ", ".join(f"{'P' if p['pol'] == 'z' else 'S'}: {p['max']:.3g} of the first peak" for p in same)
-                     + " | | no contact slides, so mud never acts: the runs are identical to the last bit |")
+                     + f" | {verdict_identical([p['max'] for p in same], mx_high)} | |")
     low = [r for r in sl.get("runs", []) if r["mus"] == paper.FRICTION_MU_SLIDING and r["mud"] == paper.FRICTION_MU_SLIDING]
     to_low = [p for p in pairs if p["ref"][0] == paper.FRICTION_MU and p["other"][0] == paper.FRICTION_MU_SLIDING]
     if low:
@@ -1562,6 +1674,7 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      + f" of the mu = {paper.FRICTION_MU:g} first peak | | |")
 
     # figure 6
+    pre_thr = preload_speed_percent(result.get("prestress_over_k", 0.0))
     if P:
         d_front = [_pct(r["speeds"]["front"], r["eq10"]) for r in P]
         d_v1 = [_pct(r["speeds"]["V1"], r["eq10"]) for r in P]
@@ -1571,7 +1684,7 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      f"{_range(d_v1)} % (V1) | V1 is the first peak, which lags the front's centre by "
                      f"{-AIRY_PEAK_ARGUMENT:.4f} X(t) in the Airy head: V1 against the Airy-peak slope at the same "
                      f"peak times {_range(d_airy, '+.3f')} %; u_z couples to no rotation, so eq. 10 is the exact "
-                     "long-wave limit (the front matches it) |")
+                     f"long-wave limit ({verdict_matches(d_front, pre_thr, 'front against it', PRELOAD_BASIS)}) |")
     if S:
         d_eq = [(r["kt_over_k"], _pct(r["eq10"], r["speeds"]["front"])) for r in S if r["kt"] > 0]
         d_lat = [_pct(r["speeds"]["front"], r["lattice"]) for r in S]
@@ -1581,18 +1694,23 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      + f" | up to {max(p for _, p in d_eq):+.1f} % | eq. 10 as written is the lattice with the "
                      f"rotations held (S_frozen, the same to {d_frozen:.1e} %): rho V^2 = (k + 3 kt) d^2/(2 V); free "
                      f"rotations relax it to (k + kt) d^2/(2 V) (the minor-symmetrised tensor), the lattice with "
-                     f"rotations, which the front speed matches to {_range(d_lat, '+.3f')} % |")
+                     f"rotations; {verdict_matches(d_lat, pre_thr, 'the front speed against it', PRELOAD_BASIS)} |")
         fp, fs = _col(P, "speeds", "front"), _col(S, "speeds", "front")
         rising = bool(np.all(np.diff(fp) > 0) and np.all(np.diff(fs) > 0))
         lines.append(f"| velocity against kt | increases | P front {_g(fp[0], '.4g')} -> {_g(fp[-1], '.4g')} m/s, "
                      f"S front {_g(fs[0], '.4g')} -> {_g(fs[-1], '.4g')} m/s, "
-                     f"{'rising at every step' if rising else 'not monotonic'}, as the lattice's sqrt(1 + kt/k) | | |")
+                     f"{'rising at every step' if rising else 'not monotonic'} | "
+                     + str(verdict_matches([_pct(r['speeds']['front'], r['lattice']) for r in P + S], pre_thr,
+                                           "against the lattice speeds, which go as sqrt(1 + kt/k)", PRELOAD_BASIS))
+                     + " | |")
     # dispersion
     if P:
         dp = [_pct(r.get("omega0_fit"), r["omega0_lattice"]) for r in P]
         lines.append(f"| P-wave dispersion with friction: sine fit omega0 against the lattice's zone-edge frequency "
                      f"2 sqrt(2 (k + kt)/m) | \"the same agreement as in section 3.4\" | {_range(dp, '+.3f')} % over "
-                     f"kt/k = 0 .. {max(kts):g} | | |")
+                     f"kt/k = 0 .. {max(kts):g} | "
+                     + str(verdict_matches(dp, SECTION_34_AGREEMENT_PERCENT, "over kt",
+                                           "the paper's own fit against its theory in section 3.4")) + " | |")
     pf = result.get("frictionless_P_fit")
     if pf and pf.get("omega0_paper_spacing") is not None:
         lines.append(f"| solid line of figure 7: the frictionless P-wave sine fit omega0 | {paper.OMEGA0_PZ:g} 1/s | "
@@ -1628,8 +1746,8 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                f"{unseen[0]['v_group_max'] * 2 * np.pi / unseen[0]['d_omega'] * 1e3:.0f} mm of the source in the "
                f"{2 * np.pi / unseen[0]['d_omega'] * 1e3:.2f} ms window, too little of the 200 layers to form a line in k")
         lines.append("| the new branch's frequency range is tunable: smaller kt, smaller frequencies | seen | "
-                     + "; ".join(f"kt/k = {m['kt_over_k']:g}: {m['omega_edge']:.3g} .. {m['omega_k0']:.3g} 1/s, "
-                                 f"contrast {m['forward']:.3g}" for m in rk)
+                     + "; ".join(f"kt/k = {m['kt_over_k']:g}: lattice branch {m['omega_edge']:.3g} .. "
+                                 f"{m['omega_k0']:.3g} 1/s (theory), measured contrast {m['forward']:.3g}" for m in rk)
                      + f" | | visible (contrast >= {VISIBLE_CONTRAST:g}, maximum within a bin of the lattice branch) at "
                      f"kt/k = {', '.join(f'{x:g}' for x in seen) or 'none'}{why} |")
     # amplitude and coda
@@ -1643,12 +1761,20 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
         src_hi = max(r["pulse"][pz]["peak_over_source_ratio"] for r in s_rest)
         chain_all = [abs(r["pulse"][zl]["chain_peak_ratio"] / r["pulse"][zl]["peak_ratio"] - 1)
                      for r in P + S for zl in r["pulse"] if r["pulse"][zl]["chain_peak_ratio"] and r["kt"] > 0]
-        lines.append(f"| first-peak amplitude against kt | decreases (P and S) | increases: at z/l0 = {pz} "
+        pairs_all = [(r["pulse"][zl]["peak_ratio"], r["pulse"][zl]["chain_peak_ratio"])
+                     for r in P + S for zl in r["pulse"] if r["pulse"][zl]["chain_peak_ratio"] and r["kt"] > 0]
+        residual = max([v for r in P + S for v in r.get("chain_difference", {}).values() if v is not None],
+                       default=0.0)
+        trend = ("increases" if pp["peak_ratio"] > 1 and sp_["peak_ratio"] > 1 else
+                 "decreases" if pp["peak_ratio"] < 1 and sp_["peak_ratio"] < 1 else "moves both ways")
+        falls = [(name, w) for name, key in (("rho V^2", "peak_over_rho_v2_ratio"), ("source stress", "peak_over_source_ratio"))
+                 for w, q in (("P", pp), ("S", sp_)) if q.get(key) is not None and q[key] < 1]
+        lines.append(f"| first-peak amplitude against kt | decreases (P and S) | {trend}: at z/l0 = {pz} "
                      f"x{pp['peak_ratio']:.3f} (P) and x{sp_['peak_ratio']:.3f} (S) at kt/k = {max(kts):g} over "
                      f"kt = 0 (the crest at the Airy maximum, below) | | measured: the exact layer chains of the "
                      f"lattice (below) give x{pp['chain_peak_ratio']:.3f} (P) and x{sp_['chain_peak_ratio']:.3f} (S), "
-                     f"all ratios of both waves within {100 * max(chain_all):.2f} % of LAMMPS: the rise is the linear "
-                     f"lattice's. P: the kt = 0 wave with k -> k + kt, stress x(1 + kt/k) (below). S: the stress scale "
+                     f"{verdict_ratio_to_chain(pairs_all, residual) if pairs_all else 'no chain ratios'}. "
+                     f"P: the kt = 0 wave with k -> k + kt, stress x(1 + kt/k) (below). S: the stress scale "
                      f"rho V^2 = (k + kt) d^2/(2 V) gives x{s_max['stress_scales']['rho_v2'] / S[0]['stress_scales']['rho_v2']:.3g}; "
                      f"the shear branch's part of the record (low-passed in the gap between the two branches) "
                      f"x{_g(sp_.get('shear_part_ratio'), '.3f')}: that branch is less dispersive with rotations (c3 "
@@ -1665,8 +1791,14 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      f"contacts' stiffness along the polarisation with layer 1 at rest and unrotated: 2 (k + kt - f/l) "
                      f"for P, k + 3 kt - 3 f/l for S, over d^2) P x{pp['peak_over_source_ratio']:.3f}, S "
                      f"x{sp_['peak_over_source_ratio']:.3f} ({src_lo:.3g} .. {src_hi:.3g} over kt/k = "
-                     f"{s_rest[0]['kt_over_k']:g} .. {max(kts):g}, not monotonic): of these three the only "
-                     "normalisation under which a first peak decreases, and only the S one |")
+                     f"{s_rest[0]['kt_over_k']:g} .. {max(kts):g}"
+                     + (", not monotonic" if not (all(np.diff([r["pulse"][pz]["peak_over_source_ratio"] for r in s_rest]) > 0)
+                                                  or all(np.diff([r["pulse"][pz]["peak_over_source_ratio"] for r in s_rest]) < 0))
+                        else "") + "): "
+                     + ("under none of the three normalisations does a first peak decrease at kt/k = "
+                        f"{max(kts):g} |" if not falls else
+                        "a first peak decreases at kt/k = " f"{max(kts):g} only " + _common.listing(
+                            f"over the {n} ({w})" for n, w in falls) + " |"))
         c0, c1 = P[0]["pulse"][pz], p2["pulse"][pz]
         s0, s1 = S[0]["pulse"][pz], s_max["pulse"][pz]
         shares = [(r["kt_over_k"], r["pulse"][pz]["coda_above_shear_top"]) for r in S]
@@ -1676,8 +1808,9 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      f"{_g(c0['coda_windows'][0], '.3f')} -> {_g(c1['coda_windows'][0], '.3f')} in the window "
                      f"scaled by 1/sqrt(1 + kt/k); S: " + ", ".join(_g(r["pulse"][pz]["coda"], ".3f") for r in S)
                      + " at kt/k = " + ", ".join(f"{r['kt_over_k']:g}" for r in S) + " "
-                     f"(scaled {_g(s0['coda_windows'][0], '.3f')} -> {_g(s1['coda_windows'][0], '.3f')}) | | the P "
-                     "coda is the same in the time of the wave: the fixed window covers more of its decay. The S coda "
+                     f"(scaled {_g(s0['coda_windows'][0], '.3f')} -> {_g(s1['coda_windows'][0], '.3f')}) | | "
+                     + str(verdict_same_coda(c0["coda_windows"][0], c1["coda_windows"][0], _shape_at(result, max(kts), pz)))
+                     + ". The S coda "
                      f"is the lattice's too (exact chain: {_g(S[0]['chain_pulse'][pz]['coda'], '.3f')} -> "
                      f"{_g(s_max['chain_pulse'][pz]['coda'], '.3f')}, every kt within "
                      f"{100 * max(abs(r['chain_pulse'][pz]['coda'] / r['pulse'][pz]['coda'] - 1) for r in S if r['pulse'][pz]['coda']):.2g} %). "
@@ -1733,7 +1866,7 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                          + ", ".join(f"{100 * v:.2f} %" for v in c["shape_max"].values()) + " |")
         ch = last.get("chain")
         lines += ["", f"The peak ratio is 1 + kt/k to {max(abs(v / c['factor'] - 1) for c in ps for v in c['peak_ratio'].values()) * 100:.2f} %; "
-                  "the shape difference grows with the distance travelled and with kt."
+                  + _shape_growth_text(ps)
                   + ("" if ch is None else
                      f" The layer chain of granwave.chain (springs 2 k and 2 (k + kt), the same dt = 1/3 us and "
                      f"1 us samples), rescaled the same way at kt/k = {last['kt_over_k']:g}, differs by "
@@ -1864,8 +1997,12 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                       "over the middle 60 % between the two fronts) is "
                       + "; ".join(f"{'P' if q['pol'] == 'z' else 'S'} ({q['mus']:g}, {q['mud']:g}): {_g(q['level'], '.3g')} Pa"
                                   for q in pre)
-                      + ": mus sets its height, mud moves it less; the coefficients change the whole signal once "
-                      "contacts slide, and nothing while none does."]
+                      + ". " + " ".join(f"{'P' if pol == 'z' else 'S'}: " + str(verdict_precursor(
+                          {(q['mus'], q['mud']): q['level'] for q in pre if q['pol'] == pol and q['level'] is not None}))
+                          + "." for pol in sorted({q["pol"] for q in pre}, reverse=True))
+                      + " Once contacts slide the coefficients change the whole signal (table above)"
+                      + (", and while none slides nothing (the mus = 0.5 pairs differ by exactly 0)."
+                         if same and all(p["max"] == 0 for p in same) else ".")]
         lines.append("")
     if "friction_amplitude_coda.png" in fig:
         lines += ["### First peak and coda against kt", "", f"![amplitude and coda]({fig['friction_amplitude_coda.png']})", ""]
