@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""granwave accuracy-cost chart (issue 5, section 2).
+"""granwave accuracy-cost chart (doc/accuracy.md).
 
     bash bench/accuracy.sh [--quick]
 
@@ -56,7 +56,7 @@ MASS = DENSITY * 4.0 / 3.0 * math.pi * RADIUS ** 3
 TC = math.pi / math.sqrt(KN / (MASS / 2))          # two-particle contact duration, 2.0333e-5 s
 T_END = 1.1968e-3                                   # simulated time (s): before the front reaches the far end
 NLAYERS = 200
-LAYER = 80                                          # z/l0 = 80 (issue 5)
+LAYER = 80                                          # z/l0 = 80, a receiver of the paper's fig. 2
 # G: common output interval (s), just below dt_crit and below the Nyquist limit
 # pi/omega_max of the P branch; ns: dt = G/n, the last two make the reference;
 # beyond: dt/dt_crit of the runs past the limit (1.56: between the rotational

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The accuracy-cost chart (issue 5, section 2): bash bench/accuracy.sh [--quick] [--lammps new|old]
+# The accuracy-cost chart (doc/accuracy.md): bash bench/accuracy.sh [--quick] [--lammps new|old]
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 source "$here/env.sh"

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""The speed goals of issue 13 read off bench/run.py results (no runs of its own).
+"""The Pair speed-up goals against gran/hooke/history read off bench/run.py results (no runs of its own).
 
-    python3 bench/goals.py bench/results/issue13-none.json bench/results/issue13-all.json [...] [--doc]
+    python3 bench/goals.py bench/results/pair-vs-history-none.json bench/results/pair-vs-history-all.json [...] [--doc]
 
 A later file's rows replace an earlier one's (same LAMMPS, output, model, size).
 
@@ -9,7 +9,7 @@ Pair time of gran/hooke/history / Pair time of gran/hooke/stickslip in the same
 repeat (median, min-max), 1 rank, against the goals (frictional >= 2.5x,
 frictionless >= 5x), and the 2-rank efficiency T1 / (2 T2) of stickslip
 (goal >= 0.9 at 51,200 and 409,600 particles).  --doc writes the tables into
-doc/performance.md between the GOALS13 markers.
+doc/performance.md between the PAIR-GOALS markers.
 """
 import argparse
 import json
@@ -82,7 +82,7 @@ def main(argv=None):
     text = tables(results)
     print(text)
     if args.doc:
-        write_marked_block(REPO / "doc" / "performance.md", "GOALS13", "bench/goals.py --doc", "Performance", text)
+        write_marked_block(REPO / "doc" / "performance.md", "PAIR-GOALS", "bench/goals.py --doc", "Performance", text)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""granwave: model no more than a scene needs (issue 5, section 4).
+"""granwave: model no more than a scene needs (doc/performance.md, of that title).
 
     bash bench/reductions.sh
 

@@ -163,7 +163,7 @@ def tables_markdown(rows, meta):
                 fmt(r.get("speedup_loop")), fmt(r.get("speedup_pair")), fmt(r.get("efficiency"), 2)))
         lines.append("")
     # targets
-    lines += ["### Targets of issue 5", "",
+    lines += ["### Speed targets against gran/hooke/history", "",
               "| LAMMPS | particles | ranks | target | measured (loop) | measured (Pair only) | met? |",
               "| --- | ---: | ---: | --- | ---: | ---: | --- |"]
     for r in rows:

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# One command for the granwave benchmarks (issue 5, section 1):
+# One command for the granwave benchmarks (doc/performance.md):
 #   bash bench/run.sh [--large] [--quick] [--repeats N] [--lammps new|old|latest|new,latest|both|all] [...]
 # Builds (cached) and sources the LAMMPS environments itself, then runs
 # bench/run.py, which writes bench/results/, doc/performance.png and the

@@ -89,7 +89,7 @@ static const char RESTART_LAW[] = "mouraille-luding-2006";    // the law the coe
 
 
 // instability guard: a contact overlapping by more than this fraction of the
-// smaller radius means the integration has gone unstable (issue 5, section 3)
+// smaller radius means the integration has gone unstable (doc/theory.md, "Critical time step")
 static const double UNSTABLE_OVERLAP = 0.5;
 /* ---------------------------------------------------------------------- */
 
@@ -265,8 +265,8 @@ void PairGranwaveHookeStickslip::coeff(int narg, char **arg)
 }
 
 /* ----------------------------------------------------------------------
-   Tangential force needs friction and a spring or dashpot (issue: model no
-   more than the scene needs).
+   Tangential force needs friction and a spring or dashpot (model no more
+   than the scene needs: doc/performance.md, of that title).
 ------------------------------------------------------------------------- */
 
 int PairGranwaveHookeStickslip::choose_model() const
@@ -465,7 +465,7 @@ void PairGranwaveHookeStickslip::check_radii_fit_cutoffs()
 
 /* ----------------------------------------------------------------------
    Cold paths of the force loop: coincident particles, and an overlap that
-   only an unstable integration produces (issue 5, section 3).
+   only an unstable integration produces (doc/theory.md, "Critical time step").
 ------------------------------------------------------------------------- */
 
 // error->one on one rank; flush the message before the abort that follows,

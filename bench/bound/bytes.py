@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Bytes and flops per contact of each pair style, counted from the code (issue 13).
+"""Bytes and flops per contact of each pair style, counted from the code (doc/performance.md, "A bound to measure against").
 
     python3 bench/bound/bytes.py            # the itemised tables (markdown)
 

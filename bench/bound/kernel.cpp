@@ -1,5 +1,5 @@
 /* ----------------------------------------------------------------------
-   granwave bench/bound/kernel.cpp (issue 13): the batched force loop of
+   granwave bench/bound/kernel.cpp: the batched force loop of
    pair_style gran/hooke/stickslip outside LAMMPS, to measure where its time
    goes against the bound of bench/bound/bytes.py.
 

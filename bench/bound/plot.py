@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The bound against the measured ns per contact (issue 13): table and figure.
+"""The bound against the measured ns per contact (doc/performance.md, "A bound to measure against"): table and figure.
 
     python3 bench/bound/plot.py                 # from bench/results/bound.json
     python3 bench/bound/plot.py --collect DIR   # bench/bound/run.sh: merge DIR's raw files first

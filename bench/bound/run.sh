@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A bound to measure the pair loop against (issue 13):
+# A bound to measure the pair loop against (doc/performance.md, "A bound to measure against"):
 #   bash bench/bound/run.sh [--no-doc] [--max-load L] [--wait S]
 # Builds bench/bound/stream.c (gcc -O2 -march=native) and bench/bound/kernel.cpp
 # (the plugin's flags: -O3 -fno-math-errno -fno-trapping-math, AVX2/FMA, against

@@ -1,5 +1,5 @@
 /* ----------------------------------------------------------------------
-   granwave bench/bound/stream.c (issue 13): what one core of this machine
+   granwave bench/bound/stream.c: what one core of this machine
    can move and compute, as a bound for the pair loop.
 
      gcc -O2 -march=native -o stream stream.c -lm    (bench/bound/run.sh does it)

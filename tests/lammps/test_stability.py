@@ -1,4 +1,4 @@
-"""Stability of velocity Verlet where it fails (issue 5, section 3).
+"""Stability of velocity Verlet where it fails (doc/theory.md, "Critical time step").
 
 A thin, fully periodic block of the paper's FCC packing (4 x 4 particles per
 layer, 20 layers, every contact pre-compressed by delta/d = 1e-3) gets small

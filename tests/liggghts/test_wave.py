@@ -7,7 +7,7 @@ The two engines share the law (src/contact_law.h), the source's clock
 (src/wave_source.h) and the layer record (src/stress_layer.h); what differs is
 the order in which forces are summed and LIGGGHTS' own normal model
 (hooke/stiffness with absolute damping, eq. 1).  So the records must agree to
-round-off, far below the 1e-6 of the first peak the issue asks for, while a
+round-off, far below 1e-6 of the first peak, while a
 different tangential law moves the frictional signal by > 1e-2 of it.
 """
 import numpy as np
