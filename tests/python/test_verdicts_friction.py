@@ -42,6 +42,11 @@ def test_ratio_to_chain_within_twice_the_residual():
     assert not fr.verdict_ratio_to_chain([(3.012, 3.012 * (1 + 1.5e-3))], 7e-4).holds
 
 
+def test_coda_to_chain_within_twice_the_residual():
+    assert fr.verdict_coda_to_chain([(0.352, 0.352), (0.26, 0.26 + 1e-3)], 7e-4).holds
+    assert not fr.verdict_coda_to_chain([(0.26, 0.26 + 2e-3)], 7e-4).holds
+
+
 def test_same_coda_within_the_rescaled_shape_difference():
     assert fr.verdict_same_coda(0.315, 0.315, 0.0273).holds
     v = fr.verdict_same_coda(0.315, 0.256, 0.0273)
@@ -108,6 +113,7 @@ def test_markdown_of_a_result_states_each_verdict():
     assert "| increases: at z/l0 = 80" in md
     assert "the rise is the linear lattice's" in md
     assert "the P coda is the same in the time of the wave" in md
+    assert "residual from their chains): the lattice's too" in md
     assert "mus sets its height, mud moves it less" in md
     assert "a first peak decreases at kt/k = 2 only over the source stress (S)" in md
     assert "the shape difference grows with the distance travelled and with kt." in md

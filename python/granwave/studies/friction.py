@@ -1511,6 +1511,19 @@ def verdict_ratio_to_chain(ratios: Sequence[Tuple[float, float]], residual: floa
                           "records' largest residual from their chains)")
 
 
+def verdict_coda_to_chain(pairs: Sequence[Tuple[float, float]], residual: float) -> Verdict:
+    """Coda ratios (LAMMPS, exact chain), both over their first peak: the lattice's when they differ
+    by at most twice the records' largest residual from their chains over the first peak (it bounds
+    the signal's difference, and the peak's)."""
+    dev = max(abs(a - b) for a, b in pairs)
+    thr = 2 * residual
+    if dev <= thr:
+        return Verdict(True, f"every kt within {dev:.2g} of the peak (threshold {thr:.2g}, twice the records' largest "
+                             "residual from their chains): the lattice's too")
+    return Verdict(False, f"up to {dev:.2g} of the peak apart, beyond {thr:.2g} (twice the records' largest residual "
+                          "from their chains)")
+
+
 def verdict_same_coda(c0: Optional[float], c1: Optional[float], shape: Optional[float]) -> Verdict:
     """The P coda at kt against kt = 0 in the rescaled window: the same when it differs by less
     than the rescaled wave's own largest shape difference at that z (relative to the peak)."""
@@ -1810,10 +1823,11 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      + " at kt/k = " + ", ".join(f"{r['kt_over_k']:g}" for r in S) + " "
                      f"(scaled {_g(s0['coda_windows'][0], '.3f')} -> {_g(s1['coda_windows'][0], '.3f')}) | | "
                      + str(verdict_same_coda(c0["coda_windows"][0], c1["coda_windows"][0], _shape_at(result, max(kts), pz)))
-                     + ". The S coda "
-                     f"is the lattice's too (exact chain: {_g(S[0]['chain_pulse'][pz]['coda'], '.3f')} -> "
-                     f"{_g(s_max['chain_pulse'][pz]['coda'], '.3f')}, every kt within "
-                     f"{100 * max(abs(r['chain_pulse'][pz]['coda'] / r['pulse'][pz]['coda'] - 1) for r in S if r['pulse'][pz]['coda']):.2g} %). "
+                     + f". The S coda against its exact chain ({_g(S[0]['chain_pulse'][pz]['coda'], '.3f')} -> "
+                     f"{_g(s_max['chain_pulse'][pz]['coda'], '.3f')}): "
+                     + str(verdict_coda_to_chain([(r["pulse"][pz]["coda"], r["chain_pulse"][pz]["coda"]) for r in S
+                                                  if r["pulse"][pz]["coda"] is not None
+                                                  and r["chain_pulse"][pz]["coda"] is not None], residual)) + ". "
                      "Its largest values come with coda power above the shear branch's top frequency, which only "
                      "the rotational branch carries (share " + ", ".join(f"{_g(x, '.2f')}" for _, x in shares)
                      + f", largest at kt/k = {top_share[0]:g}); at kt/k = {max(kts):g} it falls because the first peak "

@@ -971,8 +971,8 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                                            "methods")
             lines.append(_row("V(z/l0 = 20) of the P peak, five-layer weighted (figure 4's recipe, m/s)",
                               paper.V_OMEGA_PZ_AT_20, v20, wl["speeds"]["chain"][i20],
-                              f"{v}; the pre-loaded chain sampled every MD step (lattice theory) gives the "
-                              f"theory column: our local speed is the lattice's; the mean speed from the source "
+                              f"{v}; the theory column is the pre-loaded chain sampled every MD step (lattice "
+                              f"theory); the mean speed from the source "
                               f"z/t_peak is {_fmt(mean20, 5)} m/s ({_fp(_pct(mean20, paper.V_OMEGA_PZ_AT_20))}); "
                               "see 'Wavelengths' below", 5))
     lines.append("")
