@@ -60,6 +60,10 @@ def _geometry(meta: Mapping[str, object]):
     """(kn, kt, m, a, l0, d, direction e, polarisation index) of a run."""
     a = float(meta["a"]); kn = float(meta["k"]); m = float(meta["m"])
     kt = float(meta.get("kt", 0.0)); l0 = float(meta["l0"])
+    # mus = 0 turns friction off in the pair style: no tangential force, whatever kt
+    # (doc/pair_gran_hooke_stickslip.rst, the model chosen from the coefficients)
+    if "mus" in meta and float(meta["mus"]) <= 0.0:
+        kt = 0.0
     # contact distance of the (pre-compressed) packing from the layer spacing:
     # l0 = d/sqrt(2) along z, d/2 along x and y; a stays the lever arm of eq. 4
     d = l0 * np.sqrt(2.0) if meta["direction"] == "z" else 2.0 * l0
