@@ -304,7 +304,9 @@ void PairGranwaveHookeStickslip::warn_friction_settings()
                               "limit is zero, so no tangential force acts between them (set mu)",
                        STYLE, i, j, p.kt, p.gammat);
     }
-  if (model == FRICTIONLESS) return;
+  // the integrators are known when a run or minimisation starts, not at an
+  // init of another command (balance, write_restart: whichflag 0)
+  if (model == FRICTIONLESS || update->whichflag == 0) return;
   // integrators that advance omega: the sphere, asphere and rigid-body families
   bool rotations = false;
   for (int ifix = 0; ifix < modify->nfix; ifix++) {

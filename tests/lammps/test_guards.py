@@ -120,6 +120,12 @@ def test_torques_without_a_rotation_integrator_warn(tmp_path):
     quiet = run_lammps(packing(nlayers=6, kt=2e4, mus=0.5, outdir=tmp_path) + "run 0\n",
                        tmp_path / "sphere")
     assert "no fix integrates rotations" not in quiet
+    # a command that initialises LAMMPS before the integrator is defined (balance,
+    # as in LAMMPS' examples/granregion/in.granregion.funnel) is not a run: no warning
+    early = run_lammps(packing(nlayers=6, kt=2e4, mus=0.5, outdir=tmp_path)
+                       + "unfix integrate\nbalance 1.0 shift z 5 1.1\nfix integrate mobile nve/sphere\nrun 0\n",
+                       tmp_path / "balance")
+    assert "no fix integrates rotations" not in early
 
 
 def test_layers_that_do_not_fit_the_packing_warn(tmp_path):
