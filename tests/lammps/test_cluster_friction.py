@@ -38,7 +38,7 @@ contact durations) it grows from 1e-16..1e-14 to 1e-15 (positions) and
 the reference measured 0.5-1.0x of such a twin, in both models.  The
 tolerance is 10x the twin (4x the twin-to-twin scatter).  A shuffled run
 alone is not enough: it changes only the order of the sums over contacts, not
-the rounding of positions and overlaps (delta = a_i + a_j - r loses three
+the rounding of positions and overlaps (delta = a_i + a_j - r loses two to three
 digits to cancellation), and stays 1e-16 on the forces while the reference
 differs by 1e-14 from the first evaluation on.
 
