@@ -46,6 +46,54 @@ struct ContactParams {
   double mud;       // dynamic friction coefficient, mud <= mus
 };
 
+// The law's coefficients, one entry each: the pair_coeff keyword (also the
+// positional order, the write_data columns and the order of restart files),
+// its unit and what a keyword pair_coeff takes when it is not given.  Every
+// coefficient is a finite number >= 0, and a type pair without pair_coeff
+// takes the geometric mean of its two types' values.  Parsing, mixing,
+// write_data and restart files read this table and nothing else.
+struct Coefficient {
+  const char *name;
+  const char *unit;
+  double ContactParams::*field;
+  bool required;        // keyword form: must be given
+  int default_from;     // keyword form, not given: the value of coefficient [default_from] (-1: 0)
+};
+
+struct LawDescriptor {
+  const char *name;              // named in restart files, checked on read
+  const Coefficient *coefficients;
+  int count;
+  const char *both_frictions;    // keyword that sets mus and mud at once
+};
+
+inline constexpr Coefficient MOURAILLE_LUDING_COEFFICIENTS[] = {
+    {"kn", "N/m", &ContactParams::kn, true, -1},           // eq. 1, k
+    {"gamman", "kg/s", &ContactParams::gamman, false, -1},  // eq. 1, gamma0
+    {"kt", "N/m", &ContactParams::kt, false, -1},          // eq. 5
+    {"gammat", "kg/s", &ContactParams::gammat, false, -1},  // eq. 5
+    {"mus", "1", &ContactParams::mus, false, -1},           // static Coulomb limit
+    {"mud", "1", &ContactParams::mud, false, 4},            // dynamic limit, defaults to mus
+};
+inline constexpr LawDescriptor MOURAILLE_LUDING_LAW = {
+    "mouraille-luding-2006", MOURAILLE_LUDING_COEFFICIENTS,
+    int(sizeof(MOURAILLE_LUDING_COEFFICIENTS) / sizeof(Coefficient)), "mu"};
+
+// What the coefficients of one pair must satisfy together besides each being
+// >= 0: the paper's mu_d <= mu_s (section 2.1).
+inline bool coefficients_consistent(const ContactParams &p) { return p.mud <= p.mus; }
+
+// Geometric mean of two types' coefficients, entry by entry.
+inline ContactParams mixed(const LawDescriptor &law, const ContactParams &a, const ContactParams &b)
+{
+  ContactParams m = a;
+  for (int c = 0; c < law.count; c++) {
+    auto field = law.coefficients[c].field;
+    m.*field = std::sqrt(a.*field * b.*field);
+  }
+  return m;
+}
+
 // Persistent tangential state of one contact.
 struct TangentialState {
   Vec3 spring;     // tangential spring xi (length)

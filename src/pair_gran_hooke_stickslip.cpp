@@ -81,11 +81,9 @@ static std::string isa_request_note()
 #endif
 
 static const char *STYLE = "pair_style gran/hooke/stickslip";
-static const int NCOEFF = 6;
-static const char *COEFF_NAMES[NCOEFF] = {"kn", "gamman", "kt", "gammat", "mus", "mud"};
+static const granwave::LawDescriptor &LAW = granwave::MOURAILLE_LUDING_LAW;
 static const int NSTIFF = 24;    // per-atom 3x3 sums: stiffness and damping, translation and rotation
 static const int RESTART_FORMAT = 2;    // 2: coefficients, then cutoffs
-static const char RESTART_LAW[] = "mouraille-luding-2006";    // the law the coefficients belong to
 
 
 // instability guard: a contact overlapping by more than this fraction of the
@@ -158,28 +156,52 @@ void PairGranwaveHookeStickslip::allocate()
 // pair_style gran/hooke/stickslip [cutoff]: an optional global cutoff (distance units)
 void PairGranwaveHookeStickslip::settings(int narg, char **arg)
 {
-  if (narg > 1)
-    error->all(FLERR, "{}: unexpected argument '{}' (the style takes at most a global cutoff)", STYLE,
-               arg[1]);
+  // pair_style gran/hooke/stickslip [cutoff] [loop auto|batched|scalar]
   cutoff_global = -1.0;
-  if (narg == 1) {
+  loop_request = LOOP_AUTO;
+  int iarg = 0;
+  if (iarg < narg && strcmp(arg[iarg], "loop") != 0) {
     double c = 0.0;
-    if (!parse_double(arg[0], c) || !(c > 0.0))
-      error->all(FLERR, "{}: global cutoff must be finite and > 0, got '{}'", STYLE, arg[0]);
+    if (!parse_double(arg[iarg], c) || !(c > 0.0))
+      error->all(FLERR, "{}: global cutoff must be finite and > 0, got '{}'", STYLE, arg[iarg]);
     cutoff_global = c;
+    iarg++;
   }
+  if (iarg < narg && strcmp(arg[iarg], "loop") == 0) {
+    if (iarg + 1 >= narg) error->all(FLERR, "{}: keyword 'loop' needs a value (auto, batched or scalar)", STYLE);
+    const std::string choice = arg[iarg + 1];
+    if (choice == "auto") loop_request = LOOP_AUTO;
+    else if (choice == "batched") loop_request = LOOP_BATCHED;
+    else if (choice == "scalar") loop_request = LOOP_SCALAR;
+    else error->all(FLERR, "{}: loop must be auto, batched or scalar, got '{}'", STYLE, choice);
+    iarg += 2;
+  }
+  if (iarg < narg)
+    error->all(FLERR, "{}: unexpected argument '{}' (the style takes a global cutoff and 'loop auto|batched|scalar')",
+               STYLE, arg[iarg]);
 }
 
 /* ----------------------------------------------------------------------
-   pair_coeff I J kn gamman kt gammat mus mud
-   pair_coeff I J kn K [gamman G] [kt K] [gammat G] [mu M | mus M mud M]
+   pair_coeff I J kn gamman kt gammat mus mud [cutoff C]
+   pair_coeff I J kn K [gamman G] [kt K] [gammat G] [mu M | mus M mud M] [cutoff C]
+   (the coefficients and their defaults: granwave::MOURAILLE_LUDING_LAW)
 ------------------------------------------------------------------------- */
+
+// "kn gamman kt gammat mus mud", or with separator ", "
+static std::string coefficient_names(const char *separator)
+{
+  std::string names;
+  for (int c = 0; c < LAW.count; c++) names += (c ? separator : "") + std::string(LAW.coefficients[c].name);
+  return names;
+}
 
 void PairGranwaveHookeStickslip::parse_coeffs(int narg, char **arg, ContactParams &p, double &cutoff)
 {
-  double value[NCOEFF] = {-1, 0, 0, 0, 0, -1};    // kn required; mud defaults to mus
+  const int ncoeff = LAW.count;
+  std::vector<double> value(ncoeff, 0.0);
+  std::vector<bool> given(ncoeff, false);
   cutoff = -1.0;                                   // automatic
-  auto number = [&](const char *name, const char *text) {
+  auto number = [&](const std::string &name, const char *text) {
     double v = 0.0;
     if (!utils::is_double(text))
       error->all(FLERR, "pair_coeff gran/hooke/stickslip: {} must be a number, got '{}'", name, text);
@@ -197,14 +219,17 @@ void PairGranwaveHookeStickslip::parse_coeffs(int narg, char **arg, ContactParam
   int iarg = 0;
   const bool positional = narg > 0 && utils::is_double(arg[0]);
   if (positional) {
-    // six values, then only 'cutoff C'
-    if (narg != NCOEFF && !(narg == NCOEFF + 2 && strcmp(arg[NCOEFF], "cutoff") == 0))
+    // every coefficient in the table's order, then only 'cutoff C'
+    if (narg != ncoeff && !(narg == ncoeff + 2 && strcmp(arg[ncoeff], "cutoff") == 0))
       error->all(FLERR,
-                 "pair_coeff gran/hooke/stickslip: expected 6 values (kn gamman kt gammat mus mud), "
+                 "pair_coeff gran/hooke/stickslip: expected {} values ({}), "
                  "optionally followed by 'cutoff C', or keywords; got {} values",
-                 narg);
-    for (int m = 0; m < NCOEFF; m++) value[m] = number(COEFF_NAMES[m], arg[m]);
-    iarg = NCOEFF;
+                 ncoeff, coefficient_names(" "), narg);
+    for (int c = 0; c < ncoeff; c++) {
+      value[c] = number(LAW.coefficients[c].name, arg[c]);
+      given[c] = true;
+    }
+    iarg = ncoeff;
   }
   for (; iarg < narg; iarg += 2) {
     const std::string key = arg[iarg];
@@ -216,27 +241,34 @@ void PairGranwaveHookeStickslip::parse_coeffs(int narg, char **arg, ContactParam
         error->all(FLERR, "pair_coeff gran/hooke/stickslip: cutoff must be > 0, got '{}'", arg[iarg + 1]);
       continue;
     }
-    if (key == "mu") {
-      value[4] = value[5] = number("mu", arg[iarg + 1]);
+    if (key == LAW.both_frictions) {
+      const double mu = number(key, arg[iarg + 1]);
+      for (int c = 0; c < ncoeff; c++)
+        if (LAW.coefficients[c].field == &ContactParams::mus || LAW.coefficients[c].field == &ContactParams::mud) {
+          value[c] = mu;
+          given[c] = true;
+        }
       continue;
     }
-    int m = 0;
-    while (m < NCOEFF && key != COEFF_NAMES[m]) m++;
-    if (m == NCOEFF)
+    int c = 0;
+    while (c < ncoeff && key != LAW.coefficients[c].name) c++;
+    if (c == ncoeff)
       error->all(FLERR,
-                 "pair_coeff gran/hooke/stickslip: unknown keyword '{}' (expected kn, gamman, "
-                 "kt, gammat, mu, mus, mud, cutoff)",
-                 key);
-    value[m] = number(COEFF_NAMES[m], arg[iarg + 1]);
+                 "pair_coeff gran/hooke/stickslip: unknown keyword '{}' (expected {}, {}, cutoff)",
+                 key, coefficient_names(", "), LAW.both_frictions);
+    value[c] = number(key, arg[iarg + 1]);
+    given[c] = true;
   }
-  if (!positional) {
-    if (value[0] < 0.0) error->all(FLERR, "pair_coeff gran/hooke/stickslip: keyword kn is required");
-    if (value[5] < 0.0) value[5] = value[4];
+  for (int c = 0; c < ncoeff; c++) {
+    const granwave::Coefficient &coefficient = LAW.coefficients[c];
+    if (given[c]) continue;
+    if (coefficient.required)
+      error->all(FLERR, "pair_coeff gran/hooke/stickslip: keyword {} is required", coefficient.name);
+    if (coefficient.default_from >= 0) value[c] = value[coefficient.default_from];
   }
-  if (value[5] > value[4])
-    error->all(FLERR, "pair_coeff gran/hooke/stickslip: mud = {} must not exceed mus = {}", value[5],
-               value[4]);
-  p = {value[0], value[1], value[2], value[3], value[4], value[5]};
+  for (int c = 0; c < ncoeff; c++) p.*(LAW.coefficients[c].field) = value[c];
+  if (!granwave::coefficients_consistent(p))
+    error->all(FLERR, "pair_coeff gran/hooke/stickslip: mud = {} must not exceed mus = {}", p.mud, p.mus);
 }
 
 void PairGranwaveHookeStickslip::coeff(int narg, char **arg)
@@ -336,16 +368,18 @@ void PairGranwaveHookeStickslip::init_style()
   for (int i = 1; i <= atom_ntypes; i++)
     for (int j = i + 1; j <= atom_ntypes; j++)
       if (!setflag[i][j] && setflag[i][i] && setflag[j][j]) {
-        const ContactParams &a = law(i, i), &b = law(j, j);
-        ContactParams m = {sqrt(a.kn * b.kn),   sqrt(a.gamman * b.gamman), sqrt(a.kt * b.kt),
-                           sqrt(a.gammat * b.gammat), sqrt(a.mus * b.mus), sqrt(a.mud * b.mud)};
-        law(i, j) = m;
+        law(i, j) = granwave::mixed(LAW, law(i, i), law(j, j));
         const int n1 = atom_ntypes + 1;
         cut_type[i * n1 + j] = MAX(cut_type[i * n1 + i], cut_type[j * n1 + j]);
       }
 
   model = choose_model();
   warn_friction_settings();
+  if (loop_request == LOOP_BATCHED && atom_ntypes > 1)
+    error->all(FLERR,
+               "{}: loop batched needs one atom type (the batched loop holds one set of coefficients), "
+               "this system has {}: use loop auto or scalar",
+               STYLE, atom_ntypes);
   const int needed_history = model == SPRING_FRICTION ? 4 : (model == DASHPOT_FRICTION ? 1 : 0);
   if (model != FRICTIONLESS && (!atom->omega_flag || !atom->torque_flag))
     error->all(FLERR, "{} with friction requires per-atom omega and torque (atom_style sphere)", STYLE);
@@ -522,6 +556,7 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   if (radii_may_change || neighbor->ago == 0) check_radii_fit_cutoffs();
 
   const int onetype = atom_ntypes == 1;
+  const int batchable = onetype && loop_request != LOOP_SCALAR;
   scalar_law_census = -1.0;    // set by the batched loop on energy steps
   // per-atom virial only (compute stress/layer, stress/atom): tallied inside the loop
   const int vatom_only = evflag && vflag_atom && !eflag_either && !vflag_global && !cvflag_atom;
@@ -533,11 +568,11 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   // one type without per-atom energy or centroid stress: the batched loop
   // (GW_BATCH); otherwise the scalar loop, with hoisted coefficients for one type
 #define GW_DISPATCH_ISA(E, B, M)                                               \
-  if (onetype && !evflag) {                                                    \
+  if (batchable && !evflag) {                                                  \
     GW_NEWTON((B<M, 1, EV_NONE>()), (B<M, 0, EV_NONE>()))                      \
-  } else if (onetype && vatom_only) {                                          \
+  } else if (batchable && vatom_only) {                                        \
     GW_NEWTON((B<M, 1, EV_VATOM>()), (B<M, 0, EV_VATOM>()))                    \
-  } else if (onetype && batch_global) {                                        \
+  } else if (batchable && batch_global) {                                      \
     GW_NEWTON((B<M, 1, EV_GLOBAL>()), (B<M, 0, EV_GLOBAL>()))                  \
   } else if (!evflag) {                                                        \
     GW_NEWTON((E<M, 1, EV_NONE, 0>()), (E<M, 0, EV_NONE, 0>()))                \
@@ -783,8 +818,9 @@ void PairGranwaveHookeStickslip::report_timescales()
                                        : model == DASHPOT_FRICTION ? "friction, tangential dashpot only (history: stick/slip state)"
                                                                    : "friction with tangential spring (history: spring + stick/slip state)");
     mesg += fmt::format("  force loop: {}{}, {}\n", force_loop_isa(), isa_request_note(),
-                        atom_ntypes == 1 ? "batched (one atom type; scalar on steps with per-atom energy or centroid stress)"
-                                         : "scalar (several atom types)");
+                        loop_request == LOOP_SCALAR ? "scalar (loop scalar)"
+                        : atom_ntypes == 1 ? "batched (one atom type; scalar on steps with per-atom energy or centroid stress)"
+                                           : "scalar (several atom types)");
     for (int i = 1; i <= atom_ntypes; i++)
       for (int j = i; j <= atom_ntypes; j++) {
         if (mall[2 * i + 1] == 0.0 || mall[2 * j + 1] == 0.0) continue;
@@ -927,16 +963,16 @@ void PairGranwaveHookeStickslip::write_restart(FILE *fp)
 {
   fwrite(&RESTART_FORMAT, sizeof(int), 1, fp);
   char law_name[32] = {0};
-  strncpy(law_name, RESTART_LAW, sizeof(law_name) - 1);
+  strncpy(law_name, LAW.name, sizeof(law_name) - 1);
   fwrite(law_name, sizeof(char), sizeof(law_name), fp);
-  fwrite(&NCOEFF, sizeof(int), 1, fp);
+  fwrite(&LAW.count, sizeof(int), 1, fp);
   fwrite(&cutoff_global, sizeof(double), 1, fp);
   const int n1 = atom->ntypes + 1;
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
       if (setflag[i][j]) {
-        fwrite(&law(i, j), sizeof(ContactParams), 1, fp);
+        for (int c = 0; c < LAW.count; c++) fwrite(&(law(i, j).*(LAW.coefficients[c].field)), sizeof(double), 1, fp);
         fwrite(&cut_type[i * n1 + j], sizeof(double), 1, fp);
       }
     }
@@ -964,11 +1000,11 @@ void PairGranwaveHookeStickslip::read_restart(FILE *fp)
   MPI_Bcast(law_name, sizeof(law_name), MPI_CHAR, 0, world);
   MPI_Bcast(&ncoeff, 1, MPI_INT, 0, world);
   law_name[sizeof(law_name) - 1] = '\0';
-  if (strcmp(law_name, RESTART_LAW) != 0 || ncoeff != NCOEFF)
+  if (strcmp(law_name, LAW.name) != 0 || ncoeff != LAW.count)
     error->all(FLERR,
                "{}: the restart file holds {} coefficients of the law '{}', this plugin reads {} of "
                "'{}': redefine the pair style and pair_coeff after read_restart",
-               STYLE, ncoeff, law_name, NCOEFF, RESTART_LAW);
+               STYLE, ncoeff, law_name, LAW.count, LAW.name);
   if (me == 0) utils::sfread(FLERR, &cutoff_global, sizeof(double), 1, fp, nullptr, error);
   MPI_Bcast(&cutoff_global, 1, MPI_DOUBLE, 0, world);
   const int n1 = atom->ntypes + 1;
@@ -977,23 +1013,29 @@ void PairGranwaveHookeStickslip::read_restart(FILE *fp)
       if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
       MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
       if (setflag[i][j]) {
-        ContactParams &p = law(i, j);
+        std::vector<double> value(LAW.count);
         if (me == 0) {
-          utils::sfread(FLERR, &p, sizeof(ContactParams), 1, fp, nullptr, error);
+          utils::sfread(FLERR, value.data(), sizeof(double), LAW.count, fp, nullptr, error);
           utils::sfread(FLERR, &cut_type[i * n1 + j], sizeof(double), 1, fp, nullptr, error);
         }
-        MPI_Bcast(&p, NCOEFF, MPI_DOUBLE, 0, world);
+        MPI_Bcast(value.data(), LAW.count, MPI_DOUBLE, 0, world);
+        for (int c = 0; c < LAW.count; c++) law(i, j).*(LAW.coefficients[c].field) = value[c];
         MPI_Bcast(&cut_type[i * n1 + j], 1, MPI_DOUBLE, 0, world);
       }
     }
 }
 
+// the coefficients in the positional order of pair_coeff
+static void write_coefficients(FILE *fp, const ContactParams &p)
+{
+  for (int c = 0; c < LAW.count; c++) fprintf(fp, " %.17g", p.*(LAW.coefficients[c].field));
+}
+
 void PairGranwaveHookeStickslip::write_data(FILE *fp)
 {
   for (int i = 1; i <= atom->ntypes; i++) {
-    const ContactParams &p = law(i, i);
-    fprintf(fp, "%d %.17g %.17g %.17g %.17g %.17g %.17g", i, p.kn, p.gamman, p.kt, p.gammat, p.mus,
-            p.mud);
+    fprintf(fp, "%d", i);
+    write_coefficients(fp, law(i, i));
     const double cut = cut_type[i * (atom->ntypes + 1) + i];
     if (cut > 0.0) fprintf(fp, " cutoff %.17g", cut);
     fputc('\n', fp);
@@ -1004,9 +1046,8 @@ void PairGranwaveHookeStickslip::write_data_all(FILE *fp)
 {
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
-      const ContactParams &p = law(i, j);
-      fprintf(fp, "%d %d %.17g %.17g %.17g %.17g %.17g %.17g", i, j, p.kn, p.gamman, p.kt,
-              p.gammat, p.mus, p.mud);
+      fprintf(fp, "%d %d", i, j);
+      write_coefficients(fp, law(i, j));
       const double cut = cut_type[i * (atom->ntypes + 1) + j];
       if (cut > 0.0) fprintf(fp, " cutoff %.17g", cut);
       fputc('\n', fp);

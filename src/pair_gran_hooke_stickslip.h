@@ -66,6 +66,8 @@ class PairGranwaveHookeStickslip : public Pair {
     DASHPOT_FRICTION = granwave::DASHPOT_FRICTION,
     SPRING_FRICTION = granwave::SPRING_FRICTION
   };
+  // pair_style ... loop: which force loop runs (auto: batched for one atom type)
+  enum Loop { LOOP_AUTO, LOOP_BATCHED, LOOP_SCALAR };
   // What a force pass tallies besides forces and torques.
   enum Tally { EV_NONE = 0, EV_GENERIC = 1, EV_VATOM = 2, EV_GLOBAL = 3 };
 
@@ -76,6 +78,7 @@ class PairGranwaveHookeStickslip : public Pair {
   int atom_ntypes;
   double dt;
   int model;           // Model
+  int loop_request = LOOP_AUTO;    // Loop
   int size_history;    // 0, 1 (state) or 4 (spring + state)
 
   // Cutoffs, as the stock granular styles: the sum of the largest radii of the
