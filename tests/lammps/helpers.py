@@ -236,7 +236,10 @@ class PaperOrderContact(_Contact):
     increment of the step before eq. 5, so its spring force is kt v_t dt
     ahead in a sticking contact; and a sliding contact that is driven on
     therefore stays sliding, where here the test force after eq. 7 equals
-    mud f_n exactly, a tie that this reading resolves as static."""
+    mud f_n exactly, a tie that this reading resolves as static.  A third
+    documented difference ("Coulomb limits" of the pair doc): the style's
+    limits are mu |f_n|, the paper's mu f_n, which differ where a dashpot
+    makes f_n attractive; this reading keeps the paper's f_n."""
 
     def step(self, n, vt, fn, update=True):
         n = np.asarray(n, float)
