@@ -145,12 +145,6 @@ GRANWAVE_INLINE Vec3 surface_tangential_velocity(const Vec3 &vrel, double vn, co
 {
   return (vrel - vn * n) + cross(n, w);
 }
-GRANWAVE_INLINE Vec3 tangential_velocity(const Vec3 &vi, const Vec3 &vj, const Vec3 &wi, const Vec3 &wj,
-                                double ai, double aj, const Vec3 &n)
-{
-  const Vec3 vrel = vi - vj;
-  return surface_tangential_velocity(vrel, dot(vrel, n), n, ai * wi + aj * wj);
-}
 
 // Eq. 5: tangential test force of the spring and the dashpot.
 GRANWAVE_INLINE Vec3 test_force(const ContactParams &p, const Vec3 &spring, const Vec3 &vt)
@@ -398,14 +392,9 @@ inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Ve
 // the half-step order of tangential_force_half_step(); SPRING = false: kt = 0,
 // no spring (the dashpot law).  One vectorised pass for the common contact (a
 // spring of small tilt that sticks), then the scalar law for the rare others.
-// Inlined always, so that it is compiled for the instruction set of its caller.
-#if defined(__GNUC__)
-#define GRANWAVE_ALWAYS_INLINE __attribute__((always_inline)) inline
-#else
-#define GRANWAVE_ALWAYS_INLINE inline
-#endif
+// Inlined always (GRANWAVE_INLINE), so that it is compiled for the instruction set of its caller.
 template <bool SPRING, int N>
-GRANWAVE_ALWAYS_INLINE void batch_force(const ContactParams &law, ContactBatch<N> &b, int count,
+GRANWAVE_INLINE void batch_force(const ContactParams &law, ContactBatch<N> &b, int count,
                                         double dt)
 {
   const ContactParams p = law;    // a local copy: its fields stay in registers
@@ -447,7 +436,7 @@ GRANWAVE_ALWAYS_INLINE void batch_force(const ContactParams &law, ContactBatch<N
 
 // Eq. 1 alone (frictionless contacts) for contacts [0, count): overlap and force on i.
 template <int N>
-GRANWAVE_ALWAYS_INLINE void batch_normal_force(const ContactParams &law, ContactBatch<N> &b, int count)
+GRANWAVE_INLINE void batch_normal_force(const ContactParams &law, ContactBatch<N> &b, int count)
 {
   const ContactParams p = law;
 #if defined(__GNUC__) && !defined(__clang__)

@@ -61,30 +61,12 @@ inline void request_size_list(LAMMPS_NS::Neighbor *neighbor, T *style, int insta
 #endif
 }
 
-template <class T> inline void forward_comm_pair(LAMMPS_NS::Comm *comm, T *pair)
-{
-#if LAMMPS_VERSION_NUMBER >= 20220324
-  comm->forward_comm(pair);
-#else
-  comm->forward_comm_pair(pair);
-#endif
-}
-
 template <class T> inline void reverse_comm_pair(LAMMPS_NS::Comm *comm, T *pair)
 {
 #if LAMMPS_VERSION_NUMBER >= 20220324
   comm->reverse_comm(pair);
 #else
   comm->reverse_comm_pair(pair);
-#endif
-}
-
-template <class T> inline void forward_comm_fix(LAMMPS_NS::Comm *comm, T *fix)
-{
-#if LAMMPS_VERSION_NUMBER >= 20220324
-  comm->forward_comm(fix);
-#else
-  comm->forward_comm_fix(fix);
 #endif
 }
 

@@ -660,8 +660,7 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
 #undef GW_EVAL
 #undef GW_BATCH
 #undef GW_TARGET
-// AVX-512: the batched loop only (GW_EVAL is not used: eval_v3 serves)
-#define GW_EVAL eval_v4_unused
+// AVX-512: the batched loop only (no GW_EVAL: eval_v3 serves)
 #define GW_BATCH eval_batch_v4
 #define GW_TARGET GRANWAVE_TARGET_AVX512
 #define GW_NO_EVAL 1
@@ -669,7 +668,6 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
 #include "pair_gran_hooke_stickslip_kernel.inc"
 #undef GW_LANES
 #undef GW_NO_EVAL
-#undef GW_EVAL
 #undef GW_BATCH
 #undef GW_TARGET
 #endif

@@ -69,10 +69,12 @@ TEST(TangentialVelocity, Eq4SurfaceVelocity)
   const Vec3 n = {0.0, 0.0, 1.0};
   const Vec3 w = {0.0, 5.0, 0.0};
   const Vec3 vi = {kRadius * 10.0, 0.0, 0.0};    // n x (2 a w) = (-2 a w_y, 0, 0) = (-10 a, 0, 0)
-  const Vec3 vt = tangential_velocity(vi, {0, 0, 0}, w, w, kRadius, kRadius, n);
+  // (the engines pass v_i - v_j, its normal part and w = a_i w_i + a_j w_j)
+  const Vec3 vt = surface_tangential_velocity(vi, dot(vi, n), n, kRadius * w + kRadius * w);
   EXPECT_NEAR(vt.x, 0.0, 1e-15);
   // normal relative velocity is removed (eq. 3)
-  const Vec3 vt2 = tangential_velocity({1.0, 2.0, 3.0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, kRadius, kRadius, n);
+  const Vec3 vrel = {1.0, 2.0, 3.0};
+  const Vec3 vt2 = surface_tangential_velocity(vrel, dot(vrel, n), n, {0, 0, 0});
   EXPECT_DOUBLE_EQ(vt2.z, 0.0);
   EXPECT_DOUBLE_EQ(vt2.x, 1.0);
   EXPECT_DOUBLE_EQ(vt2.y, 2.0);

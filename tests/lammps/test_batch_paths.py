@@ -1,4 +1,4 @@
-"""The batched one-type force loop against the scalar loop for several types.
+"""The batched one-type force loop against the scalar loop.
 
 gran/hooke/stickslip evaluates one-type scenes in batches of 64 contacts (a
 vectorised pass, then the scalar law for tilted or sliding contacts); scenes
@@ -8,13 +8,15 @@ for three instruction sets, the best the CPU has chosen at run time
 one the machine has runs here (one it lacks is skipped with the reason; the
 choice itself is checked against the CPU's flags in /proc/cpuinfo).  Thermo
 steps (energy and global virial, every 50 steps) run the batched loop too,
-tallying both; they are compared in the same way.  Two types with identical
-coefficients are the same physics, so the trajectories must agree to
-round-off: the two loops differ only in the order of a few sums (the force
+tallying both; they are compared in the same way.  The scalar loop runs the
+same one-type scene with `pair_style ... loop scalar`, and a scene of two
+types with identical coefficients (the same physics, read through the
+per-type coefficient table) must give what it gives.  The trajectories must
+agree to round-off: the two loops differ only in the order of a few sums (the force
 and torque of an atom whose contacts span two batches) and in FMA
 contraction, ~1e-16 relative per step.  The dynamics amplifies round-off, so
 its scale is measured by the same one-type run with the atoms stored in
-another order (as in test_parallel_restart.py); the two-type run must stay
+another order (as in test_parallel_restart.py); the scalar runs must stay
 within 10x of it.  A wrong or missing contact changes trajectories at 1e-6
 or more.
 
@@ -118,17 +120,22 @@ def runs(request, tmp_path_factory):
                       types=1 + np.arange(n) % 2)
     write_shuffled_data(root / "one.data", root / "shuffled.data", n, np.random.default_rng(3))
     out = {}
-    for name, data, isa in (("one", "one", ""), ("one-avx2", "one", "avx2"), ("one-baseline", "one", "baseline"),
-                            ("two", "two", ""), ("shuffled", "shuffled", "")):
+    for name, data, isa, loop in (("one", "one", "", "auto"), ("one-avx2", "one", "avx2", "auto"),
+                                  ("one-baseline", "one", "baseline", "auto"), ("scalar", "one", "", "scalar"),
+                                  ("two", "two", "", "auto"), ("shuffled", "shuffled", "", "auto")):
         d = root / name
-        text = run_lammps(SCRIPT.format(boundary=boundary, newton=newton, data=root / f"{data}.data",
-                                        coeffs=coeffs, extra=extra, steps=1500), d, env={"GRANWAVE_ISA": isa})
+        script = SCRIPT.format(boundary=boundary, newton=newton, data=root / f"{data}.data",
+                               coeffs=coeffs, extra=extra, steps=1500)
+        script = script.replace("pair_style gran/hooke/stickslip", f"pair_style gran/hooke/stickslip loop {loop}")
+        text = run_lammps(script, d, env={"GRANWAVE_ISA": isa})
         atoms = read_dump(d / "atoms.dump")[-1][1]
         loop = [ln.split("force loop:")[1].split(",")[0].strip() for ln in text.splitlines() if "force loop:" in ln]
         steps = thermo(text, 0)
         out[name] = {"state": np.stack([atoms[c] for c in FIELDS], axis=1),
                      "thermo": np.stack([steps[c] for c in THERMO], axis=1),
                      "contacts": atoms["c_contacts"], "loop": loop[0] if loop else None,
+                     "kind": [ln.split("force loop:")[1].split(",", 1)[1].strip() for ln in text.splitlines()
+                              if "force loop:" in ln][0],
                      "sliding": [snap["c_sliding"].sum() for _, snap in read_dump(d / "contacts.dump")]}
     return request.param, out
 
@@ -191,7 +198,7 @@ def test_isa_cap_takes_effect(runs):
 
 @pytest.mark.parametrize("isa", ["one", "one-avx2", "one-baseline"])
 def test_each_instruction_set_equals_the_scalar_loop_to_round_off(runs, isa):
-    """The batched loop of each instruction set against the two-type (scalar) run."""
+    """The batched loop of each instruction set against the scalar loop (loop scalar)."""
     scene, out = runs
     loop = {run: name for name, _, run in LOOPS}[isa]
     if expected_loop(isa) != loop:
@@ -201,11 +208,29 @@ def test_each_instruction_set_equals_the_scalar_loop_to_round_off(runs, isa):
                     "which its own case compares")
     for group, cols in (("positions", slice(0, 3)), ("velocities", slice(3, 6)),
                         ("spins", slice(6, 9))):
-        assert_within_round_off(out[isa]["state"][:, cols], out["two"]["state"][:, cols],
+        assert_within_round_off(out[isa]["state"][:, cols], out["scalar"]["state"][:, cols],
                                 out["shuffled"]["state"][:, cols], f"{scene} {isa} {group}", floor=1e-15)
-    np.testing.assert_array_equal(out["two"]["contacts"], out[isa]["contacts"])
+    np.testing.assert_array_equal(out["scalar"]["contacts"], out[isa]["contacts"])
     # energy and virial, every 50 steps: each column against its own round-off scale
     for k, name in enumerate(THERMO):
-        assert_within_round_off(out[isa]["thermo"][:, k], out["two"]["thermo"][:, k],
+        assert_within_round_off(out[isa]["thermo"][:, k], out["scalar"]["thermo"][:, k],
                                 out["shuffled"]["thermo"][:, k], f"{scene} {isa} {name}", floor=1e-15)
+
+
+def test_the_runs_ran_the_loops_they_chose(runs):
+    _, out = runs
+    assert out["scalar"]["kind"].startswith("scalar (loop scalar)")
+    assert out["two"]["kind"].startswith("scalar (several atom types)")
+    for run in ("one", "one-avx2", "one-baseline", "shuffled"):
+        assert out[run]["kind"].startswith("batched"), run
+
+
+def test_several_types_equal_the_scalar_loop_to_round_off(runs):
+    """Two types with identical coefficients: the same physics as one type."""
+    scene, out = runs
+    for group, cols in (("positions", slice(0, 3)), ("velocities", slice(3, 6)),
+                        ("spins", slice(6, 9))):
+        assert_within_round_off(out["two"]["state"][:, cols], out["scalar"]["state"][:, cols],
+                                out["shuffled"]["state"][:, cols], f"{scene} two types {group}", floor=1e-15)
+    np.testing.assert_array_equal(out["scalar"]["contacts"], out["two"]["contacts"])
 

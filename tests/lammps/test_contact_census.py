@@ -13,8 +13,8 @@ both ranks' lists with newton off and counts 1/2 on each).
 [3]: with one atom type the batched loop evaluates a contact's law in the
 vectorised pass, which leaves a state of 0 (sticking), unless its spring is
 tilted or it slides; those it redoes with the scalar law.  So every contact
-sliding after the step was done by the scalar law: [1] <= [3] <= [2].  With
-two atom types the scalar loop does every contact: [3] = [2].
+sliding after the step was done by the scalar law: [1] <= [3] <= [2].  The
+scalar loop (pair_style ... loop scalar) does every contact: [3] = [2].
 """
 import numpy as np
 import pytest
@@ -31,11 +31,11 @@ newton {newton}
 boundary p p f
 lattice custom 1.998e-3 a1 1 0 0 a2 0 1 0 a3 0 0 1.4142135623730951 basis 0 0 0 basis 0.5 0.5 0.5
 region box block 0 4 0 4 -0.4 11.6
-create_box {ntypes} box
+create_box 1 box
 create_atoms 1 box
 set type 1 diameter 2e-3
 set type 1 density 2000
-pair_style gran/hooke/stickslip
+pair_style gran/hooke/stickslip loop {loop}
 pair_coeff * * 1e5 0 1e5 0 0.002 0.001
 neighbor 1e-4 bin
 region lo block INF INF INF INF INF 0.5
@@ -81,10 +81,10 @@ def brute_force_contacts(atoms):
     return int(touch.sum() // 2)
 
 
-@pytest.mark.parametrize("nprocs,newton,ntypes", [(1, "on", 1), (1, "off", 1), (2, "on", 1), (2, "off", 1),
-                                                  (1, "on", 2), (2, "off", 2)])
-def test_census_counts_contacts_and_sliding(tmp_path, nprocs, newton, ntypes):
-    out = run_lammps(SCRIPT.format(newton=newton, ntypes=ntypes), tmp_path, nprocs=nprocs)
+@pytest.mark.parametrize("nprocs,newton,loop", [(1, "on", "auto"), (1, "off", "auto"), (2, "on", "auto"),
+                                                (2, "off", "auto"), (1, "on", "scalar"), (2, "off", "scalar")])
+def test_census_counts_contacts_and_sliding(tmp_path, nprocs, newton, loop):
+    out = run_lammps(SCRIPT.format(newton=newton, loop=loop), tmp_path, nprocs=nprocs)
     rows = [l.split() for l in out.splitlines() if l.strip().startswith("400 ")]
     sliding, contacts, scalar_law = float(rows[-1][1]), float(rows[-1][2]), float(rows[-1][3])
     step, atoms = read_dump(tmp_path / "atoms.dump")[-1]
@@ -95,7 +95,7 @@ def test_census_counts_contacts_and_sliding(tmp_path, nprocs, newton, ntypes):
     assert sliding == n_sliding
     # the scene must exercise both: contacts opened and contacts sliding
     assert 0 < n_sliding < n_contacts < 6 * len(atoms["x"])
-    if ntypes == 1:
+    if loop == "auto":
         assert sliding <= scalar_law <= contacts
         assert scalar_law < contacts    # most contacts stick: the vectorised pass did them
     else:
