@@ -136,6 +136,16 @@ class ReferenceContact(_Contact):
         return force, sliding
 
 
+# the per-atom state of a run, by group, as dump custom columns
+STATE_FIELDS = {"positions": ["xu", "yu", "zu"], "velocities": ["vx", "vy", "vz"],
+                "spins": ["omegax", "omegay", "omegaz"]}
+
+
+def atom_state(snapshot):
+    """{group: (n, 3) array} of a read_dump snapshot's STATE_FIELDS columns."""
+    return {name: np.stack([snapshot[c] for c in cols], axis=1) for name, cols in STATE_FIELDS.items()}
+
+
 def write_sphere_data(path, x, diameter, density, box, v=None, omega=None, ntypes=1,
                       types=None):
     """A LAMMPS data file for atom_style sphere (orthogonal box [lo, hi] per

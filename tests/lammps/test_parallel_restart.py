@@ -32,13 +32,12 @@ import numpy as np
 import pytest
 
 from lammps_run import DENSITY, RADIUS, run_lammps
-from helpers import (assert_within_round_off, fcc_positions, read_dump, thermo, write_shuffled_data,
-                     write_sphere_data)
+from helpers import (STATE_FIELDS, assert_within_round_off, atom_state, fcc_positions, read_dump, thermo,
+                     write_shuffled_data, write_sphere_data)
 
 STEPS = 1500
 HALF = STEPS // 2
-FIELDS = {"positions": ["xu", "yu", "zu"], "velocities": ["vx", "vy", "vz"],
-          "spins": ["omegax", "omegay", "omegaz"]}
+FIELDS = STATE_FIELDS
 
 HEAD = """
 units si
@@ -96,7 +95,7 @@ def write_scene(directory):
 def state(directory):
     """Final per-atom arrays by group and the contacts {(id_lo, id_hi): sliding}."""
     atoms = read_dump(directory / "atoms.dump")[-1][1]
-    out = {name: np.stack([atoms[c] for c in cols], axis=1) for name, cols in FIELDS.items()}
+    out = atom_state(atoms)
     out["ids"] = atoms["id"]
     contacts = read_dump(directory / "contacts.dump")[-1][1]
     out["contacts"] = contacts_of(contacts)

@@ -27,11 +27,11 @@ import numpy as np
 import pytest
 
 from lammps_run import DENSITY, RADIUS, run_lammps
-from helpers import assert_within_round_off, fcc_positions, read_dump, write_shuffled_data, write_sphere_data
+from helpers import (STATE_FIELDS, assert_within_round_off, atom_state, fcc_positions, read_dump,
+                     write_shuffled_data, write_sphere_data)
 
 HALF = 300
-FIELDS = {"positions": ["xu", "yu", "zu"], "velocities": ["vx", "vy", "vz"],
-          "spins": ["omegax", "omegay", "omegaz"]}
+FIELDS = STATE_FIELDS
 
 HEAD = """
 units si
@@ -108,8 +108,7 @@ def at(path, step):
 
 
 def atoms_state(directory):
-    atoms = read_dump(directory / "atoms.dump")[-1][1]
-    return {name: np.stack([atoms[c] for c in cols], axis=1) for name, cols in FIELDS.items()}
+    return atom_state(read_dump(directory / "atoms.dump")[-1][1])
 
 
 def forces_at(directory):
