@@ -11,7 +11,9 @@ before it asks the history fix for its data; LAMMPS' own FixNeighHistory then
 copies the neighbour lists' history through lists that no longer match the
 atoms (doc/pair_gran_hooke_stickslip.rst, "Restart").
 
-Checks, on 1 and 2 ranks with newton on and off:
+Checks, on 1 and 2 ranks with newton on and off, for the file of the
+write_restart command after `run 300` and for a periodic restart file
+written at the run's last step:
 - the forces and torques a fresh process computes after read_restart (run 0)
   equal those of step 300 before the write, to the round-off of remapping the atoms into the box and of summing an atom's
   contact forces in another order (derived at FORCE_ULPS);
@@ -132,9 +134,16 @@ def census(out):
     return np.array(rows)
 
 
-def scenario(root, nprocs, newton, mutation=None, physics=PHYSICS, write_commands="", tag=""):
+# (commands that write a restart file at step HALF, the file's name)
+WRITE_COMMAND = (f"run {HALF}\nwrite_restart state.restart\n", "state.restart")
+WRITE_AFTER_RUN0 = (f"run {HALF}\nrun 0 post no\nwrite_restart state.restart\n", "state.restart")
+WRITE_PERIODIC = (f"restart {HALF} periodic.*\nrun {HALF}\n", f"periodic.{HALF}")    # at the run's last step
+
+
+def scenario(root, nprocs, newton, mutation=None, physics=PHYSICS, writer=WRITE_COMMAND, tag=""):
     """The straight 600-step run, its shuffled twin, and the run split at step
-    300 by write_restart and a fresh process (which starts with run 0)."""
+    300 by the restart file `writer` writes and a fresh process (which starts
+    with run 0)."""
     head = HEAD.format(newton=newton)
     env = {"GRANWAVE_TEST_HISTORY_MUTATION": mutation} if mutation else None
     tag = f"{nprocs}-{newton}-{mutation or 'exact'}{tag}"
@@ -147,14 +156,14 @@ def scenario(root, nprocs, newton, mutation=None, physics=PHYSICS, write_command
                                              d, nprocs=nprocs)
             runs[name] = d
     write = root / f"write-{tag}"
-    run_lammps(head + f"read_data {root / 'block.data'}\n" + physics + f"run {HALF}\n"
-               + write_commands + "write_restart state.restart\n", write, nprocs=nprocs, env=env)
+    commands, restart_file = writer
+    run_lammps(head + f"read_data {root / 'block.data'}\n" + physics + commands, write, nprocs=nprocs, env=env)
     read = root / f"read-{tag}"
     # the pair style, its coefficients and the atoms come from the file
     physics = "\n".join(line for line in physics.splitlines()
                         if not line.startswith(("pair_style", "pair_coeff")))
     run_lammps(head.replace("atom_style sphere\n", "").replace("boundary p p p\n", "")
-               + f"read_restart {write / 'state.restart'}\n" + physics + "\n" + DUMPS
+               + f"read_restart {write / restart_file}\n" + physics + "\n" + DUMPS
                + f"run 0\nrun {HALF}\n" + FINAL, read, nprocs=nprocs, env=env)
     runs["read"] = read
     return runs
@@ -176,10 +185,12 @@ def force_error(before, after, box_length):
     return np.abs(f1 - f0).max() / bound, np.abs(t1 - t0).max() / (RADIUS * bound)
 
 
+@pytest.mark.parametrize("writer", ["write_restart", "periodic"])
 @pytest.mark.parametrize("nprocs,newton", CASES)
-def test_write_restart_after_a_run_is_exact(root, nprocs, newton):
+def test_restart_files_are_exact(root, nprocs, newton, writer):
     root, length = root
-    runs = scenario(root, nprocs, newton)
+    runs = scenario(root, nprocs, newton, writer=WRITE_COMMAND if writer == "write_restart" else WRITE_PERIODIC,
+                    tag=f"-{writer}")
     # the scene exercises the stick/slip state: contacts slide at the write, and
     # the number sliding changes during the run (slip, then stick again)
     table = census(runs["straight_log"])
@@ -228,7 +239,8 @@ def test_stock_style_as_documented(root, newton):
     wrong after `run N` + `write_restart` (its forces tens of percent off:
     more than 1 % is asserted), and exactly with `run 0 post no` between the
     two (the run's setup has remapped the atoms already, so the write's remap
-    keeps the lists valid)."""
+    keeps the lists valid) and from a periodic restart file written by the
+    run itself."""
     root, length = root
     physics = PHYSICS.replace("pair_style gran/hooke/stickslip\npair_coeff * * 2e5 0 6e4 0 0.5 0.2", STOCK) \
         .replace("compute census all pair gran/hooke/stickslip\n", "") \
@@ -242,6 +254,6 @@ def test_stock_style_as_documented(root, newton):
     print(f"gran/hooke/history, newton {newton}: forces after write_restart off by {lost:.3g} "
           "of the largest contact force")
     assert lost > 1e-2
-    mended = scenario(root, 1, newton, physics=physics, write_commands="run 0 post no\n",
-                      tag="-stock-run0")
-    assert max(force_error(before, forces_at(mended["read"]), length)) <= 1
+    for writer, tag in ((WRITE_AFTER_RUN0, "-stock-run0"), (WRITE_PERIODIC, "-stock-periodic")):
+        exact = scenario(root, 1, newton, physics=physics, writer=writer, tag=tag)
+        assert max(force_error(before, forces_at(exact["read"]), length)) <= 1, tag
