@@ -51,7 +51,9 @@ struct ContactParams {
 // its unit and what a keyword pair_coeff takes when it is not given.  Every
 // coefficient is a finite number >= 0, and a type pair without pair_coeff
 // takes the geometric mean of its two types' values.  Parsing, mixing,
-// write_data and restart files read this table and nothing else.
+// write_data and restart files go through this table for every coefficient
+// (the law's keyword for both frictions, both_frictions, is the one
+// addition of the parser).
 struct Coefficient {
   const char *name;
   const char *unit;
@@ -73,8 +75,12 @@ inline constexpr Coefficient MOURAILLE_LUDING_COEFFICIENTS[] = {
     {"kt", "N/m", &ContactParams::kt, false, -1},          // eq. 5
     {"gammat", "kg/s", &ContactParams::gammat, false, -1},  // eq. 5
     {"mus", "1", &ContactParams::mus, false, -1},           // static Coulomb limit
-    {"mud", "1", &ContactParams::mud, false, 4},            // dynamic limit, defaults to mus
+    {"mud", "1", &ContactParams::mud, false, 4},            // dynamic limit, defaults to mus ([4])
 };
+// every field of ContactParams is in the table: a field added without its entry would be
+// left out of mixing, restart files and write_data
+static_assert(sizeof(ContactParams) == sizeof(MOURAILLE_LUDING_COEFFICIENTS) / sizeof(Coefficient) * sizeof(double),
+              "one table entry per coefficient");
 inline constexpr LawDescriptor MOURAILLE_LUDING_LAW = {
     "mouraille-luding-2006", MOURAILLE_LUDING_COEFFICIENTS,
     int(sizeof(MOURAILLE_LUDING_COEFFICIENTS) / sizeof(Coefficient)), "mu"};

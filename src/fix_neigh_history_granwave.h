@@ -18,8 +18,9 @@ namespace LAMMPS_NS {
 // the atoms and rebuilds the ghosts (pbc, exchange, borders), and then
 // FixNeighHistory::write_restart copies the pages once more, through lists
 // whose atom indices no longer name the atoms they were built for: springs and
-// states are attached to the wrong pairs (forces 24-27 % off in a sliding
-// packing, stock granular styles included).  That copy is needed only when the
+// states are attached to the wrong pairs (measured in
+// doc/pair_gran_hooke_stickslip.rst, on restart files; the stock granular
+// styles too).  That copy is needed only when the
 // pair style has written history since the last copy, and post_run() makes one
 // at the end of every run.  So this fix copies only then, as LIGGGHTS 3.8's
 // FixContactHistory does with its pair's compute flag.  The style name stays

@@ -63,9 +63,13 @@ static bool cpu_has_avx512()
       __builtin_cpu_supports("avx512cd") && isa_allowed("avx512");
 }
 static const bool use_v4 = cpu_has_avx512();
-static const char *force_loop_isa() { return use_v4 ? "AVX-512" : use_v3 ? "AVX2/FMA" : "x86-64 baseline"; }
+// the scalar loop has no AVX-512 build: eval_v3 serves it there
+static const char *force_loop_isa(bool batched)
+{
+  return use_v4 && batched ? "AVX-512" : use_v3 ? "AVX2/FMA" : "x86-64 baseline";
+}
 #else
-static const char *force_loop_isa() { return "generic"; }
+static const char *force_loop_isa(bool) { return "generic"; }
 #endif
 // a value of GRANWAVE_ISA other than avx2 or baseline is named in the setup report
 static std::string isa_request_note()
@@ -565,7 +569,7 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   const int batch_global = evflag && !eflag_atom && !cvflag_atom;
 #define GW_NEWTON(CALL_ON, CALL_OFF)                                           \
   if (newton) CALL_ON; else CALL_OFF;
-  // one type without per-atom energy or centroid stress: the batched loop
+  // one type (and not loop scalar) without per-atom energy or centroid stress: the batched loop
   // (GW_BATCH); otherwise the scalar loop, with hoisted coefficients for one type
 #define GW_DISPATCH_ISA(E, B, M)                                               \
   if (batchable && !evflag) {                                                  \
@@ -815,7 +819,8 @@ void PairGranwaveHookeStickslip::report_timescales()
                                    model == FRICTIONLESS ? "frictionless (no history, no rotations)"
                                        : model == DASHPOT_FRICTION ? "friction, tangential dashpot only (history: stick/slip state)"
                                                                    : "friction with tangential spring (history: spring + stick/slip state)");
-    mesg += fmt::format("  force loop: {}{}, {}\n", force_loop_isa(), isa_request_note(),
+    const bool batched = atom_ntypes == 1 && loop_request != LOOP_SCALAR;
+    mesg += fmt::format("  force loop: {}{}, {}\n", force_loop_isa(batched), isa_request_note(),
                         loop_request == LOOP_SCALAR ? "scalar (loop scalar)"
                         : atom_ntypes == 1 ? "batched (one atom type; scalar on steps with per-atom energy or centroid stress)"
                                            : "scalar (several atom types)");

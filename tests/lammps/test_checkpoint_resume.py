@@ -191,3 +191,13 @@ def test_a_killed_run_resumes_and_records_as_an_uninterrupted_one(tmp_path):
     lost = resumed_from_checkpoint(tmp_path, "lost", env={"GRANWAVE_TEST_HISTORY_MUTATION": "drop_state"})
     with pytest.raises(ValueError, match="was recorded before with other values"):
         read_record(lost)
+
+
+def test_a_missing_extra_file_is_named(tmp_path):
+    """record.lmp's -var extra FILE: a file that is not there stops the run
+    with a message naming it (not LAMMPS' unflushed abort of a failed include)."""
+    missing = tmp_path / "no_such_commands.lmp"
+    proc = subprocess.run(command(tmp_path, nsamples=5, nlayers=10, extra=missing), cwd=tmp_path,
+                          env=environment(), capture_output=True, text=True, timeout=600)
+    assert proc.returncode != 0
+    assert f"granwave record: -var extra {missing}: no such file" in proc.stdout

@@ -281,6 +281,7 @@ run 5
 plugin unload pair gran/hooke/stickslip
 plugin unload fix wave/source
 plugin unload compute stress/layer
+plugin unload fix GRANWAVE/NEIGH_HISTORY
 """
     out = run_lammps(scene + unload + "pair_style gran/hooke/stickslip\n", tmp_path / "unload",
                      check=False)

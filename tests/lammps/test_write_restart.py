@@ -9,7 +9,8 @@ reneighbouring whenever an atom moved half the 0.4 mm skin.  LAMMPS'
 write_restart command remaps and exchanges the atoms and rebuilds the ghosts
 before it asks the history fix for its data; LAMMPS' own FixNeighHistory then
 copies the neighbour lists' history through lists that no longer match the
-atoms (doc/pair_gran_hooke_stickslip.rst, "Restart").
+atoms (doc/pair_gran_hooke_stickslip.rst, section "Mixing, shift, table, tail
+correction, restart, rRESPA info").
 
 Checks, on 1 and 2 ranks with newton on and off, for the file of the
 write_restart command after `run 300` and for a periodic restart file
@@ -29,7 +30,7 @@ import numpy as np
 import pytest
 
 from lammps_run import DENSITY, RADIUS, run_lammps
-from helpers import (STATE_FIELDS, assert_within_round_off, atom_state, fcc_positions, read_dump,
+from helpers import (STATE_FIELDS, assert_within_round_off, atom_state, fcc_positions, read_dump, thermo,
                      write_shuffled_data, write_sphere_data)
 
 HALF = 300
@@ -121,19 +122,6 @@ def forces_at(directory):
             c)
 
 
-def census(out):
-    """(sliding, contacts) of every thermo line of a log text."""
-    rows = []
-    for line in out.splitlines():
-        parts = line.split()
-        if len(parts) == 3 and parts[0].isdigit():
-            try:
-                rows.append((float(parts[1]), float(parts[2])))
-            except ValueError:
-                pass
-    return np.array(rows)
-
-
 # (commands that write a restart file at step HALF, the file's name)
 WRITE_COMMAND = (f"run {HALF}\nwrite_restart state.restart\n", "state.restart")
 WRITE_AFTER_RUN0 = (f"run {HALF}\nrun 0 post no\nwrite_restart state.restart\n", "state.restart")
@@ -193,13 +181,17 @@ def test_restart_files_are_exact(root, nprocs, newton, writer):
                     tag=f"-{writer}")
     # the scene exercises the stick/slip state: contacts slide at the write, and
     # the number sliding changes during the run (slip, then stick again)
-    table = census(runs["straight_log"])
-    sliding = table[:, 0]
-    assert sliding[len(sliding) // 2] >= 5, table
-    assert len(set(sliding)) > 2, table
+    table = thermo(runs["straight_log"], 0)    # the 600-step run, thermo every 100
+    sliding = table["c_census[1]"]
+    assert sliding[list(table["Step"]).index(HALF)] >= 5, sliding
+    assert len(set(sliding)) > 2, sliding
     before, after = forces_at(runs["straight"]), forces_at(runs["read"])
     assert len(after[2]["c_ids[1]"]) == len(before[2]["c_ids[1]"])
     df, dt = force_error(before, after, length)
+    scale = np.abs(before[2]["c_contact[2]"]).max()
+    print(f"{writer}, {nprocs} rank(s), newton {newton}: forces after read_restart off by "
+          f"{np.abs(after[0] - before[0]).max() / scale:.2g} of the largest contact force; "
+          f"forces and torques {df:.2g}, {dt:.2g} of the round-off bound")
     assert df <= 1 and dt <= 1, (df, dt)
     base, shuffled, other = (atoms_state(runs[k]) for k in ("straight", "shuffled", "read"))
     for group in FIELDS:
@@ -234,7 +226,7 @@ STOCK = "pair_style gran/hooke/history 2e5 6e4 0 0 0.2 0\npair_coeff * *"
 
 @pytest.mark.parametrize("newton", ["on", "off"])
 def test_stock_style_as_documented(root, newton):
-    """doc/pair_gran_hooke_stickslip.rst, "Restart": LAMMPS' own
+    """doc/pair_gran_hooke_stickslip.rst, on restart files: LAMMPS' own
     gran/hooke/history (here with mu = mud = 0.2, the same springs) restarts
     wrong after `run N` + `write_restart` (its forces tens of percent off:
     more than 1 % is asserted), and exactly with `run 0 post no` between the
@@ -257,3 +249,22 @@ def test_stock_style_as_documented(root, newton):
     for writer, tag in ((WRITE_AFTER_RUN0, "-stock-run0"), (WRITE_PERIODIC, "-stock-periodic")):
         exact = scenario(root, 1, newton, physics=physics, writer=writer, tag=tag)
         assert max(force_error(before, forces_at(exact["read"]), length)) <= 1, tag
+
+
+@pytest.mark.parametrize("nprocs,newton", [(1, "on"), (2, "off")])
+def test_a_file_written_again_without_a_run_is_exact(root, nprocs, newton):
+    """read_restart, then write_restart at once (no run, so no force computation
+    and no neighbour list): the history read from the first file is written
+    into the second unchanged."""
+    root, length = root
+    runs = scenario(root, nprocs, newton, tag="-again")
+    first = root / f"write-{nprocs}-{newton}-exact-again" / "state.restart"
+    head = HEAD.format(newton=newton).replace("atom_style sphere\n", "").replace("boundary p p p\n", "")
+    again = root / f"again-{nprocs}-{newton}"
+    run_lammps(head + f"read_restart {first}\nwrite_restart state.restart\n", again, nprocs=nprocs)
+    read = root / f"again-read-{nprocs}-{newton}"
+    physics = "\n".join(line for line in PHYSICS.splitlines() if not line.startswith(("pair_style", "pair_coeff")))
+    run_lammps(head + f"read_restart {again / 'state.restart'}\n" + physics + "\n" + DUMPS + "run 0\n", read,
+               nprocs=nprocs)
+    df, dt = force_error(forces_at(runs["straight"]), forces_at(read), length)
+    assert df <= 1 and dt <= 1, (df, dt)

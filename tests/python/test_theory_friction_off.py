@@ -16,7 +16,7 @@ def meta(**extra):
 
 
 def test_mus_zero_is_the_frictionless_lattice():
-    # P along z, frictionless: omega0 = 2 sqrt(2 k/m) (shared/paper/README.md), exact for the
+    # P along z, frictionless: omega0 = 2 sqrt(2 k/m) (doc/theory.md, the layer chain), exact for the
     # chain of square layers; the branch is computed on a grid ending at k = pi/l0: round-off only
     off = theory.theory(meta(kt=KT, mus=0.0))
     assert off.omega0 == pytest.approx(2 * np.sqrt(2 * KN / M), rel=1e-12)

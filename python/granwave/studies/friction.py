@@ -1499,16 +1499,25 @@ def verdict_matches(diffs_percent: Sequence[Optional[float]], threshold_percent:
     return Verdict(v.holds, f"{what}: the largest {v.text}")
 
 
+def _within_twice_the_residual(dev: float, residual: float, holds: str, fails: str) -> Verdict:
+    """dev against twice the records' largest residual from their exact chains: the
+    error that a quantity built from two such records can carry."""
+    thr = 2 * residual
+    basis = "twice the records' largest residual from their chains"
+    if dev <= thr:
+        return Verdict(True, holds.format(dev=dev, thr=thr, basis=basis))
+    return Verdict(False, fails.format(dev=dev, thr=thr, basis=basis))
+
+
 def verdict_ratio_to_chain(ratios: Sequence[Tuple[float, float]], residual: float) -> Verdict:
     """First-peak ratios (LAMMPS, exact chain): equal when within twice the largest record-vs-chain
     residual (relative to the first peak), the error a ratio of two such peaks can carry."""
     dev = max(abs(c / r - 1) for r, c in ratios)
-    thr = 2 * residual
-    if dev <= thr:
-        return Verdict(True, f"all ratios of both waves within {100 * dev:.2g} % of LAMMPS (threshold {100 * thr:.2g} %, "
-                             "twice the records' largest residual from their chains): the rise is the linear lattice's")
-    return Verdict(False, f"the ratios differ from LAMMPS by up to {100 * dev:.2g} %, beyond {100 * thr:.2g} % (twice the "
-                          "records' largest residual from their chains)")
+    return _within_twice_the_residual(
+        100 * dev, 100 * residual,
+        "all ratios of both waves within {dev:.2g} % of LAMMPS (threshold {thr:.2g} %, {basis}): "
+        "the rise is the linear lattice's",
+        "the ratios differ from LAMMPS by up to {dev:.2g} %, beyond {thr:.2g} % ({basis})")
 
 
 def verdict_coda_to_chain(pairs: Sequence[Tuple[float, float]], residual: float) -> Verdict:
@@ -1516,12 +1525,10 @@ def verdict_coda_to_chain(pairs: Sequence[Tuple[float, float]], residual: float)
     by at most twice the records' largest residual from their chains over the first peak (it bounds
     the signal's difference, and the peak's)."""
     dev = max(abs(a - b) for a, b in pairs)
-    thr = 2 * residual
-    if dev <= thr:
-        return Verdict(True, f"every kt within {dev:.2g} of the peak (threshold {thr:.2g}, twice the records' largest "
-                             "residual from their chains): the lattice's too")
-    return Verdict(False, f"up to {dev:.2g} of the peak apart, beyond {thr:.2g} (twice the records' largest residual "
-                          "from their chains)")
+    return _within_twice_the_residual(
+        dev, residual,
+        "every kt within {dev:.2g} of the peak (threshold {thr:.2g}, {basis}): the lattice's too",
+        "up to {dev:.2g} of the peak apart, beyond {thr:.2g} ({basis})")
 
 
 def verdict_same_coda(c0: Optional[float], c1: Optional[float], shape: Optional[float]) -> Verdict:
