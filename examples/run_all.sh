@@ -22,6 +22,6 @@ cp "$out"/report/figures/*.png "$repo/doc/figures/"
 {
   cat "$out/report/reproduction.md"
   echo
-  echo "Wall time of this regeneration on this machine ($(nproc) cores): sweep $((t1 - t0)) s (runs not already done in $out), report $((t2 - t1)) s."
+  echo "Wall time of this regeneration on this machine ($(nproc) cores): sweep $((t1 - t0)) s (runs not already done in ${out#"$repo"/}), report $((t2 - t1)) s."
 } >"$repo/doc/reproduction.md"
 echo "[granwave section3] sweep $((t1 - t0)) s, report $((t2 - t1)) s; wrote $repo/doc/reproduction.md"
