@@ -418,3 +418,16 @@ class ReferenceCluster:
             out["sliding"].append(set(self.sliding_pairs))
             out["contacts"].append(self.contact_count)
         return {k: (v if k == "sliding" else np.array(v)) for k, v in out.items()}
+
+
+def chain_at_samples(chain, steps_per_sample, nsamples):
+    """A layer chain's displacements chain[step, layer] (granwave.chain, the run's MD
+    step) at the run's samples 0 .. nsamples-1, read half a step later: fix
+    wave/source shifts the source at the first position update, the chain before
+    the first forces, so the packing's response lags by dt/2.  Linear interpolation
+    between the chain's steps (error (dt/2)^2 |u''|/8, second order in dt)."""
+    steps = chain.shape[0] - 1
+    t = np.arange(nsamples) * steps_per_sample - 0.5    # in chain steps
+    i = np.clip(np.floor(t).astype(int), 0, steps - 1)
+    w = (t - i)[:, None]
+    return np.where(t[:, None] < 0, 0.0, (1 - w) * chain[i] + w * chain[i + 1])

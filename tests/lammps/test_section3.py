@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import chain_at_samples
 from lammps_run import LMP, PLUGIN, REPO
 
 SPEC = REPO / "examples" / "section3.toml"
@@ -93,10 +94,7 @@ def front_and_chain_front(run_dir):
     full = np.zeros((steps + 2, nl))
     full[:, 0] = amp    # the source layer; the last layer is held
     full[:, 1:nl - 1] = chain.displacement
-    t = np.arange(n) * per - 0.5    # the run's samples, in chain steps, half a step later
-    i = np.clip(np.floor(t).astype(int), 0, steps)
-    w = (t - i)[:, None]
-    lagged = np.where(t[:, None] < 0, 0.0, (1 - w) * full[i] + w * full[i + 1])
+    lagged = chain_at_samples(full, per, n)    # the run's samples, half a step later
     chain_fit = speed.front_speed(run.z[layers], lagged[:, layers], dt, amp, fraction=report.FRONT_ARRIVAL_FRACTION)
     return fit.velocity, chain_fit.velocity
 

@@ -8,6 +8,7 @@ import pytest
 
 from lammps_run import DENSITY, KN, MASS, RADIUS, REPO, run_lammps, lammps_error
 from granwave.chain import simulate_chain
+from helpers import chain_at_samples
 from granwave.io import read_ave_time_vector
 from granwave.speed import front_speed
 
@@ -194,10 +195,7 @@ def test_front_speed_matches_micro_macro_theory(tmp_path, direction, pol, expect
     chain = np.zeros((steps + 1, nlayers))
     chain[:, :ends] = 1e-4 * D
     chain[:, ends:nlayers - ends] = run.displacement
-    t = np.arange(nsamples + 1) * steps_per_sample - 0.5    # in chain steps
-    i = np.clip(np.floor(t).astype(int), 0, steps - 1)
-    w = (t - i)[:, None]
-    lagged = np.where(t[:, None] < 0, 0.0, (1 - w) * chain[i] + w * chain[i + 1])
+    lagged = chain_at_samples(chain, steps_per_sample, nsamples + 1)
     chain_speed = front_speed(z[lo:hi], lagged[:, lo:hi], 1e-6, 1e-4 * D).velocity
     assert speed == pytest.approx(chain_speed, rel=1e-4)
 
