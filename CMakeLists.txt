@@ -58,6 +58,7 @@ target_compile_options(granwave_law INTERFACE ${granwave_fp_flags})
 add_library(granwaveplugin MODULE
   src/granwaveplugin.cpp
   src/pair_gran_hooke_stickslip.cpp
+  src/pair_gran_hertz_stickslip.cpp
   src/fix_neigh_history_granwave.cpp
   src/fix_wave_source.cpp
   src/compute_stress_layer.cpp)
@@ -107,4 +108,7 @@ if(GRANWAVE_TESTS)
   add_executable(test_contact_law tests/cpp/test_contact_law.cpp)
   target_link_libraries(test_contact_law PRIVATE granwave_law GTest::gtest_main)
   gtest_discover_tests(test_contact_law)
+  add_executable(test_hertz_law tests/cpp/test_hertz_law.cpp)
+  target_link_libraries(test_hertz_law PRIVATE granwave_law GTest::gtest_main)
+  gtest_discover_tests(test_hertz_law)
 endif()

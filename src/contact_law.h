@@ -51,21 +51,24 @@ struct ContactParams {
 // its unit and what a keyword pair_coeff takes when it is not given.  Every
 // coefficient is a finite number >= 0, and a type pair without pair_coeff
 // takes the geometric mean of its two types' values.  Parsing, mixing,
-// write_data and restart files read this table and nothing else.
-struct Coefficient {
+// write_data and restart files read this table and nothing else.  Params is
+// the coefficient struct of the law (ContactParams, HertzParams).
+template <class Params> struct CoefficientOf {
   const char *name;
   const char *unit;
-  double ContactParams::*field;
+  double Params::*field;
   bool required;        // keyword form: must be given
   int default_from;     // keyword form, not given: the value of coefficient [default_from] (-1: 0)
 };
 
-struct LawDescriptor {
+template <class Params> struct LawDescriptorOf {
   const char *name;              // named in restart files, checked on read
-  const Coefficient *coefficients;
+  const CoefficientOf<Params> *coefficients;
   int count;
   const char *both_frictions;    // keyword that sets mus and mud at once
 };
+using Coefficient = CoefficientOf<ContactParams>;
+using LawDescriptor = LawDescriptorOf<ContactParams>;
 
 inline constexpr Coefficient MOURAILLE_LUDING_COEFFICIENTS[] = {
     {"kn", "N/m", &ContactParams::kn, true, -1},           // eq. 1, k
@@ -83,10 +86,11 @@ inline constexpr LawDescriptor MOURAILLE_LUDING_LAW = {
 // >= 0: the paper's mu_d <= mu_s (section 2.1).
 inline bool coefficients_consistent(const ContactParams &p) { return p.mud <= p.mus; }
 
-// Geometric mean of two types' coefficients, entry by entry.
-inline ContactParams mixed(const LawDescriptor &law, const ContactParams &a, const ContactParams &b)
+// Geometric mean of two types' coefficients, entry by entry (other members: a's).
+template <class Params>
+inline Params mixed(const LawDescriptorOf<Params> &law, const Params &a, const Params &b)
 {
-  ContactParams m = a;
+  Params m = a;
   for (int c = 0; c < law.count; c++) {
     auto field = law.coefficients[c].field;
     m.*field = std::sqrt(a.*field * b.*field);
@@ -449,6 +453,135 @@ GRANWAVE_INLINE void batch_normal_force(const ContactParams &law, ContactBatch<N
     b.fy[k] = c.fn * c.ny;
     b.fz[k] = c.fn * c.nz;
   }
+}
+
+/* ----------------------------------------------------------------------
+   Hertz-Mindlin normal law with Tsuji damping, and the tangential law of
+   eqs. 2-8 with the Mindlin stiffness k_t a: as LAMMPS' pair_style granular
+   "hertz k_n e damping tsuji tangential mindlin k_t x_gammat mu"
+   (LAMMPS src/GRANULAR/gran_sub_mod_normal.cpp, gran_sub_mod_damping.cpp,
+   gran_sub_mod_tangential.cpp), with eqs. 5-8's static and dynamic limits.
+------------------------------------------------------------------------- */
+
+// Coefficients of one type pair of the Hertz law.
+struct HertzParams {
+  double kn;             // k_n (force/area): F_el = k_n a delta
+  double restitution;    // e of Tsuji's damping, 0 <= e <= 1
+  double kt;             // k_t (force/area): Mindlin tangential stiffness k_t a
+  double xgammat;        // tangential damping / normal damping prefactor (dimensionless)
+  double mus;            // static friction coefficient
+  double mud;            // dynamic friction coefficient, mud <= mus
+  double alpha;          // Tsuji's alpha(e): derived, not a coefficient (hertz_prepared)
+};
+
+inline constexpr CoefficientOf<HertzParams> HERTZ_MINDLIN_COEFFICIENTS[] = {
+    {"kn", "N/m^2", &HertzParams::kn, true, -1},              // F_el = kn a delta
+    {"e", "1", &HertzParams::restitution, true, -1},          // Tsuji damping, restitution
+    {"kt", "N/m^2", &HertzParams::kt, false, -1},             // Mindlin kt a (eq. 5)
+    {"xgammat", "1", &HertzParams::xgammat, false, -1},       // eq. 5's gammat / normal prefactor
+    {"mus", "1", &HertzParams::mus, false, -1},
+    {"mud", "1", &HertzParams::mud, false, 4},                // defaults to mus
+};
+inline constexpr LawDescriptorOf<HertzParams> HERTZ_MINDLIN_LAW = {
+    "hertz-mindlin-tsuji", HERTZ_MINDLIN_COEFFICIENTS,
+    int(sizeof(HERTZ_MINDLIN_COEFFICIENTS) / sizeof(CoefficientOf<HertzParams>)), "mu"};
+
+// mu_d <= mu_s (section 2.1) and a restitution of at most 1.
+inline bool coefficients_consistent(const HertzParams &p) { return p.mud <= p.mus && p.restitution <= 1.0; }
+
+// Tsuji et al., Powder Technol. 71 (1992) 239: the damping coefficient alpha
+// of a restitution e, the polynomial fit LAMMPS uses (gran_sub_mod_damping.cpp):
+// alpha(0) = 1.2728, alpha(1) = 3e-4 (the fit's residual: e = 1 is not
+// exactly elastic).
+inline double tsuji_alpha(double e)
+{
+  const double e2 = e * e, e3 = e2 * e;
+  return 1.2728 - 4.2783 * e + 11.087 * e2 - 22.348 * e3 + 27.467 * e2 * e2 - 18.022 * e2 * e3 +
+      4.8218 * e3 * e3;
+}
+inline HertzParams hertz_prepared(HertzParams p)
+{
+  p.alpha = tsuji_alpha(p.restitution);
+  return p;
+}
+
+// R_ij = a_i a_j / (a_i + a_j)
+GRANWAVE_INLINE double effective_radius(double ai, double aj) { return ai * aj / (ai + aj); }
+// contact radius a = sqrt(R_ij delta)
+GRANWAVE_INLINE double contact_radius(double reff, double overlap) { return std::sqrt(reff * overlap); }
+// elastic normal force F_el = k_n a delta = k_n sqrt(R_ij) delta^(3/2)
+GRANWAVE_INLINE double hertz_elastic_force(double kn, double a, double overlap) { return kn * a * overlap; }
+// tangent stiffness dF_el/d(delta) = (3/2) k_n a (stability estimates)
+GRANWAVE_INLINE double hertz_tangent_stiffness(double kn, double a) { return 1.5 * kn * a; }
+// elastic energy int_0^delta F_el = (2/5) k_n sqrt(R_ij) delta^(5/2) = (2/5) k_n a delta^2
+GRANWAVE_INLINE double hertz_normal_energy(double kn, double a, double overlap) { return 0.4 * kn * a * overlap * overlap; }
+// Tsuji's damping prefactor eta = alpha sqrt(m_ij F_el/delta) = alpha sqrt(m_ij k_n a),
+// i.e. alpha sqrt(m_ij k_n sqrt(R_ij)) delta^(1/4); F_n = F_el + eta d(delta)/dt
+GRANWAVE_INLINE double tsuji_prefactor(double alpha, double reduced_mass, double elastic, double overlap)
+{
+  const double s = overlap > 0.0 ? reduced_mass * elastic / overlap : 0.0;
+  return alpha * std::sqrt(s > 0.0 ? s : 0.0);
+}
+// The tangential law of eqs. 2-8 at this contact: stiffness k_t a (Mindlin) and
+// dashpot x_gammat eta (LAMMPS' mindlin: the tangential damping is the normal
+// prefactor times x_gammat).  The spring xi is kept as it is when a changes
+// (LAMMPS' mindlin, not mindlin_rescale): the force k_t a xi follows a.
+GRANWAVE_INLINE ContactParams mindlin_tangential(const HertzParams &p, double a, double eta)
+{
+  return {0.0, 0.0, p.kt * a, p.xgammat * eta, p.mus, p.mud};
+}
+
+// Hertz eq. 1 counterpart and eqs. 3-4: the kinematics of one contact with the
+// reduced mass m_ij and R_ij; also the contact radius and the damping prefactor.
+struct HertzKinematics {
+  Kinematics k;    // fn = F_el + eta d(delta)/dt
+  double a;        // contact radius
+  double eta;      // Tsuji prefactor
+};
+template <bool FRICTION>
+GRANWAVE_INLINE HertzKinematics hertz_kinematics(const HertzParams &p, const ContactInput &c, double reff,
+                                                 double reduced_mass)
+{
+  const double r = std::sqrt(c.rsq);
+  const double rinv = 1.0 / r;
+  const Vec3 n = rinv * c.branch;
+  const double overlap = c.radsum - r;
+  const double vn = dot(c.vrel, n);
+  const double a = contact_radius(reff, overlap);
+  const double elastic = hertz_elastic_force(p.kn, a, overlap);
+  const double eta = tsuji_prefactor(p.alpha, reduced_mass, elastic, overlap);
+  const double fn = elastic + eta * (-vn);
+  const Vec3 vt = FRICTION ? surface_tangential_velocity(c.vrel, vn, n, c.w) : Vec3{0.0, 0.0, 0.0};
+  return {{n.x, n.y, n.z, overlap, fn, vt.x, vt.y, vt.z}, a, eta};
+}
+
+// One step of one Hertz contact: the normal law above, then the same
+// tangential_step as the linear law with the contact's ContactParams
+// mindlin_tangential().  step.force acts on i; a and kt a for the energy.
+struct HertzContactStep {
+  ContactStep step;
+  double a;       // contact radius
+  double kt_a;    // tangential stiffness k_t a of this step
+};
+template <int MODEL>
+GRANWAVE_INLINE HertzContactStep hertz_contact_step(const HertzParams &p, const ContactInput &c, double reff,
+                                                    double reduced_mass, const TangentialState &stored, double dt)
+{
+  HertzContactStep out;
+  const HertzKinematics hk = hertz_kinematics<MODEL != FRICTIONLESS>(p, c, reff, reduced_mass);
+  out.step.k = hk.k;
+  out.a = hk.a;
+  const ContactParams t = mindlin_tangential(p, hk.a, hk.eta);
+  out.kt_a = t.kt;
+  tangential_step<MODEL>(t, hk.k, stored, dt, out.step);
+  out.step.force = hk.k.fn * hk.k.n() + out.step.ft;
+  return out;
+}
+
+// Elastic energy of a Hertz contact: (2/5) k_n a delta^2 + (1/2) k_t a |xi|^2.
+GRANWAVE_INLINE double hertz_energy(const HertzParams &p, double a, double overlap, const Vec3 &spring)
+{
+  return hertz_normal_energy(p.kn, a, overlap) + 0.5 * p.kt * a * norm2(spring);
 }
 
 // Two-particle contact duration and restitution (paper section 2.1).

@@ -8,6 +8,7 @@
 #include "compute_stress_layer.h"
 #include "fix_neigh_history_granwave.h"
 #include "fix_wave_source.h"
+#include "pair_gran_hertz_stickslip.h"
 #include "pair_gran_hooke_stickslip.h"
 
 using namespace LAMMPS_NS;
@@ -15,6 +16,11 @@ using namespace LAMMPS_NS;
 static Pair *stickslip_creator(LAMMPS *lmp)
 {
   return new PairGranwaveHookeStickslip(lmp);
+}
+
+static Pair *hertz_stickslip_creator(LAMMPS *lmp)
+{
+  return new PairGranwaveHertzStickslip(lmp);
 }
 
 static Fix *wave_source_creator(LAMMPS *lmp, int argc, char **argv)
@@ -45,6 +51,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "gran/hooke/stickslip";
   plugin.info = "granwave: Mouraille-Luding stick-slip contact law (J. Stat. Mech. 2006 P07023)";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &stickslip_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "pair";
+  plugin.name = "gran/hertz/stickslip";
+  plugin.info = "granwave: Hertz-Mindlin contacts with Tsuji damping and the Mouraille-Luding stick-slip law";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &hertz_stickslip_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "fix";

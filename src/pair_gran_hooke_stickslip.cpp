@@ -80,7 +80,6 @@ static std::string isa_request_note()
 #define _noalias
 #endif
 
-static const char *STYLE = "pair_style gran/hooke/stickslip";
 static const granwave::LawDescriptor &LAW = granwave::MOURAILLE_LUDING_LAW;
 static const int NSTIFF = 24;    // per-atom 3x3 sums: stiffness and damping, translation and rotation
 static const int RESTART_FORMAT = 2;    // 2: coefficients, then cutoffs
@@ -163,56 +162,72 @@ void PairGranwaveHookeStickslip::settings(int narg, char **arg)
   if (iarg < narg && strcmp(arg[iarg], "loop") != 0) {
     double c = 0.0;
     if (!parse_double(arg[iarg], c) || !(c > 0.0))
-      error->all(FLERR, "{}: global cutoff must be finite and > 0, got '{}'", STYLE, arg[iarg]);
+      error->all(FLERR, "{}: global cutoff must be finite and > 0, got '{}'", style_name, arg[iarg]);
     cutoff_global = c;
     iarg++;
   }
   if (iarg < narg && strcmp(arg[iarg], "loop") == 0) {
-    if (iarg + 1 >= narg) error->all(FLERR, "{}: keyword 'loop' needs a value (auto, batched or scalar)", STYLE);
+    if (iarg + 1 >= narg) error->all(FLERR, "{}: keyword 'loop' needs a value (auto, batched or scalar)", style_name);
     const std::string choice = arg[iarg + 1];
     if (choice == "auto") loop_request = LOOP_AUTO;
     else if (choice == "batched") loop_request = LOOP_BATCHED;
     else if (choice == "scalar") loop_request = LOOP_SCALAR;
-    else error->all(FLERR, "{}: loop must be auto, batched or scalar, got '{}'", STYLE, choice);
+    else error->all(FLERR, "{}: loop must be auto, batched or scalar, got '{}'", style_name, choice);
     iarg += 2;
   }
   if (iarg < narg)
     error->all(FLERR, "{}: unexpected argument '{}' (the style takes a global cutoff and 'loop auto|batched|scalar')",
-               STYLE, arg[iarg]);
+               style_name, arg[iarg]);
 }
 
 /* ----------------------------------------------------------------------
    pair_coeff I J kn gamman kt gammat mus mud [cutoff C]
    pair_coeff I J kn K [gamman G] [kt K] [gammat G] [mu M | mus M mud M] [cutoff C]
-   (the coefficients and their defaults: granwave::MOURAILLE_LUDING_LAW)
+   (the coefficients and their defaults: granwave::MOURAILLE_LUDING_LAW;
+   gran/hertz/stickslip: granwave::HERTZ_MINDLIN_LAW, the same forms)
 ------------------------------------------------------------------------- */
 
 // "kn gamman kt gammat mus mud", or with separator ", "
-static std::string coefficient_names(const char *separator)
+template <class P>
+static std::string coefficient_names(const granwave::LawDescriptorOf<P> &law, const char *separator)
 {
   std::string names;
-  for (int c = 0; c < LAW.count; c++) names += (c ? separator : "") + std::string(LAW.coefficients[c].name);
+  for (int c = 0; c < law.count; c++) names += (c ? separator : "") + std::string(law.coefficients[c].name);
   return names;
 }
 
-void PairGranwaveHookeStickslip::parse_coeffs(int narg, char **arg, ContactParams &p, double &cutoff)
+// what the coefficients of one pair violate together, "" if nothing
+static std::string inconsistency(const ContactParams &p)
 {
-  const int ncoeff = LAW.count;
+  return granwave::coefficients_consistent(p) ? "" : fmt::format("mud = {} must not exceed mus = {}", p.mud, p.mus);
+}
+static std::string inconsistency(const granwave::HertzParams &p)
+{
+  if (p.mud > p.mus) return fmt::format("mud = {} must not exceed mus = {}", p.mud, p.mus);
+  if (!granwave::coefficients_consistent(p)) return fmt::format("e = {} must not exceed 1", p.restitution);
+  return "";
+}
+
+template <class P>
+void PairGranwaveHookeStickslip::parse_law(const granwave::LawDescriptorOf<P> &law, int narg, char **arg, P &p,
+                                           double &cutoff)
+{
+  const char *COEFF = coeff_name;
+  const int ncoeff = law.count;
   std::vector<double> value(ncoeff, 0.0);
   std::vector<bool> given(ncoeff, false);
   cutoff = -1.0;                                   // automatic
   auto number = [&](const std::string &name, const char *text) {
     double v = 0.0;
     if (!utils::is_double(text))
-      error->all(FLERR, "pair_coeff gran/hooke/stickslip: {} must be a number, got '{}'", name, text);
+      error->all(FLERR, "{}: {} must be a number, got '{}'", COEFF, name, text);
     if (!parse_double(text, v))
       error->all(FLERR,
-                 "pair_coeff gran/hooke/stickslip: {} must be a finite number within the normal "
+                 "{}: {} must be a finite number within the normal "
                  "range of a double (no overflow, no denormal), got '{}'",
-                 name, text);
+                 COEFF, name, text);
     if (!(v >= 0.0))
-      error->all(FLERR, "pair_coeff gran/hooke/stickslip: {} must be finite and >= 0, got '{}'",
-                 name, text);
+      error->all(FLERR, "{}: {} must be finite and >= 0, got '{}'", COEFF, name, text);
     return v;
   };
 
@@ -222,11 +237,11 @@ void PairGranwaveHookeStickslip::parse_coeffs(int narg, char **arg, ContactParam
     // every coefficient in the table's order, then only 'cutoff C'
     if (narg != ncoeff && !(narg == ncoeff + 2 && strcmp(arg[ncoeff], "cutoff") == 0))
       error->all(FLERR,
-                 "pair_coeff gran/hooke/stickslip: expected {} values ({}), "
+                 "{}: expected {} values ({}), "
                  "optionally followed by 'cutoff C', or keywords; got {} values",
-                 ncoeff, coefficient_names(" "), narg);
+                 COEFF, ncoeff, coefficient_names(law, " "), narg);
     for (int c = 0; c < ncoeff; c++) {
-      value[c] = number(LAW.coefficients[c].name, arg[c]);
+      value[c] = number(law.coefficients[c].name, arg[c]);
       given[c] = true;
     }
     iarg = ncoeff;
@@ -234,66 +249,73 @@ void PairGranwaveHookeStickslip::parse_coeffs(int narg, char **arg, ContactParam
   for (; iarg < narg; iarg += 2) {
     const std::string key = arg[iarg];
     if (iarg + 1 >= narg)
-      error->all(FLERR, "pair_coeff gran/hooke/stickslip: keyword '{}' needs a value", key);
+      error->all(FLERR, "{}: keyword '{}' needs a value", COEFF, key);
     if (key == "cutoff") {
       cutoff = number("cutoff", arg[iarg + 1]);
       if (!(cutoff > 0.0))
-        error->all(FLERR, "pair_coeff gran/hooke/stickslip: cutoff must be > 0, got '{}'", arg[iarg + 1]);
+        error->all(FLERR, "{}: cutoff must be > 0, got '{}'", COEFF, arg[iarg + 1]);
       continue;
     }
-    if (key == LAW.both_frictions) {
+    if (key == law.both_frictions) {
       const double mu = number(key, arg[iarg + 1]);
       for (int c = 0; c < ncoeff; c++)
-        if (LAW.coefficients[c].field == &ContactParams::mus || LAW.coefficients[c].field == &ContactParams::mud) {
+        if (law.coefficients[c].field == &P::mus || law.coefficients[c].field == &P::mud) {
           value[c] = mu;
           given[c] = true;
         }
       continue;
     }
     int c = 0;
-    while (c < ncoeff && key != LAW.coefficients[c].name) c++;
+    while (c < ncoeff && key != law.coefficients[c].name) c++;
     if (c == ncoeff)
       error->all(FLERR,
-                 "pair_coeff gran/hooke/stickslip: unknown keyword '{}' (expected {}, {}, cutoff)",
-                 key, coefficient_names(", "), LAW.both_frictions);
+                 "{}: unknown keyword '{}' (expected {}, {}, cutoff)",
+                 COEFF, key, coefficient_names(law, ", "), law.both_frictions);
     value[c] = number(key, arg[iarg + 1]);
     given[c] = true;
   }
   for (int c = 0; c < ncoeff; c++) {
-    const granwave::Coefficient &coefficient = LAW.coefficients[c];
+    const granwave::CoefficientOf<P> &coefficient = law.coefficients[c];
     if (given[c]) continue;
     if (coefficient.required)
-      error->all(FLERR, "pair_coeff gran/hooke/stickslip: keyword {} is required", coefficient.name);
+      error->all(FLERR, "{}: keyword {} is required", COEFF, coefficient.name);
     if (coefficient.default_from >= 0) value[c] = value[coefficient.default_from];
   }
-  for (int c = 0; c < ncoeff; c++) p.*(LAW.coefficients[c].field) = value[c];
-  if (!granwave::coefficients_consistent(p))
-    error->all(FLERR, "pair_coeff gran/hooke/stickslip: mud = {} must not exceed mus = {}", p.mud, p.mus);
+  p = P{};
+  for (int c = 0; c < ncoeff; c++) p.*(law.coefficients[c].field) = value[c];
+  const std::string why = inconsistency(p);
+  if (!why.empty()) error->all(FLERR, "{}: {}", COEFF, why);
+}
+template void PairGranwaveHookeStickslip::parse_law(const granwave::LawDescriptorOf<granwave::HertzParams> &, int,
+                                                    char **, granwave::HertzParams &, double &);
+
+// pair_coeff I J ...: the type pairs it sets (ilo..ihi x max(jlo, i)..jhi), counted
+void PairGranwaveHookeStickslip::coeff_pairs(int narg, char **arg, int &ilo, int &ihi, int &jlo, int &jhi)
+{
+  if (narg < 3) error->all(FLERR, "{}: expected I J and coefficients", coeff_name);
+  if (!allocated) allocate();
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) count++;
+  if (count == 0) error->all(FLERR, "{}: no type pair in {} {}", coeff_name, arg[0], arg[1]);
+  coeff_generation++;    // the setup report is made again for the new coefficients
 }
 
 void PairGranwaveHookeStickslip::coeff(int narg, char **arg)
 {
-  if (narg < 3) error->all(FLERR, "pair_coeff gran/hooke/stickslip: expected I J and coefficients");
-  if (!allocated) allocate();
-
   int ilo, ihi, jlo, jhi;
-  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
-  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
-
+  coeff_pairs(narg, arg, ilo, ihi, jlo, jhi);
   ContactParams p;
   double cutoff;
-  parse_coeffs(narg - 2, &arg[2], p, cutoff);
-  coeff_generation++;    // the setup report is made again for the new coefficients
-
-  int count = 0;
+  parse_law(LAW, narg - 2, &arg[2], p, cutoff);
   for (int i = ilo; i <= ihi; i++)
     for (int j = MAX(jlo, i); j <= jhi; j++) {
       law(i, j) = p;
       cut_type[i * (atom_ntypes + 1) + j] = cutoff;
       setflag[i][j] = 1;
-      count++;
     }
-  if (count == 0) error->all(FLERR, "pair_coeff gran/hooke/stickslip: no type pair in {} {}", arg[0], arg[1]);
 }
 
 /* ----------------------------------------------------------------------
@@ -330,11 +352,11 @@ void PairGranwaveHookeStickslip::warn_friction_settings()
       if (p.mus > 0.0 && p.kt == 0.0 && p.gammat == 0.0)
         error->warning(FLERR, "{}: types {} {} have mus = {} but kt = gammat = 0: no tangential "
                               "force acts between them (frictionless for this pair)",
-                       STYLE, i, j, p.mus);
+                       style_name, i, j, p.mus);
       if (p.mus == 0.0 && (p.kt > 0.0 || p.gammat > 0.0))
         error->warning(FLERR, "{}: types {} {} have kt = {}, gammat = {} but mus = 0: the Coulomb "
                               "limit is zero, so no tangential force acts between them (set mu)",
-                       STYLE, i, j, p.kt, p.gammat);
+                       style_name, i, j, p.kt, p.gammat);
     }
   // the integrators are known when a run or minimisation starts, not at an
   // init of another command (balance, write_restart: whichflag 0)
@@ -352,7 +374,7 @@ void PairGranwaveHookeStickslip::warn_friction_settings()
     error->warning(FLERR, "{}: the contacts exert torques (friction with kt or gammat) but no fix "
                           "integrates rotations (e.g. fix nve/sphere): the particles do not turn, "
                           "and shear waves come out too fast (eq. 10 without rotations)",
-                   STYLE);
+                   style_name);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -360,9 +382,9 @@ void PairGranwaveHookeStickslip::warn_friction_settings()
 void PairGranwaveHookeStickslip::init_style()
 {
   if (!atom->radius_flag || !atom->rmass_flag)
-    error->all(FLERR, "{} requires per-atom radius and mass (atom_style sphere)", STYLE);
+    error->all(FLERR, "{} requires per-atom radius and mass (atom_style sphere)", style_name);
   if (comm->ghost_velocity == 0)
-    error->all(FLERR, "{} requires ghost atoms to store velocity: use 'comm_modify vel yes'", STYLE);
+    error->all(FLERR, "{} requires ghost atoms to store velocity: use 'comm_modify vel yes'", style_name);
 
   // mixed pairs take their coefficients from I,I and J,J (geometric means)
   for (int i = 1; i <= atom_ntypes; i++)
@@ -379,15 +401,15 @@ void PairGranwaveHookeStickslip::init_style()
     error->all(FLERR,
                "{}: loop batched needs one atom type (the batched loop holds one set of coefficients), "
                "this system has {}: use loop auto or scalar",
-               STYLE, atom_ntypes);
+               style_name, atom_ntypes);
   const int needed_history = model == SPRING_FRICTION ? 4 : (model == DASHPOT_FRICTION ? 1 : 0);
   if (model != FRICTIONLESS && (!atom->omega_flag || !atom->torque_flag))
-    error->all(FLERR, "{} with friction requires per-atom omega and torque (atom_style sphere)", STYLE);
+    error->all(FLERR, "{} with friction requires per-atom omega and torque (atom_style sphere)", style_name);
   if (fix_history && needed_history != size_history)
     error->all(FLERR,
                "{}: the coefficients now need {} history values per contact but {} were set up in "
                "an earlier run; use a new pair_style command",
-               STYLE, needed_history, size_history);
+               style_name, needed_history, size_history);
   size_history = needed_history;
 
   granwave_compat::request_size_list(neighbor, this, instance_me, size_history > 0);
@@ -403,7 +425,7 @@ void PairGranwaveHookeStickslip::init_style()
   if (fix_history) {
     fix_history = dynamic_cast<FixGranwaveNeighHistory *>(
         granwave_compat::fix_by_id(modify, "NEIGH_HISTORY_GWSS" + std::to_string(instance_me)));
-    if (!fix_history) error->all(FLERR, "{}: could not find its neighbor history fix", STYLE);
+    if (!fix_history) error->all(FLERR, "{}: could not find its neighbor history fix", style_name);
   }
 
   // largest radius per type sets the cutoff: the atoms present and what
@@ -429,7 +451,7 @@ void PairGranwaveHookeStickslip::init_style()
 double PairGranwaveHookeStickslip::init_one(int i, int j)
 {
   if (!setflag[i][j] && !(setflag[i][i] && setflag[j][j]))
-    error->all(FLERR, "{}: pair_coeff for types {} {} is not set and cannot be mixed", STYLE, i, j);
+    error->all(FLERR, "{}: pair_coeff for types {} {} is not set and cannot be mixed", style_name, i, j);
   law(j, i) = law(i, j);
   const int n1 = atom_ntypes + 1;
   double cut = cut_type[i * n1 + j] > 0.0 ? cut_type[i * n1 + j] : cutoff_global;
@@ -438,7 +460,7 @@ double PairGranwaveHookeStickslip::init_one(int i, int j)
   double box = 0.0;
   for (int k = 0; k < domain->dimension; k++) box = MAX(box, domain->prd[k]);
   if (cut > box)
-    error->all(FLERR, "{}: cutoff {} of types {} {} exceeds the largest box length {}", STYLE, cut,
+    error->all(FLERR, "{}: cutoff {} of types {} {} exceeds the largest box length {}", style_name, cut,
                i, j, box);
   if (cut <= 0.0) {
     if (maxrad[i] > 0.0 && maxrad[j] > 0.0) {
@@ -491,7 +513,7 @@ void PairGranwaveHookeStickslip::check_radii_fit_cutoffs()
           "(fix adapt, or particles inserted larger than announced); set a cutoff that holds for "
           "the whole run: pair_style gran/hooke/stickslip <cutoff> or pair_coeff {} {} ... cutoff "
           "<cutoff>",
-          STYLE, update->ntimestep, i < nall ? std::to_string(atom->tag[i]) : std::string("?"), itype,
+          style_name, update->ntimestep, i < nall ? std::to_string(atom->tag[i]) : std::string("?"), itype,
           local[itype], jtype, all[jtype], cut, MIN(itype, jtype), MAX(itype, jtype),
           MIN(itype, jtype), MAX(itype, jtype)));
     }
@@ -519,7 +541,7 @@ void PairGranwaveHookeStickslip::error_one(const std::string &mesg)
 
 void PairGranwaveHookeStickslip::coincident(int i, int j)
 {
-  error_one(fmt::format("{}: particles {} and {} are at the same position", STYLE, atom->tag[i],
+  error_one(fmt::format("{}: particles {} and {} are at the same position", style_name, atom->tag[i],
                         atom->tag[j]));
 }
 
@@ -538,7 +560,7 @@ void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
       "{}: particles {} and {} overlap by {:.4g} = {:.3g} of the smaller radius at step {}: the "
       "integration went unstable. Likely cause: the {}; velocity Verlet needs dt < 2/omega_max "
       "(reduce the timestep; friction lowers the limit through the rotations)",
-      STYLE, atom->tag[i], atom->tag[j], overlap, overlap / MIN(radi, radj), update->ntimestep, why));
+      style_name, atom->tag[i], atom->tag[j], overlap, overlap / MIN(radi, radj), update->ntimestep, why));
 }
 
 void PairGranwaveHookeStickslip::reset_dt()
@@ -673,6 +695,27 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
 #endif
 
 /* ----------------------------------------------------------------------
+   What report_timescales() reads of a law: the coefficients of one contact
+   (i, j at distance^2 rsq) and the report line of a type pair.  The linear
+   law's are its type pair's, paper section 2.1.
+------------------------------------------------------------------------- */
+
+ContactParams PairGranwaveHookeStickslip::stability_coefficients(int i, int j, double)
+{
+  return law(atom->type[i], atom->type[j]);
+}
+
+std::string PairGranwaveHookeStickslip::type_pair_report(int i, int j, double mij)
+{
+  const granwave::CollisionTimes c = granwave::collision_times(law(i, j).kn, law(i, j).gamman, mij);
+  if (c.omega > 0.0)
+    return fmt::format("  types {} {}: m_ij = {:.6g}, contact duration tc = {:.6g}, "
+                       "restitution r = {:.6g}, dt/tc = {:.4g}\n",
+                       i, j, mij, c.duration, c.restitution, dt / c.duration);
+  return fmt::format("  types {} {}: m_ij = {:.6g}, overdamped contact (no rebound)\n", i, j, mij);
+}
+
+/* ----------------------------------------------------------------------
    Largest eigenvalue of a symmetric 3x3 matrix (xx yy zz xy xz yz).
 ------------------------------------------------------------------------- */
 
@@ -734,7 +777,7 @@ void PairGranwaveHookeStickslip::report_timescales()
       if (rsq >= radsum * radsum || rsq == 0.0) continue;
       const double rinv = 1.0 / sqrt(rsq);
       const double n[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
-      const ContactParams &p = law(type[i], type[j]);
+      const ContactParams p = stability_coefficients(i, j, rsq);
       const double kt = (model != FRICTIONLESS && p.mus > 0.0) ? p.kt : 0.0;
       const double gt = (model != FRICTIONLESS && p.mus > 0.0) ? p.gammat : 0.0;
       // a contact alone: kn (1/m_i + 1/m_j), and kt (1/m_i + 1/m_j + a_i^2/I_i + a_j^2/I_j)
@@ -805,38 +848,32 @@ void PairGranwaveHookeStickslip::report_timescales()
                "{}: timestep dt = {:.6g} makes a single contact unstable: (k dt^2 + 2 gamma dt)"
                "(1/m_i + 1/m_j) = {:.6g} + {:.6g} > 4 (springs + dashpots, the larger of normal and "
                "3.5 x tangential); {}",
-               STYLE, dt, pairmax[0], pairmax[1],
+               style_name, dt, pairmax[0], pairmax[1],
                dashpot ? "the dashpot makes velocity Verlet unstable: reduce gamman/gammat or the timestep"
                        : "reduce the timestep (or kn, kt)");
   }
 
   if (comm->me == 0) {
-    std::string mesg = fmt::format("{}: model {}\n", STYLE,
+    std::string mesg = fmt::format("{}: model {}\n", style_name,
                                    model == FRICTIONLESS ? "frictionless (no history, no rotations)"
                                        : model == DASHPOT_FRICTION ? "friction, tangential dashpot only (history: stick/slip state)"
                                                                    : "friction with tangential spring (history: spring + stick/slip state)");
     mesg += fmt::format("  force loop: {}{}, {}\n", force_loop_isa(), isa_request_note(),
-                        loop_request == LOOP_SCALAR ? "scalar (loop scalar)"
+                        !has_batched_loop() ? "scalar (this law has no batched loop)"
+                        : loop_request == LOOP_SCALAR ? "scalar (loop scalar)"
                         : atom_ntypes == 1 ? "batched (one atom type; scalar on steps with per-atom energy or centroid stress)"
                                            : "scalar (several atom types)");
     for (int i = 1; i <= atom_ntypes; i++)
       for (int j = i; j <= atom_ntypes; j++) {
         if (mall[2 * i + 1] == 0.0 || mall[2 * j + 1] == 0.0) continue;
         const double mi = mall[2 * i] / mall[2 * i + 1], mj = mall[2 * j] / mall[2 * j + 1];
-        const double mij = mi * mj / (mi + mj);
-        const granwave::CollisionTimes c = granwave::collision_times(law(i, j).kn, law(i, j).gamman, mij);
-        if (c.omega > 0.0)
-          mesg += fmt::format("  types {} {}: m_ij = {:.6g}, contact duration tc = {:.6g}, "
-                              "restitution r = {:.6g}, dt/tc = {:.4g}\n",
-                              i, j, mij, c.duration, c.restitution, dt / c.duration);
-        else
-          mesg += fmt::format("  types {} {}: m_ij = {:.6g}, overdamped contact (no rebound)\n", i, j, mij);
+        mesg += type_pair_report(i, j, mi * mj / (mi + mj));
       }
     if (w2 > 0.0) {
       const double dtcrit = 2.0 / sqrt(w2);
       mesg += fmt::format("  critical time step estimate 2/omega_max = {:.6g} (omega_max^2: "
-                          "translation {:.6g}, rotation {:.6g}, single contact {:.6g}); dt = {:.6g} = {:.4g} dt_crit\n",
-                          dtcrit, w2all[0], w2all[1], w2all[2], dt, dt / dtcrit);
+                          "translation {:.6g}, rotation {:.6g}, single contact {:.6g}){}; dt = {:.6g} = {:.4g} dt_crit\n",
+                          dtcrit, w2all[0], w2all[1], w2all[2], stiffness_note(), dt, dt / dtcrit);
       if (nu > 0.0)
         mesg += fmt::format("  damping limit 2/nu_max = {:.6g} (nu_max: translation {:.6g}, rotation "
                             "{:.6g}, single contact {:.6g}); with the springs 4/(nu + sqrt(nu^2 + 4 "
@@ -849,11 +886,11 @@ void PairGranwaveHookeStickslip::report_timescales()
           error->warning(FLERR, "{}: timestep {:.6g} exceeds the damping limit of the dashpots "
                                 "(gamman, gammat) with the springs, {:.6g}: velocity Verlet will be "
                                 "unstable; reduce gamman/gammat or the timestep",
-                         STYLE, dt, dtcrit_estimate);
+                         style_name, dt, dtcrit_estimate);
         else
           error->warning(FLERR, "{}: timestep {:.6g} exceeds the critical time step estimate {:.6g} "
                                 "of the current contacts{}; velocity Verlet will be unstable",
-                         STYLE, dt, dtcrit_estimate, nu > 0.0 ? " (springs with the dashpots)" : "");
+                         style_name, dt, dtcrit_estimate, nu > 0.0 ? " (springs with the dashpots)" : "");
       }
     } else {
       mesg += "  no contacts yet: no critical time step estimate\n";
@@ -957,8 +994,10 @@ double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, do
 
 // format number, law name, coefficient count and global cutoff, then per
 // type pair: setflag, the coefficients and the pair cutoff (-1: automatic)
-void PairGranwaveHookeStickslip::write_restart(FILE *fp)
+template <class P>
+void PairGranwaveHookeStickslip::write_law_restart(FILE *fp, const granwave::LawDescriptorOf<P> &LAW, std::vector<P> &coefficients)
 {
+  auto table = [&](int i, int j) -> P & { return coefficients[i * (atom_ntypes + 1) + j]; };
   fwrite(&RESTART_FORMAT, sizeof(int), 1, fp);
   char law_name[32] = {0};
   strncpy(law_name, LAW.name, sizeof(law_name) - 1);
@@ -970,14 +1009,16 @@ void PairGranwaveHookeStickslip::write_restart(FILE *fp)
     for (int j = i; j <= atom->ntypes; j++) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
       if (setflag[i][j]) {
-        for (int c = 0; c < LAW.count; c++) fwrite(&(law(i, j).*(LAW.coefficients[c].field)), sizeof(double), 1, fp);
+        for (int c = 0; c < LAW.count; c++) fwrite(&(table(i, j).*(LAW.coefficients[c].field)), sizeof(double), 1, fp);
         fwrite(&cut_type[i * n1 + j], sizeof(double), 1, fp);
       }
     }
 }
 
-void PairGranwaveHookeStickslip::read_restart(FILE *fp)
+template <class P>
+void PairGranwaveHookeStickslip::read_law_restart(FILE *fp, const granwave::LawDescriptorOf<P> &LAW, std::vector<P> &coefficients)
 {
+  auto table = [&](int i, int j) -> P & { return coefficients[i * (atom_ntypes + 1) + j]; };
   allocate();
   const int me = comm->me;
   int format = 0;
@@ -988,7 +1029,7 @@ void PairGranwaveHookeStickslip::read_restart(FILE *fp)
                "{}: the restart file holds its coefficients in format {}, this plugin reads format "
                "{} (written by another granwave version): redefine the pair style and pair_coeff "
                "after read_restart",
-               STYLE, format, RESTART_FORMAT);
+               style_name, format, RESTART_FORMAT);
   char law_name[32] = {0};
   int ncoeff = 0;
   if (me == 0) {
@@ -1002,7 +1043,7 @@ void PairGranwaveHookeStickslip::read_restart(FILE *fp)
     error->all(FLERR,
                "{}: the restart file holds {} coefficients of the law '{}', this plugin reads {} of "
                "'{}': redefine the pair style and pair_coeff after read_restart",
-               STYLE, ncoeff, law_name, LAW.count, LAW.name);
+               style_name, ncoeff, law_name, LAW.count, LAW.name);
   if (me == 0) utils::sfread(FLERR, &cutoff_global, sizeof(double), 1, fp, nullptr, error);
   MPI_Bcast(&cutoff_global, 1, MPI_DOUBLE, 0, world);
   const int n1 = atom->ntypes + 1;
@@ -1017,40 +1058,71 @@ void PairGranwaveHookeStickslip::read_restart(FILE *fp)
           utils::sfread(FLERR, &cut_type[i * n1 + j], sizeof(double), 1, fp, nullptr, error);
         }
         MPI_Bcast(value.data(), LAW.count, MPI_DOUBLE, 0, world);
-        for (int c = 0; c < LAW.count; c++) law(i, j).*(LAW.coefficients[c].field) = value[c];
+        for (int c = 0; c < LAW.count; c++) table(i, j).*(LAW.coefficients[c].field) = value[c];
         MPI_Bcast(&cut_type[i * n1 + j], 1, MPI_DOUBLE, 0, world);
       }
     }
 }
 
 // the coefficients in the positional order of pair_coeff
-static void write_coefficients(FILE *fp, const ContactParams &p)
+template <class P> static void write_coefficients(FILE *fp, const granwave::LawDescriptorOf<P> &LAW, const P &p)
 {
   for (int c = 0; c < LAW.count; c++) fprintf(fp, " %.17g", p.*(LAW.coefficients[c].field));
 }
 
-void PairGranwaveHookeStickslip::write_data(FILE *fp)
+template <class P>
+void PairGranwaveHookeStickslip::write_law_data(FILE *fp, const granwave::LawDescriptorOf<P> &LAW, std::vector<P> &coefficients)
 {
+  auto table = [&](int i, int j) -> P & { return coefficients[i * (atom_ntypes + 1) + j]; };
   for (int i = 1; i <= atom->ntypes; i++) {
     fprintf(fp, "%d", i);
-    write_coefficients(fp, law(i, i));
+    write_coefficients(fp, LAW, table(i, i));
     const double cut = cut_type[i * (atom->ntypes + 1) + i];
     if (cut > 0.0) fprintf(fp, " cutoff %.17g", cut);
     fputc('\n', fp);
   }
 }
 
-void PairGranwaveHookeStickslip::write_data_all(FILE *fp)
+template <class P>
+void PairGranwaveHookeStickslip::write_law_data_all(FILE *fp, const granwave::LawDescriptorOf<P> &LAW, std::vector<P> &coefficients)
 {
+  auto table = [&](int i, int j) -> P & { return coefficients[i * (atom_ntypes + 1) + j]; };
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
       fprintf(fp, "%d %d", i, j);
-      write_coefficients(fp, law(i, j));
+      write_coefficients(fp, LAW, table(i, j));
       const double cut = cut_type[i * (atom->ntypes + 1) + j];
       if (cut > 0.0) fprintf(fp, " cutoff %.17g", cut);
       fputc('\n', fp);
     }
 }
+
+void PairGranwaveHookeStickslip::write_restart(FILE *fp)
+{
+  write_law_restart(fp, LAW, coeffs);
+}
+void PairGranwaveHookeStickslip::read_restart(FILE *fp)
+{
+  read_law_restart(fp, LAW, coeffs);
+}
+void PairGranwaveHookeStickslip::write_data(FILE *fp)
+{
+  write_law_data(fp, LAW, coeffs);
+}
+void PairGranwaveHookeStickslip::write_data_all(FILE *fp)
+{
+  write_law_data_all(fp, LAW, coeffs);
+}
+// the Hertz law's (pair_gran_hertz_stickslip.cpp)
+using granwave::HertzParams;
+template void PairGranwaveHookeStickslip::write_law_restart(FILE *, const granwave::LawDescriptorOf<HertzParams> &,
+                                                            std::vector<HertzParams> &);
+template void PairGranwaveHookeStickslip::read_law_restart(FILE *, const granwave::LawDescriptorOf<HertzParams> &,
+                                                           std::vector<HertzParams> &);
+template void PairGranwaveHookeStickslip::write_law_data(FILE *, const granwave::LawDescriptorOf<HertzParams> &,
+                                                         std::vector<HertzParams> &);
+template void PairGranwaveHookeStickslip::write_law_data_all(FILE *, const granwave::LawDescriptorOf<HertzParams> &,
+                                                             std::vector<HertzParams> &);
 
 /* ---------------------------------------------------------------------- */
 

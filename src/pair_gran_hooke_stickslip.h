@@ -72,7 +72,13 @@ class PairGranwaveHookeStickslip : public Pair {
   enum Tally { EV_NONE = 0, EV_GENERIC = 1, EV_VATOM = 2, EV_GLOBAL = 3 };
 
  protected:
-  std::vector<granwave::ContactParams> coeffs;    // (ntypes+1)^2, symmetric after init_one
+  // the style's names in messages (gran/hertz/stickslip sets its own)
+  const char *style_name = "pair_style gran/hooke/stickslip";
+  const char *coeff_name = "pair_coeff gran/hooke/stickslip";
+
+  // (ntypes+1)^2, symmetric after init_one; gran/hertz/stickslip: what the
+  // model choice and the friction warnings read (kn, 0, kt, xgammat, mus, mud)
+  std::vector<granwave::ContactParams> coeffs;
   granwave::ContactParams &law(int itype, int jtype) { return coeffs[itype * (atom_ntypes + 1) + jtype]; }
 
   int atom_ntypes;
@@ -98,7 +104,7 @@ class PairGranwaveHookeStickslip : public Pair {
   class FixDummy *fix_dummy;
   class FixGranwaveNeighHistory *fix_history;
 
-  void allocate();
+  virtual void allocate();
   int choose_model() const;
   template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> void eval();
   template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE>
@@ -107,6 +113,11 @@ class PairGranwaveHookeStickslip : public Pair {
   template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX2 void eval_batch_v3();
   template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX512 void eval_batch_v4();
   void report_timescales();
+  // what report_timescales() reads of the law (the linear law: its type pair's coefficients)
+  virtual granwave::ContactParams stability_coefficients(int i, int j, double rsq);
+  virtual std::string type_pair_report(int itype, int jtype, double mij);
+  virtual const char *stiffness_note() const { return ""; }
+  virtual bool has_batched_loop() const { return true; }
   void count_contacts();    // pvector: sliding contacts, contacts, scalar-law contacts
   double scalar_law_census = -1.0;    // the batched loop's fallbacks on an energy step; -1: scalar loop
   void warn_friction_settings();
@@ -116,7 +127,13 @@ class PairGranwaveHookeStickslip : public Pair {
   void error_one(const std::string &);
   __attribute__((noinline, cold)) void coincident(int, int);
   __attribute__((noinline, cold)) void unstable_contact(int, int, double);
-  void parse_coeffs(int, char **, granwave::ContactParams &, double &);
+  // pair_coeff, restart files and data files of a law, from its descriptor
+  void coeff_pairs(int narg, char **arg, int &ilo, int &ihi, int &jlo, int &jhi);
+  template <class P> void parse_law(const granwave::LawDescriptorOf<P> &, int, char **, P &, double &);
+  template <class P> void write_law_restart(FILE *, const granwave::LawDescriptorOf<P> &, std::vector<P> &);
+  template <class P> void read_law_restart(FILE *, const granwave::LawDescriptorOf<P> &, std::vector<P> &);
+  template <class P> void write_law_data(FILE *, const granwave::LawDescriptorOf<P> &, std::vector<P> &);
+  template <class P> void write_law_data_all(FILE *, const granwave::LawDescriptorOf<P> &, std::vector<P> &);
 };
 
 }    // namespace LAMMPS_NS

@@ -1,0 +1,345 @@
+/* ----------------------------------------------------------------------
+   granwave - sound propagation in granular materials
+   pair_style gran/hertz/stickslip: Hertz-Mindlin stiffnesses, Tsuji damping
+   and the stick/slip law of Mouraille & Luding 2006, eqs. 2-8.
+------------------------------------------------------------------------- */
+
+#include "pair_gran_hertz_stickslip.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_neigh_history_granwave.h"
+#include "force.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using granwave::ContactParams;
+using granwave::HertzParams;
+using granwave::TangentialState;
+using granwave::Vec3;
+
+static const granwave::LawDescriptorOf<HertzParams> &HERTZ = granwave::HERTZ_MINDLIN_LAW;
+// the instability guard of gran/hooke/stickslip (doc/theory.md, "Critical time step")
+static const double UNSTABLE_OVERLAP = 0.5;
+
+PairGranwaveHertzStickslip::PairGranwaveHertzStickslip(LAMMPS *lmp) : PairGranwaveHookeStickslip(lmp)
+{
+  style_name = "pair_style gran/hertz/stickslip";
+  coeff_name = "pair_coeff gran/hertz/stickslip";
+}
+
+void PairGranwaveHertzStickslip::allocate()
+{
+  PairGranwaveHookeStickslip::allocate();
+  hertz.assign((atom_ntypes + 1) * (atom_ntypes + 1), HertzParams{0, 0, 0, 0, 0, 0, 0});
+}
+
+// the table the shared machinery reads: model choice (kt, xgammat, mus) and the
+// friction warnings, with xgammat in gammat's place
+void PairGranwaveHertzStickslip::derive_linear_table()
+{
+  for (int i = 0; i <= atom_ntypes; i++)
+    for (int j = 0; j <= atom_ntypes; j++) {
+      const HertzParams &h = hertz_law(i, j);
+      law(i, j) = ContactParams{h.kn, 0.0, h.kt, h.xgammat, h.mus, h.mud};
+    }
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J kn e kt xgammat mus mud [cutoff C]
+   pair_coeff I J kn K e E [kt K] [xgammat X] [mu M | mus M mud M] [cutoff C]
+------------------------------------------------------------------------- */
+
+void PairGranwaveHertzStickslip::coeff(int narg, char **arg)
+{
+  int ilo, ihi, jlo, jhi;
+  coeff_pairs(narg, arg, ilo, ihi, jlo, jhi);
+  HertzParams p;
+  double cutoff;
+  parse_law(HERTZ, narg - 2, &arg[2], p, cutoff);
+  p = granwave::hertz_prepared(p);
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      hertz_law(i, j) = p;
+      cut_type[i * (atom_ntypes + 1) + j] = cutoff;
+      setflag[i][j] = 1;
+    }
+  derive_linear_table();
+}
+
+void PairGranwaveHertzStickslip::init_style()
+{
+  if (loop_request == LOOP_BATCHED)
+    error->all(FLERR, "{}: loop batched: the Hertz law has no batched loop (use loop auto or scalar; "
+                      "auto runs the scalar loop)", style_name);
+  // mixed pairs: geometric means of I,I and J,J (as LAMMPS granular's hertz)
+  for (int i = 1; i <= atom_ntypes; i++)
+    for (int j = i + 1; j <= atom_ntypes; j++)
+      if (!setflag[i][j] && setflag[i][i] && setflag[j][j])
+        hertz_law(i, j) = granwave::hertz_prepared(granwave::mixed(HERTZ, hertz_law(i, i), hertz_law(j, j)));
+  derive_linear_table();
+  PairGranwaveHookeStickslip::init_style();
+}
+
+double PairGranwaveHertzStickslip::init_one(int i, int j)
+{
+  const double cut = PairGranwaveHookeStickslip::init_one(i, j);
+  hertz_law(i, j) = granwave::hertz_prepared(hertz_law(i, j));
+  hertz_law(j, i) = hertz_law(i, j);
+  return cut;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranwaveHertzStickslip::write_restart(FILE *fp)
+{
+  write_law_restart(fp, HERTZ, hertz);
+}
+
+void PairGranwaveHertzStickslip::read_restart(FILE *fp)
+{
+  read_law_restart(fp, HERTZ, hertz);
+  for (auto &h : hertz) h = granwave::hertz_prepared(h);
+  derive_linear_table();
+}
+
+void PairGranwaveHertzStickslip::write_data(FILE *fp)
+{
+  write_law_data(fp, HERTZ, hertz);
+}
+
+void PairGranwaveHertzStickslip::write_data_all(FILE *fp)
+{
+  write_law_data_all(fp, HERTZ, hertz);
+}
+
+/* ----------------------------------------------------------------------
+   Stability estimate of report_timescales(): a Hertz contact linearised at
+   its current overlap, tangent stiffness (3/2) kn a normal and kt a
+   tangential, dashpots eta and xgammat eta (Tsuji's prefactor).
+------------------------------------------------------------------------- */
+
+ContactParams PairGranwaveHertzStickslip::stability_coefficients(int i, int j, double rsq)
+{
+  const HertzParams &p = hertz_law(atom->type[i], atom->type[j]);
+  const double radi = atom->radius[i], radj = atom->radius[j];
+  const double overlap = radi + radj - sqrt(rsq);
+  const double a = granwave::contact_radius(granwave::effective_radius(radi, radj), overlap);
+  const double mij = atom->rmass[i] * atom->rmass[j] / (atom->rmass[i] + atom->rmass[j]);
+  const double eta =
+      granwave::tsuji_prefactor(p.alpha, mij, granwave::hertz_elastic_force(p.kn, a, overlap), overlap);
+  return {granwave::hertz_tangent_stiffness(p.kn, a), eta, p.kt * a, p.xgammat * eta, p.mus, p.mud};
+}
+
+std::string PairGranwaveHertzStickslip::type_pair_report(int i, int j, double mij)
+{
+  const HertzParams &p = hertz_law(i, j);
+  return fmt::format("  types {} {}: m_ij = {:.6g}, restitution e = {:.6g} (Tsuji alpha = {:.6g}); "
+                     "the contact duration depends on the impact speed v: 2.9432 delta_max/v, "
+                     "delta_max = (5 m_ij v^2/(4 kn sqrt(R_ij)))^(2/5) without damping\n",
+                     i, j, mij, p.restitution, p.alpha);
+}
+
+const char *PairGranwaveHertzStickslip::stiffness_note() const
+{
+  return " (Hertz: tangent stiffnesses (3/2) kn a and kt a at the current overlaps)";
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranwaveHertzStickslip::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+  const int newton = force->newton_pair;
+  if (fix_history) fix_history->pages_ahead = true;    // see fix_neigh_history_granwave.h
+  if (radii_may_change || neighbor->ago == 0) check_radii_fit_cutoffs();
+  scalar_law_census = -1.0;    // every contact by the scalar law
+  const int vatom_only = evflag && vflag_atom && !eflag_either && !vflag_global && !cvflag_atom;
+#define GW_HERTZ(M)                                                                 \
+  if (!evflag) {                                                                    \
+    if (newton) eval_hertz<M, 1, EV_NONE>(); else eval_hertz<M, 0, EV_NONE>();      \
+  } else if (vatom_only) {                                                          \
+    if (newton) eval_hertz<M, 1, EV_VATOM>(); else eval_hertz<M, 0, EV_VATOM>();    \
+  } else {                                                                          \
+    if (newton) eval_hertz<M, 1, EV_GENERIC>(); else eval_hertz<M, 0, EV_GENERIC>(); \
+  }
+  if (model == FRICTIONLESS) {
+    GW_HERTZ(FRICTIONLESS)
+  } else if (model == DASHPOT_FRICTION) {
+    GW_HERTZ(DASHPOT_FRICTION)
+  } else {
+    GW_HERTZ(SPRING_FRICTION)
+  }
+#undef GW_HERTZ
+  if (eflag_global) count_contacts();
+  if (update->setupflag &&
+      (dt != reported_dt || dtcrit_estimate == 0.0 || coeff_generation != reported_generation))
+    report_timescales();
+}
+
+/* ----------------------------------------------------------------------
+   The scalar force loop of the Hertz law: the loop of gran/hooke/stickslip
+   (pair_gran_hooke_stickslip_kernel.inc, GW_EVAL) with
+   granwave::hertz_contact_step per contact and the Hertz energy.
+------------------------------------------------------------------------- */
+
+template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHertzStickslip::eval_hertz()
+{
+  if (list->inum == 0) return;
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  double **omega = atom->omega, **torque = atom->torque;
+  const double *radius = atom->radius;
+  const double *rmass = atom->rmass;
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int ntypes1 = atom_ntypes + 1;
+  const HertzParams *const table = hertz.data();
+  const int history_update = (update->setupflag == 0);    // run 0 leaves the springs alone
+  const int stride = size_history;
+  const double dt_step = history_update ? dt : 0.0;
+  const int energy = eflag_either;
+  int **firsttouch = MODEL ? fix_history->firstflag : nullptr;
+  double **firsthistory = MODEL ? fix_history->firstvalue : nullptr;
+
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const double radi = radius[i];
+    const HertzParams *row = &table[type[i] * ntypes1];
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    int *touch = MODEL ? firsttouch[i] : nullptr;
+    double *allhistory = MODEL ? firsthistory[i] : nullptr;
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double delx = x[i][0] - x[j][0], dely = x[i][1] - x[j][1], delz = x[i][2] - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double radj = radius[j];
+      const double radsum = radi + radj;
+      if (rsq >= radsum * radsum) {
+        if (MODEL) {
+          touch[jj] = 0;
+          double *h = &allhistory[stride * jj];
+          for (int m = 0; m < stride; m++) h[m] = 0.0;
+        }
+        continue;
+      }
+      if (rsq == 0.0) coincident(i, j);
+      const HertzParams &p = row[type[j]];
+      double *h = MODEL ? &allhistory[stride * jj] : nullptr;
+      const Vec3 zero = {0.0, 0.0, 0.0};
+      const granwave::ContactInput in = {
+          {delx, dely, delz}, rsq, radsum, {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]},
+          MODEL ? radi * Vec3{omega[i][0], omega[i][1], omega[i][2]} + radj * Vec3{omega[j][0], omega[j][1], omega[j][2]}
+                : zero};
+      const double reff = granwave::effective_radius(radi, radj);
+      const double mij = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
+      const granwave::HertzContactStep hc =
+          granwave::hertz_contact_step<MODEL>(p, in, reff, mij, granwave::load_history<MODEL>(h), dt_step);
+      const granwave::ContactStep &c = hc.step;
+      const double overlap = c.k.overlap;
+      if (overlap > UNSTABLE_OVERLAP * MIN(radi, radj)) unstable_contact(i, j, overlap);
+      const Vec3 fpair = c.force;
+      if (MODEL) {
+        touch[jj] = 1;
+        if (history_update) granwave::store_history<MODEL>(h, c.next);
+        // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
+        torque[i][0] -= radi * c.nxf.x;
+        torque[i][1] -= radi * c.nxf.y;
+        torque[i][2] -= radi * c.nxf.z;
+        if (NEWTON || j < nlocal) {
+          torque[j][0] -= radj * c.nxf.x;
+          torque[j][1] -= radj * c.nxf.y;
+          torque[j][2] -= radj * c.nxf.z;
+        }
+      }
+      f[i][0] += fpair.x;
+      f[i][1] += fpair.y;
+      f[i][2] += fpair.z;
+      if (NEWTON || j < nlocal) {
+        f[j][0] -= fpair.x;
+        f[j][1] -= fpair.y;
+        f[j][2] -= fpair.z;
+      }
+      if (EVFLAG == EV_VATOM) {
+        const double w[6] = {delx * fpair.x, dely * fpair.y, delz * fpair.z,
+                             delx * fpair.y, delx * fpair.z, dely * fpair.z};
+        for (int m = 0; m < 6; m++) vatom[i][m] += 0.5 * w[m];
+        if (NEWTON || j < nlocal)
+          for (int m = 0; m < 6; m++) vatom[j][m] += 0.5 * w[m];
+      } else if (EVFLAG == EV_GENERIC) {
+        // (2/5) kn a delta^2 + (1/2) kt a |xi|^2, the spring at t
+        const double evdwl = energy ? granwave::hertz_energy(p, hc.a, overlap,
+                                                             MODEL == SPRING_FRICTION ? c.next.spring : zero)
+                                    : 0.0;
+        ev_tally_xyz(i, j, nlocal, NEWTON, evdwl, 0.0, fpair.x, fpair.y, fpair.z, delx, dely, delz);
+      }
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   The law at the current positions, velocities and stored state, not
+   changed (dt = 0: the stored spring).  svector as gran/hooke/stickslip:
+   fn, overlap, ft (3), |ft|, sliding.  Returns the elastic energy.
+------------------------------------------------------------------------- */
+
+double PairGranwaveHertzStickslip::single(int i, int j, int itype, int jtype, double rsq, double, double,
+                                          double &fforce)
+{
+  for (int m = 0; m < single_extra; m++) svector[m] = 0.0;
+  fforce = 0.0;
+  const double radi = atom->radius[i], radj = atom->radius[j];
+  const double radsum = radi + radj;
+  if (rsq >= radsum * radsum || rsq == 0.0) return 0.0;
+  double **x = atom->x, **v = atom->v, **omega = atom->omega;
+  const double *rmass = atom->rmass;
+  const HertzParams &p = hertz_law(itype, jtype);
+  const double *h = nullptr;
+  if (model != FRICTIONLESS) {
+    const int jnum = list->numneigh[i];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < jnum; jj++)
+      if ((jlist[jj] & NEIGHMASK) == j) {
+        h = &fix_history->firstvalue[i][size_history * jj];
+        break;
+      }
+  }
+  const Vec3 zero = {0.0, 0.0, 0.0};
+  const granwave::ContactInput in = {
+      {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]}, rsq, radsum,
+      {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]},
+      model == FRICTIONLESS ? zero
+                            : radi * Vec3{omega[i][0], omega[i][1], omega[i][2]} +
+              radj * Vec3{omega[j][0], omega[j][1], omega[j][2]}};
+  const double reff = granwave::effective_radius(radi, radj);
+  const double mij = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
+  TangentialState stored = {zero, 0.0};
+  granwave::HertzContactStep hc;
+  if (model == SPRING_FRICTION) {
+    if (h) stored = granwave::load_history<SPRING_FRICTION>(h);
+    hc = granwave::hertz_contact_step<SPRING_FRICTION>(p, in, reff, mij, stored, 0.0);
+  } else if (model == DASHPOT_FRICTION) {
+    if (h) stored = granwave::load_history<DASHPOT_FRICTION>(h);
+    hc = granwave::hertz_contact_step<DASHPOT_FRICTION>(p, in, reff, mij, stored, 0.0);
+  } else {
+    hc = granwave::hertz_contact_step<FRICTIONLESS>(p, in, reff, mij, stored, 0.0);
+  }
+  const granwave::ContactStep &c = hc.step;
+  fforce = c.k.fn / sqrt(rsq);
+  svector[0] = c.k.fn;
+  svector[1] = c.k.overlap;
+  if (model != FRICTIONLESS) {
+    svector[2] = c.ft.x;
+    svector[3] = c.ft.y;
+    svector[4] = c.ft.z;
+    svector[5] = sqrt(granwave::norm2(c.ft));
+    svector[6] = stored.sliding;
+  }
+  return granwave::hertz_energy(p, hc.a, c.k.overlap, c.spring);
+}
