@@ -279,6 +279,7 @@ run 5
     # styles are unknown; loading again brings them back
     unload = """
 plugin unload pair gran/hooke/stickslip
+plugin unload pair gran/hertz/stickslip
 plugin unload fix wave/source
 plugin unload compute stress/layer
 plugin unload fix GRANWAVE/NEIGH_HISTORY
