@@ -505,9 +505,11 @@ inline double tsuji_alpha(double e)
   return 1.2728 - 4.2783 * e + 11.087 * e2 - 22.348 * e3 + 27.467 * e2 * e2 - 18.022 * e2 * e3 +
       4.8218 * e3 * e3;
 }
+// e = 1 is the elastic contact, alpha = 0 exactly (the paper's undamped
+// scenes): there this style differs from LAMMPS' tsuji by the fit's 3e-4.
 inline HertzParams hertz_prepared(HertzParams p)
 {
-  p.alpha = tsuji_alpha(p.restitution);
+  p.alpha = p.restitution >= 1.0 ? 0.0 : tsuji_alpha(p.restitution);
   return p;
 }
 

@@ -92,7 +92,8 @@ TEST(HertzCollision, ContactTimeConstant)
 // (Entry and exit between steps cost impulses of F(v dt) dt = O(dt^(5/2)), negligible.)
 TEST(HertzCollision, UndampedOverlapAndDurationWithinVerletBounds)
 {
-  const HertzParams p = hertz(kKn, 0.0);
+  // e = 1 is the undamped law (the style's coefficients, hertz_prepared)
+  const HertzParams p = hertz_prepared({kKn, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0});
   const double v = 0.1, mij = 0.5 * kMass, reff = 0.5 * kRadius;
   const double delta_max = std::pow(5.0 * mij * v * v / (4.0 * kKn * std::sqrt(reff)), 0.4);
   const double tc = contact_time_constant() * delta_max / v;

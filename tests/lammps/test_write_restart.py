@@ -164,12 +164,13 @@ def root(tmp_path_factory):
     return directory, length
 
 
-def force_error(before, after, box_length):
+def force_error(before, after, box_length, stiffness=KN):
     """Largest force and torque (over the radius) differences, in units of
-    the round-off bound derived above."""
+    the round-off bound derived above (`stiffness`: the largest contact
+    stiffness dF/d delta, kn for the linear law)."""
     f0, t0, c0 = before
     f1, t1, _ = after
-    bound = FORCE_ULPS * KN * np.spacing(box_length) + SUM_ROUND_OFF * np.abs(c0["c_contact[2]"]).max()
+    bound = FORCE_ULPS * stiffness * np.spacing(box_length) + SUM_ROUND_OFF * np.abs(c0["c_contact[2]"]).max()
     return np.abs(f1 - f0).max() / bound, np.abs(t1 - t0).max() / (RADIUS * bound)
 
 
@@ -268,3 +269,33 @@ def test_a_file_written_again_without_a_run_is_exact(root, nprocs, newton):
                nprocs=nprocs)
     df, dt = force_error(forces_at(runs["straight"]), forces_at(read), length)
     assert df <= 1 and dt <= 1, (df, dt)
+
+
+# gran/hertz/stickslip (doc/pair_gran_hertz_stickslip.rst) in the same scene:
+# kn 4e9 N/m^2 gives tangent stiffnesses (3/2) kn a of the linear law's order;
+# e = 1 is its undamped contact (a dashpot would make the restarted setup's
+# full-step velocities differ from the run's half-step ones, a physical
+# difference, not round-off)
+HERTZ_KN = 4e9
+HERTZ = PHYSICS.replace("pair_style gran/hooke/stickslip\npair_coeff * * 2e5 0 6e4 0 0.5 0.2",
+                        f"pair_style gran/hertz/stickslip\npair_coeff * * {HERTZ_KN!r} 1 2e9 0 0.5 0.2") \
+    .replace("compute census all pair gran/hooke/stickslip", "compute census all pair gran/hertz/stickslip")
+
+
+@pytest.mark.parametrize("nprocs,newton", [(1, "on"), (2, "off")])
+def test_hertz_restart_files_are_exact(root, nprocs, newton):
+    root, length = root
+    assert HERTZ.count("gran/hertz/stickslip") == 2
+    runs = scenario(root, nprocs, newton, physics=HERTZ, tag="-hertz")
+    sliding = thermo(runs["straight_log"], 0)["c_census[1]"]
+    assert sliding.max() > 0, sliding
+    before, after = forces_at(runs["straight"]), forces_at(runs["read"])
+    # the largest stiffness, from the largest contact force F = kn a delta = kn a^3/R_ij
+    # (R_ij <= a_max/2 ~ 0.5 mm): a = (F R_ij/kn)^(1/3), dF/d delta = (3/2) kn a
+    f_max = np.abs(before[2]["c_contact[2]"]).max()
+    stiffness = 1.5 * HERTZ_KN * (f_max * 0.51 * RADIUS / HERTZ_KN) ** (1 / 3)
+    df, dt = force_error(before, after, length, stiffness)
+    assert df <= 1 and dt <= 1, (df, dt)
+    base, shuffled, other = (atoms_state(runs[k]) for k in ("straight", "shuffled", "read"))
+    for group in FIELDS:
+        assert_within_round_off(base[group], other[group], shuffled[group], f"hertz {group}")
