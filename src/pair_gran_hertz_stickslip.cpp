@@ -297,26 +297,11 @@ double PairGranwaveHertzStickslip::single(int i, int j, int itype, int jtype, do
   const double radi = atom->radius[i], radj = atom->radius[j];
   const double radsum = radi + radj;
   if (rsq >= radsum * radsum || rsq == 0.0) return 0.0;
-  double **x = atom->x, **v = atom->v, **omega = atom->omega;
   const double *rmass = atom->rmass;
   const HertzParams &p = hertz_law(itype, jtype);
-  const double *h = nullptr;
-  if (model != FRICTIONLESS) {
-    const int jnum = list->numneigh[i];
-    const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < jnum; jj++)
-      if ((jlist[jj] & NEIGHMASK) == j) {
-        h = &fix_history->firstvalue[i][size_history * jj];
-        break;
-      }
-  }
+  const double *h = single_history(i, j);
   const Vec3 zero = {0.0, 0.0, 0.0};
-  const granwave::ContactInput in = {
-      {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]}, rsq, radsum,
-      {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]},
-      model == FRICTIONLESS ? zero
-                            : radi * Vec3{omega[i][0], omega[i][1], omega[i][2]} +
-              radj * Vec3{omega[j][0], omega[j][1], omega[j][2]}};
+  const granwave::ContactInput in = single_input(i, j, rsq);
   const double reff = granwave::effective_radius(radi, radj);
   const double mij = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
   TangentialState stored = {zero, 0.0};

@@ -943,6 +943,30 @@ void PairGranwaveHookeStickslip::transfer_history(double *source, double *target
    fn, overlap, ft (3), |ft|, sliding.  Returns the elastic energy.
 ------------------------------------------------------------------------- */
 
+// single(): the stored history of pair i, j in i's list (nullptr: none or no
+// history), and the law's input at the current positions and velocities
+const double *PairGranwaveHookeStickslip::single_history(int i, int j) const
+{
+  if (model == FRICTIONLESS) return nullptr;
+  const int jnum = list->numneigh[i];
+  const int *jlist = list->firstneigh[i];
+  for (int jj = 0; jj < jnum; jj++)
+    if ((jlist[jj] & NEIGHMASK) == j) return &fix_history->firstvalue[i][size_history * jj];
+  return nullptr;
+}
+
+granwave::ContactInput PairGranwaveHookeStickslip::single_input(int i, int j, double rsq) const
+{
+  double **x = atom->x, **v = atom->v, **omega = atom->omega;
+  const double radi = atom->radius[i], radj = atom->radius[j];
+  const Vec3 zero = {0.0, 0.0, 0.0};
+  return {{x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]}, rsq, radi + radj,
+          {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]},
+          model == FRICTIONLESS ? zero
+                                : radi * Vec3{omega[i][0], omega[i][1], omega[i][2]} +
+                  radj * Vec3{omega[j][0], omega[j][1], omega[j][2]}};
+}
+
 double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, double rsq, double,
                                           double, double &fforce)
 {
@@ -952,25 +976,10 @@ double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, do
   const double radsum = radi + radj;
   if (rsq >= radsum * radsum || rsq == 0.0) return 0.0;
 
-  double **x = atom->x, **v = atom->v, **omega = atom->omega;
   const ContactParams &p = law(itype, jtype);
-  const double *h = nullptr;
-  if (model != FRICTIONLESS) {
-    const int jnum = list->numneigh[i];
-    const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < jnum; jj++)
-      if ((jlist[jj] & NEIGHMASK) == j) {
-        h = &fix_history->firstvalue[i][size_history * jj];
-        break;
-      }
-  }
+  const double *h = single_history(i, j);
   const Vec3 zero = {0.0, 0.0, 0.0};
-  const granwave::ContactInput in = {
-      {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]}, rsq, radsum,
-      {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]},
-      model == FRICTIONLESS ? zero
-                            : radi * Vec3{omega[i][0], omega[i][1], omega[i][2]} +
-              radj * Vec3{omega[j][0], omega[j][1], omega[j][2]}};
+  const granwave::ContactInput in = single_input(i, j, rsq);
   // the stored spring is the one of the last force evaluation: no further increment (dt = 0)
   granwave::ContactStep c;
   TangentialState stored = {zero, 0.0};

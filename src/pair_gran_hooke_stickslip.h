@@ -126,6 +126,8 @@ class PairGranwaveHookeStickslip : public Pair {
   int coeff_generation = 0, reported_generation = -1;    // pair_coeff calls, at the last report
   void error_one(const std::string &);
   __attribute__((noinline, cold)) void coincident(int, int);
+  const double *single_history(int, int) const;                  // for single()
+  granwave::ContactInput single_input(int, int, double) const;    // for single()
   __attribute__((noinline, cold)) void unstable_contact(int, int, double);
   // pair_coeff, restart files and data files of a law, from its descriptor
   void coeff_pairs(int narg, char **arg, int &ilo, int &ihi, int &jlo, int &jhi);
