@@ -201,7 +201,8 @@ template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHertzStickslip::ev
   const int ntypes1 = atom_ntypes + 1;
   const HertzParams *const table = hertz.data();
   const int history_update = (update->setupflag == 0);    // run 0 leaves the springs alone
-  const int stride = size_history;
+  // = size_history (init_style): a constant, so that zeroing a record is a few stores, not a memset call
+  constexpr int stride = granwave::history_size(MODEL);
   const double dt_step = history_update ? dt : 0.0;
   const int energy = eflag_either;
   int **firsttouch = MODEL ? fix_history->firstflag : nullptr;

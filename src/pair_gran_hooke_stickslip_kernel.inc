@@ -31,7 +31,8 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int history_update = (update->setupflag == 0);    // run 0 leaves the springs alone
-  const int stride = size_history;
+  // = size_history (init_style): a constant, so that zeroing a record is a few stores, not a memset call
+  constexpr int stride = granwave::history_size(MODEL);
   const double dt_step = history_update ? dt : 0.0;    // setup: no increment
   const int energy = eflag_either;
   double (*const vatom_)[6] = EVFLAG == EV_VATOM ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
@@ -171,7 +172,8 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
   const double *radius = atom->radius;
   const int nlocal = atom->nlocal;
   const int history_update = (update->setupflag == 0);
-  const int stride = size_history;
+  // = size_history (init_style): a constant, so that zeroing a record is a few stores, not a memset call
+  constexpr int stride = granwave::history_size(MODEL);
   const double dt_step = history_update ? dt : 0.0;
 
   const int inum = list->inum;
