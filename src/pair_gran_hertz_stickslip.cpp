@@ -155,10 +155,8 @@ const char *PairGranwaveHertzStickslip::stiffness_note() const
 
 void PairGranwaveHertzStickslip::compute(int eflag, int vflag)
 {
-  ev_init(eflag, vflag);
+  begin_force_pass(eflag, vflag);
   const int newton = force->newton_pair;
-  if (fix_history) fix_history->pages_ahead = true;    // see fix_neigh_history_granwave.h
-  if (radii_may_change || neighbor->ago == 0) check_radii_fit_cutoffs();
   scalar_law_census = -1.0;    // every contact by the scalar law
   const int vatom_only = evflag && vflag_atom && !eflag_either && !vflag_global && !cvflag_atom;
 #define GW_HERTZ(M)                                                                 \
@@ -177,10 +175,7 @@ void PairGranwaveHertzStickslip::compute(int eflag, int vflag)
     GW_HERTZ(SPRING_FRICTION)
   }
 #undef GW_HERTZ
-  if (eflag_global) count_contacts();
-  if (update->setupflag &&
-      (dt != reported_dt || dtcrit_estimate == 0.0 || coeff_generation != reported_generation))
-    report_timescales();
+  end_force_pass();
 }
 
 /* ----------------------------------------------------------------------

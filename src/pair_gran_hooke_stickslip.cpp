@@ -576,12 +576,31 @@ void PairGranwaveHookeStickslip::reset_dt()
 
 /* ---------------------------------------------------------------------- */
 
-void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
+// What every force pass of the granwave styles does before its loop: the
+// history pages are about to be newer than the per-atom arrays (see
+// fix_neigh_history_granwave.h), and the radii must still fit the cutoffs.
+void PairGranwaveHookeStickslip::begin_force_pass(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
-  const int newton = force->newton_pair;
-  if (fix_history) fix_history->pages_ahead = true;    // see fix_neigh_history_granwave.h
+  if (fix_history) fix_history->pages_ahead = true;
   if (radii_may_change || neighbor->ago == 0) check_radii_fit_cutoffs();
+}
+
+// ... and after it: the census of pvector on energy steps (thermo, compute
+// pair), the setup report again when the timestep changed or the last report
+// had no contacts.
+void PairGranwaveHookeStickslip::end_force_pass()
+{
+  if (eflag_global) count_contacts();
+  if (update->setupflag &&
+      (dt != reported_dt || dtcrit_estimate == 0.0 || coeff_generation != reported_generation))
+    report_timescales();
+}
+
+void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
+{
+  begin_force_pass(eflag, vflag);
+  const int newton = force->newton_pair;
 
   const int onetype = atom_ntypes == 1;
   const int batchable = onetype && loop_request != LOOP_SCALAR;
@@ -633,13 +652,7 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
 #undef GW_DISPATCH
 #undef GW_DISPATCH_ISA
 #undef GW_NEWTON
-  // on energy steps (thermo, compute pair): the census of pvector
-  if (eflag_global) count_contacts();
-
-  // again when the timestep changed, or when the last report had no contacts
-  if (update->setupflag &&
-      (dt != reported_dt || dtcrit_estimate == 0.0 || coeff_generation != reported_generation))
-    report_timescales();
+  end_force_pass();
 }
 
 // EV_VATOM: the pair virial r_ij (x) f_ij, summed for atom i (halved once at the

@@ -126,6 +126,8 @@ class PairGranwaveHookeStickslip : public Pair {
   int coeff_generation = 0, reported_generation = -1;    // pair_coeff calls, at the last report
   void error_one(const std::string &);
   __attribute__((noinline, cold)) void coincident(int, int);
+  void begin_force_pass(int, int);    // compute(): before and after the loop
+  void end_force_pass();
   const double *single_history(int, int) const;                  // for single()
   granwave::ContactInput single_input(int, int, double) const;    // for single()
   __attribute__((noinline, cold)) void unstable_contact(int, int, double);
