@@ -477,7 +477,8 @@ struct HertzParams {
   double xgammat;        // tangential damping / normal damping prefactor (dimensionless)
   double mus;            // static friction coefficient
   double mud;            // dynamic friction coefficient, mud <= mus
-  double alpha;          // Tsuji's alpha(e): derived, not a coefficient (hertz_prepared)
+  double alpha = 0.0;    // Tsuji's alpha(e): derived, not a coefficient (hertz_prepared)
+  double alpha_for = NAN;    // the e that alpha belongs to (NaN: none yet)
 };
 
 inline constexpr CoefficientOf<HertzParams> HERTZ_MINDLIN_COEFFICIENTS[] = {
@@ -492,24 +493,98 @@ inline constexpr LawDescriptorOf<HertzParams> HERTZ_MINDLIN_LAW = {
     "hertz-mindlin-tsuji", HERTZ_MINDLIN_COEFFICIENTS,
     int(sizeof(HERTZ_MINDLIN_COEFFICIENTS) / sizeof(CoefficientOf<HertzParams>)), "mu"};
 
-// mu_d <= mu_s (section 2.1) and a restitution of at most 1.
-inline bool coefficients_consistent(const HertzParams &p) { return p.mud <= p.mus && p.restitution <= 1.0; }
 
-// Tsuji et al., Powder Technol. 71 (1992) 239: the damping coefficient alpha
-// of a restitution e, the polynomial fit LAMMPS uses (gran_sub_mod_damping.cpp):
-// alpha(0) = 1.2728, alpha(1) = 3e-4 (the fit's residual: e = 1 is not
-// exactly elastic).
+// Tsuji et al., Powder Technol. 71 (1992) 239: with eta = alpha sqrt(m_ij k_n a)
+// a collision is x'' = -x^(3/2) - alpha x^(1/4) x' in x = delta/delta_0,
+// delta_0 = (m_ij v^2/(k_n sqrt(R_ij)))^(2/5), time in units of delta_0/v, for
+// every impact speed v: x(0) = 0, x'(0) = 1 and the restitution is e = -x' when x
+// returns to 0.  tsuji_restitution(alpha) integrates it (RK4, steps of 1 % of x
+// near both ends, 1e-3 between; start and end from the series of x near 0):
+// its error is about 1e-11 (against a Dormand-Prince solution at tolerance 1e-12).
+// e falls to 0 at alpha ~ 2.05, past which the spheres never separate.
+GRANWAVE_INLINE void tsuji_rhs(double alpha, double x, double v, double &dx, double &dv)
+{
+  const double xp = x > 0.0 ? x : 0.0;
+  dx = v;
+  dv = -xp * std::sqrt(xp) - alpha * std::sqrt(std::sqrt(xp)) * v;
+}
+inline double tsuji_restitution(double alpha)
+{
+  const double s0 = 1e-6;    // x = s - alpha (16/45) s^(9/4) - (4/35) s^(7/2) + ... near s = 0
+  double x = s0 - alpha * (16.0 / 45.0) * std::pow(s0, 2.25) - (4.0 / 35.0) * std::pow(s0, 3.5);
+  double v = 1.0 - alpha * 0.8 * std::pow(s0, 1.25) - 0.4 * std::pow(s0, 2.5);
+  const double x_end = 1e-8, fraction = 0.01, h_max = 1e-3;
+  for (int n = 0; n < 2000000; n++) {
+    if (v < 0.0 && x <= x_end) {
+      // the last x: dv = (-x^(3/2)/v - alpha x^(1/4)) dx from x to 0
+      const double xe = x > 0.0 ? x : 0.0;
+      return -(v + xe * xe * std::sqrt(xe) / (2.5 * v) + alpha * 0.8 * std::pow(xe, 1.25));
+    }
+    double h = fraction * x < h_max ? fraction * x : h_max;
+    if (v < 0.0 && x + v * h < x_end) h = (x - x_end) / -v;
+    if (h < 1e-12) h = 1e-12;
+    double k1x, k1v, k2x, k2v, k3x, k3v, k4x, k4v;
+    tsuji_rhs(alpha, x, v, k1x, k1v);
+    tsuji_rhs(alpha, x + 0.5 * h * k1x, v + 0.5 * h * k1v, k2x, k2v);
+    tsuji_rhs(alpha, x + 0.5 * h * k2x, v + 0.5 * h * k2v, k3x, k3v);
+    tsuji_rhs(alpha, x + h * k3x, v + h * k3v, k4x, k4v);
+    x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+    v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+  }
+  return 0.0;    // still creeping apart: e is 0 to the precision asked for
+}
+// The smallest restitution the style takes: below it alpha is within 1 % of the
+// separating limit and the integration creeps (e = 0.01: alpha = 1.86).
+inline constexpr double TSUJI_MIN_RESTITUTION = 0.01;
+// alpha(e), the inverse of tsuji_restitution (decreasing in alpha), for
+// TSUJI_MIN_RESTITUTION <= e <= 1, to |e(alpha) - e| < 1e-12 (Illinois regula falsi
+// on [0, 2.1]); e = 1 gives alpha = 0 exactly.
 inline double tsuji_alpha(double e)
+{
+  if (e >= 1.0) return 0.0;
+  double lo = 0.0, hi = 2.1;
+  double flo = 1.0 - e, fhi = -e;    // f = e(alpha) - e: 1 - e at alpha = 0, -e past the separating limit
+  int side = 0;
+  for (int it = 0; it < 200; it++) {
+    const double mid = (lo * fhi - hi * flo) / (fhi - flo);
+    const double fm = tsuji_restitution(mid) - e;
+    if (std::fabs(fm) < 1e-12 || hi - lo < 1e-15) return mid;
+    if ((fm > 0.0) == (flo > 0.0)) {
+      lo = mid;
+      flo = fm;
+      if (side == -1) fhi *= 0.5;
+      side = -1;
+    } else {
+      hi = mid;
+      fhi = fm;
+      if (side == 1) flo *= 0.5;
+      side = 1;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+// LAMMPS' tsuji damping (gran_sub_mod_damping.cpp) takes alpha from a polynomial
+// fit of e; with m_ij in eta it gives other restitutions (0.853 for e = 0.8), about
+// sqrt(2) too little alpha.  For tests against pair_style granular: the e that
+// polynomial needs for a given alpha is found there.
+inline double lammps_tsuji_polynomial(double e)
 {
   const double e2 = e * e, e3 = e2 * e;
   return 1.2728 - 4.2783 * e + 11.087 * e2 - 22.348 * e3 + 27.467 * e2 * e2 - 18.022 * e2 * e3 +
       4.8218 * e3 * e3;
 }
-// e = 1 is the elastic contact, alpha = 0 exactly (the paper's undamped
-// scenes): there this style differs from LAMMPS' tsuji by the fit's 3e-4.
+// mu_d <= mu_s (section 2.1) and TSUJI_MIN_RESTITUTION <= e <= 1.
+inline bool coefficients_consistent(const HertzParams &p)
+{
+  return p.mud <= p.mus && p.restitution >= TSUJI_MIN_RESTITUTION && p.restitution <= 1.0;
+}
+// The derived alpha of a coefficient set, computed again only when e changed.
 inline HertzParams hertz_prepared(HertzParams p)
 {
-  p.alpha = p.restitution >= 1.0 ? 0.0 : tsuji_alpha(p.restitution);
+  if (!(p.alpha_for == p.restitution)) {
+    p.alpha = tsuji_alpha(p.restitution);
+    p.alpha_for = p.restitution;
+  }
   return p;
 }
 

@@ -37,7 +37,7 @@ PairGranwaveHertzStickslip::PairGranwaveHertzStickslip(LAMMPS *lmp) : PairGranwa
 void PairGranwaveHertzStickslip::allocate()
 {
   PairGranwaveHookeStickslip::allocate();
-  hertz.assign((atom_ntypes + 1) * (atom_ntypes + 1), HertzParams{0, 0, 0, 0, 0, 0, 0});
+  hertz.assign((atom_ntypes + 1) * (atom_ntypes + 1), HertzParams{});
 }
 
 // the table the shared machinery reads: model choice (kt, xgammat, mus) and the
@@ -140,7 +140,7 @@ ContactParams PairGranwaveHertzStickslip::stability_coefficients(int i, int j, d
 std::string PairGranwaveHertzStickslip::type_pair_report(int i, int j, double mij)
 {
   const HertzParams &p = hertz_law(i, j);
-  return fmt::format("  types {} {}: m_ij = {:.6g}, restitution e = {:.6g} (Tsuji alpha = {:.6g}); "
+  return fmt::format("  types {} {}: m_ij = {:.6g}, restitution e = {:.6g} (Tsuji alpha = {:.17g}); "
                      "the contact duration depends on the impact speed v: 2.9432 delta_max/v, "
                      "delta_max = (5 m_ij v^2/(4 kn sqrt(R_ij)))^(2/5) without damping\n",
                      i, j, mij, p.restitution, p.alpha);

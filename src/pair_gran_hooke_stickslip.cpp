@@ -210,7 +210,9 @@ static std::string inconsistency(const ContactParams &p)
 static std::string inconsistency(const granwave::HertzParams &p)
 {
   if (p.mud > p.mus) return fmt::format("mud = {} must not exceed mus = {}", p.mud, p.mus);
-  if (!granwave::coefficients_consistent(p)) return fmt::format("e = {} must not exceed 1", p.restitution);
+  if (!granwave::coefficients_consistent(p))
+    return fmt::format("e = {} must be in [{}, 1] (below {}, Tsuji's spheres hardly separate)", p.restitution,
+                       granwave::TSUJI_MIN_RESTITUTION, granwave::TSUJI_MIN_RESTITUTION);
   return "";
 }
 

@@ -17,7 +17,7 @@ const double kEpsilon = std::numeric_limits<double>::epsilon();
 
 HertzParams hertz(double kn, double alpha)
 {
-  HertzParams p = {kn, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  HertzParams p = {kn, 1.0, 0.0, 0.0, 0.0, 0.0};
   p.alpha = alpha;    // set directly: alpha = 0 is the undamped law
   return p;
 }
@@ -93,7 +93,7 @@ TEST(HertzCollision, ContactTimeConstant)
 TEST(HertzCollision, UndampedOverlapAndDurationWithinVerletBounds)
 {
   // e = 1 is the undamped law (the style's coefficients, hertz_prepared)
-  const HertzParams p = hertz_prepared({kKn, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0});
+  const HertzParams p = hertz_prepared({kKn, 1.0, 0.0, 0.0, 0.0, 0.0});
   const double v = 0.1, mij = 0.5 * kMass, reff = 0.5 * kRadius;
   const double delta_max = std::pow(5.0 * mij * v * v / (4.0 * kKn * std::sqrt(reff)), 0.4);
   const double tc = contact_time_constant() * delta_max / v;
@@ -121,9 +121,9 @@ TEST(HertzCollision, UndampedOverlapAndDurationWithinVerletBounds)
 // operations each with relative error eps, summed: 16 N eps is generous.
 TEST(HertzCollision, TsujiRestitutionIndependentOfImpactSpeed)
 {
-  const HertzParams p = hertz_prepared({kKn, 0.8, 0.0, 0.0, 0.0, 0.0, 0.0});
+  const HertzParams p = hertz_prepared({kKn, 0.8, 0.0, 0.0, 0.0, 0.0});
   const double mij = 0.5 * kMass, reff = 0.5 * kRadius;
-  double e[2];
+  double e[2], e_half = 0.0;
   int steps[2];
   const double speeds[2] = {0.05, 0.5};
   for (int k = 0; k < 2; k++) {
@@ -133,13 +133,16 @@ TEST(HertzCollision, TsujiRestitutionIndependentOfImpactSpeed)
     const Collision c = collide(p, v, dt, 0.37 * v * dt);
     e[k] = c.exit_speed / v;
     steps[k] = c.contact_steps;
+    if (k == 0) e_half = collide(p, v, 0.5 * dt, 0.37 * v * 0.5 * dt).exit_speed / v;
   }
   EXPECT_EQ(steps[0], steps[1]);
   EXPECT_NEAR(e[0], e[1], 16.0 * steps[0] * kEpsilon);
-  EXPECT_LT(e[0], 0.99);    // and it is damped
-  // (the value itself is Tsuji's fit: alpha(0.8) gives e = e[0], reported by the test)
-  RecordProperty("restitution_for_e_0.8", std::to_string(e[0]));
-  printf("Tsuji alpha(0.8) = %.6f: restitution %.6f at v = 0.05 and %.6f at 0.5 m/s\n", p.alpha, e[0], e[1]);
+  // and it is the e it was set for: Verlet's error e(dt) - e is c dt^p, p >= 1, so
+  // |e(dt) - e| <= |e(dt) - e(dt/2)| / (1 - 2^-p) <= 2 |e(dt) - e(dt/2)|; plus the
+  // 1e-11 of tsuji_restitution.  (LAMMPS' polynomial alpha gives 0.853 here.)
+  EXPECT_NEAR(e[0], 0.8, 2.0 * std::fabs(e[0] - e_half) + 1e-10);
+  printf("Tsuji alpha(0.8) = %.9f: restitution %.9f at v = 0.05 and %.9f at 0.5 m/s (dt/2: %.9f)\n", p.alpha, e[0],
+         e[1], e_half);
 }
 
 // F_el = dE/d(delta) with E = (2/5) kn a delta^2, and dF_el/d(delta) = (3/2) kn a:
@@ -160,19 +163,40 @@ TEST(HertzLaw, EnergyAndTangentStiffnessAreDerivatives)
   EXPECT_NEAR(fd_stiff, hertz_tangent_stiffness(kKn, contact_radius(reff, delta)), bound_stiff);
 }
 
-// Tsuji's polynomial as LAMMPS: alpha(0) = 1.2728, alpha(1) = 3e-4 (sum of the
-// coefficients, to their 4-5 digits).
-TEST(HertzLaw, TsujiPolynomialEnds)
+// alpha(e) inverts e(alpha): e = 1 is alpha = 0 exactly, undamped e(0) = 1 by
+// energy conservation (to the integrator's 1e-11), and the inverse returns e to
+// the root finder's 1e-12 (plus 1e-11) over the range the style takes.
+TEST(HertzLaw, TsujiAlphaInvertsTheRestitution)
 {
-  EXPECT_DOUBLE_EQ(tsuji_alpha(0.0), 1.2728);
-  EXPECT_NEAR(tsuji_alpha(1.0), 3e-4, 1e-12);
+  EXPECT_EQ(tsuji_alpha(1.0), 0.0);
+  EXPECT_NEAR(tsuji_restitution(0.0), 1.0, 1e-11);
+  double previous = -1.0;
+  for (double e : {TSUJI_MIN_RESTITUTION, 0.05, 0.2, 0.5, 0.8, 0.9, 0.99, 0.999}) {
+    const double alpha = tsuji_alpha(e);
+    EXPECT_NEAR(tsuji_restitution(alpha), e, 2e-11) << "e = " << e;
+    if (previous >= 0.0) EXPECT_LT(alpha, previous) << "alpha falls as e grows";
+    previous = alpha;
+  }
+}
+
+// Small damping, first order: e = 1 - dE with dE = alpha int x^(1/4) x'^2 ds over
+// the undamped orbit (x'^2 = 1 - (4/5) x^(5/2)) = 2 alpha int_0^xm x^(1/4)
+// sqrt(1 - (4/5) x^(5/2)) dx = 2 alpha (2/5) sqrt(5/4) B(1/2, 3/2) = alpha pi sqrt(5)/5.
+// At alpha = 1e-5 the O(alpha^2) rest is 1e-5 relative for a coefficient of 1 (1e-3
+// allows 100), the integrator's 1e-11 is 1e-6 relative.  A factor in eta (e.g.
+// m_ij against the sphere mass, sqrt(2)) would be 41 % off.
+TEST(HertzLaw, TsujiRestitutionSmallDampingSlope)
+{
+  const double alpha = 1e-5;
+  const double slope = (1.0 - tsuji_restitution(alpha)) / alpha;
+  EXPECT_NEAR(slope, M_PI * std::sqrt(5.0) / 5.0, 1e-3 * M_PI * std::sqrt(5.0) / 5.0);
 }
 
 // Mindlin unloading (LAMMPS' mindlin, not mindlin_rescale): a stuck contact
 // whose overlap shrinks keeps its spring xi, and its force is k_t a_new xi.
 TEST(HertzLaw, SpringKeptWhenContactRadiusShrinks)
 {
-  HertzParams p = hertz_prepared({kKn, 0.9, 1e8, 0.0, 0.5, 0.5, 0.0});
+  HertzParams p = hertz_prepared({kKn, 0.9, 1e8, 0.0, 0.5, 0.5});
   const double reff = 0.5e-3, mij = 0.5 * kMass;
   const TangentialState stored = {{0.0, 2e-8, 0.0}, 0.0};
   for (double delta : {4e-6, 1e-6}) {

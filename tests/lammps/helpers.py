@@ -9,6 +9,7 @@
 - thermo(): the thermo table of the last run in a LAMMPS log text.
 """
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -431,3 +432,24 @@ def chain_at_samples(chain, steps_per_sample, nsamples):
     i = np.clip(np.floor(t).astype(int), 0, steps - 1)
     w = (t - i)[:, None]
     return np.where(t[:, None] < 0, 0.0, (1 - w) * chain[i] + w * chain[i + 1])
+
+
+def lammps_tsuji_alpha(e):
+    """alpha(e) of LAMMPS' tsuji damping (src/GRANULAR/gran_sub_mod_damping.cpp),
+    its polynomial fit of Tsuji et al. 1992."""
+    return (1.2728 - 4.2783 * e + 11.087 * e**2 - 22.348 * e**3 + 27.467 * e**4 - 18.022 * e**5
+            + 4.8218 * e**6)
+
+
+def granular_restitution(alpha):
+    """The e to give pair_style granular's tsuji damping for a given alpha (the
+    polynomial falls monotonically from 1.2728 at e = 0 to 3e-4 at e = 1)."""
+    from scipy.optimize import brentq
+    return brentq(lambda e: lammps_tsuji_alpha(e) - alpha, 0.0, 1.0, xtol=1e-16, rtol=4 * np.finfo(float).eps)
+
+
+def reported_tsuji_alpha(log):
+    """The alpha of gran/hertz/stickslip's setup report, type-pair line (17 digits)."""
+    found = re.findall(r"Tsuji alpha = ([-+0-9.eE]+)\)", log)
+    assert found, "the setup report names no Tsuji alpha"
+    return float(found[0])

@@ -17,7 +17,9 @@ def script(coeffs):
 
 @pytest.mark.parametrize("coeffs,message", [
     ("kn 2e8 kt 1e8 mu 0.3", "keyword e is required"),
-    ("kn 2e8 e 1.5", "e = 1.5 must not exceed 1"),
+    ("kn 2e8 e 1.5", "e = 1.5 must be in [0.01, 1]"),
+    # below e = 0.01 Tsuji's alpha(e) is within 1 % of the limit where spheres never separate
+    ("kn 2e8 e 0.005", "e = 0.005 must be in [0.01, 1]"),
     ("kn -2e8 e 0.9", "kn must be finite and >= 0, got '-2e8'"),
     ("kn 2e8 e 0.9 gamman 0.1", "unknown keyword 'gamman' (expected kn, e, kt, xgammat, mus, mud, mu, cutoff)"),
     ("kn 2e8 e 0.9 mus 0.2 mud 0.3", "mud = 0.3 must not exceed mus = 0.2"),

@@ -1,7 +1,7 @@
 """pair_style gran/hertz/stickslip against LAMMPS' own pair_style granular
 with "hertz kn e damping tsuji tangential mindlin kt xgammat mu" (LAMMPS
 src/GRANULAR: the same normal force kn a delta, a = sqrt(R_ij delta), the same
-Tsuji damping alpha(e) sqrt(m_ij kn a), the same tangential spring k_t a xi
+Tsuji damping alpha sqrt(m_ij kn a), the same tangential spring k_t a xi
 rotated and incremented before the force, the same Coulomb limit mu |F_n|
 with F_n the total normal force).  With mus = mud the stick/slip state has no
 effect, so the two styles must agree to round-off on an agitated polydisperse
@@ -10,6 +10,10 @@ with ours.
 
 Documented differences (doc/pair_gran_hertz_stickslip.rst, "Differences from
 pair_style granular"), tested here where they apply:
+- alpha(e): ours solves Tsuji's collision equation for the e it is given,
+  granular takes a polynomial fit.  granular is given the e at which its
+  polynomial equals our alpha (read from our setup report), so the two
+  dampings are the same (tests/lammps/test_hertz_restitution.py tests ours).
 - torques: ours use the lever arms a_i, a_j of eq. 4 (the same as the surface
   velocity), granular's a_i - delta/2, a_j - delta/2.  Trajectories are thus
   compared with the rotations frozen (fix nve: omega constant, non-zero, so
@@ -35,7 +39,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from helpers import fcc_positions, read_dump, thermo, write_shuffled_data, write_sphere_data
+from helpers import (fcc_positions, granular_restitution, read_dump, reported_tsuji_alpha, thermo,
+                     write_shuffled_data, write_sphere_data)
 from lammps_run import DENSITY, RADIUS, run_lammps
 
 SEED = 7
@@ -48,7 +53,7 @@ SPEED = 0.1            # m/s rms per component of v, and of a omega
 DT = 4e-7              # s: 0.045 of the critical step the setup reports (tangent stiffnesses)
 STEPS = 300
 KN = 2e8               # N/m^2: kn a = 2e8 x 2.8e-5 m ~ 6e3 N/m at the median overlap
-E = 0.9                # restitution (Tsuji alpha = 0.0529)
+E = 0.9                # restitution (Tsuji alpha = 0.0749; granular gets the e of its polynomial for it)
 KT = 1e8               # N/m^2
 XGAMMAT = 0.05
 ROUND_OFF_FACTOR = 10
@@ -72,15 +77,15 @@ def scene():
     return x, v, omega, radius, box[0][1]
 
 
-def pair_lines(style, mu):
+def pair_lines(style, mu, e_granular=None):
     if style == "granular":
         return ("pair_style granular\n"
-                f"pair_coeff * * hertz {KN!r} {E!r} damping tsuji tangential mindlin {KT!r} {XGAMMAT!r} {mu!r}")
+                f"pair_coeff * * hertz {KN!r} {e_granular!r} damping tsuji tangential mindlin {KT!r} {XGAMMAT!r} {mu!r}")
     return ("pair_style gran/hertz/stickslip\n"
             f"pair_coeff * * kn {KN!r} e {E!r} kt {KT!r} xgammat {XGAMMAT!r} mu {mu!r}")
 
 
-def run_block(data, style, case, workdir, nprocs=1, steps=STEPS):
+def run_block(data, style, case, workdir, nprocs=1, steps=STEPS, e_granular=None):
     ours = style != "granular"
     census = ("compute census all pair gran/hertz/stickslip\nthermo_style custom step c_census[1] c_census[2]\n"
               if ours else "")
@@ -94,7 +99,7 @@ atom_modify map array sort 0 0.0
 boundary p p p
 comm_modify vel yes
 read_data {data}
-{pair_lines(style, case['mu'])}
+{pair_lines(style, case['mu'], e_granular)}
 neighbor {0.1 * RADIUS} bin
 neigh_modify delay 0 every 1 check yes
 fix integrate all {'nve/sphere' if case['rotate'] else 'nve'}
@@ -151,7 +156,8 @@ def test_equals_pair_granular(tmp_path, name, nprocs):
     ours = run_block(tmp_path / "block.data", "hertz", case, tmp_path / "ours", nprocs)
     twin = run_block(tmp_path / "twin.data", "hertz", case, tmp_path / "twin", nprocs)
     twin["x"] = twin["x"] - shift
-    stock = run_block(tmp_path / "block.data", "granular", case, tmp_path / "stock", nprocs)
+    stock = run_block(tmp_path / "block.data", "granular", case, tmp_path / "stock", nprocs,
+                      e_granular=granular_restitution(reported_tsuji_alpha(ours["log"])))
     assert "Hertz: tangent stiffnesses (3/2) kn a and kt a at the current overlaps" in ours["log"]
 
     # the scene does what it is meant to: contacts form and break, and slide (frictional)
@@ -180,7 +186,8 @@ def test_torque_lever_arm_difference_exact(tmp_path):
     length, shift = write_scene(tmp_path)
     ours = run_block(tmp_path / "block.data", "hertz", case, tmp_path / "ours", steps=0)
     twin = run_block(tmp_path / "twin.data", "hertz", case, tmp_path / "twin", steps=0)
-    stock = run_block(tmp_path / "block.data", "granular", case, tmp_path / "stock", steps=0)
+    stock = run_block(tmp_path / "block.data", "granular", case, tmp_path / "stock", steps=0,
+                      e_granular=granular_restitution(reported_tsuji_alpha(ours["log"])))
     pairs = ours["pairs"]
     i = pairs["c_ids[1]"].astype(int) - 1
     j = pairs["c_ids[2]"].astype(int) - 1
