@@ -24,6 +24,7 @@ import contextlib
 import gzip
 import os
 import re
+import time
 import warnings
 from dataclasses import dataclass, field
 from typing import Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
@@ -143,8 +144,143 @@ _TRUNCATED_MODES = ("warn", "keep", "error")
 SEAM_RTOL = 1e-9
 
 
+#: Version of the side-car cache layout (:func:`_read_sections`); a cache of another version is not read.
+_CACHE_VERSION = 1
+#: A record modified less than this long (s) before it is read is not cached: file times have the
+#: resolution of the kernel's clock tick, so a rewrite of the same size within it could look unchanged.
+_CACHE_MIN_AGE = 2.0
+
+
+def cache_path(path: PathLike) -> str:
+    """The side-car cache of a record file: ``.NAME.granwave.npz`` beside it."""
+    folder, base = os.path.split(os.fspath(path))
+    return os.path.join(folder, f".{base}.granwave.npz")
+
+
+def _stat_key(path: PathLike) -> np.ndarray:
+    st = os.stat(path)
+    return np.array([_CACHE_VERSION, st.st_size, st.st_mtime_ns, st.st_ino], dtype=np.int64)
+
+
+def _cached_section(path: PathLike) -> Optional[_Section]:
+    """The section stored by :func:`_store_section`, if its file's size, time and inode are unchanged."""
+    if os.environ.get("GRANWAVE_NO_CACHE"):
+        return None
+    try:
+        with np.load(cache_path(path), allow_pickle=False) as z:
+            if not np.array_equal(z["key"], _stat_key(path)):
+                return None
+            p = os.fspath(path)
+            columns = [str(c) for c in z["columns"]] if bool(z["has_columns"]) else None
+            return _Section(p, int(z["line"]), columns, z["steps"].tolist(), z["lines"].tolist(), z["data"])
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def _store_section(path: PathLike, sec: _Section, key: np.ndarray) -> None:
+    """Write the cache of a whole one-section file read when its stat was ``key`` (best effort:
+    a read-only folder is no error). A file changed since, or too recently, is not cached."""
+    if os.environ.get("GRANWAVE_NO_CACHE"):
+        return
+    target = cache_path(path)
+    tmp = f"{target}.{os.getpid()}.tmp"
+    try:
+        if not np.array_equal(_stat_key(path), key) or time.time_ns() - int(key[2]) < _CACHE_MIN_AGE * 1e9:
+            return
+        with open(tmp, "wb") as fh:
+            np.savez(fh, key=key, line=sec.line, has_columns=sec.columns is not None,
+                     columns=np.array(sec.columns or [], dtype=str), steps=np.asarray(sec.steps, dtype=np.int64),
+                     lines=np.asarray(sec.lines, dtype=np.int64), data=np.asarray(sec.blocks, dtype=float))
+        os.replace(tmp, target)
+    except OSError:
+        with contextlib.suppress(OSError):
+            os.remove(tmp)
+
+
+def _fast_section(path: PathLike) -> Optional[_Section]:
+    """The one section of a whole, well-formed file, parsed by numpy's C parser; None for any other file.
+
+    A file qualifies when it ends in a line end, its comment lines all come
+    first, and every block has the first block's row count, row indices 1..n
+    and lines of 2 and n_cols + 1 fields. Anything else (a cut, an appended
+    run, a malformed line) returns None, and the line-by-line reader reads
+    the file and names the problem.
+    """
+    p = os.fspath(path)
+    with open(path, "rb") as fh:
+        text = fh.read()
+    if not text.endswith(b"\n"):
+        return None
+    pos, lineno, columns, first_comment = 0, 0, None, None
+    while text.startswith(b"#", pos):
+        end = text.index(b"\n", pos)
+        lineno += 1
+        first_comment = first_comment or lineno
+        words = text[pos + 1:end].decode("utf-8", errors="replace").split()
+        if words and words[0] == "Row":
+            columns = words[1:]
+        pos = end + 1
+    body = text[pos:]
+    if not body or b"#" in body:
+        return None
+    end1 = text.find(b"\n", pos)
+    end2 = text.find(b"\n", end1 + 1)
+    head, row = text[pos:end1].split(), text[end1 + 1:end2].split()
+    if len(head) != 2 or len(row) < 2 or not all(w.isdigit() for w in head):
+        return None
+    n_rows, n_cols = int(head[1]), len(row) - 1
+    if n_rows <= 0 or (columns is not None and len(columns) != n_cols):
+        return None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)
+        try:
+            values = np.fromstring(body, sep=" ")
+        except (DeprecationWarning, ValueError):
+            return None
+    size = 2 + n_rows * (n_cols + 1)
+    if values.size == 0 or values.size % size:
+        return None
+    blocks = values.reshape(-1, size)
+    n_blocks = blocks.shape[0]
+    rows = blocks[:, 2:].reshape(n_blocks, n_rows, n_cols + 1)
+    steps = blocks[:, 0]
+    if (np.any(blocks[:, 1] != n_rows) or np.any(rows[:, :, 0] != np.arange(1, n_rows + 1))
+            or np.any(steps != np.floor(steps)) or np.any(np.abs(steps) >= 2.0**53)):
+        return None
+    # fields per line: 2 in a block header, n_cols + 1 in a row
+    b = np.frombuffer(body, dtype=np.uint8)
+    space = b <= 32
+    starts = np.flatnonzero(space[:-1] & ~space[1:]) + 1
+    if not space[0]:
+        starts = np.concatenate([[0], starts])
+    ends = np.flatnonzero(b == 10)
+    if ends.size != n_blocks * (n_rows + 1):
+        return None
+    per_line = np.diff(np.searchsorted(starts, ends), prepend=0)
+    want = np.full((n_blocks, n_rows + 1), n_cols + 1)
+    want[:, 0] = 2
+    if not np.array_equal(per_line, want.ravel()):
+        return None
+    block_lines = lineno + 1 + (n_rows + 1) * np.arange(n_blocks)
+    return _Section(p, first_comment or lineno + 1, columns, steps.astype(np.int64).tolist(), block_lines.tolist(),
+                    np.ascontiguousarray(rows[:, :, 1:]))
+
+
 def _read_sections(path: PathLike, progress: bool, truncated: str) -> Tuple[List[_Section], List[RecordNote]]:
-    """Blocks of one file by section; an incomplete block where the file or a section ends is a note."""
+    """Blocks of one file by section; an incomplete block where the file or a section ends is a note.
+
+    A whole one-section file is read from its side-car cache (:func:`cache_path`)
+    when its size, time and inode match, else by :func:`_fast_section` (and the
+    cache is written); any other file line by line.
+    """
+    sec = _cached_section(path)
+    if sec is None:
+        key = _stat_key(path)
+        sec = _fast_section(path)
+        if sec is not None:
+            _store_section(path, sec, key)
+    if sec is not None:
+        return [sec], []
     p = os.fspath(path)
     sections: List[_Section] = []
     notes: List[RecordNote] = []
