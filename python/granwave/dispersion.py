@@ -18,7 +18,7 @@ The wavenumber spacing is d_k = 2 pi / l_z with l_z = N_z dz in both.
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
@@ -40,6 +40,7 @@ __all__ = [
     "RidgeComparison",
     "compare_ridge",
     "dispersion_pipeline",
+    "map_levels",
     "plot_map",
 ]
 
@@ -73,12 +74,15 @@ class Spectrum:
     k : ndarray (n_z,), wavenumber (1/m), ascending, k = 0 at n_z // 2.
     amplitude : ndarray (n_t, n_z), |F(omega, k)| (units of u).
     spacing : "fft" or "paper", how d_omega was chosen.
+    field : ndarray (n_t, n_z) or None, the transformed (detrended) field,
+        kept for the map's tapered transform (:func:`map_levels`).
     """
 
     omega: np.ndarray
     k: np.ndarray
     amplitude: np.ndarray
     spacing: str
+    field: Optional[np.ndarray] = field(default=None, repr=False, compare=False)
 
     @property
     def d_omega(self) -> float:
@@ -112,10 +116,7 @@ def spectrum(u: np.ndarray, dt: float, dz: float, spacing: str = "fft", detrend:
     nt, nz = a.shape
     if detrend:
         a = a - a.mean()
-    # exp(-i k z) along z (forward FFT), exp(+i omega t) along t (n_t * inverse FFT)
-    F = _FFT.fft(a, axis=1)
-    F = _FFT.ifft(F, axis=0) * nt
-    F = np.fft.fftshift(F)
+    F = _transform(a)
     if spacing == "fft":
         d_omega = 2.0 * np.pi / (nt * dt)
     elif spacing == "paper":
@@ -125,7 +126,15 @@ def spectrum(u: np.ndarray, dt: float, dz: float, spacing: str = "fft", detrend:
     d_k = 2.0 * np.pi / (nz * dz)
     omega = (np.arange(nt) - nt // 2) * d_omega
     k = (np.arange(nz) - nz // 2) * d_k
-    return Spectrum(omega=omega, k=k, amplitude=np.abs(F), spacing=spacing)
+    return Spectrum(omega=omega, k=k, amplitude=np.abs(F), spacing=spacing, field=a)
+
+
+def _transform(a: np.ndarray) -> np.ndarray:
+    """F(omega, k) in fftshift order: exp(-i k z) along z (forward FFT), exp(+i omega t) along t
+    (n_t times the inverse FFT)."""
+    F = _FFT.fft(a, axis=1)
+    F = _FFT.ifft(F, axis=0) * a.shape[0]
+    return np.fft.fftshift(F)
 
 
 def ridge(spec: Spectrum, phi: float = 4.0) -> np.ndarray:
@@ -435,6 +444,35 @@ def dispersion_pipeline(u: np.ndarray, dt: float, dz: float, l0: Optional[float]
     return spec, om, fit
 
 
+#: The map's taper along z: a wave train that ends inside the chain (the front at
+#: t_window) is a rectangular window of its own length, whose leakage has zeros
+#: every 2 pi / (its length) in k; on the bins 2 pi / (n_z dz) those zeros beat
+#: into empty (white) columns every few bins. The Hann window's leakage has no
+#: such zeros beyond its main lobe and falls off smoothly (doc/python.md,
+#: "Dispersion maps").
+MAP_TAPER = "hann along z"
+
+
+def map_levels(spec: Spectrum, decades: float = 3.0) -> np.ndarray:
+    """The grey levels of :func:`plot_map`: log10(|F_w| / max) clipped to [-decades, 0], shape (n_t, n_z).
+
+    F_w is the transform of the field times a Hann window along z
+    (:data:`MAP_TAPER`; |F| itself for a Spectrum without its field), the
+    maximum is taken over omega > 0 excluding k = 0 and omega = 0 (the static
+    offset would otherwise dominate). The ridge and every fit use the
+    untapered |F|.
+    """
+    if spec.field is not None:
+        amp = np.abs(_transform(spec.field * np.hanning(spec.field.shape[1])[None, :]))
+    else:
+        amp = spec.amplitude
+    inner = amp[(spec.omega > 0)][:, spec.k != 0]
+    top = float(inner.max()) if inner.size else float(amp.max())
+    with np.errstate(divide="ignore"):
+        level = np.log10(amp / max(top, np.finfo(float).tiny))
+    return np.clip(level, -decades, 0.0)
+
+
 def plot_map(spec: Spectrum, ax=None, theory: Sequence[Tuple[np.ndarray, np.ndarray, str]] = (),
              ridge_omega: Optional[np.ndarray] = None, fit: Optional[SineFit] = None,
              omega_range: Optional[Tuple[float, float]] = None, decades: float = 3.0):
@@ -447,19 +485,15 @@ def plot_map(spec: Spectrum, ax=None, theory: Sequence[Tuple[np.ndarray, np.ndar
     ridge_omega : ridge omega_max(k) on spec.k to overlay as points (NaN hides a point).
     fit : SineFit to overlay (dashed).
     omega_range : y limits (1/s); default (0, max omega).
-    decades : grey scale is log10(|F|/max) over this many decades, taking the
-        maximum over omega > 0 excluding k = 0 and omega = 0 (the static
-        offset would otherwise dominate).
+    decades : grey scale over this many decades (:func:`map_levels`: the
+        field tapered along z; the ridge points and the fit are those of the
+        untapered spectrum).
     """
     import matplotlib.pyplot as plt
 
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 4.5))
-    inner = spec.amplitude[(spec.omega > 0)][:, spec.k != 0]
-    top = float(inner.max()) if inner.size else float(spec.amplitude.max())
-    with np.errstate(divide="ignore"):
-        level = np.log10(spec.amplitude / max(top, np.finfo(float).tiny))
-    img = np.clip(level, -decades, 0.0)
+    img = map_levels(spec, decades)
     ext = (spec.k[0] - spec.d_k / 2, spec.k[-1] + spec.d_k / 2,
            spec.omega[0] - spec.d_omega / 2, spec.omega[-1] + spec.d_omega / 2)
     ax.imshow(img, origin="lower", aspect="auto", extent=ext, cmap="gray_r", interpolation="nearest")
