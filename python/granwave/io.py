@@ -281,6 +281,11 @@ def _read_sections(path: PathLike, progress: bool, truncated: str) -> Tuple[List
             _store_section(path, sec, key)
     if sec is not None:
         return [sec], []
+    return _read_sections_by_line(path, progress, truncated)
+
+
+def _read_sections_by_line(path: PathLike, progress: bool, truncated: str) -> Tuple[List[_Section], List[RecordNote]]:
+    """:func:`_read_sections` line by line: any file, with the notes of a cut and the errors of a bad line."""
     p = os.fspath(path)
     sections: List[_Section] = []
     notes: List[RecordNote] = []
