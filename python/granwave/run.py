@@ -31,6 +31,7 @@ import numpy as np
 
 from . import columns as gcol
 from . import io as gio
+from . import law as glaw
 from . import paper
 
 __all__ = [
@@ -99,7 +100,9 @@ def read_run_metadata(run_dir: str) -> Tuple[Dict[str, object], str]:
     """Metadata of a run: ``run.json``, or else ``run.txt`` with one ``key value`` per line.
 
     ``run.txt`` is what a LAMMPS input can write with ``print ... file``;
-    values are read as int, float or string. Returns (metadata, path).
+    values are read as int, float or string. A Hertz run's ``k`` and ``kt``
+    are its tangent stiffnesses (:func:`granwave.law.linearised`).
+    Returns (metadata, path).
     Raises ValueError on a malformed run.txt line, FileNotFoundError (naming
     both files) if neither exists.
     """
@@ -109,7 +112,7 @@ def read_run_metadata(run_dir: str) -> Tuple[Dict[str, object], str]:
         raise FileNotFoundError(f"no run metadata: neither {js} nor {txt} exists")
     if os.path.exists(js):
         with open(js, "r", encoding="utf-8") as fh:
-            return json.load(fh), js
+            return glaw.linearised(json.load(fh)), js
     meta: Dict[str, object] = {}
     with open(txt, "r", encoding="utf-8") as fh:
         for lineno, raw in enumerate(fh, start=1):
@@ -120,7 +123,7 @@ def read_run_metadata(run_dir: str) -> Tuple[Dict[str, object], str]:
             if len(words) != 2:
                 raise ValueError(f"{txt}, line {lineno}: expected 'key value', got {line!r}")
             meta[words[0]] = _scalar(words[1].strip())
-    return meta, txt
+    return glaw.linearised(meta), txt
 
 
 def load_run(run_dir: str, columns: Optional[Mapping[str, Union[int, str]]] = None,

@@ -1,7 +1,9 @@
 """Predictions for a run's parameters: eq. 10 continuum speeds and the exact lattice branches.
 
 Functions take the run's metadata (``a``, ``k``, ``kt``, ``m``, ``l0``,
-``direction``, ``polarisation``; :mod:`granwave.run`) and return SI numbers:
+``direction``, ``polarisation``; :mod:`granwave.run`; a Hertz run's
+coefficients are linearised at its static overlap, :mod:`granwave.law`)
+and return SI numbers:
 :func:`theory` (eq. 10 through :mod:`granwave.stiffness`, Bloch branches through
 :mod:`granwave.lattice`), :func:`acoustic_branch` omega(k) of the excited
 branch and :func:`group_velocity` on it.
@@ -14,7 +16,7 @@ from typing import Mapping, Optional, Tuple
 
 import numpy as np
 
-from . import lattice, stiffness
+from . import lattice, law, stiffness
 
 __all__ = [
     "Theory",
@@ -57,7 +59,11 @@ SINE_BRANCH_RTOL = 1e-6
 
 
 def _geometry(meta: Mapping[str, object]):
-    """(kn, kt, m, a, l0, d, direction e, polarisation index) of a run."""
+    """(kn, kt, m, a, l0, d, direction e, polarisation index) of a run.
+
+    kn, kt: the linear stiffnesses, for a Hertz run the tangent ones at the
+    static overlap (:func:`granwave.law.linearised`)."""
+    meta = law.linearised(meta)
     a = float(meta["a"]); kn = float(meta["k"]); m = float(meta["m"])
     kt = float(meta.get("kt", 0.0)); l0 = float(meta["l0"])
     # mus = 0 turns friction off in the pair style: no tangential force, whatever kt
