@@ -166,3 +166,16 @@ def test_speed_exponent_over_two_decades_of_pressure(tmp_path):
 def test_speed_exponent_seven_pressures(tmp_path, pol, fit):
     """P and S waves at the seven pressures of the example sweep (doc/hertz.md)."""
     exponents(tmp_path, OVERLAPS, pol, fit)
+
+
+@pytest.mark.parametrize("variables,message", [
+    ({"law": "hooke"}, "law must be linear or hertz, got hooke"),
+    ({"law": "hertz", "gamman": 0.1}, "law hertz takes e and xgammat, not gamman or gammat"),
+    ({"law": "linear", "e": 0.9}, "law linear takes gamman and gammat, not e or xgammat"),
+])
+def test_packing_law_errors(tmp_path, variables, message):
+    """fcc_packing.lmp names a wrong law, or the other law's damping coefficients."""
+    out = run_lammps(f"include {DECK}\n", tmp_path, plugin=False, check=False,
+                     variables=dict(plugin=PLUGIN, examples=REPO / "examples", nlayers=6, nsamples=1,
+                                    outdir=".", **variables))
+    assert f"granwave fcc_packing: {message}" in out
