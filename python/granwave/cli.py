@@ -46,11 +46,53 @@ def _columns_arg(text: Optional[str]) -> Optional[Dict[str, Union[int, str]]]:
     return val
 
 
+def _positive(text: str) -> float:
+    """A finite number > 0 (a time, a length, a stiffness ...)."""
+    try:
+        val = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (np.isfinite(val) and val > 0):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return val
+
+
+def _non_negative(text: str) -> float:
+    try:
+        val = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (np.isfinite(val) and val >= 0):
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    return val
+
+
+def _count_arg(least: int):
+    def parse(text: str) -> int:
+        try:
+            val = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if val < least:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {least}, got {text!r}")
+        return val
+    return parse
+
+
+def _fraction_arg(text: str) -> float:
+    val = _positive(text)
+    if val > 1:
+        raise argparse.ArgumentTypeError(f"expected a fraction in (0, 1], got {text!r}")
+    return val
+
+
 def _range_arg(text: str) -> Tuple[int, int]:
     try:
         lo, hi = (int(x) for x in text.split(":"))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected FIRST:STOP, got {text!r}") from None
+    if not 0 <= lo < hi:
+        raise argparse.ArgumentTypeError(f"expected 0 <= FIRST < STOP, got {text!r}")
     return lo, hi
 
 
@@ -89,7 +131,7 @@ def _add_dump_options(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--dump", metavar="FILE",
                    help="dump custom file (.gz allowed) with id, positions (xu yu zu, or x y z with ix iy iz) and "
                         "vx vy vz; its atoms are averaged over layers normal to the metadata's direction")
-    g.add_argument("--layer-spacing", type=float, metavar="L0",
+    g.add_argument("--layer-spacing", type=_positive, metavar="L0",
                    help="layer spacing (m) for --dump; default l0 of the metadata")
     g.add_argument("--layer-origin", type=float, metavar="Z0",
                    help="centre of layer 0 (m) for --dump; default the smallest coordinate of the first snapshot")
@@ -122,12 +164,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="sweep tree only: report this study module only (repeatable; see granwave.studies.ORDER)")
     r.add_argument("--columns", type=_columns_arg,
                    help="JSON object (or file) mapping fields (z, szz, uz, ...) to columns")
-    r.add_argument("--field", choices=("displacement", "velocity", "stress"), default="velocity",
+    r.add_argument("--field", choices=("displacement", "velocity", "stress"), default=None,
                    help="signal for the 2D FFT (default velocity)")
     r.add_argument("--layers", type=_range_arg, help="FIRST:STOP layers (0-based) for peak tracking")
-    r.add_argument("--window-fraction", type=float, default=0.85,
-                   help="FFT window as fraction of the front's crossing time (default 0.85)")
-    r.add_argument("--t-max", type=float, help="use samples with t <= T_MAX (s) only")
+    r.add_argument("--window-fraction", type=_fraction_arg, default=None,
+                   help="FFT window as fraction (0, 1] of the front's crossing time (default 0.85)")
+    r.add_argument("--t-max", type=_positive, help="use samples with t <= T_MAX (s) only")
     r.add_argument("--sign", type=_sign_arg, default=None,
                    help="+1 or -1: sign of the tracked stress pulse (default: that of its leading lobe)")
     r.add_argument("--k-range", type=_k_range_arg,
@@ -138,14 +180,15 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Dispersion relation of a run directory or of one column of a "
                                    "fix ave/time mode vector file (section 3.4).")
     d.add_argument("path", help="run directory or layers file")
-    d.add_argument("--column", help="field name (run dir) or column name/0-based index (file); "
+    d.add_argument("--column", help="field name (run dir) or, for a file, a name of its '# Row' header or the "
+                                    "0-based data column (Row excluded: 0 is the first column after Row); "
                                     "default the velocity along the polarisation")
-    d.add_argument("--dt", type=float, help="sample interval (s); default from run.json")
-    d.add_argument("--l0", type=float, help="layer spacing (m); default from run.json")
-    d.add_argument("--t-max", type=float, help="use samples with t <= T_MAX (s)")
+    d.add_argument("--dt", type=_positive, help="sample interval (s); default from run.json")
+    d.add_argument("--l0", type=_positive, help="layer spacing (m); default from run.json")
+    d.add_argument("--t-max", type=_positive, help="use samples with t <= T_MAX (s)")
     d.add_argument("--spacing", choices=("fft", "paper"), default="fft",
                    help="d_omega = 2pi/(N dt) (fft, default) or 2pi/((N-1) dt) (paper)")
-    d.add_argument("--phi", type=float, default=4.0, help="ridge weight exponent (default 4)")
+    d.add_argument("--phi", type=_positive, default=4.0, help="ridge weight exponent (default 4)")
     d.add_argument("--k-range", type=_k_range_arg,
                    help="K_LO:K_HI (1/m) of the sine fit (default: the excited band of the spectrum)")
     d.add_argument("--plot", help="write the (k, omega) map to this PNG")
@@ -154,11 +197,15 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("speed", help="first-peak speed tracking",
                        description="Peak arrival per layer, V(z) and the linear fit V1 (section 3.3).")
     s.add_argument("path", help="run directory or layers file")
-    s.add_argument("--column", help="field (run dir) or column (file); default the stress of the polarisation")
-    s.add_argument("--dt", type=float, help="sample interval (s); default from run.json")
-    s.add_argument("--z-column", default=None, help="column with layer positions (file input; default 'z' field)")
+    s.add_argument("--column", help="field name (run dir) or, for a file, a name of its '# Row' header or the "
+                                    "0-based data column (Row excluded: 0 is the first column after Row); "
+                                    "default the stress of the polarisation")
+    s.add_argument("--dt", type=_positive, help="sample interval (s); default from run.json")
+    s.add_argument("--z-column", default=None,
+                   help="file input only: the column of layer centres (m), header name or 0-based data column; "
+                        "default the column named 'z'")
     s.add_argument("--layers", type=_range_arg, help="FIRST:STOP candidate layers (0-based)")
-    s.add_argument("--t-max", type=float, help="use samples with t <= T_MAX (s) only")
+    s.add_argument("--t-max", type=_positive, help="use samples with t <= T_MAX (s) only")
     s.add_argument("--sign", type=_sign_arg, default=None,
                    help="+1 or -1: sign of the tracked pulse (default: that of its leading lobe)")
     s.add_argument("--negative", action="store_const", const=-1.0, dest="sign", help="same as --sign -1")
@@ -170,36 +217,40 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Micro-macro stiffness tensor (eq. 10) of the ideal FCC packing or of a "
                                    "dump local contact list, Voigt matrix and Christoffel wave speeds.")
     t.add_argument("--contacts", help="dump local file (default: ideal FCC fabric)")
-    t.add_argument("--branch", default="dx,dy,dz",
+    t.add_argument("--branch", default=None,
                    help="the three branch-vector columns r_i - r_j of the dump local, names of its ENTRIES line "
                         "or 0-based indices (default dx,dy,dz, the names 'dump_modify colname' gives "
                         "compute pair/local dx dy dz); e.g. 1,2,3 for 'c_p[2] c_p[3] c_p[4]'")
-    t.add_argument("--pairs", choices=("once", "twice"), default="once",
-                   help="contacts listed once per pair (dump local, default) or once per particle")
-    t.add_argument("--volume", type=float, help="volume (m^3); default the dump's box volume")
-    t.add_argument("--rho", type=float, help="bulk density (kg/m^3); default 0.7405 rho0 (FCC), also with --contacts")
-    t.add_argument("--overlap", type=float, default=0.0,
-                   help="overlap delta/d of the ideal FCC contacts, d = 2a (1 - overlap) (default 0)")
-    t.add_argument("--a", type=float, default=paper.RADIUS, help="particle radius (m), default 1e-3")
-    t.add_argument("--rho0", type=float, default=paper.MATERIAL_DENSITY,
-                   help="material density (kg/m^3), default 2000")
-    t.add_argument("--kn", type=float, default=paper.NORMAL_STIFFNESS, help="normal stiffness (N/m), default 1e5")
-    t.add_argument("--kt", type=float, default=0.0, help="tangential stiffness (N/m), default 0")
+    t.add_argument("--pairs", choices=("once", "twice"), default=None,
+                   help="--contacts only: contacts listed once per pair (dump local, default) or once per particle")
+    t.add_argument("--volume", type=_positive, help="--contacts only: volume (m^3); default the dump's box volume")
+    t.add_argument("--rho", type=_positive,
+                   help="bulk density (kg/m^3); default 0.7405 rho0 / (1 - overlap)^3 (FCC), with --contacts "
+                        "0.7405 rho0")
+    t.add_argument("--overlap", type=float, default=None,
+                   help="ideal FCC only: overlap delta/d of the contacts, d = 2a (1 - overlap) (default 0)")
+    t.add_argument("--a", type=_positive, default=None,
+                   help="ideal FCC only (the dump's branch vectors give the contacts): particle radius (m), "
+                        "default 1e-3")
+    t.add_argument("--rho0", type=_positive, default=None,
+                   help="material density (kg/m^3) of the default --rho, default 2000")
+    t.add_argument("--kn", type=_positive, default=paper.NORMAL_STIFFNESS, help="normal stiffness (N/m), default 1e5")
+    t.add_argument("--kt", type=_non_negative, default=0.0, help="tangential stiffness (N/m), default 0")
     t.add_argument("--direction", action="append", default=None,
                    help="propagation direction 'x,y,z' (repeatable; default z, x and (1,1,0))")
 
     la = sub.add_parser("lattice", help="exact Bloch-wave branches of the FCC sphere lattice",
                         description="Six branches omega(k) with rotations, dt_crit and layer-chain omega0.")
-    la.add_argument("--a", type=float, default=paper.RADIUS, help="radius (m), default 1e-3")
-    la.add_argument("--rho0", type=float, default=paper.MATERIAL_DENSITY, help="material density (kg/m^3)")
-    la.add_argument("--kn", type=float, default=paper.NORMAL_STIFFNESS, help="normal stiffness (N/m)")
-    la.add_argument("--kt", type=float, default=0.0, help="tangential stiffness (N/m)")
+    la.add_argument("--a", type=_positive, default=paper.RADIUS, help="radius (m), default 1e-3")
+    la.add_argument("--rho0", type=_positive, default=paper.MATERIAL_DENSITY, help="material density (kg/m^3)")
+    la.add_argument("--kn", type=_positive, default=paper.NORMAL_STIFFNESS, help="normal stiffness (N/m)")
+    la.add_argument("--kt", type=_non_negative, default=0.0, help="tangential stiffness (N/m)")
     la.add_argument("--direction", default="0,0,1",
                     help="direction 'x,y,z' (default z); along x, y or z the zone edge is pi/l0 of that axis "
                          "(l0 = d/sqrt2 along z, d/2 along x, y)")
     la.add_argument("--overlap", type=float, default=0.0,
                     help="overlap delta/d of the contacts, d = 2a (1 - overlap) (default 0)")
-    la.add_argument("--n", type=int, default=11, help="number of k points from 0 to pi/l0 (default 11)")
+    la.add_argument("--n", type=_count_arg(2), default=11, help="number of k points from 0 to pi/l0 (default 11)")
     la.add_argument("--check-max", action="store_true",
                     help="also search the Brillouin zone numerically for omega_max (slow)")
     la.add_argument("--plot", help="write the branches to this PNG")
@@ -208,13 +259,14 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Integrate the layer chain (effective spring 2k for P, k for S per "
                                    "particle, section 3.4) and write layers.dat and run.json.")
     y.add_argument("run_dir")
-    y.add_argument("--layers", type=int, default=200)
+    y.add_argument("--layers", type=_count_arg(2), default=200, help="number of layers (default 200)")
     y.add_argument("--polarisation", choices=("x", "y", "z"), default="z")
-    y.add_argument("--a", type=float, default=paper.RADIUS)
-    y.add_argument("--rho0", type=float, default=paper.MATERIAL_DENSITY)
-    y.add_argument("--kn", type=float, default=paper.NORMAL_STIFFNESS)
-    y.add_argument("--steps-per-sample", type=int, default=5)
-    y.add_argument("--duration", type=float, default=1.0,
+    y.add_argument("--a", type=_positive, default=paper.RADIUS, help="radius (m), default 1e-3")
+    y.add_argument("--rho0", type=_positive, default=paper.MATERIAL_DENSITY, help="material density (kg/m^3)")
+    y.add_argument("--kn", type=_positive, default=paper.NORMAL_STIFFNESS, help="normal stiffness (N/m)")
+    y.add_argument("--steps-per-sample", type=_count_arg(1), default=5,
+                   help="integration steps per recorded sample (default 5)")
+    y.add_argument("--duration", type=_positive, default=1.0,
                    help="run time in units of the front's crossing time (default 1)")
     from . import sweep as gsweep
 
@@ -226,33 +278,63 @@ def _progress(args) -> bool:
     return not args.no_progress and sys.stderr.isatty()
 
 
+def _file_column(ave, ref: str, option: str) -> int:
+    """Index of a column of a layers file: a name of its '# Row' header, or the 0-based data column."""
+    if ref in ave.columns:
+        return ave.columns.index(ref)
+    listing = ", ".join(f"{i} {c}" for i, c in enumerate(ave.columns))
+    if not ref.isdigit():
+        raise SystemExit(f"granwave: {option} {ref!r} is neither a header name nor a 0-based data column "
+                         f"of the file; its columns: {listing}")
+    i = int(ref)
+    if i >= len(ave.columns):
+        raise SystemExit(f"granwave: {option} {i} is outside the file's {len(ave.columns)} data columns "
+                         f"(0-based, Row excluded): {listing}")
+    return i
+
+
+def _with_dt(run, dt: Optional[float]):
+    """run with its sample interval replaced by --dt (the times and the metadata's dt)."""
+    if dt is None:
+        return run
+    import dataclasses
+
+    return dataclasses.replace(run, t=np.arange(run.t.size) * dt, meta={**run.meta, "dt": dt})
+
+
 def _load_series(args, default_kind: str):
     """Return (signal[t, layer], z, dt, l0, RunData or None) for dispersion/speed."""
     from . import io as gio
 
     if args.dump is not None or os.path.isdir(args.path):
-        run = _load_run(args, args.path)
+        if getattr(args, "z_column", None) is not None:
+            raise SystemExit("granwave: --z-column names a column of a layers file; a run directory has z")
+        run = _with_dt(_load_run(args, args.path), args.dt)
         pol, direction = str(run.meta["polarisation"]), str(run.meta["direction"])
         default = {"velocity": "v" + pol, "stress": gcol.stress_name(direction, pol)}[default_kind]
         name = args.column or default
         if name not in run.fields:
             raise SystemExit(f"granwave: no field {name!r}; fields: {sorted(run.fields)}")
         x = run.fields[name]
-        dt = args.dt if args.dt is not None else float(run.meta["dt"])
-        l0 = getattr(args, "l0", None) or float(run.meta["l0"])
-        return x - x[0], run.z, dt, l0, run
+        l0 = getattr(args, "l0", None)
+        l0 = float(run.meta["l0"]) if l0 is None else l0
+        return x - x[0], run.z, float(run.meta["dt"]), l0, run
     ave = gio.read_ave_time_record(args.path, progress=_progress(args), truncated="keep")
     _print_notes(args, ave.notes)
     if args.column is None or args.dt is None:
         raise SystemExit("granwave: a layers file needs --column and --dt (or pass a run directory)")
-    col = int(args.column) if args.column.isdigit() else args.column
+    col = _file_column(ave, args.column, "--column")
     x = ave.column(col)
-    zc = getattr(args, "z_column", None)
-    z = ave.column(int(zc) if zc and zc.isdigit() else zc)[0] if zc else np.arange(x.shape[1], dtype=float)
-    l0 = getattr(args, "l0", None)
-    if l0 is None:
-        l0 = float(z[1] - z[0]) if zc else None
-    return x - x[0], z, args.dt, l0, None
+    print(f"column           {ave.columns[col]} (data column {col})")
+    z = None
+    if hasattr(args, "z_column"):
+        if args.z_column is None and "z" not in ave.columns:
+            raise SystemExit("granwave: a layers file needs --z-column, the column of layer centres (m), "
+                             "for speeds in m/s (its header has no column 'z')")
+        zc = _file_column(ave, args.z_column or "z", "--z-column")
+        z = ave.column(zc)[0]
+        print(f"z column         {ave.columns[zc]} (data column {zc})")
+    return x - x[0], z, args.dt, getattr(args, "l0", None), None
 
 
 def _print_notes(args, notes) -> None:
@@ -286,6 +368,11 @@ def _cmd_report(args) -> int:
     if sweep.is_tree(args.run_dir):
         from . import reproduction, studies
 
+        given = [opt for opt in ("columns", "field", "layers", "window_fraction", "t_max", "sign", "k_range", "dump",
+                                 "layer_spacing", "layer_origin", "dump_stress") if getattr(args, opt) is not None]
+        if given:
+            raise SystemExit(f"granwave report: {', '.join('--' + g.replace('_', '-') for g in given)}: options of "
+                             "one run; a sweep tree's studies analyse their runs as section3.toml says")
         unknown = set(args.study or ()) - set(studies.ORDER)
         if unknown:
             raise SystemExit(f"granwave report: unknown --study {sorted(unknown)}; studies: {studies.ORDER}")
@@ -296,7 +383,8 @@ def _cmd_report(args) -> int:
     if args.study:
         raise SystemExit("granwave report: --study applies to a sweep tree (a directory with sweep.json)")
     run = _load_run(args, args.run_dir)
-    res = report.analyse_run(run, layers=args.layers, field_kind=args.field, window_fraction=args.window_fraction,
+    res = report.analyse_run(run, layers=args.layers, field_kind=args.field or "velocity",
+                             window_fraction=0.85 if args.window_fraction is None else args.window_fraction,
                              t_max=args.t_max, sign=args.sign, k_range=args.k_range)
     for what, why in res.missing:
         print(f"granwave report: not measured: {what}: {why}", file=sys.stderr)
@@ -354,7 +442,10 @@ def _cmd_speed(args) -> int:
         print("layers read until the far-end reflection could reach them (as granwave report)")
     else:
         lo, hi = args.layers if args.layers is not None else (0, x.shape[1])
-        t_end = np.full(x.shape[1], np.inf if args.t_max is None else args.t_max)
+        if hi > x.shape[1]:
+            raise SystemExit(f"granwave: --layers {lo}:{hi} outside the file's 0:{x.shape[1]} layers")
+        t_last = (x.shape[0] - 1) * dt
+        t_end = np.full(x.shape[1], t_last if args.t_max is None else min(t_last, args.t_max))
         tr = speed.track_pulse(x[:, lo:hi], dt, t_end=t_end[lo:hi], sign=args.sign)
         track = speed.PulseTrack(layers=tr.layers + lo, peaks=tr.peaks, sign=tr.sign,
                                  sign_reason=tr.sign_reason, dropped=tuple((j + lo, w) for j, w in tr.dropped))
@@ -394,9 +485,10 @@ def _direction(text: str) -> np.ndarray:
 
 
 def _contact_distance(args) -> float:
-    if not 0 <= args.overlap < 1:
-        raise SystemExit(f"granwave: --overlap must be in [0, 1), got {args.overlap!r}")
-    return 2 * args.a * (1 - args.overlap)
+    overlap = 0.0 if args.overlap is None else args.overlap
+    if not 0 <= overlap < 1:
+        raise SystemExit(f"granwave: --overlap must be in [0, 1), got {overlap!r}")
+    return 2 * args.a * (1 - overlap)
 
 
 def _axis_name(v: np.ndarray) -> str:
@@ -412,6 +504,20 @@ def _cmd_stiffness(args) -> int:
     from . import io as gio
     from . import stiffness as st
 
+    if args.contacts:
+        # the dump's branch vectors are the contacts: the ideal packing's radius and overlap do not enter
+        wrong = [opt for opt in ("a", "overlap") if getattr(args, opt) is not None]
+        why = "describe(s) the ideal FCC packing, not the contacts of --contacts"
+    else:
+        wrong = [opt for opt in ("branch", "pairs", "volume") if getattr(args, opt) is not None]
+        why = "apply only with --contacts"
+    if wrong:
+        raise SystemExit(f"granwave stiffness: {', '.join('--' + o for o in wrong)} {why}")
+    if args.rho is not None and args.rho0 is not None:
+        raise SystemExit("granwave stiffness: --rho0 sets only the default of --rho; give one of them")
+    args.a = paper.RADIUS if args.a is None else args.a
+    args.rho0 = paper.MATERIAL_DENSITY if args.rho0 is None else args.rho0
+    args.branch = "dx,dy,dz" if args.branch is None else args.branch
     d = _contact_distance(args)
     rho_fcc = _mass(args.a, args.rho0) / st.fcc_fabric(d).volume
     if args.contacts:
@@ -423,7 +529,7 @@ def _cmd_stiffness(args) -> int:
                              "names or 0-based indices)") from None
         n, l = st.contacts_from_branch(cl.branch)
         volume = args.volume if args.volume is not None else cl.volume
-        pairs = args.pairs
+        pairs = args.pairs or "once"
     else:
         fab = st.fcc_fabric(d)
         n, l, volume = fab.normals, fab.lengths, fab.volume
