@@ -9,6 +9,10 @@
 #define GRANWAVE_LIGGGHTS_H
 
 #include "error.h"
+#include "lammps.h"
+
+#include <mpi.h>
+#include <cstdio>
 
 #include <cerrno>
 #include <climits>
@@ -50,6 +54,24 @@ template <class... Args>
 {
   error->all(file, line, format(f, args...).c_str());
   std::abort();    // not reached: Error::all ends the run
+}
+
+// error->one with a formatted message, for an error only one rank sees (a
+// contact).  LIGGGHTS' Error::one aborts without flushing the screen and the
+// log, so its message can be lost: written and flushed here, then MPI_Abort.
+template <class... Args>
+[[noreturn]] void fail_one(LAMMPS_NS::LAMMPS *lmp, const char *file, int line, const char *f, const Args &...args)
+{
+  int me = 0;
+  MPI_Comm_rank(lmp->world, &me);
+  const std::string msg = format(f, args...);
+  for (FILE *out : {lmp->screen, lmp->logfile})
+    if (out) {
+      fprintf(out, "ERROR on proc %d: %s (%s:%d)\n", me, msg.c_str(), file, line);
+      fflush(out);
+    }
+  MPI_Abort(lmp->world, 1);
+  std::abort();    // not reached
 }
 
 inline bool parse_double(const char *text, double &value)

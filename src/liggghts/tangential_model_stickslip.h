@@ -5,6 +5,7 @@
    and dynamic friction and a persistent stick/slip state per contact.
 
      pair_style gran model hooke/stiffness tangential stickslip absolute_damping on
+     pair_style gran model hertz tangential stickslip
      fix ID all property/global coefficientFriction peratomtypepair N mus_11 ...
      fix ID all property/global coefficientFrictionDynamic peratomtypepair N mud_11 ...
 
@@ -12,7 +13,9 @@
    code contact_step of the LAMMPS pair style gran/hooke/stickslip runs), from
    LIGGGHTS' own n, overlap and f_n; this file only maps LIGGGHTS' contact
    data in and out.  kn, kt, gamman, gammat come from the normal model
-   (sidata), as for LIGGGHTS' own tangential models.  History: the spring xi
+   (sidata), as for LIGGGHTS' own tangential models: with hertz, per contact,
+   kt = 8 G* a (Mindlin's k_t a of gran/hertz/stickslip) and its gammat
+   (doc/liggghts.md, "Hertz-Mindlin").  History: the spring xi
    (3 values, negated for the partner) and the state (1 value), the layout of
    contact_law.h.  Differences from LIGGGHTS' tangential history model, all
    from the paper: the spring is incremented (eq. 6), then rotated keeping its
@@ -39,8 +42,10 @@ TANGENTIAL_MODEL(TANGENTIAL_STICKSLIP,stickslip,3)
 #include "error.h"
 #include "update.h"
 #include "contact_law.h"
+#include "granwave_liggghts.h"
 
 #include <cmath>
+#include <vector>
 
 namespace LIGGGHTS {
 namespace ContactModels
@@ -87,19 +92,12 @@ namespace ContactModels
       const int n = atom->ntypes;
       for (int i = 1; i <= n; i++)
         for (int j = 1; j <= n; j++) {
-          const double mus = coeffFrict[i][j], mud = coeffFrictDyn[i][j];
-          char msg[256];
-          if (!std::isfinite(mus) || mus < 0.0) {
-            snprintf(msg, sizeof(msg), "tangential stickslip: coefficientFriction %d %d = %g must be finite and >= 0",
-                     i, j, mus);
-            error->all(FLERR, msg);
-          }
-          if (!std::isfinite(mud) || mud < 0.0 || mud > mus) {
-            snprintf(msg, sizeof(msg), "tangential stickslip: coefficientFrictionDynamic %d %d = %g must be "
-                     "finite, >= 0 and <= coefficientFriction (%g)", i, j, mud, mus);
-            error->all(FLERR, msg);
-          }
+          granwave::ContactParams p = {};
+          p.mus = coeffFrict[i][j];
+          p.mud = coeffFrictDyn[i][j];
+          check_coefficients(p, i, j, true);
         }
+      checked_.assign((n + 1) * (n + 1), 0);
     }
 
     inline void surfacesIntersect(const SurfacesIntersectData & sidata, ForceData & i_forces, ForceData & j_forces)
@@ -112,8 +110,19 @@ namespace ContactModels
       double * const h = &sidata.contact_history[history_offset];
       const bool update_history = sidata.computeflag && sidata.shearupdate;
       const double *vi = sidata.v_i, *vj = sidata.v_j, *wi = sidata.omega_i, *wj = sidata.omega_j;
-      const granwave::ContactParams p = {sidata.kn, sidata.gamman, sidata.kt, sidata.gammat, mus,
-                                         coeffFrictDyn[sidata.itype][sidata.jtype]};
+      // the law's coefficients, by name: the normal model's (hertz: per contact) and the frictions
+      granwave::ContactParams p;
+      p.kn = sidata.kn;
+      p.gamman = sidata.gamman;
+      p.kt = sidata.kt;
+      p.gammat = sidata.gammat;
+      p.mus = mus;
+      p.mud = coeffFrictDyn[sidata.itype][sidata.jtype];
+      char &checked = checked_[sidata.itype * (atom->ntypes + 1) + sidata.jtype];
+      if (!checked) {    // the first contact of this type pair on this rank
+        check_coefficients(p, sidata.itype, sidata.jtype, false);
+        checked = 1;
+      }
       // eqs. 1, 3, 4 from what LIGGGHTS computed: n = en (from j to i), f_n of
       // the normal model (hooke/stiffness, absolute_damping on: eq. 1), and
       // the tangential velocity with the lever arms a_i (not LIGGGHTS' vtr,
@@ -166,6 +175,42 @@ namespace ContactModels
     inline void endPass(SurfacesIntersectData &, ForceData &, ForceData &) {}
 
   private:
+    // Where LIGGGHTS takes a coefficient of the law's table (MOURAILLE_LUDING_LAW)
+    // from: the frictions are fix property/global values, the rest the normal model's.
+    static const char *property_of(double granwave::ContactParams::*field)
+    {
+      if (field == &granwave::ContactParams::mus) return "coefficientFriction";
+      if (field == &granwave::ContactParams::mud) return "coefficientFrictionDynamic";
+      return nullptr;
+    }
+
+    // The table's rule for every coefficient (finite, >= 0) and mud <= mus; at
+    // setup (frictions: error->all) or at a type pair's first contact (what
+    // the normal model computed, on the rank that has the contact: fail_one).
+    void check_coefficients(const granwave::ContactParams &p, int i, int j, bool frictions)
+    {
+      const granwave::LawDescriptor &law = granwave::MOURAILLE_LUDING_LAW;
+      for (int c = 0; c < law.count; c++) {
+        const double v = p.*law.coefficients[c].field;
+        const char *property = property_of(law.coefficients[c].field);
+        if ((property != nullptr) != frictions || (std::isfinite(v) && v >= 0.0)) continue;
+        if (frictions)
+          granwave_liggghts::fail(error, FLERR, "tangential stickslip: {} {} {} = {} must be finite and >= 0",
+                                  property, i, j, v);
+        granwave_liggghts::fail_one(lmp, FLERR,
+                                    "tangential stickslip: the normal model gives {} = {} {} for types {} {}, "
+                                    "which must be finite and >= 0 (model hertz: kn = 4/3 Y* a, kt = 8 G* a from "
+                                    "youngsModulus and poissonsRatio)",
+                                    law.coefficients[c].name, v, law.coefficients[c].unit, i, j);
+      }
+      if (frictions && !granwave::coefficients_consistent(p))
+        granwave_liggghts::fail(error, FLERR,
+                                "tangential stickslip: coefficientFrictionDynamic {} {} = {} must be <= "
+                                "coefficientFriction ({})",
+                                i, j, p.mud, p.mus);
+    }
+
+    std::vector<char> checked_;    // per type pair: coefficients checked (flat, (ntypes+1)^2)
     double ** coeffFrict;
     double ** coeffFrictDyn;
     int history_offset;
