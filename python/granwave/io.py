@@ -207,25 +207,25 @@ def _fast_section(path: PathLike) -> Optional[_Section]:
     the file and names the problem.
     """
     p = os.fspath(path)
+    lineno, columns, first_comment, pos = 0, None, None, 0
     with open(path, "rb") as fh:
-        text = fh.read()
-    if not text.endswith(b"\n"):
+        while True:
+            line = fh.readline()
+            if not line.startswith(b"#") or not line.endswith(b"\n"):
+                break
+            lineno += 1
+            first_comment = first_comment or lineno
+            words = line[1:].decode("utf-8", errors="replace").split()
+            if words and words[0] == "Row":
+                columns = words[1:]
+            pos += len(line)
+        fh.seek(pos)
+        body = fh.read()  # read after the header: no copy of the data
+    if not body.endswith(b"\n") or b"#" in body:
         return None
-    pos, lineno, columns, first_comment = 0, 0, None, None
-    while text.startswith(b"#", pos):
-        end = text.index(b"\n", pos)
-        lineno += 1
-        first_comment = first_comment or lineno
-        words = text[pos + 1:end].decode("utf-8", errors="replace").split()
-        if words and words[0] == "Row":
-            columns = words[1:]
-        pos = end + 1
-    body = text[pos:]
-    if not body or b"#" in body:
-        return None
-    end1 = text.find(b"\n", pos)
-    end2 = text.find(b"\n", end1 + 1)
-    head, row = text[pos:end1].split(), text[end1 + 1:end2].split()
+    end1 = body.find(b"\n")
+    end2 = body.find(b"\n", end1 + 1)
+    head, row = body[:end1].split(), body[end1 + 1:end2].split()
     if len(head) != 2 or len(row) < 2 or not all(w.isdigit() for w in head):
         return None
     n_rows, n_cols = int(head[1]), len(row) - 1

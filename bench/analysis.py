@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""granwave benchmark: the analysis against the simulation it analyses.
+
+    source <env.sh of tools/build.sh>; python3 bench/analysis.py [--repeats 3] [--work DIR]
+
+Runs the paper's P-wave scene (examples/p_wave/in.p_wave, as tools/main.sh
+does) with $GRANWAVE_LMP and $GRANWAVE_PLUGIN, reads LAMMPS' loop time from
+its log, then times in the same session, in separate processes:
+
+* the record reader on layers.dat: line by line (the reader before the fast
+  path), numpy's parser (the first read of a record), the side-car cache
+  (every later read);
+* ``granwave report`` on the run, first read (no cache) and cached.
+
+Prints each wall time and its ratio to the loop time (report) or to the
+line-by-line read (reader); the median over the repeats, and min..max.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+READ = """
+import sys, time
+from granwave import io
+mode, path = sys.argv[1], sys.argv[2]
+t0 = time.perf_counter()
+if mode == "line":
+    io._read_sections_by_line(path, False, "keep")
+else:
+    io.read_ave_time_record(path, truncated="keep")
+print(time.perf_counter() - t0)
+"""
+
+
+def loop_time(log: Path) -> float:
+    m = re.search(r"^Loop time of ([0-9.eE+-]+)", log.read_text(), re.M)
+    if not m:
+        raise SystemExit(f"bench/analysis.py: no 'Loop time' in {log}")
+    return float(m.group(1))
+
+
+def py_env(cache: bool) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(REPO / "python"))
+    env.pop("GRANWAVE_NO_CACHE", None)
+    if not cache:
+        env["GRANWAVE_NO_CACHE"] = "1"
+    return env
+
+
+def timed(cmd, env) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def read_time(mode: str, record: Path, cache: bool) -> float:
+    out = subprocess.run([sys.executable, "-c", READ, mode, str(record)], env=py_env(cache), check=True,
+                         capture_output=True, text=True).stdout
+    return float(out.split()[-1])
+
+
+def summary(values) -> str:
+    return f"{statistics.median(values):.3g} ({min(values):.3g}..{max(values):.3g})"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--work", help="work directory (default a new temporary one)")
+    args = ap.parse_args()
+    lmp, plugin = os.environ.get("GRANWAVE_LMP"), os.environ.get("GRANWAVE_PLUGIN")
+    if not lmp or not plugin:
+        raise SystemExit("bench/analysis.py: source an env.sh of tools/build.sh first (GRANWAVE_LMP, GRANWAVE_PLUGIN)")
+    work = Path(args.work or tempfile.mkdtemp(prefix="granwave-bench-analysis-"))
+    work.mkdir(parents=True, exist_ok=True)
+    rows = {k: [] for k in ("loop", "line", "numpy", "cache", "report", "report_cached")}
+    for rep in range(args.repeats):
+        run = work / f"p_wave-{rep}"
+        run.mkdir(exist_ok=True)
+        subprocess.run([lmp, "-in", str(REPO / "examples/p_wave/in.p_wave"), "-log", "log.lammps",
+                        "-var", "plugin", plugin, "-var", "examples", str(REPO / "examples"),
+                        "-var", "outdir", str(run)], cwd=run, check=True, stdout=subprocess.DEVNULL)
+        record = run / "layers.dat"
+        rows["loop"].append(loop_time(run / "log.lammps"))
+        report = [sys.executable, "-m", "granwave", "--no-progress", "report", str(run), "--out", str(run / "report")]
+        rows["report"].append(timed(report, py_env(cache=False)))
+        rows["line"].append(read_time("line", record, cache=False))
+        rows["numpy"].append(read_time("record", record, cache=False))
+        # the cache is written for a record settled for granwave.io._CACHE_MIN_AGE (2 s)
+        old = time.time_ns() - 10**10
+        os.utime(record, ns=(old, old))
+        read_time("record", record, cache=True)
+        rows["cache"].append(read_time("record", record, cache=True))
+        rows["report_cached"].append(timed(report, py_env(cache=True)))
+    size = (work / "p_wave-0" / "layers.dat").stat().st_size / 1e6
+    loop, line = rows["loop"], rows["line"]
+    print(f"P-wave scene, {args.repeats} repeats (median (min..max)); record {size:.1f} MB")
+    print(f"LAMMPS loop time                 {summary(loop)} s")
+    for key, label in (("line", "read line by line"), ("numpy", "read, numpy parser"), ("cache", "read, cached")):
+        print(f"{label:32s} {summary(rows[key])} s, speed-up {summary([a / b for a, b in zip(line, rows[key])])}x")
+    for key, label in (("report", "granwave report, first read"), ("report_cached", "granwave report, cached")):
+        print(f"{label:32s} {summary(rows[key])} s, / loop time {summary([a / b for a, b in zip(rows[key], loop)])}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
