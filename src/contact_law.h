@@ -165,7 +165,8 @@ GRANWAVE_INLINE Vec3 test_force(const ContactParams &p, const Vec3 &spring, cons
 // The Coulomb limit of a state: mus |f_n| when static (1), mud |f_n| when
 // sliding (2): sliding lasts while |f_o| > mud |f_n|, after which the static
 // limit applies again (stick-slip).  The limits use |f_n|.
-GRANWAVE_INLINE double coulomb_limit(const ContactParams &p, double sliding, double normal_force_abs)
+template <class Params>
+GRANWAVE_INLINE double coulomb_limit(const Params &p, double sliding, double normal_force_abs)
 {
   return (sliding != 0.0 ? p.mud : p.mus) * normal_force_abs;
 }
@@ -329,136 +330,6 @@ GRANWAVE_INLINE ContactStep contact_step(const ContactParams &p, const ContactIn
   tangential_step<MODEL>(p, out.k, stored, dt, out);
   out.force = out.k.fn * out.k.n() + out.ft;
   return out;
-}
-
-// A batch of contacts in structure-of-arrays form, for evaluating the law of
-// tangential_force_half_step() over many contacts in one vectorised loop.
-template <int N> struct ContactBatch {
-  // in: branch x_i - x_j, a_i + a_j, v_i - v_j, w = a_i omega_i + a_j omega_j,
-  // stored spring and state
-  alignas(64) double dx[N], dy[N], dz[N], radsum[N];
-  alignas(64) double vx[N], vy[N], vz[N], wx[N], wy[N], wz[N];
-  // (the history of contact k at [4k, 4k + 4): spring x, y, z, state, as the
-  // SPRING_FRICTION history, so that it is copied whole)
-  alignas(64) double stored[4 * N];
-  // out: overlap, total force on i (eq. 1 + eq. 5 or 8), n x f_t (torques, eq. 4),
-  // spring at t and state for the next step (the same records)
-  alignas(64) double overlap[N], fx[N], fy[N], fz[N], tx[N], ty[N], tz[N];
-  alignas(64) double next[4 * N];
-  alignas(64) int rare[N];    // work: tilted spring or sliding, done by the scalar law
-};
-
-// Pads contacts [0, count) to a whole number of LANES-wide vectors with copies of
-// contact 0 (their results are not used), so that the vectorised law never runs
-// its narrow epilogue; returns the padded count (at most N if N is a multiple).
-template <int LANES, bool FRICTION, int N> GRANWAVE_INLINE int batch_pad(ContactBatch<N> &b, int count)
-{
-  const int padded = (count + LANES - 1) / LANES * LANES;
-  for (int k = count; k < padded; k++) {
-    b.dx[k] = b.dx[0];
-    b.dy[k] = b.dy[0];
-    b.dz[k] = b.dz[0];
-    b.radsum[k] = b.radsum[0];
-    b.vx[k] = b.vx[0];
-    b.vy[k] = b.vy[0];
-    b.vz[k] = b.vz[0];
-    if (FRICTION) {
-      b.wx[k] = b.wx[0];
-      b.wy[k] = b.wy[0];
-      b.wz[k] = b.wz[0];
-      for (int m = 0; m < 4; m++) b.stored[4 * k + m] = b.stored[m];
-    }
-  }
-  return padded;
-}
-
-// Contact k of a batch as the input of kinematics() and contact_step().
-template <bool FRICTION, int N> inline ContactInput batch_input(const ContactBatch<N> &b, int k)
-{
-  const Vec3 branch = {b.dx[k], b.dy[k], b.dz[k]};
-  return {branch, norm2(branch), b.radsum[k], {b.vx[k], b.vy[k], b.vz[k]},
-          FRICTION ? Vec3{b.wx[k], b.wy[k], b.wz[k]} : Vec3{0.0, 0.0, 0.0}};
-}
-
-template <int N>
-inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Vec3 &ft,
-                        const Vec3 &spring, double sliding)
-{
-  b.overlap[k] = c.overlap;
-  b.fx[k] = c.fn * c.nx + ft.x;
-  b.fy[k] = c.fn * c.ny + ft.y;
-  b.fz[k] = c.fn * c.nz + ft.z;
-  const Vec3 nxf = cross(c.n(), ft);
-  b.tx[k] = nxf.x;
-  b.ty[k] = nxf.y;
-  b.tz[k] = nxf.z;
-  b.next[4 * k] = spring.x;
-  b.next[4 * k + 1] = spring.y;
-  b.next[4 * k + 2] = spring.z;
-  b.next[4 * k + 3] = sliding;
-}
-
-// Eqs. 1-8 for contacts [0, count) of a batch, one set of coefficients, with
-// the half-step order of tangential_force_half_step(); SPRING = false: kt = 0,
-// no spring (the dashpot law).  One vectorised pass for the common contact (a
-// spring of small tilt that sticks), then the scalar law for the rare others.
-// Inlined always (GRANWAVE_INLINE), so that it is compiled for the instruction set of its caller.
-template <bool SPRING, int N>
-GRANWAVE_INLINE void batch_force(const ContactParams &law, ContactBatch<N> &b, int count,
-                                        double dt)
-{
-  const ContactParams p = law;    // a local copy: its fields stay in registers
-  int rare = 0;
-  // branch-free, vectorised by GCC -O3 with -fno-trapping-math
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC ivdep
-#endif
-  for (int k = 0; k < count; k++) {
-    const Kinematics c = kinematics<true>(p, batch_input<true>(b, k));
-    Vec3 spring = {0.0, 0.0, 0.0};
-    bool tilted = false;
-    if (SPRING) {
-      const Vec3 stored = {b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]};
-      const double len2 = norm2(stored);
-      const double s = dot(c.n(), stored);
-      tilted = !small_tilt(s * s, len2);
-      spring = small_tilt_scale(s * s, len2) * (stored - s * c.n()) + dt * c.vt();    // eqs. 2, 6
-    }
-    const Vec3 test = test_force(p, spring, c.vt());    // eq. 5
-    const double limit = coulomb_limit(p, b.stored[4 * k + 3], std::fabs(c.fn));
-    const bool sliding = norm2(test) > limit * limit;
-    b.rare[k] = tilted || sliding;
-    rare += b.rare[k];
-    batch_store(b, k, c, test, spring, 0.0);    // case (1)
-  }
-  if (rare == 0) return;
-  for (int k = 0; k < count; k++) {
-    if (!b.rare[k]) continue;
-    // the rare contacts: the one contact step of the scalar loop
-    const ContactStep t = contact_step<SPRING ? SPRING_FRICTION : DASHPOT_FRICTION>(
-        p, batch_input<true>(b, k),
-        {SPRING ? Vec3{b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]} : Vec3{0.0, 0.0, 0.0},
-         b.stored[4 * k + 3]},
-        dt);
-    batch_store(b, k, t.k, t.ft, t.next.spring, t.next.sliding);
-  }
-}
-
-// Eq. 1 alone (frictionless contacts) for contacts [0, count): overlap and force on i.
-template <int N>
-GRANWAVE_INLINE void batch_normal_force(const ContactParams &law, ContactBatch<N> &b, int count)
-{
-  const ContactParams p = law;
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC ivdep
-#endif
-  for (int k = 0; k < count; k++) {
-    const Kinematics c = kinematics<false>(p, batch_input<false>(b, k));
-    b.overlap[k] = c.overlap;
-    b.fx[k] = c.fn * c.nx;
-    b.fy[k] = c.fn * c.ny;
-    b.fz[k] = c.fn * c.nz;
-  }
 }
 
 /* ----------------------------------------------------------------------
@@ -665,6 +536,213 @@ GRANWAVE_INLINE HertzContactStep hertz_contact_step(const HertzParams &p, const 
 GRANWAVE_INLINE double hertz_energy(const HertzParams &p, double a, double overlap, const Vec3 &spring)
 {
   return hertz_normal_energy(p.kn, a, overlap) + 0.5 * p.kt * a * norm2(spring);
+}
+
+/* ----------------------------------------------------------------------
+   The normal laws as the force loops see them (one loop, templated on the
+   law): the coefficient struct, the terms of one contact (kinematics with
+   the total normal force f_n, and the tangential stiffness and damping of
+   eq. 5 at this contact), the whole contact step and the elastic energy.
+   PAIR: R_ij and m_ij enter the law (the loops gather them per contact).
+------------------------------------------------------------------------- */
+
+struct ContactTerms {
+  Kinematics k;
+  double kt, gammat;    // eq. 5's stiffness and damping at this contact
+};
+
+// Eqs. 1-8: constant kn, gamman, kt, gammat.
+struct LinearLaw {
+  using Params = ContactParams;
+  static constexpr bool PAIR = false;
+  template <bool FRICTION>
+  static GRANWAVE_INLINE ContactTerms terms(const Params &p, const ContactInput &c, double, double)
+  {
+    return {kinematics<FRICTION>(p, c), p.kt, p.gammat};
+  }
+  template <int MODEL>
+  static GRANWAVE_INLINE ContactStep step(const Params &p, const ContactInput &c, double, double,
+                                          const TangentialState &stored, double dt)
+  {
+    return contact_step<MODEL>(p, c, stored, dt);
+  }
+  // (1/2) kn delta^2 + (1/2) kt |xi|^2
+  static GRANWAVE_INLINE double energy(const Params &p, double overlap, double, const Vec3 &spring)
+  {
+    return 0.5 * p.kn * overlap * overlap + 0.5 * p.kt * norm2(spring);
+  }
+  // constant stiffnesses: nothing to follow during a run
+  static GRANWAVE_INLINE double contact_rate_squared(const Params &, bool, double, double, double) { return 0.0; }
+};
+
+// Hertz-Mindlin with Tsuji damping: kt a and xgammat eta at this contact.
+struct HertzLaw {
+  using Params = HertzParams;
+  static constexpr bool PAIR = true;
+  template <bool FRICTION>
+  static GRANWAVE_INLINE ContactTerms terms(const Params &p, const ContactInput &c, double reff, double mij)
+  {
+    const HertzKinematics hk = hertz_kinematics<FRICTION>(p, c, reff, mij);
+    return {hk.k, p.kt * hk.a, p.xgammat * hk.eta};
+  }
+  template <int MODEL>
+  static GRANWAVE_INLINE ContactStep step(const Params &p, const ContactInput &c, double reff, double mij,
+                                          const TangentialState &stored, double dt)
+  {
+    return hertz_contact_step<MODEL>(p, c, reff, mij, stored, dt).step;
+  }
+  static GRANWAVE_INLINE double energy(const Params &p, double overlap, double reff, const Vec3 &spring)
+  {
+    return hertz_energy(p, contact_radius(reff, overlap), overlap, spring);
+  }
+  // (omega^2)^2 of this contact alone, omega^2 = max((3/2) kn, 3.5 kt) a / m_ij (the
+  // tangent stiffnesses; 3.5 kt with the rotations of two spheres): squared, so
+  // that the loops need no square root
+  static GRANWAVE_INLINE double contact_rate_squared(const Params &p, bool friction, double reff, double overlap,
+                                                     double mij)
+  {
+    const double c = friction && 3.5 * p.kt > 1.5 * p.kn ? 3.5 * p.kt : 1.5 * p.kn;
+    return c * c * reff * overlap / (mij * mij);
+  }
+};
+
+// A batch of contacts in structure-of-arrays form, for evaluating the law of
+// tangential_force_half_step() over many contacts in one vectorised loop.
+template <int N> struct ContactBatch {
+  // in: branch x_i - x_j, a_i + a_j, v_i - v_j, w = a_i omega_i + a_j omega_j,
+  // stored spring and state
+  alignas(64) double dx[N], dy[N], dz[N], radsum[N];
+  alignas(64) double vx[N], vy[N], vz[N], wx[N], wy[N], wz[N];
+  alignas(64) double reff[N], mij[N];    // R_ij and m_ij (laws with PAIR only)
+  // (the history of contact k at [4k, 4k + 4): spring x, y, z, state, as the
+  // SPRING_FRICTION history, so that it is copied whole)
+  alignas(64) double stored[4 * N];
+  // out: overlap, total force on i (eq. 1 + eq. 5 or 8), n x f_t (torques, eq. 4),
+  // spring at t and state for the next step (the same records)
+  alignas(64) double overlap[N], fx[N], fy[N], fz[N], tx[N], ty[N], tz[N];
+  alignas(64) double next[4 * N];
+  alignas(64) int rare[N];    // work: tilted spring or sliding, done by the scalar law
+};
+
+// Pads contacts [0, count) to a whole number of LANES-wide vectors with copies of
+// contact 0 (their results are not used), so that the vectorised law never runs
+// its narrow epilogue; returns the padded count (at most N if N is a multiple).
+template <int LANES, bool FRICTION, bool PAIR = false, int N>
+GRANWAVE_INLINE int batch_pad(ContactBatch<N> &b, int count)
+{
+  const int padded = (count + LANES - 1) / LANES * LANES;
+  for (int k = count; k < padded; k++) {
+    b.dx[k] = b.dx[0];
+    b.dy[k] = b.dy[0];
+    b.dz[k] = b.dz[0];
+    b.radsum[k] = b.radsum[0];
+    b.vx[k] = b.vx[0];
+    b.vy[k] = b.vy[0];
+    b.vz[k] = b.vz[0];
+    if (PAIR) {
+      b.reff[k] = b.reff[0];
+      b.mij[k] = b.mij[0];
+    }
+    if (FRICTION) {
+      b.wx[k] = b.wx[0];
+      b.wy[k] = b.wy[0];
+      b.wz[k] = b.wz[0];
+      for (int m = 0; m < 4; m++) b.stored[4 * k + m] = b.stored[m];
+    }
+  }
+  return padded;
+}
+
+// Contact k of a batch as the input of kinematics() and contact_step().
+template <bool FRICTION, int N> inline ContactInput batch_input(const ContactBatch<N> &b, int k)
+{
+  const Vec3 branch = {b.dx[k], b.dy[k], b.dz[k]};
+  return {branch, norm2(branch), b.radsum[k], {b.vx[k], b.vy[k], b.vz[k]},
+          FRICTION ? Vec3{b.wx[k], b.wy[k], b.wz[k]} : Vec3{0.0, 0.0, 0.0}};
+}
+
+template <int N>
+inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Vec3 &ft,
+                        const Vec3 &spring, double sliding)
+{
+  b.overlap[k] = c.overlap;
+  b.fx[k] = c.fn * c.nx + ft.x;
+  b.fy[k] = c.fn * c.ny + ft.y;
+  b.fz[k] = c.fn * c.nz + ft.z;
+  const Vec3 nxf = cross(c.n(), ft);
+  b.tx[k] = nxf.x;
+  b.ty[k] = nxf.y;
+  b.tz[k] = nxf.z;
+  b.next[4 * k] = spring.x;
+  b.next[4 * k + 1] = spring.y;
+  b.next[4 * k + 2] = spring.z;
+  b.next[4 * k + 3] = sliding;
+}
+
+// Eqs. 1-8 for contacts [0, count) of a batch, one set of coefficients of the
+// law Law, with the half-step order of tangential_force_half_step(); SPRING =
+// false: kt = 0, no spring (the dashpot law).  One vectorised pass for the
+// common contact (a spring of small tilt that sticks), then the scalar law for
+// the rare others.  Inlined always (GRANWAVE_INLINE), so that it is compiled for
+// the instruction set of its caller.
+template <bool SPRING, class Law = LinearLaw, int N>
+GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt)
+{
+  const typename Law::Params p = law;    // a local copy: its fields stay in registers
+  int rare = 0;
+  // branch-free, vectorised by GCC -O3 with -fno-trapping-math
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC ivdep
+#endif
+  for (int k = 0; k < count; k++) {
+    const ContactTerms t = Law::template terms<true>(p, batch_input<true>(b, k), Law::PAIR ? b.reff[k] : 0.0,
+                                                     Law::PAIR ? b.mij[k] : 0.0);
+    const Kinematics &c = t.k;
+    Vec3 spring = {0.0, 0.0, 0.0};
+    bool tilted = false;
+    if (SPRING) {
+      const Vec3 stored = {b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]};
+      const double len2 = norm2(stored);
+      const double s = dot(c.n(), stored);
+      tilted = !small_tilt(s * s, len2);
+      spring = small_tilt_scale(s * s, len2) * (stored - s * c.n()) + dt * c.vt();    // eqs. 2, 6
+    }
+    const Vec3 test = -1.0 * (t.kt * spring + t.gammat * c.vt());    // eq. 5
+    const double limit = coulomb_limit(p, b.stored[4 * k + 3], std::fabs(c.fn));
+    const bool sliding = norm2(test) > limit * limit;
+    b.rare[k] = tilted || sliding;
+    rare += b.rare[k];
+    batch_store(b, k, c, test, spring, 0.0);    // case (1)
+  }
+  if (rare == 0) return;
+  for (int k = 0; k < count; k++) {
+    if (!b.rare[k]) continue;
+    // the rare contacts: the one contact step of the scalar loop
+    const ContactStep t = Law::template step<SPRING ? SPRING_FRICTION : DASHPOT_FRICTION>(
+        p, batch_input<true>(b, k), Law::PAIR ? b.reff[k] : 0.0, Law::PAIR ? b.mij[k] : 0.0,
+        {SPRING ? Vec3{b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]} : Vec3{0.0, 0.0, 0.0},
+         b.stored[4 * k + 3]},
+        dt);
+    batch_store(b, k, t.k, t.ft, t.next.spring, t.next.sliding);
+  }
+}
+
+// The normal law alone (frictionless contacts) for contacts [0, count): overlap and force on i.
+template <class Law = LinearLaw, int N>
+GRANWAVE_INLINE void batch_normal_force(const typename Law::Params &law, ContactBatch<N> &b, int count)
+{
+  const typename Law::Params p = law;
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC ivdep
+#endif
+  for (int k = 0; k < count; k++) {
+    const Kinematics c = Law::template terms<false>(p, batch_input<false>(b, k), Law::PAIR ? b.reff[k] : 0.0,
+                                                    Law::PAIR ? b.mij[k] : 0.0).k;
+    b.overlap[k] = c.overlap;
+    b.fx[k] = c.fn * c.nx;
+    b.fy[k] = c.fn * c.ny;
+    b.fz[k] = c.fn * c.nz;
+  }
 }
 
 // Two-particle contact duration and restitution (paper section 2.1).

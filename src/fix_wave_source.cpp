@@ -185,8 +185,10 @@ void FixGranwaveWaveSource::init()
                                     "^pour", "^deposit", "^move", "^efield", "^spring", "^temp/",
                                     "^nvt", "^npt", "^nph", "^heat", "^press/", "^box/relax"};
     // the stock granular pair styles tally no potential energy: the balance
-    // would miss the springs' energy
-    if (force->pair && force->pair_match("^gran", 0) && !force->pair_match("gran/hooke/stickslip", 1)) {
+    // would miss the springs' energy (granwave's styles say they tally it)
+    int dim = 0;
+    const bool tallies_elastic = force->pair && force->pair->extract("granwave_elastic_energy", dim);
+    if (force->pair && force->pair_match("^gran", 0) && !tallies_elastic) {
       if (comm->me == 0)
         error->warning(FLERR, "{} {}: energy-balance guard off: pair_style {} tallies no potential "
                               "energy; give 'guard N' to check anyway",

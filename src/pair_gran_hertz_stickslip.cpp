@@ -9,11 +9,7 @@
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
-#include "fix_neigh_history_granwave.h"
 #include "force.h"
-#include "neigh_list.h"
-#include "neighbor.h"
-#include "update.h"
 
 #include <cmath>
 #include <cstring>
@@ -25,8 +21,6 @@ using granwave::TangentialState;
 using granwave::Vec3;
 
 static const granwave::LawDescriptorOf<HertzParams> &HERTZ = granwave::HERTZ_MINDLIN_LAW;
-// the instability guard of gran/hooke/stickslip (doc/theory.md, "Critical time step")
-static const double UNSTABLE_OVERLAP = 0.5;
 
 PairGranwaveHertzStickslip::PairGranwaveHertzStickslip(LAMMPS *lmp) : PairGranwaveHookeStickslip(lmp)
 {
@@ -75,9 +69,6 @@ void PairGranwaveHertzStickslip::coeff(int narg, char **arg)
 
 void PairGranwaveHertzStickslip::init_style()
 {
-  if (loop_request == LOOP_BATCHED)
-    error->all(FLERR, "{}: loop batched: the Hertz law has no batched loop (use loop auto or scalar; "
-                      "auto runs the scalar loop)", style_name);
   // mixed pairs: geometric means of I,I and J,J (as LAMMPS granular's hertz)
   for (int i = 1; i <= atom_ntypes; i++)
     for (int j = i + 1; j <= atom_ntypes; j++)
@@ -156,127 +147,8 @@ const char *PairGranwaveHertzStickslip::stiffness_note() const
 void PairGranwaveHertzStickslip::compute(int eflag, int vflag)
 {
   begin_force_pass(eflag, vflag);
-  const int newton = force->newton_pair;
-  scalar_law_census = -1.0;    // every contact by the scalar law
-  const int vatom_only = evflag && vflag_atom && !eflag_either && !vflag_global && !cvflag_atom;
-#define GW_HERTZ(M)                                                                 \
-  if (!evflag) {                                                                    \
-    if (newton) eval_hertz<M, 1, EV_NONE>(); else eval_hertz<M, 0, EV_NONE>();      \
-  } else if (vatom_only) {                                                          \
-    if (newton) eval_hertz<M, 1, EV_VATOM>(); else eval_hertz<M, 0, EV_VATOM>();    \
-  } else {                                                                          \
-    if (newton) eval_hertz<M, 1, EV_GENERIC>(); else eval_hertz<M, 0, EV_GENERIC>(); \
-  }
-  if (model == FRICTIONLESS) {
-    GW_HERTZ(FRICTIONLESS)
-  } else if (model == DASHPOT_FRICTION) {
-    GW_HERTZ(DASHPOT_FRICTION)
-  } else {
-    GW_HERTZ(SPRING_FRICTION)
-  }
-#undef GW_HERTZ
+  force_loops<granwave::HertzLaw>(hertz.data());
   end_force_pass();
-}
-
-/* ----------------------------------------------------------------------
-   The scalar force loop of the Hertz law: the loop of gran/hooke/stickslip
-   (pair_gran_hooke_stickslip_kernel.inc, GW_EVAL) with
-   granwave::hertz_contact_step per contact and the Hertz energy.
-------------------------------------------------------------------------- */
-
-template <int MODEL, int NEWTON, int EVFLAG> void PairGranwaveHertzStickslip::eval_hertz()
-{
-  if (list->inum == 0) return;
-  double **x = atom->x, **v = atom->v, **f = atom->f;
-  double **omega = atom->omega, **torque = atom->torque;
-  const double *radius = atom->radius;
-  const double *rmass = atom->rmass;
-  const int *type = atom->type;
-  const int nlocal = atom->nlocal;
-  const int ntypes1 = atom_ntypes + 1;
-  const HertzParams *const table = hertz.data();
-  const int history_update = (update->setupflag == 0);    // run 0 leaves the springs alone
-  // = size_history (init_style): a constant, so that zeroing a record is a few stores, not a memset call
-  constexpr int stride = granwave::history_size(MODEL);
-  const double dt_step = history_update ? dt : 0.0;
-  const int energy = eflag_either;
-  int **firsttouch = MODEL ? fix_history->firstflag : nullptr;
-  double **firsthistory = MODEL ? fix_history->firstvalue : nullptr;
-
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
-    const double radi = radius[i];
-    const HertzParams *row = &table[type[i] * ntypes1];
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
-    int *touch = MODEL ? firsttouch[i] : nullptr;
-    double *allhistory = MODEL ? firsthistory[i] : nullptr;
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double delx = x[i][0] - x[j][0], dely = x[i][1] - x[j][1], delz = x[i][2] - x[j][2];
-      const double rsq = delx * delx + dely * dely + delz * delz;
-      const double radj = radius[j];
-      const double radsum = radi + radj;
-      if (rsq >= radsum * radsum) {
-        if (MODEL) {
-          touch[jj] = 0;
-          double *h = &allhistory[stride * jj];
-          for (int m = 0; m < stride; m++) h[m] = 0.0;
-        }
-        continue;
-      }
-      if (rsq == 0.0) coincident(i, j);
-      const HertzParams &p = row[type[j]];
-      double *h = MODEL ? &allhistory[stride * jj] : nullptr;
-      const Vec3 zero = {0.0, 0.0, 0.0};
-      const granwave::ContactInput in = {
-          {delx, dely, delz}, rsq, radsum, {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]},
-          MODEL ? radi * Vec3{omega[i][0], omega[i][1], omega[i][2]} + radj * Vec3{omega[j][0], omega[j][1], omega[j][2]}
-                : zero};
-      const double reff = granwave::effective_radius(radi, radj);
-      const double mij = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
-      const granwave::HertzContactStep hc =
-          granwave::hertz_contact_step<MODEL>(p, in, reff, mij, granwave::load_history<MODEL>(h), dt_step);
-      const granwave::ContactStep &c = hc.step;
-      const double overlap = c.k.overlap;
-      if (overlap > UNSTABLE_OVERLAP * MIN(radi, radj)) unstable_contact(i, j, overlap);
-      const Vec3 fpair = c.force;
-      if (MODEL) {
-        touch[jj] = 1;
-        if (history_update) granwave::store_history<MODEL>(h, c.next);
-        // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
-        torque[i][0] -= radi * c.nxf.x;
-        torque[i][1] -= radi * c.nxf.y;
-        torque[i][2] -= radi * c.nxf.z;
-        if (NEWTON || j < nlocal) {
-          torque[j][0] -= radj * c.nxf.x;
-          torque[j][1] -= radj * c.nxf.y;
-          torque[j][2] -= radj * c.nxf.z;
-        }
-      }
-      f[i][0] += fpair.x;
-      f[i][1] += fpair.y;
-      f[i][2] += fpair.z;
-      if (NEWTON || j < nlocal) {
-        f[j][0] -= fpair.x;
-        f[j][1] -= fpair.y;
-        f[j][2] -= fpair.z;
-      }
-      if (EVFLAG == EV_VATOM) {
-        const double w[6] = {delx * fpair.x, dely * fpair.y, delz * fpair.z,
-                             delx * fpair.y, delx * fpair.z, dely * fpair.z};
-        for (int m = 0; m < 6; m++) vatom[i][m] += 0.5 * w[m];
-        if (NEWTON || j < nlocal)
-          for (int m = 0; m < 6; m++) vatom[j][m] += 0.5 * w[m];
-      } else if (EVFLAG == EV_GENERIC) {
-        // (2/5) kn a delta^2 + (1/2) kt a |xi|^2, the spring at t
-        const double evdwl = energy ? granwave::hertz_energy(p, hc.a, overlap,
-                                                             MODEL == SPRING_FRICTION ? c.next.spring : zero)
-                                    : 0.0;
-        ev_tally_xyz(i, j, nlocal, NEWTON, evdwl, 0.0, fpair.x, fpair.y, fpair.z, delx, dely, delz);
-      }
-    }
-  }
 }
 
 /* ----------------------------------------------------------------------

@@ -12,8 +12,8 @@
 
 namespace LAMMPS_NS {
 
-// The machinery of gran/hooke/stickslip (cutoffs, history, restart, reports)
-// with the law of granwave::hertz_contact_step and a scalar force loop only.
+// The machinery and force loops of gran/hooke/stickslip (cutoffs, history,
+// restart, reports; scalar and batched loops) with the law granwave::HertzLaw.
 class PairGranwaveHertzStickslip : public PairGranwaveHookeStickslip {
  public:
   PairGranwaveHertzStickslip(class LAMMPS *);
@@ -32,12 +32,10 @@ class PairGranwaveHertzStickslip : public PairGranwaveHookeStickslip {
   granwave::HertzParams &hertz_law(int itype, int jtype) { return hertz[itype * (atom_ntypes + 1) + jtype]; }
   void allocate() override;
   void derive_linear_table();
-  template <int MODEL, int NEWTON, int EVFLAG> void eval_hertz();
 
   granwave::ContactParams stability_coefficients(int i, int j, double rsq) override;
   std::string type_pair_report(int itype, int jtype, double mij) override;
   const char *stiffness_note() const override;
-  bool has_batched_loop() const override { return false; }
 };
 
 }    // namespace LAMMPS_NS

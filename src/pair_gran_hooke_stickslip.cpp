@@ -64,7 +64,6 @@ static bool cpu_has_avx512()
 }
 static const bool use_v4 = cpu_has_avx512();
 // the instruction set of code built without a target attribute (the Hertz loop)
-static const char *baseline_isa() { return GRANWAVE_X86_64_V3 ? "x86-64 baseline" : "generic"; }
 // the scalar loop has no AVX-512 build: eval_v3 serves it there
 static const char *force_loop_isa(bool batched)
 {
@@ -571,6 +570,28 @@ void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
       style_name, atom->tag[i], atom->tag[j], overlap, overlap / MIN(radi, radj), update->ntimestep, why));
 }
 
+// A law whose tangent stiffness grows with the overlap (Hertz: (3/2) kn a): the
+// setup estimate scaled by the stiffest single contact, omega_max^2 ~ omega_c^2,
+// so dt_crit now = dt_crit(setup) sqrt(omega_c^2(setup)/omega_c^2); with no setup
+// estimate, the exact limit of one undamped contact, 2/omega_c.  Local to the
+// rank that sees the contact; once per run.
+void PairGranwaveHookeStickslip::check_stiffening()
+{
+  if (stiffening_warned || stiffening_limit <= 0.0) return;
+  stiffening_warned = true;
+  const double rate = sqrt(contact_rate2_max);
+  const double now = setup_contact_rate > 0.0 && dtcrit_estimate > 0.0 ? dtcrit_estimate * sqrt(setup_contact_rate / rate)
+                                                                       : 2.0 / sqrt(rate);
+  error->warning(FLERR,
+                 "{}: at step {} the stiffest contact's tangent stiffness gives omega^2 = {:.6g} for a "
+                 "single contact ({}): the critical time step estimate scaled with it is {:.6g} < dt = {:.6g}; "
+                 "velocity Verlet will be unstable as overlaps grow (reduce the timestep)",
+                 style_name, update->ntimestep, rate,
+                 setup_contact_rate > 0.0 ? fmt::format("{:.6g} at setup", setup_contact_rate)
+                                          : std::string("no contacts at setup"),
+                 now, dt);
+}
+
 void PairGranwaveHookeStickslip::reset_dt()
 {
   dt = update->dt;
@@ -594,6 +615,7 @@ void PairGranwaveHookeStickslip::begin_force_pass(int eflag, int vflag)
 void PairGranwaveHookeStickslip::end_force_pass()
 {
   if (eflag_global) count_contacts();
+  if (contact_rate2_max > stiffening_limit * stiffening_limit && !update->setupflag) check_stiffening();
   if (update->setupflag &&
       (dt != reported_dt || dtcrit_estimate == 0.0 || coeff_generation != reported_generation))
     report_timescales();
@@ -602,6 +624,14 @@ void PairGranwaveHookeStickslip::end_force_pass()
 void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
 {
   begin_force_pass(eflag, vflag);
+  force_loops<granwave::LinearLaw>(coeffs.data());
+  end_force_pass();
+}
+
+// The force pass of a law: the loop chosen by the model, the Newton setting,
+// what is tallied, the atom types, the loop keyword and the instruction set.
+template <class LAW> void PairGranwaveHookeStickslip::force_loops(const typename LAW::Params *table)
+{
   const int newton = force->newton_pair;
 
   const int onetype = atom_ntypes == 1;
@@ -618,19 +648,19 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
   // (GW_BATCH); otherwise the scalar loop, with hoisted coefficients for one type
 #define GW_DISPATCH_ISA(E, B, M)                                               \
   if (batchable && !evflag) {                                                  \
-    GW_NEWTON((B<M, 1, EV_NONE>()), (B<M, 0, EV_NONE>()))                      \
+    GW_NEWTON((B<LAW, M, 1, EV_NONE>(table)), (B<LAW, M, 0, EV_NONE>(table)))                      \
   } else if (batchable && vatom_only) {                                        \
-    GW_NEWTON((B<M, 1, EV_VATOM>()), (B<M, 0, EV_VATOM>()))                    \
+    GW_NEWTON((B<LAW, M, 1, EV_VATOM>(table)), (B<LAW, M, 0, EV_VATOM>(table)))                    \
   } else if (batchable && batch_global) {                                      \
-    GW_NEWTON((B<M, 1, EV_GLOBAL>()), (B<M, 0, EV_GLOBAL>()))                  \
+    GW_NEWTON((B<LAW, M, 1, EV_GLOBAL>(table)), (B<LAW, M, 0, EV_GLOBAL>(table)))                  \
   } else if (!evflag) {                                                        \
-    GW_NEWTON((E<M, 1, EV_NONE, 0>()), (E<M, 0, EV_NONE, 0>()))                \
+    GW_NEWTON((E<LAW, M, 1, EV_NONE, 0>(table)), (E<LAW, M, 0, EV_NONE, 0>(table)))                \
   } else if (vatom_only) {                                                     \
-    GW_NEWTON((E<M, 1, EV_VATOM, 0>()), (E<M, 0, EV_VATOM, 0>()))              \
+    GW_NEWTON((E<LAW, M, 1, EV_VATOM, 0>(table)), (E<LAW, M, 0, EV_VATOM, 0>(table)))              \
   } else if (onetype) {                                                        \
-    GW_NEWTON((E<M, 1, EV_GENERIC, 1>()), (E<M, 0, EV_GENERIC, 1>()))          \
+    GW_NEWTON((E<LAW, M, 1, EV_GENERIC, 1>(table)), (E<LAW, M, 0, EV_GENERIC, 1>(table)))          \
   } else {                                                                     \
-    GW_NEWTON((E<M, 1, EV_GENERIC, 0>()), (E<M, 0, EV_GENERIC, 0>()))          \
+    GW_NEWTON((E<LAW, M, 1, EV_GENERIC, 0>(table)), (E<LAW, M, 0, EV_GENERIC, 0>(table)))          \
   }
 #if GRANWAVE_X86_64_V3
 #define GW_DISPATCH(M)                                                         \
@@ -654,7 +684,6 @@ void PairGranwaveHookeStickslip::compute(int eflag, int vflag)
 #undef GW_DISPATCH
 #undef GW_DISPATCH_ISA
 #undef GW_NEWTON
-  end_force_pass();
 }
 
 // EV_VATOM: the pair virial r_ij (x) f_ij, summed for atom i (halved once at the
@@ -714,6 +743,8 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
 #undef GW_BATCH
 #undef GW_TARGET
 #endif
+// the Hertz law's force pass (pair_gran_hertz_stickslip.cpp)
+template void PairGranwaveHookeStickslip::force_loops<granwave::HertzLaw>(const granwave::HertzParams *);
 
 /* ----------------------------------------------------------------------
    What report_timescales() reads of a law: the coefficients of one contact
@@ -862,6 +893,13 @@ void PairGranwaveHookeStickslip::report_timescales()
     const double dtc = 4.0 / (nuall[c] + sqrt(nuall[c] * nuall[c] + 4.0 * w2all[c]));
     dtcrit_estimate = dtcrit_estimate > 0.0 ? MIN(dtcrit_estimate, dtc) : dtc;
   }
+  // the omega^2 of the stiffest single contact at which dt passes the estimate
+  // scaled with it (check_stiffening; only laws that track it reach it)
+  setup_contact_rate = w2all[2];
+  stiffening_limit = dtcrit_estimate > 0.0 && w2all[2] > 0.0
+      ? w2all[2] * (dtcrit_estimate / dt) * (dtcrit_estimate / dt)
+      : 4.0 / (dt * dt);
+  stiffening_warned = false;
   // a single contact past its exact limit cannot be stable in any packing
   if (pairmax[0] + pairmax[1] > 4.0) {
     const bool dashpot = pairmax[1] > pairmax[0];
@@ -879,11 +917,9 @@ void PairGranwaveHookeStickslip::report_timescales()
                                    model == FRICTIONLESS ? "frictionless (no history, no rotations)"
                                        : model == DASHPOT_FRICTION ? "friction, tangential dashpot only (history: stick/slip state)"
                                                                    : "friction with tangential spring (history: spring + stick/slip state)");
-    const bool batched = has_batched_loop() && atom_ntypes == 1 && loop_request != LOOP_SCALAR;
-    mesg += fmt::format("  force loop: {}{}, {}\n", has_batched_loop() ? force_loop_isa(batched) : baseline_isa(),
-                        isa_request_note(),
-                        !has_batched_loop() ? "scalar (this law has no batched loop)"
-                        : loop_request == LOOP_SCALAR ? "scalar (loop scalar)"
+    const bool batched = atom_ntypes == 1 && loop_request != LOOP_SCALAR;
+    mesg += fmt::format("  force loop: {}{}, {}\n", force_loop_isa(batched), isa_request_note(),
+                        loop_request == LOOP_SCALAR ? "scalar (loop scalar)"
                         : atom_ntypes == 1 ? "batched (one atom type; scalar on steps with per-atom energy or centroid stress)"
                                            : "scalar (several atom types)");
     for (int i = 1; i <= atom_ntypes; i++)
@@ -1202,11 +1238,15 @@ void PairGranwaveHookeStickslip::count_contacts()
   pvector[2] = scalar_law_census >= 0.0 ? scalar_law_census : contacts;
 }
 
-// "dtcrit": the critical time step estimate of the last setup (0: none)
+// "dtcrit": the critical time step estimate of the last setup (0: none);
+// "granwave_elastic_energy": non-null, the style tallies the contacts' elastic
+// energy (fix wave/source's energy-balance guard reads it)
 void *PairGranwaveHookeStickslip::extract(const char *name, int &dim)
 {
   dim = 0;
+  static int tallies = 1;
   if (strcmp(name, "dtcrit") == 0) return (void *) &dtcrit_estimate;
+  if (strcmp(name, "granwave_elastic_energy") == 0) return (void *) &tallies;
   return nullptr;
 }
 

@@ -106,22 +106,33 @@ class PairGranwaveHookeStickslip : public Pair {
 
   virtual void allocate();
   int choose_model() const;
-  template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> void eval();
-  template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE>
-  GRANWAVE_TARGET_AVX2 void eval_v3();    // AVX2 + FMA, chosen at run time
-  template <int MODEL, int NEWTON, int EVFLAG> void eval_batch();    // one type, batches
-  template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX2 void eval_batch_v3();
-  template <int MODEL, int NEWTON, int EVFLAG> GRANWAVE_TARGET_AVX512 void eval_batch_v4();
+  // the force loops of a normal law LAW (granwave::LinearLaw, granwave::HertzLaw)
+  // over its coefficient table: the scalar loop and the batched one (one type)
+  template <class LAW> void force_loops(const typename LAW::Params *table);
+  template <class LAW, int MODEL, int NEWTON, int EVFLAG, int ONETYPE> void eval(const typename LAW::Params *);
+  template <class LAW, int MODEL, int NEWTON, int EVFLAG, int ONETYPE>
+  GRANWAVE_TARGET_AVX2 void eval_v3(const typename LAW::Params *);    // AVX2 + FMA, chosen at run time
+  template <class LAW, int MODEL, int NEWTON, int EVFLAG> void eval_batch(const typename LAW::Params *);
+  template <class LAW, int MODEL, int NEWTON, int EVFLAG>
+  GRANWAVE_TARGET_AVX2 void eval_batch_v3(const typename LAW::Params *);
+  template <class LAW, int MODEL, int NEWTON, int EVFLAG>
+  GRANWAVE_TARGET_AVX512 void eval_batch_v4(const typename LAW::Params *);
   void report_timescales();
   // what report_timescales() reads of the law (the linear law: its type pair's coefficients)
   virtual granwave::ContactParams stability_coefficients(int i, int j, double rsq);
   virtual std::string type_pair_report(int itype, int jtype, double mij);
   virtual const char *stiffness_note() const { return ""; }
-  virtual bool has_batched_loop() const { return true; }
   void count_contacts();    // pvector: sliding contacts, contacts, scalar-law contacts
   double scalar_law_census = -1.0;    // the batched loop's fallbacks on an energy step; -1: scalar loop
   void warn_friction_settings();
   double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none
+  // laws whose stiffness grows with the overlap (Hertz): the stiffest single
+  // contact of the last force pass, (omega^2)^2, against the omega^2 at which dt
+  // passes the setup estimate scaled with it (warned once a run)
+  double contact_rate2_max = 0.0;
+  double stiffening_limit = 0.0, setup_contact_rate = 0.0;
+  bool stiffening_warned = false;
+  void check_stiffening();
   bool dtcrit_by_damping = false;    // the dashpots, not the springs, set it
   int coeff_generation = 0, reported_generation = -1;    // pair_coeff calls, at the last report
   void error_one(const std::string &);

@@ -4,7 +4,9 @@
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
-   One pass over the half list.  MODEL fixes at compile time what is done:
+   One pass over the half list with the normal law LAW (granwave::LinearLaw,
+   granwave::HertzLaw) and its coefficient table (ntypes+1)^2.  MODEL fixes at
+   compile time what is done:
    FRICTIONLESS: eq. 1 only, no history, no rotations.
    DASHPOT_FRICTION: eqs. 3-8 with kt = 0, history = stick/slip state.
    SPRING_FRICTION: eqs. 1-8, history = spring xi (3) + state.
@@ -14,8 +16,10 @@
 ------------------------------------------------------------------------- */
 
 #ifndef GW_NO_EVAL
-template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL()
+template <class LAW, int MODEL, int NEWTON, int EVFLAG, int ONETYPE>
+GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *const coeff_table)
 {
+  using Params = typename LAW::Params;
   if (list->inum == 0) return;
   // LAMMPS stores per-atom 3-vectors contiguously: index them directly
   const Vec3 *_noalias const x = reinterpret_cast<const Vec3 *>(atom->x[0]);
@@ -24,10 +28,10 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
   const Vec3 *_noalias const omega = MODEL ? reinterpret_cast<const Vec3 *>(atom->omega[0]) : nullptr;
   Vec3 *_noalias const torque = MODEL ? reinterpret_cast<Vec3 *>(atom->torque[0]) : nullptr;
   // members read once: the history stores below may alias them for the compiler
-  const ContactParams *const coeff_table = coeffs.data();
   const int ntypes1 = atom_ntypes + 1;
-  const ContactParams onelaw = coeff_table[1 * ntypes1 + 1];    // one atom type: hoisted
+  const Params onelaw = coeff_table[1 * ntypes1 + 1];    // one atom type: hoisted
   const double *radius = atom->radius;
+  const double *rmass = LAW::PAIR ? atom->rmass : nullptr;
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int history_update = (update->setupflag == 0);    // run 0 leaves the springs alone
@@ -36,6 +40,7 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
   const double dt_step = history_update ? dt : 0.0;    // setup: no increment
   const int energy = eflag_either;
   double (*const vatom_)[6] = EVFLAG == EV_VATOM ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
+  double rate2_max = 0.0;    // LAW::PAIR: the stiffest contact (contact_rate_squared)
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -49,7 +54,7 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
     const double xi = x[i].x, yi = x[i].y, zi = x[i].z;
     const double radi = radius[i];
     const int itype = type[i];
-    const ContactParams *lawrow = &coeff_table[itype * ntypes1];
+    const Params *lawrow = &coeff_table[itype * ntypes1];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     int *touch = MODEL ? firsttouch[i] : nullptr;
@@ -77,23 +82,23 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
       }
       if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
 
-      const ContactParams &p = ONETYPE ? onelaw : lawrow[type[j]];
+      const Params &p = ONETYPE ? onelaw : lawrow[type[j]];
       double *h = MODEL ? &allhistory[stride * jj] : nullptr;
       const granwave::ContactInput in = {{delx, dely, delz}, rsq, radsum, v[i] - v[j],
                                          MODEL ? radi * omega[i] + radj * omega[j] : Vec3{0.0, 0.0, 0.0}};
-      const granwave::ContactStep c =
-          granwave::contact_step<MODEL>(p, in, granwave::load_history<MODEL>(h), dt_step);    // eqs. 1-8
+      const double reff = LAW::PAIR ? granwave::effective_radius(radi, radj) : 0.0;
+      const double mij = LAW::PAIR ? rmass[i] * rmass[j] / (rmass[i] + rmass[j]) : 0.0;
+      const granwave::ContactStep c = LAW::template step<MODEL>(p, in, reff, mij, granwave::load_history<MODEL>(h),
+                                                                dt_step);    // eqs. 1-8
       const double overlap = c.k.overlap;
       if (__builtin_expect(overlap > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
         unstable_contact(i, j, overlap);
+      if (LAW::PAIR) rate2_max = MAX(rate2_max, LAW::contact_rate_squared(p, MODEL, reff, overlap, mij));
       const Vec3 fpair = c.force;
-      double espring = 0.0;
 
       if (MODEL) {
         touch[jj] = 1;
         if (history_update) granwave::store_history<MODEL>(h, c.next);
-        if (EVFLAG == EV_GENERIC && MODEL == SPRING_FRICTION)
-          espring = 0.5 * p.kt * granwave::norm2(c.next.spring);    // the spring at t
         // torques with lever arms a_i, a_j (eq. 4): t_i = -a_i n x f_t
         const Vec3 nxf = c.nxf;
         txi -= radi * nxf.x;
@@ -118,7 +123,10 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
         tally_pair_virial(vi, (NEWTON || j < nlocal) ? vatom_[j] : nullptr, delx, dely, delz,
                           fpair.x, fpair.y, fpair.z);
       } else if (EVFLAG == EV_GENERIC) {
-        const double evdwl = energy ? 0.5 * p.kn * overlap * overlap + espring : 0.0;
+        // the elastic energy, with the spring at t
+        const double evdwl = energy ? LAW::energy(p, overlap, reff,
+                                                  MODEL == SPRING_FRICTION ? c.next.spring : Vec3{0.0, 0.0, 0.0})
+                                    : 0.0;
         ev_tally_xyz(i, j, nlocal, NEWTON, evdwl, 0.0, fpair.x, fpair.y, fpair.z, delx, dely, delz);
       }
     }
@@ -133,6 +141,7 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
     if (EVFLAG == EV_VATOM)
       for (int m = 0; m < 6; m++) vatom_[i][m] += 0.5 * vi[m];
   }
+  contact_rate2_max = rate2_max;
 }
 
 #endif
@@ -145,7 +154,8 @@ template <int MODEL, int NEWTON, int EVFLAG, int ONETYPE> GW_TARGET void PairGra
    Same results as GW_EVAL to round-off.
 ------------------------------------------------------------------------- */
 
-template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH()
+template <class LAW, int MODEL, int NEWTON, int EVFLAG>
+GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *const coeff_table)
 {
   constexpr int BATCH = 64;
   constexpr int PREFETCH = 8;
@@ -168,8 +178,10 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
   double (*const vatom_)[6] = tally_atom ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
   double energy_sum = 0.0, virial_sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   double scalar_law_sum = 0.0;    // EV_GLOBAL: contacts the vectorised pass left to the scalar law
-  const ContactParams law1 = coeffs[1 * (atom_ntypes + 1) + 1];
+  double rate2_max = 0.0;    // LAW::PAIR: the stiffest contact (contact_rate_squared)
+  const typename LAW::Params law1 = coeff_table[1 * (atom_ntypes + 1) + 1];
   const double *radius = atom->radius;
+  const double *rmass = LAW::PAIR ? atom->rmass : nullptr;
   const int nlocal = atom->nlocal;
   const int history_update = (update->setupflag == 0);
   // = size_history (init_style): a constant, so that zeroing a record is a few stores, not a memset call
@@ -187,11 +199,11 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
   // inlined: a lambda does not inherit GW_TARGET
   auto flush = [&]() __attribute__((always_inline)) {
     // whole vectors: the tail repeats contact 0 (results unused)
-    const int padded = granwave::batch_pad<GW_LANES, FRICTION>(b, count);
+    const int padded = granwave::batch_pad<GW_LANES, FRICTION, LAW::PAIR>(b, count);
     if constexpr (FRICTION)
-      granwave::batch_force<MODEL == SPRING_FRICTION>(law1, b, padded, dt_step);
+      granwave::batch_force<MODEL == SPRING_FRICTION, LAW>(law1, b, padded, dt_step);
     else
-      granwave::batch_normal_force(law1, b, padded);
+      granwave::batch_normal_force<LAW>(law1, b, padded);
     // scatter; consecutive contacts of one atom i are summed first, as in GW_EVAL
     // (in two parts if they span two batches)
     int k = 0;
@@ -205,6 +217,8 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
         const double radj = radius[j];
         if (__builtin_expect(b.overlap[k] > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
           unstable_contact(i, j, b.overlap[k]);
+        if (LAW::PAIR)
+          rate2_max = MAX(rate2_max, LAW::contact_rate_squared(law1, FRICTION, b.reff[k], b.overlap[k], b.mij[k]));
         if (FRICTION && history_update)
           granwave::store_history<MODEL>(bh[k], &b.next[4 * k]);
         fxi += b.fx[k];
@@ -232,14 +246,11 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
         if (EVFLAG == EV_GLOBAL) {
           const double share = (NEWTON || j < nlocal) ? 1.0 : 0.5;    // ev_tally_xyz's halves
           if (FRICTION) scalar_law_sum += share * b.rare[k];
-          if (tally_energy) {
-            double e = 0.5 * law1.kn * b.overlap[k] * b.overlap[k];
-            if (MODEL == SPRING_FRICTION)    // the spring at t
-              e += 0.5 * law1.kt *
-                  (b.next[4 * k] * b.next[4 * k] + b.next[4 * k + 1] * b.next[4 * k + 1] +
-                   b.next[4 * k + 2] * b.next[4 * k + 2]);
-            energy_sum += share * e;
-          }
+          if (tally_energy)    // the spring at t
+            energy_sum += share * LAW::energy(law1, b.overlap[k], LAW::PAIR ? b.reff[k] : 0.0,
+                                              MODEL == SPRING_FRICTION
+                                                  ? Vec3{b.next[4 * k], b.next[4 * k + 1], b.next[4 * k + 2]}
+                                                  : Vec3{0.0, 0.0, 0.0});
           if (tally_atom || tally_virial) {    // r_ij (x) f_ij once for both
             double w[6];
             tally_pair_virial(tally_atom ? vi : nullptr,
@@ -322,6 +333,10 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
       b.vx[k] = vi.x - v[j].x;
       b.vy[k] = vi.y - v[j].y;
       b.vz[k] = vi.z - v[j].z;
+      if (LAW::PAIR) {
+        b.reff[k] = granwave::effective_radius(radi, radj);
+        b.mij[k] = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
+      }
       if (FRICTION) {
         touch[jj] = 1;
         b.wx[k] = wi.x + radj * omega[j].x;
@@ -335,6 +350,7 @@ template <int MODEL, int NEWTON, int EVFLAG> GW_TARGET void PairGranwaveHookeSti
     }
   }
   if (count > 0) flush();
+  contact_rate2_max = rate2_max;
   if (EVFLAG == EV_GLOBAL) {
     scalar_law_census = scalar_law_sum;
     eng_vdwl += energy_sum;

@@ -25,7 +25,10 @@ Scenes (test_parallel_restart.py covers the spring-friction law):
   alone, and contacts slide and stick;
 - a big sphere (radius 8a) touching 200 small ones with friction: its
   neighbour list holds more than 64 contacts, which the batched loop splits
-  across two batches.
+  across two batches;
+- both again with gran/hertz/stickslip (the same loops with the Hertz law:
+  R_ij and m_ij per contact), coefficients chosen for the same forces at the
+  scenes' overlaps: kn_Hertz = kn/a with a = sqrt(R_ij delta).
 """
 import math
 
@@ -44,7 +47,7 @@ boundary {boundary}
 newton {newton}
 comm_modify vel yes
 read_data {data}
-pair_style gran/hooke/stickslip
+pair_style {style}
 pair_coeff * * {coeffs}
 neighbor 0.0002 bin
 timestep 2e-7
@@ -109,11 +112,23 @@ fix pull small addforce v_fx v_fy v_fz"""
     return x, diameter, box, v, w, "f f f", "off", "kn 1e5 gamman 0.01 kt 2e4 gammat 0 mus 0.3 mud 0.2", pull
 
 
-@pytest.fixture(scope="module", params=["dashpot friction", "big sphere"])
+# the Hertz law at the scenes' overlaps: dashpot scene delta = 2e-6 m, R_ij = a/2,
+# contact radius 3.2e-5 m (kn 1e5 N/m -> 3.2e9 N/m^2); big sphere delta = 2e-6 m,
+# R_ij = (8/9) a, contact radius 4.2e-5 m (kn 1e5 -> 2.4e9, kt 2e4 -> 4.8e8)
+HERTZ_COEFFS = {"dashpot friction": "kn 3.2e9 e 0.9 kt 0 xgammat 0.05 mus 0.2 mud 0.1",
+                "big sphere": "kn 2.4e9 e 0.9 kt 4.8e8 xgammat 0 mus 0.3 mud 0.2"}
+
+
+@pytest.fixture(scope="module", params=["dashpot friction", "big sphere", "hertz dashpot friction",
+                                        "hertz big sphere"])
 def runs(request, tmp_path_factory):
     root = tmp_path_factory.mktemp(request.param.replace(" ", "_"))
-    x, diameter, box, v, w, boundary, newton, coeffs, extra = (dashpot_scene if request.param == "dashpot friction"
-                                                else big_sphere_scene)()
+    base = request.param.removeprefix("hertz ")
+    x, diameter, box, v, w, boundary, newton, coeffs, extra = (dashpot_scene if base == "dashpot friction"
+                                                               else big_sphere_scene)()
+    style = "gran/hooke/stickslip"
+    if request.param.startswith("hertz "):
+        style, coeffs = "gran/hertz/stickslip", HERTZ_COEFFS[base]
     n = len(x)
     write_sphere_data(root / "one.data", x, diameter, DENSITY, box, v, w)
     write_sphere_data(root / "two.data", x, diameter, DENSITY, box, v, w, ntypes=2,
@@ -124,9 +139,9 @@ def runs(request, tmp_path_factory):
                                   ("one-baseline", "one", "baseline", "auto"), ("scalar", "one", "", "scalar"),
                                   ("two", "two", "", "auto"), ("shuffled", "shuffled", "", "auto")):
         d = root / name
-        script = SCRIPT.format(boundary=boundary, newton=newton, data=root / f"{data}.data",
+        script = SCRIPT.format(boundary=boundary, newton=newton, data=root / f"{data}.data", style=style,
                                coeffs=coeffs, extra=extra, steps=1500)
-        script = script.replace("pair_style gran/hooke/stickslip", f"pair_style gran/hooke/stickslip loop {loop}")
+        script = script.replace(f"pair_style {style}", f"pair_style {style} loop {loop}")
         text = run_lammps(script, d, env={"GRANWAVE_ISA": isa})
         atoms = read_dump(d / "atoms.dump")[-1][1]
         loop = [ln.split("force loop:")[1].split(",")[0].strip() for ln in text.splitlines() if "force loop:" in ln]
@@ -145,7 +160,7 @@ def test_scene_exercises_the_batched_paths(runs):
     one = out["one"]
     assert max(one["sliding"]) > 0, "no contact slid"
     assert one["sliding"][-1] < one["contacts"].sum() / 2, "every contact slides"
-    if scene == "big sphere":
+    if scene.endswith("big sphere"):
         # the big sphere keeps (nearly) all its 200 contacts: more than 64 in its list
         assert one["contacts"][0] > 2 * 64
 
@@ -154,7 +169,8 @@ def test_an_unknown_isa_cap_is_named(tmp_path):
     x, diameter, box, v, w, boundary, newton, coeffs, extra = dashpot_scene()
     write_sphere_data(tmp_path / "one.data", x, diameter, DENSITY, box, v, w)
     text = run_lammps(SCRIPT.format(boundary=boundary, newton=newton, data=tmp_path / "one.data",
-                                    coeffs=coeffs, extra=extra, steps=10), tmp_path, env={"GRANWAVE_ISA": "avx"})
+                                    style="gran/hooke/stickslip", coeffs=coeffs, extra=extra, steps=10),
+                      tmp_path, env={"GRANWAVE_ISA": "avx"})
     assert "GRANWAVE_ISA='avx' ignored: give avx2 or baseline" in text
 
 

@@ -16,14 +16,27 @@ from lammps_run import KN, MASS, lammps_error, run_lammps
 from test_wave_experiment import packing
 
 
-def test_energy_guard_stops_a_run_past_the_stability_limit(tmp_path):
+# gran/hertz/stickslip at the packing's overlap delta_0 = 1e-3 d = 2e-6 m: contact
+# radius a0 = sqrt(R delta_0) = sqrt(5e-4 x 2e-6) m, tangent stiffnesses (3/2) kn a0
+# and kt a0 (doc/hertz.md); these coefficients give the linear law's k and kt there
+A0 = math.sqrt(5e-4 * 2e-6)
+
+
+def hertz(k, kt=0.0, **more):
+    return dict(law="hertz", kn=k / (1.5 * A0), kt=kt / A0, **more)
+
+
+@pytest.mark.parametrize("law", ["linear", "hertz"])
+def test_energy_guard_stops_a_run_past_the_stability_limit(tmp_path, law):
     # kt = 2 k, mu = 0.5: the rotational branch sets the limit, omega_max^2 =
     # 40 kt/m (theory.md), dt_crit = 2/omega_max = 2.05e-6 s; dt = 1.3 dt_crit
+    # (Hertz: the same tangent stiffnesses at the static overlap)
     kt = 2 * KN
     dtcrit = 2 / math.sqrt(40 * kt / MASS)
     dt = 1.3 * dtcrit
-    line = lammps_error(packing(nlayers=20, kt=kt, mus=0.5, waveform="ricker", wave_param=2e4,
-                                sample=dt, steps_per_sample=1, nsamples=2000, outdir=tmp_path)
+    coeffs = dict(kt=kt, mus=0.5) if law == "linear" else hertz(KN, kt, mus=0.5)
+    line = lammps_error(packing(nlayers=20, waveform="ricker", wave_param=2e4,
+                                sample=dt, steps_per_sample=1, nsamples=2000, outdir=tmp_path, **coeffs)
                         + "run 2000\n", tmp_path)
     assert "fix wave/source source: energy balance broken" in line
     got = float(re.search(r"timestep dt = (\S+) =", line).group(1))
@@ -34,8 +47,11 @@ def test_energy_guard_stops_a_run_past_the_stability_limit(tmp_path):
 
 
 @pytest.mark.parametrize("coeffs", [dict(), dict(gamman=0.1), dict(kt=2e4, mus=0.5),
-                                    dict(kt=2e4, mus=0.5, gamman=0.1, gammat=0.05)])
+                                    dict(kt=2e4, mus=0.5, gamman=0.1, gammat=0.05),
+                                    hertz(KN), hertz(KN, 2e4, mus=0.5, e=0.9, xgammat=0.05)])
 def test_energy_guard_is_silent_on_stable_runs(tmp_path, coeffs):
+    # Hertz: omega_max of the tangent stiffnesses at the static overlap; the wave's
+    # 1e-4 d strain changes them by 5 % (a ~ delta^(1/2)), within the bound's margin
     # the paper's dt = 3.33e-7 s; a guard check every 100 steps over 1,200 steps
     out = run_lammps(packing(nlayers=40, outdir=tmp_path, **coeffs)
                      + "unfix source\n"
@@ -47,7 +63,8 @@ def test_energy_guard_is_silent_on_stable_runs(tmp_path, coeffs):
     work = [float(r[1]) for r in rows]
     created = [float(r[2]) for r in rows]
     assert len(rows) == 13 and work[-1] > 0
-    kt = coeffs.get("kt", 0.0)
+    assert "energy-balance guard off" not in out
+    kt = coeffs.get("kt", 0.0) * (A0 if coeffs.get("law") == "hertz" else 1.0)
     omega_max = math.sqrt(max((8 * KN + 16 * kt) / MASS, 40 * kt / MASS))
     x = (omega_max * 1e-6 / 3) ** 2 / 4
     bound = x / (1 - x) * max(work)
