@@ -20,6 +20,8 @@ STOCK_LABEL = {
     "hooke_history": "gran/hooke/history",
     "granular": "granular hooke+linear_history",
     "hooke": "gran/hooke (no history)",
+    "hertz_history": "gran/hertz/history",
+    "granular_hertz": "granular hertz+mindlin",
 }
 
 

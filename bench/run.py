@@ -42,14 +42,28 @@ SIZES = {  # name: (ncell, nlayers)
     "51200": (16, 200),
     "409600": (32, 400),
 }
-MODELS = {
-    "frictionless": {"kt": 0, "mus": 0},
-    "frictional": {"kt": 0.2 * KN, "mus": 0.5},
+# the law of the packing (examples/common/fcc_packing.lmp -var law), its two models
+# and the styles run against gran/*/stickslip at equal physics (pair_style.lmp)
+LAWS = {
+    "linear": {
+        "models": {"frictionless": {"kt": 0, "mus": 0}, "frictional": {"kt": 0.2 * KN, "mus": 0.5}},
+        "styles": {"frictionless": ["stickslip", "hooke_history", "granular", "hooke"],
+                   "frictional": ["stickslip", "hooke_history", "granular"]},
+        # speed-up targets of Pair/loop time against this stock style
+        "reference": "hooke_history", "targets": {"frictionless": 2.0, "frictional": 1.5},
+    },
+    # Hertz (N/m^2): kn 2e9 gives the tangent stiffness (3/2) kn a0 = 9.5e4 N/m at the
+    # packing's delta/d = 1e-3, about the linear law's k; undamped (e = 1)
+    "hertz": {
+        "models": {"frictionless": {"law": "hertz", "kn": 2e9, "kt": 0, "mus": 0},
+                   "frictional": {"law": "hertz", "kn": 2e9, "kt": 0.4e9, "mus": 0.5}},
+        "styles": {"frictionless": ["stickslip", "hertz_history"],
+                   "frictional": ["stickslip", "hertz_history", "granular_hertz"]},
+        "reference": "hertz_history", "targets": {"frictionless": 4.0, "frictional": 2.5},
+    },
 }
-STYLES = {
-    "frictionless": ["stickslip", "hooke_history", "granular", "hooke"],
-    "frictional": ["stickslip", "hooke_history", "granular"],
-}
+MODELS = LAWS["linear"]["models"]
+STYLES = LAWS["linear"]["styles"]
 ATOM_STEPS = 6e6      # per run (about 1-3 s on one core)
 MIN_STEPS = 150
 
@@ -62,7 +76,7 @@ def one_run(env, size, model, style, ranks, steps, workroot, output="all"):
     ncell, nlayers = SIZES[size]
     variables = {"style": style, "ncell": ncell, "nlayers": nlayers, "nsteps": steps, "output": output,
                  **MODELS[model]}
-    work = workroot / f"{env.name}-{size}-{model}-{style}-np{ranks}-{output}"
+    work = workroot / f"{env.name}-{MODELS[model].get('law', 'linear')}-{size}-{model}-{style}-np{ranks}-{output}"
     t0 = time.time()
     text = run_deck(env, BENCH_DECK, work, variables, nprocs=ranks)
     wall = time.time() - t0
@@ -163,17 +177,19 @@ def tables_markdown(rows, meta):
                 fmt(r.get("speedup_loop")), fmt(r.get("speedup_pair")), fmt(r.get("efficiency"), 2)))
         lines.append("")
     # targets
-    lines += ["### Speed targets against gran/hooke/history", "",
+    law = LAWS[meta.get("law", "linear")]
+    reference = STOCK_LABEL[law["reference"]]
+    lines += [f"### Speed targets against {reference}", "",
               "| LAMMPS | particles | ranks | target | measured (loop) | measured (Pair only) | met? |",
               "| --- | ---: | ---: | --- | ---: | ---: | --- |"]
     for r in rows:
-        if r["style"] != "hooke_history":
+        if r["style"] != law["reference"]:
             continue
-        target = 1.5 if r["model"] == "frictional" else 2.0
+        target = law["targets"][r["model"]]
         lm, pm = r["speedup_loop"][0], r["speedup_pair"][0]
         verdict = "yes" if lm >= target else ("Pair only" if pm >= target else "no")
         scene = "" if r["output"] == "all" else f" (output {r['output']})"
-        lines.append(f"| {r['lammps']} | {r['size']} | {r['ranks']} | {r['model']} >= {target}x gran/hooke/history{scene} "
+        lines.append(f"| {r['lammps']} | {r['size']} | {r['ranks']} | {r['model']} >= {target}x {reference}{scene} "
                      f"| {fmt(r['speedup_loop'])} | {fmt(r['speedup_pair'])} | {verdict} |")
     effs = [r for r in rows if r["ranks"] == 2 and r["style"] == "stickslip" and r.get("efficiency")]
     for r in effs:
@@ -229,12 +245,17 @@ def main(argv=None):
     ap.add_argument("--styles", default=None, help="comma list among stickslip,hooke_history,granular,hooke")
     ap.add_argument("--output", default="all", choices=["all", "needed", "motion", "displacement", "none"],
                     help="what the scene records (in.bench): all = as examples/p_wave")
-    ap.add_argument("--tag", default="bench")
+    ap.add_argument("--law", default="linear", choices=sorted(LAWS),
+                    help="the packing's contact law: linear (gran/hooke/stickslip) or hertz (gran/hertz/stickslip)")
+    ap.add_argument("--tag", default=None, help="results name (default bench, bench-hertz for --law hertz)")
     ap.add_argument("--no-doc", action="store_true", help="do not touch doc/performance.*")
     ap.add_argument("--work", default="/tmp/granwave-bench")
     ap.add_argument("--resume", action="store_true", help="keep the runs of an interrupted bench (same arguments)")
     args = ap.parse_args(argv)
 
+    global MODELS, STYLES
+    MODELS, STYLES = LAWS[args.law]["models"], LAWS[args.law]["styles"]
+    args.tag = args.tag or ("bench" if args.law == "linear" else f"bench-{args.law}")
     envs = [read_env(*e.split("=", 1)) for e in args.env]
     sizes = args.sizes.split(",") if args.sizes else ["3200", "51200"] + (["409600"] if args.large else [])
     ranks = [int(r) for r in args.ranks.split(",")]
@@ -273,7 +294,7 @@ def main(argv=None):
 
     import platform
     cpu = cpu_model()
-    meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "host": platform.node(), "cpu": cpu,
+    meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "host": platform.node(), "cpu": cpu, "law": args.law,
             "repeats": repeats, "git": git_at_start, "argv": [a.replace(os.path.expanduser("~"), "~") for a in sys.argv[1:]],
             "plugins": {e.name: {"path": e.plugin, "sha1": hashlib.sha1(Path(e.plugin).read_bytes()).hexdigest()[:12]}
                         for e in envs}}
@@ -292,10 +313,15 @@ def main(argv=None):
                          "speedup_loop", "speedup_pair", "efficiency")])
     tables = tables_markdown(rows, meta)
     print(tables)
-    if not args.no_doc and not args.quick and args.output == "all":
+    if not args.no_doc and not args.quick and args.law == "linear" and args.output == "all":
         plot(rows, REPO / "doc" / "performance.png")
         write_marked_block(REPO / "doc" / "performance.md", "BENCH", "bench/run.sh", "Performance", tables)
         print(f"wrote doc/performance.md, doc/performance.png, bench/results/{args.tag}.json")
+    elif not args.no_doc and not args.quick and args.law != "linear":
+        block = f"BENCH-{args.law.upper()}-{args.output.upper()}"
+        write_marked_block(REPO / "doc" / "performance.md", block, f"bench/run.sh --law {args.law} --output {args.output}",
+                           "Performance", tables)
+        print(f"wrote doc/performance.md ({block}), bench/results/{args.tag}.json")
 
 
 if __name__ == "__main__":
