@@ -363,7 +363,7 @@ def _load_run(args, run_dir: str):
 
 
 def _cmd_report(args) -> int:
-    from . import report, sweep
+    from . import analysis as ana, report, sweep
 
     if sweep.is_tree(args.run_dir):
         from . import reproduction, studies
@@ -383,7 +383,7 @@ def _cmd_report(args) -> int:
     if args.study:
         raise SystemExit("granwave report: --study applies to a sweep tree (a directory with sweep.json)")
     run = _load_run(args, args.run_dir)
-    res = report.analyse_run(run, layers=args.layers, field_kind=args.field or "velocity",
+    res = ana.analyse_run(run, layers=args.layers, field_kind=args.field or "velocity",
                              window_fraction=0.85 if args.window_fraction is None else args.window_fraction,
                              t_max=args.t_max, sign=args.sign, k_range=args.k_range)
     for what, why in res.missing:
@@ -430,14 +430,14 @@ def _cmd_dispersion(args) -> int:
 
 
 def _cmd_speed(args) -> int:
-    from . import report, speed
+    from . import analysis as ana, report, speed
 
     x, z, dt, l0, run = _load_series(args, "stress")
     if np.all(np.isnan(x)):
         raise ValueError("the tracked column is NaN everywhere (stress recorded with compute "
                          "stress/layer ... stress no?): choose a motion column, e.g. --column uz")
     if run is not None:
-        track, t_end = report.track_stress_pulse(run, layers=args.layers, t_max=args.t_max, sign=args.sign,
+        track, t_end = ana.track_stress_pulse(run, layers=args.layers, t_max=args.t_max, sign=args.sign,
                                                  field_name=args.column)
         print("layers read until the far-end reflection could reach them (as granwave report)")
     else:

@@ -153,24 +153,31 @@ class LatticeBranches:
 
 
 def branches(k: np.ndarray, kn: float, kt: float, m: float, a: float, d: Optional[float] = None,
-             inertia: Optional[float] = None) -> LatticeBranches:
-    """All 6 branches at the wavevectors ``k`` (shape (n_k, 3), 1/m)."""
+             inertia: Optional[float] = None, rotations: bool = True) -> LatticeBranches:
+    """All 6 branches at the wavevectors ``k`` (shape (n_k, 3), 1/m).
+
+    ``rotations=False``: the rotations are held (not integrated), theta = 0, so only
+    the 3x3 translation block of :func:`dynamical_matrix` moves and there are 3
+    branches (modes of shape (3, 3)); the tangential springs still act on u_i - u_j.
+    """
     kk = np.atleast_2d(np.asarray(k, dtype=float))
-    om = np.empty((len(kk), 6))
-    modes = np.empty((len(kk), 6, 6), dtype=complex)
+    n = 6 if rotations else 3
+    om = np.empty((len(kk), n))
+    modes = np.empty((len(kk), n, n), dtype=complex)
     for i, kv in enumerate(kk):
-        w2, v = np.linalg.eigh(dynamical_matrix(kv, kn, kt, m, a, d, inertia))
+        w2, v = np.linalg.eigh(dynamical_matrix(kv, kn, kt, m, a, d, inertia)[:n, :n])
         om[i] = np.sqrt(np.clip(w2, 0.0, None))
         modes[i] = v
     return LatticeBranches(k=kk.copy(), omega=om, modes=modes)
 
 
 def branches_along(direction: Sequence[float], k: np.ndarray, kn: float, kt: float, m: float,
-                   a: float, d: Optional[float] = None, inertia: Optional[float] = None) -> LatticeBranches:
-    """Branches for wavenumbers ``k`` (shape (n_k,), 1/m) along ``direction``."""
+                   a: float, d: Optional[float] = None, inertia: Optional[float] = None,
+                   rotations: bool = True) -> LatticeBranches:
+    """Branches for wavenumbers ``k`` (shape (n_k,), 1/m) along ``direction`` (:func:`branches`)."""
     e = np.asarray(direction, dtype=float)
     e = e / np.linalg.norm(e)
-    return branches(np.outer(np.asarray(k, dtype=float), e), kn, kt, m, a, d, inertia)
+    return branches(np.outer(np.asarray(k, dtype=float), e), kn, kt, m, a, d, inertia, rotations=rotations)
 
 
 def omega_max_formula(kn: float, kt: float, m: float) -> float:
@@ -247,7 +254,7 @@ def layer_chain_omega(k: np.ndarray, omega0: float, l0: float) -> np.ndarray:
 
 
 def frictional_s_branches(k: np.ndarray, kn: float, kt: float, m: float, a: float,
-                          d: Optional[float] = None) -> np.ndarray:
+                          d: Optional[float] = None, rotations: bool = True) -> np.ndarray:
     """Shear (u_x) and rotational (theta_y) branches along z, shape (n_k, 2), 1/s.
 
     Along z the 6x6 problem splits by the mirror symmetries x -> -x and
@@ -257,13 +264,15 @@ def frictional_s_branches(k: np.ndarray, kn: float, kt: float, m: float, a: floa
     starts at omega^2 = 40 kt/m at k = 0, the second branch of the
     frictional S wave (section 3.5, figure 7). For kt = 0 the rotation has
     no stiffness: column 0 is then the shear branch and column 1 is zero.
+    ``rotations=False`` (rotations held, theta = 0): column 0 is the u_x branch
+    sqrt(D_xx), with kt acting on the translations only, and column 1 is zero.
     """
     kk = np.asarray(k, dtype=float)
     out = np.empty((kk.size, 2))
     idx = [0, 4]
     for i, kz in enumerate(kk.ravel()):
         D = dynamical_matrix((0.0, 0.0, kz), kn, kt, m, a, d)
-        if kt == 0.0:
+        if kt == 0.0 or not rotations:
             out[i] = (np.sqrt(max(D[0, 0].real, 0.0)), 0.0)
         else:
             out[i] = np.sqrt(np.clip(np.linalg.eigvalsh(D[np.ix_(idx, idx)]), 0.0, None))

@@ -1,381 +1,44 @@
-"""Analysis of one wave-propagation run and its report (report.md, report.json, CSV, PNG).
+"""The report of one analysed run: report.json's layout, report.md, the CSV tables and the figures.
 
-:func:`analyse_run` measures, on a run read by :mod:`granwave.run`, the speeds
-(peak tracking, V1, V(z), the front speed; section 3.3), the dispersion (2D
-FFT, sine fit, ridge vs lattice; section 3.4) and the wavelengths; the report
-sets them against the theory of this package (:mod:`granwave.theory`: eq. 10
-continuum speeds, exact lattice branches) and against the numbers printed in
-the paper (:mod:`granwave.paper`). Figures are drawn by :mod:`granwave.figures`.
-
-The names of :mod:`granwave.run` and :mod:`granwave.theory` that were defined
-here before are still importable from this module.
+The writers format a :class:`granwave.analysis.RunAnalysis` (measured by
+:func:`granwave.analysis.analyse_run`) and the run it came from; they measure
+nothing. The numbers are set against the theory of the run's parameters
+(:mod:`granwave.theory`) and against the numbers printed in the paper
+(:mod:`granwave.paper`). Figures are drawn by :mod:`granwave.figures`.
 """
 
 from __future__ import annotations
 
 import json
 import os
-from dataclasses import dataclass, field
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
 from . import dispersion as disp
 from . import paper, speed
-from .run import (DEFAULT_LAYER_COLUMNS, RunData, has_static_stress, load_dump_run, load_run,  # noqa: F401
-                  read_run_metadata, signal_layers, wave_signal, wave_stress, wave_stress_name)
-from .theory import (SINE_BRANCH_RTOL, Theory, acoustic_branch, group_velocity,  # noqa: F401
-                     sine_theory_reason, theory)
+from .analysis import FRONT_ARRIVAL_FRACTION, SIGNAL_ARRIVAL_PERCENT, RunAnalysis
+from .run import RunData, signal_layers, wave_stress, wave_stress_name
+from .theory import Theory, sine_theory_reason
 
 __all__ = [
-    "DEFAULT_LAYER_COLUMNS",
-    "PAPER",
-    "RunData",
-    "RunAnalysis",
-    "load_run",
-    "load_dump_run",
-    "read_run_metadata",
-    "usable_record",
-    "track_stress_pulse",
-    "pulse_theory",
-    "acoustic_branch",
-    "group_velocity",
-    "theory",
-    "analyse_run",
+    "REPORT_SCHEMA",
+    "report_quantities",
     "report_data",
     "report_markdown",
     "write_report",
+    "write_speed_csv",
 ]
 
-#: The paper's numbers by mode (sections 3.3, 3.4), :data:`granwave.paper.BY_MODE`.
-PAPER: Mapping[str, Mapping[str, float]] = paper.BY_MODE
-
-
-@dataclass(frozen=True)
-class PulseTheory:
-    """The lattice group velocity at the dominant frequency of a pulse.
-
-    omega : dominant angular frequency (1/s), the peak of the power
-        spectrum of the tracked stress at the first tracked layer;
-    k : wavenumber of the acoustic branch at omega (1/m);
-    v_group : d omega/dk there (m/s); layer : the layer whose signal was used.
-    """
-
-    omega: float
-    k: float
-    v_group: float
-    layer: int
-
-
-@dataclass(frozen=True)
-class RunAnalysis:
-    """Everything measured from one run; a quantity that could not be
-    measured is None and listed in ``missing`` as (quantity, reason)."""
-
-    theory: Theory
-    t_end: np.ndarray                       # (n_layers,) end of each layer's usable record (s)
-    track: Optional[speed.PulseTrack]       # layers indexed in the run
-    profile: Optional[speed.SpeedProfile]
-    linear: Optional[speed.LinearFit]
-    spectrum: Optional[disp.Spectrum]
-    ridge: Optional[np.ndarray]
-    band: Optional[disp.ExcitedBand]
-    fit: Optional[disp.SineFit]
-    fit_paper: Optional[disp.SineFit]
-    t_window: float
-    pulse: Optional[PulseTheory] = None
-    wavelengths: List[Tuple[float, float, float, float]] = field(default_factory=list)
-    missing: Tuple[Tuple[str, str], ...] = ()
-    field_kind: str = "velocity"
-    k_range_given: bool = False
-    ridge_check: Optional[disp.RidgeComparison] = None
-
-    @property
-    def layers(self) -> np.ndarray:
-        """Indices of the tracked layers (empty if the pulse was not tracked)."""
-        return self.track.layers if self.track is not None else np.zeros(0, dtype=np.int64)
-
-    @property
-    def peaks(self) -> Optional[speed.PeakTimes]:
-        return self.track.peaks if self.track is not None else None
-
-    @property
-    def signal_sign(self) -> float:
-        return self.track.sign if self.track is not None else float("nan")
-
-
-#: Arrival level of the figure-2 signals: percent of the first peak.
-SIGNAL_ARRIVAL_PERCENT = 1.0
-
-
-@dataclass(frozen=True)
-class SignalSummary:
-    """First arrival (1 % of the first peak), first-peak time and height of the
-    stress signal at one layer (figure 2); height relative to sigma0 when that
-    is non-zero, else in Pa."""
-
-    z_over_l0: float
-    arrival: float
-    peak_time: float
-    peak_height: float
-    relative: bool
-
-
-def summarise_signals(run: RunData, t_end: Optional[np.ndarray] = None,
-                      sign: Optional[float] = None) -> List[SignalSummary]:
-    """Arrival, first peak and its height at the figure-2 layers, each before
-    its ``t_end`` (s); layers where the pulse is not inside the record are left out."""
-    raw = wave_stress(run)
-    dt = float(run.meta["dt"])
-    l0 = float(run.meta["l0"])
-    layers = signal_layers(run)
-    if not layers or np.all(np.isnan(raw)):
-        return []
-    s = raw[:, layers] - raw[0, layers]
-    te = None if t_end is None else np.asarray(t_end)[layers]
-    if sign is None:
-        sign = speed.pulse_sign(s, dt, t_end=te)[0]
-    out = []
-    for n, j in enumerate(layers):
-        column = sign * s[:, n:n + 1]
-        tj = None if te is None else te[n]
-        try:
-            dur = speed.pulse_duration(column, dt, level=SIGNAL_ARRIVAL_PERCENT / 100, t_end=tj)
-            peaks = speed.first_peaks(column, dt, t_end=tj)
-        except ValueError:
-            continue  # the pulse has not arrived (or not passed) within the record
-        relative = has_static_stress(run, j)
-        height = sign * peaks.amplitude[0] / (raw[0, j] if relative else 1.0)
-        out.append(SignalSummary((run.z[j] - run.z[0]) / l0, float(dur.arrival[0]), float(peaks.time[0]),
-                                 float(height), relative))
-    return out
-
-
-#: The reflected front's Airy head is cut where Ai has fallen to 1e-3 of its
-#: peak (Ai(4) = 9.5e-4, peak 0.536 at -1.02): this many head widths.
-REFLECTION_MARGIN_WIDTHS = 4.0
-
-
-def usable_record(run: RunData, th: Optional[Theory] = None, t_max: Optional[float] = None) -> np.ndarray:
-    """End of each layer's usable record (s), shape (n_layers,).
-
-    The part before the wave reflected at the far end arrives, and at most
-    ``t_max`` (s) and the record's end. The far end is taken at the last
-    layer (the held layers lie beyond it, so this is early by their
-    thickness); the fastest signal travels at the largest lattice group
-    velocity v. The reflected front reaches layer j at
-    t_r = (2 L - z_j)/v (z_j, L: distances of layer j and of the far end
-    from the source), led by its Airy head of width
-    X = (v l0^2 t_r / 8)^(1/3) (the k^3 term of omega = omega0 sin(k l0/2));
-    the record ends REFLECTION_MARGIN_WIDTHS X / v before t_r.
-    """
-    th = theory(run.meta, n_k=121) if th is None else th
-    l0 = float(run.meta["l0"])
-    v = th.v_group_max
-    z_src = float(run.meta.get("z_source", run.z[0]))
-    dist = np.abs(run.z - z_src)
-    t_r = (2.0 * dist.max() - dist) / v
-    width = np.cbrt(v * l0 * l0 * t_r / 8.0)
-    end = t_r - REFLECTION_MARGIN_WIDTHS * width / v
-    cap = float(run.t[-1]) if t_max is None else min(float(run.t[-1]), float(t_max))
-    if t_max is not None and not t_max > 0:
-        raise ValueError(f"t_max must be positive, got {t_max!r}")
-    return np.minimum(end, cap)
-
-
-def track_stress_pulse(run: RunData, th: Optional[Theory] = None, layers: Optional[Tuple[int, int]] = None,
-                       skip: int = 2, t_max: Optional[float] = None, sign: Optional[float] = None,
-                       field_name: Optional[str] = None) -> Tuple[speed.PulseTrack, np.ndarray]:
-    """First peaks of the stress of the polarisation (or ``field_name``) relative to t = 0.
-
-    Candidate layers are ``layers`` (first, stop) or skip .. n_layers - skip;
-    each is read up to its :func:`usable_record` end; the pulse is tracked
-    along the longest run of consecutive layers whose first peak is inside
-    its record (:func:`speed.track_pulse`), the sign being that of the
-    leading lobe unless given. Returns (track with layer indices of the
-    run, t_end of every layer).
-    """
-    th = theory(run.meta) if th is None else th
-    name = field_name or wave_stress_name(run)
-    if name not in run.fields:
-        raise ValueError(f"no field {name!r}; fields: {sorted(run.fields)}")
-    x = run.fields[name] - run.fields[name][0]
-    if np.all(np.isnan(x)):
-        raise ValueError(f"the layer {'stress' if name == wave_stress_name(run) else name} is NaN everywhere "
-                         "(recorded with compute stress/layer ... stress no?): the peak tracking needs it; "
-                         "'granwave dispersion' and 'granwave speed --column uz' need only the motion")
-    t_end = usable_record(run, th, t_max=t_max)
-    lo, hi = layers if layers is not None else (skip, run.z.size - skip)
-    if not 0 <= lo < hi <= run.z.size:
-        raise ValueError(f"layers {lo}:{hi} outside 0:{run.z.size}")
-    tr = speed.track_pulse(x[:, lo:hi], float(run.meta["dt"]), t_end=t_end[lo:hi], sign=sign)
-    track = speed.PulseTrack(layers=tr.layers + lo, peaks=tr.peaks, sign=tr.sign, sign_reason=tr.sign_reason,
-                             dropped=tuple((j + lo, why) for j, why in tr.dropped))
-    return track, t_end
-
-
-#: Waveforms whose stress pulse has no dominant frequency (white up to omega0).
-BROADBAND_WAVEFORMS = ("step", "velocity")
-
-
-def pulse_theory(run: RunData, track: speed.PulseTrack, t_end: np.ndarray) -> PulseTheory:
-    """Dominant frequency of the tracked pulse and the lattice group velocity there.
-
-    The power spectrum of the tracked stress at the first tracked layer (up
-    to its t_end, zero-padded 16 times: frequency resolution
-    2 pi/(16 T)) peaks at omega; v_group = d omega/dk of the acoustic
-    branch at that frequency (:func:`group_velocity`). A peak at omega = 0
-    (a low-pass pulse such as the stress of a ramp) gives v_group = the
-    long-wave speed.
-    """
-    dt = float(run.meta["dt"])
-    j = int(track.layers[0])
-    n = int(np.floor(t_end[j] / dt * (1 + 1e-12))) + 1
-    x = track.sign * (wave_stress(run)[:n, j] - wave_stress(run)[0, j])
-    power = np.abs(np.fft.rfft(x, n=16 * x.size)) ** 2
-    omega = 2 * np.pi * np.fft.rfftfreq(16 * x.size, dt)
-    w = float(omega[int(np.argmax(power))])
-    if w == 0.0:
-        th = theory(run.meta, n_k=2)
-        return PulseTheory(omega=0.0, k=0.0, v_group=th.v_long, layer=j)
-    k, vg = group_velocity(run.meta, w)
-    return PulseTheory(omega=w, k=k, v_group=vg, layer=j)
-
-
-def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_kind: str = "velocity",
-                window_fraction: float = 0.85, skip: int = 2, t_max: Optional[float] = None,
-                sign: Optional[float] = None, k_range: Optional[Tuple[float, float]] = None) -> RunAnalysis:
-    """Measure speeds and dispersion of a run.
-
-    Parameters
-    ----------
-    layers : (first, stop) candidate layers (0-based, stop exclusive) for
-        the peak tracking, default skip .. n_layers - skip. Each layer is
-        read up to :func:`usable_record` (before the far-end reflection and
-        ``t_max``); the pulse is tracked along the longest run of
-        consecutive layers with a first peak there (:func:`track_stress_pulse`).
-    field_kind : signal for the 2D FFT: "velocity" (default),
-        "displacement" or "stress". The displacement of a step or ramp
-        source stays shifted behind the front; cut by the window edges that
-        static shift leaks over the low-k columns and every row, which spoils
-        the row ridge of :func:`dispersion.fit_sine_both_ridges` (the
-        velocity has no such shift). Layer stress averages the two
-        neighbouring contact planes, which multiplies the spectrum by
-        |sin(k l0)| and erases the zone boundary, so it is a poor choice.
-    window_fraction : the FFT window is this fraction of the time the
-        fastest lattice signal needs to cross all layers (section 3.4: no
-        reflections in the window), capped by the record and ``t_max`` (s).
-    skip : layers skipped at each end (source and fixed layers).
-    sign : +1 or -1 for the stress pulse, default the sign of its leading
-        lobe (:func:`speed.pulse_sign`).
-    k_range : (k_lo, k_hi) (1/m) of the sine fit; default the excited
-        band of the spectrum (:func:`dispersion.excited_band`). The fit
-        combines the column and the row ridge so that the slope of the
-        source spectrum cancels (:func:`dispersion.fit_sine_both_ridges`).
-
-    A quantity that cannot be measured is None in the result and listed in
-    ``missing`` with the reason; the others are still measured.
-    """
-    th = theory(run.meta)
-    l0 = float(run.meta["l0"])
-    dt = float(run.meta["dt"])
-    missing: List[Tuple[str, str]] = []
-    t_end = usable_record(run, th, t_max=t_max)
-    track = prof = lin = pulse = None
-    try:
-        track, t_end = track_stress_pulse(run, th, layers=layers, skip=skip, t_max=t_max, sign=sign)
-    except ValueError as exc:
-        missing.append(("peak tracking (Vp1, V(z), wavelengths)", str(exc)))
-    if track is not None:
-        z = run.z[track.layers]
-        lin = speed.linear_speed(z, track.peaks.time)
-        try:
-            prof = speed.speed_profile(z, track.peaks.time)
-        except ValueError as exc:
-            missing.append(("V(z) profile", f"{exc} (tracked layers {track.layers[0]}..{track.layers[-1]})"))
-        waveform = run.meta.get("waveform")
-        if waveform is None:
-            missing.append(("group velocity at the dominant frequency",
-                            "no 'waveform' in the metadata, so the source may be a broadband step"))
-        elif str(waveform) in BROADBAND_WAVEFORMS:
-            pass  # a step's pulse is compared with the long-wave speed (section 3.3)
-        else:
-            try:
-                pulse = pulse_theory(run, track, t_end)
-            except ValueError as exc:
-                missing.append(("group velocity at the dominant frequency", str(exc)))
-
-    crossing = (np.ptp(run.z) + l0) / th.v_group_max
-    t_cap = float(run.t[-1]) if t_max is None else min(float(run.t[-1]), float(t_max))
-    t_window = min(t_cap, window_fraction * crossing)
-    nt = int(np.floor(t_window / dt * (1 + 1e-12))) + 1
-    spec = om = band = fit = fit_p = None
-    u = wave_signal(run, field_kind)[:nt]
-    if np.any(np.isnan(u)):
-        missing.append(("dispersion relation", f"the {field_kind} field has NaN values (choose --field)"))
-    elif nt < 4:
-        missing.append(("dispersion relation", f"the FFT window of {t_window:.3g} s holds {nt} samples"))
-    else:
-        spec = disp.spectrum(u, dt, l0, spacing="fft")
-        om = disp.ridge(spec)
-        spec_p = disp.spectrum(u, dt, l0, spacing="paper")
-        try:
-            if k_range is None:
-                band = disp.excited_band(spec, om)
-                k_range = band.k_range
-            fit = disp.fit_sine_both_ridges(spec, om, l0, k_range)
-            fit_p = disp.fit_sine_both_ridges(spec_p, disp.ridge(spec_p), l0, k_range)
-        except ValueError as exc:
-            missing.append(("sine fit of the dispersion relation", str(exc)))
-    ridge_check = None
-    if fit is not None:
-        # the sine fit's ridge points against the exact branch at the same k: no fit, so
-        # valid also where the branch is not a sine (along x or y, or with rotations)
-        try:
-            ridge_check = disp.compare_ridge(fit.k, fit.omega, acoustic_branch(run.meta, fit.k), spec.d_omega,
-                                             th.v_long)
-        except ValueError as exc:
-            missing.append(("ridge vs lattice branch", str(exc)))
-
-    wl = []
-    if track is not None and prof is not None:
-        z_source = float(run.meta.get("z_source", run.z[0]))
-        zs = run.z[track.layers]
-        v0 = fit.velocity if fit is not None else th.v_long
-        no_end = []
-        for zl in paper.WAVELENGTH_POSITIONS:
-            zpos = z_source + zl * l0
-            j = int(np.argmin(np.abs(prof.z - zpos)))
-            if abs(prof.z[j] - zpos) > l0:
-                continue
-            jl = int(track.layers[int(np.argmin(np.abs(zs - prof.z[j])))])
-            col = track.sign * (wave_stress(run)[:, jl:jl + 1] - wave_stress(run)[0, jl])
-            v = float(prof.speed[j])
-            try:
-                lam_T = v * float(speed.pulse_duration(col, dt, t_end=t_end[jl]).duration[0]) / l0
-            except ValueError:
-                lam_T = float("nan")
-                no_end.append(zl)
-            lam_k = float(speed.wavelength_from_speed(np.array([v]), v0, l0)[0])
-            wl.append((zl, v, lam_T, lam_k / l0))
-        if no_end:
-            missing.append(("lambda = V T", f"at z/l0 = {no_end} the stress does not fall back below 1 % of "
-                                            "its first peak inside the record (no pulse duration T)"))
-    return RunAnalysis(theory=th, t_end=t_end, track=track, profile=prof, linear=lin, spectrum=spec,
-                       ridge=om, band=band, fit=fit, fit_paper=fit_p, t_window=float(t_window), pulse=pulse,
-                       wavelengths=wl, missing=tuple(missing), field_kind=field_kind,
-                       k_range_given=band is None and k_range is not None, ridge_check=ridge_check)
-
-
-def _same_as_paper(meta: Mapping[str, object]) -> bool:
+def _same_as_paper(params) -> bool:
     """True when a, k, m, kt of the run are the paper's (:data:`granwave.paper.RUN_PARAMETERS`) to 1e-4."""
-    return all(abs(float(meta.get(key, 0.0)) - val) <= 1e-4 * max(abs(val), 1e-30)
+    return all(abs(getattr(params, key) - val) <= 1e-4 * max(abs(val), 1e-30)
                for key, val in paper.RUN_PARAMETERS.items())
 
 
 def _paper_numbers(run: RunData, th: Theory) -> Optional[Mapping[str, float]]:
     """The paper's numbers for the run's mode, when its parameters and direction are the paper's."""
-    return PAPER[th.mode] if _same_as_paper(run.meta) and run.meta["direction"] == "z" else None
+    return paper.BY_MODE[th.mode] if _same_as_paper(run.params) and run.params.direction == "z" else None
 
 
 #: The report's figures and the paper's figures they correspond to.
@@ -448,7 +111,7 @@ def report_quantities(run: RunData, res: RunAnalysis) -> List[Dict[str, object]]
         specs.append((f"V_omega_{spacing}", f"V_omega {mode} = omega0 l0/2, spacing {spacing} (m/s)", "m/s",
                       fit.velocity if fit is not None else None, vw_th, pick("V_omega"), _FIT_MISSING, no_sine))
     rc = res.ridge_check
-    long_part = (f"k <= {rc.k_long * float(run.meta['l0']) / np.pi:.3f} pi/l0, {rc.n_long} points"
+    long_part = (f"k <= {rc.k_long * run.params.l0 / np.pi:.3f} pi/l0, {rc.n_long} points"
                  if rc is not None and rc.n_long else "long-wave part")
     specs.append(("V_long_ridge", f"V long-wave slope of the ridge ({long_part}) vs long-wave speed (m/s)", "m/s",
                   rc.v_long_ridge if rc is not None else None, th.v_long, None, _RIDGE_MISSING, None))
@@ -466,11 +129,6 @@ def report_quantities(run: RunData, res: RunAnalysis) -> List[Dict[str, object]]
                      "reason": None if meas is not None else why_text,
                      "theory_reason": th_why[0] if th_why and thv is None else None})
     return rows
-
-
-def report_rows(run: RunData, res: RunAnalysis) -> List[Tuple[str, Optional[float], Optional[float], Optional[float]]]:
-    """Rows (quantity, measured, theory, paper) of the report table; None where n/a."""
-    return [(r["label"], r["measured"], r["theory"], r["paper"]) for r in report_quantities(run, res)]
 
 
 def _figures(run: RunData, res: RunAnalysis) -> List[str]:
@@ -494,19 +152,19 @@ def report_data(run: RunData, res: RunAnalysis) -> Dict[str, object]:
     doc/python.md ("report.json").
     """
     th = res.theory
-    meta = run.meta
-    l0 = float(meta["l0"])
+    p = run.params
+    l0 = p.l0
     paper = _paper_numbers(run, th)
-    waveform = meta.get("waveform")
+    waveform = p.waveform
     data: Dict[str, object] = {
         "schema": REPORT_SCHEMA,
         "run": {
-            "mode": th.mode, "direction": str(meta["direction"]), "polarisation": str(meta["polarisation"]),
-            "waveform": None if waveform is None else str(waveform),
+            "mode": th.mode, "direction": p.direction, "polarisation": p.polarisation,
+            "waveform": waveform,
             "n_layers": int(run.z.size), "n_samples": int(run.t.size),
-            "a": _q(float(meta["a"]), "m"), "k": _q(float(meta["k"]), "N/m"),
-            "kt": _q(float(meta.get("kt", 0.0)), "N/m"), "m": _q(float(meta["m"]), "kg"),
-            "l0": _q(l0, "m"), "dt": _q(float(meta["dt"]), "s"),
+            "a": _q(p.a, p.unit("a")), "k": _q(p.k, p.unit("k")), "kt": _q(p.kt, p.unit("kt")),
+            "m": _q(p.m, p.unit("m")), "l0": _q(l0, p.unit("l0")), "dt": _q(p.dt, p.unit("dt")),
+            "mus": p.mus, "mud": p.mud, "friction": p.friction, "rotations": p.rotations, "law": p.law,
         },
         "theory": {
             "v_long": _q(th.v_long, "m/s"), "v_continuum": _q(th.v_continuum, "m/s"),
@@ -534,7 +192,7 @@ def report_data(run: RunData, res: RunAnalysis) -> Dict[str, object]:
         data["tracking"] = {"field": wave_stress_name(run), "first_layer": int(tr.layers[0]),
                             "last_layer": int(tr.layers[-1]), "sign": float(tr.sign), "sign_reason": tr.sign_reason,
                             "dropped": [{"layer": int(j), "reason": why} for j, why in tr.dropped]}
-        summary = summarise_signals(run, res.t_end, tr.sign)
+        summary = res.signals
         if summary:
             speeds = []
             for a, b in zip(summary[:-1], summary[1:]):
@@ -575,7 +233,7 @@ def _ridge_data(run: RunData, res: RunAnalysis) -> Optional[Dict[str, object]]:
     if res.spectrum is None:
         return None
     rc = res.ridge_check
-    l0 = float(run.meta["l0"])
+    l0 = run.params.l0
     out: Dict[str, object] = {"branch": res.theory.branch_labels[0], "reason": None}
     if rc is None:
         out["reason"] = _reason(res, _RIDGE_MISSING) or "no value"
@@ -730,9 +388,7 @@ def write_report(run: RunData, res: RunAnalysis, out_dir: str) -> List[str]:
         files.append(figures.save(plots[name](), os.path.join(out_dir, name)))
     if res.track is not None:
         sel = res.track.layers
-        x = res.track.sign * (wave_stress(run)[:, sel] - wave_stress(run)[0, sel])
-        arrival = speed.first_arrival(x, float(run.meta["dt"]), res.track.peaks)
-        files += write_speed_csv(out_dir, sel, run.z[sel], res.track.peaks.time, arrival, res.profile)
+        files += write_speed_csv(out_dir, sel, run.z[sel], res.track.peaks.time, res.arrivals, res.profile)
     files.append(os.path.join(out_dir, "report.md"))
     with open(files[-1], "w", encoding="utf-8") as fh:
         fh.write(report_markdown(data))
@@ -774,37 +430,9 @@ def _layer_ranges(idx: Sequence[int]) -> str:
     return ", ".join(out)
 
 
-#: Arrival level of the front-speed fit: fraction of the source shift.
-FRONT_ARRIVAL_FRACTION = 0.05
-
-
-def front_speed_result(run: RunData, res: RunAnalysis) -> Optional[Tuple[Optional[speed.FrontFit], Optional[str]]]:
-    """(front fit, None), or (None, why it is not measured); None for a non-step source."""
-    waveform = run.meta.get("waveform")
-    amplitude = run.meta.get("amplitude")
-    if waveform is not None and str(waveform) != "step":
-        return None
-    absent = [key for key, val in (("waveform", waveform), ("amplitude", amplitude)) if val is None]
-    if absent:
-        return None, (f"the metadata has no {' and no '.join(repr(k) for k in absent)} "
-                      "(needed: waveform step and the source shift amplitude in m)")
-    if not float(amplitude) > 0:
-        return None, f"amplitude = {amplitude!r} is not a positive source shift (m)"
-    if res.track is None:
-        return None, "no tracked layers"
-    sel = res.track.layers
-    u = wave_signal(run, "displacement")
-    n = int(np.floor(float(np.min(res.t_end[sel])) / float(run.meta["dt"]) * (1 + 1e-12))) + 1
-    try:
-        return speed.front_speed(run.z[sel], u[:n, sel], float(run.meta["dt"]), float(amplitude),
-                                 fraction=FRONT_ARRIVAL_FRACTION), None
-    except ValueError as exc:
-        return None, str(exc)
-
-
 def _front_data(run: RunData, res: RunAnalysis) -> Optional[Dict[str, object]]:
     """The front_speed entry of report.json (None for a non-step source)."""
-    front = front_speed_result(run, res)
+    front = res.front
     if front is None:
         return None
     fit, why = front
@@ -820,9 +448,3 @@ def _front_text(front: Mapping[str, object]) -> str:
     return (f"Front speed (arrivals at {_v(front['arrival_level']):g} % of the source shift, fit "
             f"{front['fit']}, the Airy head of a dispersive front): {_v(front['velocity']):.5g} m/s "
             f"({_fmt_pct(_v(front['vs_long_wave']))} vs the lattice long-wave speed).")
-
-
-def front_line(run: RunData, res: RunAnalysis) -> str:
-    """The front-speed sentence of the report, or why it is missing ('' for a non-step source)."""
-    front = _front_data(run, res)
-    return "" if front is None else _front_text(front)

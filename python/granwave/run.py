@@ -25,6 +25,7 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -33,9 +34,9 @@ from . import columns as gcol
 from . import io as gio
 from . import law as glaw
 from . import paper
+from .params import RunParams
 
 __all__ = [
-    "DEFAULT_LAYER_COLUMNS",
     "RunData",
     "read_run_metadata",
     "load_run",
@@ -46,9 +47,6 @@ __all__ = [
     "wave_signal",
     "signal_layers",
 ]
-
-#: Field -> 0-based data column of layers.dat (the ``Row`` column excluded).
-DEFAULT_LAYER_COLUMNS: Mapping[str, int] = gcol.LAYER_COLUMNS
 
 _REQUIRED = ("dt", "l0", "direction", "polarisation", "k", "m", "a", "n_layers")
 
@@ -71,10 +69,15 @@ class RunData:
     meta: Dict[str, object]
     notes: Tuple[gio.RecordNote, ...] = ()
 
+    @cached_property
+    def params(self) -> RunParams:
+        """The run's typed record, built once from ``meta``."""
+        return RunParams.from_meta(self.meta)
+
     @property
     def mode(self) -> str:
         """"P" if polarisation equals direction, else "S"."""
-        return "P" if self.meta["polarisation"] == self.meta["direction"] else "S"
+        return self.params.mode
 
 
 def _column_index(columns: Sequence[str], ref: Union[int, str], name: str) -> int:
@@ -147,7 +150,7 @@ def load_run(run_dir: str, columns: Optional[Mapping[str, Union[int, str]]] = No
         raise ValueError(f"{meta_path}: direction must be x, y or z, got {meta['direction']!r}")
     if meta["polarisation"] not in ("x", "y", "z"):
         raise ValueError(f"{meta_path}: polarisation must be x, y or z, got {meta['polarisation']!r}")
-    mapping = dict(DEFAULT_LAYER_COLUMNS)
+    mapping = dict(gcol.LAYER_COLUMNS)
     mapping.update(meta.get("columns", {}))
     if columns is not None:
         mapping.update(columns)

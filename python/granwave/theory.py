@@ -1,9 +1,10 @@
 """Predictions for a run's parameters: eq. 10 continuum speeds and the exact lattice branches.
 
-Functions take the run's metadata (``a``, ``k``, ``kt``, ``m``, ``l0``,
-``direction``, ``polarisation``; :mod:`granwave.run`; a Hertz run's
-coefficients are linearised at its static overlap, :mod:`granwave.law`)
-and return SI numbers:
+Functions take the run's record (:class:`granwave.params.RunParams`, or the
+metadata mapping it is built from; a Hertz run's coefficients are linearised
+at its static overlap, :mod:`granwave.law`) and return SI numbers for the
+physics the run had: no tangential spring without friction (mus = 0), no
+rotations when they were not integrated:
 :func:`theory` (eq. 10 through :mod:`granwave.stiffness`, Bloch branches through
 :mod:`granwave.lattice`), :func:`acoustic_branch` omega(k) of the excited
 branch and :func:`group_velocity` on it.
@@ -12,11 +13,12 @@ branch and :func:`group_velocity` on it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Optional, Tuple
+from typing import Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from . import lattice, law, stiffness
+from . import lattice, stiffness
+from .params import RunParams
 
 __all__ = [
     "Theory",
@@ -58,29 +60,28 @@ class Theory:
 SINE_BRANCH_RTOL = 1e-6
 
 
-def _geometry(meta: Mapping[str, object]):
-    """(kn, kt, m, a, l0, d, direction e, polarisation index) of a run.
+Params = Union[RunParams, Mapping[str, object]]
 
-    kn, kt: the linear stiffnesses, for a Hertz run the tangent ones at the
-    static overlap (:func:`granwave.law.linearised`)."""
-    meta = law.linearised(meta)
-    a = float(meta["a"]); kn = float(meta["k"]); m = float(meta["m"])
-    kt = float(meta.get("kt", 0.0)); l0 = float(meta["l0"])
-    # mus = 0 turns friction off in the pair style: no tangential force, whatever kt
-    # (doc/pair_gran_hooke_stickslip.rst, the model chosen from the coefficients)
-    if "mus" in meta and float(meta["mus"]) <= 0.0:
-        kt = 0.0
-    # contact distance of the (pre-compressed) packing from the layer spacing:
-    # l0 = d/sqrt(2) along z, d/2 along x and y; a stays the lever arm of eq. 4
-    d = l0 * np.sqrt(2.0) if meta["direction"] == "z" else 2.0 * l0
+
+def _record(params: Params) -> RunParams:
+    return params if isinstance(params, RunParams) else RunParams.from_meta(params)
+
+
+def _geometry(params: Params):
+    """(kn, kt, m, a, l0, d, direction e, polarisation index, rotations) of a run.
+
+    kn, kt: the linear stiffnesses the contacts had (kt = 0 without friction,
+    :attr:`RunParams.kt_acting`), for a Hertz run the tangent ones at the static
+    overlap; d from l0 (:attr:`RunParams.d`); a stays the lever arm of eq. 4."""
+    p = _record(params)
     axes = {"x": 0, "y": 1, "z": 2}
     e = np.zeros(3)
-    e[axes[str(meta["direction"])]] = 1.0
-    return kn, kt, m, a, l0, d, e, axes[str(meta["polarisation"])]
+    e[axes[p.direction]] = 1.0
+    return p.k, p.kt_acting, p.m, p.a, p.l0, p.d, e, axes[p.polarisation], p.rotations
 
 
 def _pick_branch(direction: np.ndarray, k_axis: np.ndarray, kn: float, kt: float, m: float, a: float,
-                 pol: int, d: float) -> np.ndarray:
+                 pol: int, d: float, rotations: bool = True) -> np.ndarray:
     """Branch whose eigenvector has the largest u_pol component, per k, shape (n_k,).
 
     Along an axis the mirrors normal to the other two axes separate u_pol of
@@ -88,26 +89,26 @@ def _pick_branch(direction: np.ndarray, k_axis: np.ndarray, kn: float, kt: float
     is pure u_pol and the pick is unambiguous where branches cross (along x
     with friction the P branch crosses rotational ones near 0.6 pi/l0).
     """
-    br = lattice.branches_along(direction, k_axis, kn, kt, m, a, d=d)
+    br = lattice.branches_along(direction, k_axis, kn, kt, m, a, d=d, rotations=rotations)
     pick = np.argmax(np.abs(br.modes[:, pol, :]), axis=1)
     return br.omega[np.arange(k_axis.size), pick]
 
 
-def acoustic_branch(meta: Mapping[str, object], k: np.ndarray) -> np.ndarray:
+def acoustic_branch(meta: Params, k: np.ndarray) -> np.ndarray:
     """omega(k) (1/s) of the lattice branch the run's source excites, at wavenumbers k (1/m).
 
     Along z the S wave is the lower branch of the {u_x, theta_y} block
     (:func:`lattice.frictional_s_branches`); otherwise the branch whose
     eigenvector has the largest component along the polarisation.
     """
-    kn, kt, m, a, l0, d, e, pol = _geometry(meta)
+    kn, kt, m, a, l0, d, e, pol, rot = _geometry(meta)
     k = np.atleast_1d(np.asarray(k, dtype=float))
     if pol != 2 and e[2] == 1.0:
-        return lattice.frictional_s_branches(k, kn, kt, m, a, d=d)[:, 0]
-    return _pick_branch(e, k, kn, kt, m, a, pol, d)
+        return lattice.frictional_s_branches(k, kn, kt, m, a, d=d, rotations=rot)[:, 0]
+    return _pick_branch(e, k, kn, kt, m, a, pol, d, rot)
 
 
-def group_velocity(meta: Mapping[str, object], omega: float) -> Tuple[float, float]:
+def group_velocity(meta: Params, omega: float) -> Tuple[float, float]:
     """(k, d omega/dk) of the run's acoustic branch at frequency omega (1/s), in (1/m, m/s).
 
     k is the first wavenumber in (0, pi/l0] with omega(k) = omega (found
@@ -115,7 +116,8 @@ def group_velocity(meta: Mapping[str, object], omega: float) -> Tuple[float, flo
     group velocity is a central difference over 1e-6 pi/l0 (truncation
     error ~1e-12 relative). Raises ValueError if the branch never reaches omega.
     """
-    l0 = float(meta["l0"])
+    meta = _record(meta)
+    l0 = meta.l0
     kmax = np.pi / l0
     grid = np.linspace(0.0, kmax, 129)
     w = acoustic_branch(meta, grid)
@@ -137,7 +139,7 @@ def group_velocity(meta: Mapping[str, object], omega: float) -> Tuple[float, flo
     return float(kk), float((wp[1] - wp[0]) / (pts[1] - pts[0]))
 
 
-def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
+def theory(meta: Params, n_k: int = 121) -> Theory:
     """Continuum (eq. 10) and lattice predictions for the run's parameters.
 
     The lattice branches are computed along the run's direction for
@@ -147,9 +149,13 @@ def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
     next-nearest layer) the sine form is only approximate. The contact
     distance d is taken from l0 (d = sqrt(2) l0 along z, 2 l0 along x, y),
     so a pre-compressed packing (overlap delta) gets its own geometry.
+    Without friction the tangential springs are left out; with rotations
+    held the lattice has its 3 translational branches only, and an S wave
+    along z is then the nearest-layer chain of stiffness kn + 3 kt per sphere.
     """
-    kn, kt, m, a, l0, d, e, pol = _geometry(meta)
-    mode = "P" if meta["polarisation"] == meta["direction"] else "S"
+    meta = _record(meta)
+    kn, kt, m, a, l0, d, e, pol, rot = _geometry(meta)
+    mode = meta.mode
     fab = stiffness.fcc_fabric(d)
     rho = m / fab.volume
     C = stiffness.stiffness_tensor(fab.normals, fab.lengths, kn, fab.volume, kt=kt)
@@ -157,12 +163,11 @@ def theory(meta: Mapping[str, object], n_k: int = 121) -> Theory:
     Gs = stiffness.christoffel(stiffness.symmetrize_minor(C), rho, e)
     k_axis = np.linspace(0, np.pi / l0, n_k)
     if mode == "S" and e[2] == 1.0:
-        br = lattice.frictional_s_branches(k_axis, kn, kt, m, a, d=d)  # same for pol x and y
-        labels = ("lattice S", "lattice rotational") if kt > 0 else ("lattice S",)
-        if kt == 0:
-            br = br[:, :1]
+        br = lattice.frictional_s_branches(k_axis, kn, kt, m, a, d=d, rotations=rot)  # same for pol x and y
+        labels = ("lattice S", "lattice rotational") if kt > 0 and rot else ("lattice S",)
+        br = br[:, :len(labels)]
     else:
-        br = _pick_branch(e, k_axis, kn, kt, m, a, pol, d)[:, None]
+        br = _pick_branch(e, k_axis, kn, kt, m, a, pol, d, rot)[:, None]
         labels = (f"lattice {mode}",)
     omega0 = float(br[-1, 0])
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -63,7 +63,7 @@ def run_meta(run_dir):
 def front_and_chain_front(run_dir):
     """(front speed of a step run along z, the same fit of its pre-loaded layer chain) (m/s).
 
-    The run's front is `granwave report`'s (report.front_speed_result: the Airy-head
+    The run's front is `granwave report`'s (RunAnalysis.front: the Airy-head
     fit of the tracked layers' arrivals at 5 % of the source shift).  The chain
     (granwave.chain, velocity Verlet with the run's MD step) has the springs of
     doc/theory.md with the pre-load: per particle 4 contacts to the next plane,
@@ -72,12 +72,12 @@ def front_and_chain_front(run_dir):
     interpolation between its steps): fix wave/source shifts the source at the
     first position update, the chain before the first forces, so the packing's
     response lags by half a step."""
-    from granwave import report, speed
+    from granwave import analysis as ana, run as grun, speed
     from granwave.chain import simulate_chain
 
-    run = report.load_run(str(run_dir))
-    res = report.analyse_run(run)
-    fit, why = report.front_speed_result(run, res)
+    run = grun.load_run(str(run_dir))
+    res = ana.analyse_run(run)
+    fit, why = res.front
     assert fit is not None, why
     meta = run.meta
     assert str(meta["direction"]) == "z"
@@ -95,7 +95,7 @@ def front_and_chain_front(run_dir):
     full[:, 0] = amp    # the source layer; the last layer is held
     full[:, 1:nl - 1] = chain.displacement
     lagged = chain_at_samples(full, per, n)    # the run's samples, half a step later
-    chain_fit = speed.front_speed(run.z[layers], lagged[:, layers], dt, amp, fraction=report.FRONT_ARRIVAL_FRACTION)
+    chain_fit = speed.front_speed(run.z[layers], lagged[:, layers], dt, amp, fraction=ana.FRONT_ARRIVAL_FRACTION)
     return fit.velocity, chain_fit.velocity
 
 

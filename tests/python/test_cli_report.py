@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from scipy import optimize, special
 
-from granwave import chain, cli, paper, report
+from granwave import chain, cli, columns, paper, report
+from granwave import analysis as ana, run as grun, theory as gth
 from granwave.dispersion import RIDGE_TONE_BIAS_MAX_BINS
 
 SUBCOMMANDS = ["report", "dispersion", "speed", "stiffness", "lattice", "synth"]
@@ -142,7 +143,7 @@ def test_report_end_to_end(p_run, p_report):
     for name in ("report.md", "signals.png", "speed.png", "dispersion.png"):
         assert (out / name).stat().st_size > 0
     # the tracked layers' times as CSV, one row per layer (header + rows)
-    res = report.analyse_run(report.load_run(str(p_run)))
+    res = ana.analyse_run(grun.load_run(str(p_run)))
     assert len((out / "arrivals.csv").read_text().splitlines()) == 1 + res.layers.size
     assert len((out / "speed.csv").read_text().splitlines()) == 1 + res.profile.speed.size
     assert "| quantity | measured | theory |" in text
@@ -220,10 +221,10 @@ def test_report_column_mapping(p_run, tmp_path):
     meta = json.loads((p_run / "run.json").read_text())
     names = ["c_layer", "c_z", "c_count"] + [f"c_s[{i}]" for i in range(1, 7)] + \
             [f"c_u[{i}]" for i in range(1, 4)] + [f"c_v[{i}]" for i in range(1, 4)]
-    meta["columns"] = dict(zip(report.DEFAULT_LAYER_COLUMNS, names))
+    meta["columns"] = dict(zip(columns.LAYER_COLUMNS, names))
     (d / "run.json").write_text(json.dumps(meta))
-    a = report.analyse_run(report.load_run(str(p_run)))
-    b = report.analyse_run(report.load_run(str(d)))
+    a = ana.analyse_run(grun.load_run(str(p_run)))
+    b = ana.analyse_run(grun.load_run(str(d)))
     assert b.fit.omega0 == a.fit.omega0 and b.linear.velocity == a.linear.velocity
 
 
@@ -286,7 +287,7 @@ def test_theory_long_waves_match_continuum(direction, pol, kt_over_kn):
     a, k, m = A, KN, M
     l0 = 2 * a / np.sqrt(2) if direction == "z" else a  # layer spacing d/sqrt2 along z, d/2 along x
     meta = {"a": a, "k": k, "kt": kt_over_kn * k, "m": m, "l0": l0, "direction": direction, "polarisation": pol}
-    th = report.theory(meta, n_k=3)
+    th = gth.theory(meta, n_k=3)
     assert th.v_long == pytest.approx(th.v_continuum_sym, rel=1e-6)
     if kt_over_kn == 0:
         # eq. 10 over the FCC normals (_fcc_moments): Vpz = d sqrt(k/m), Vsz = Vpz/sqrt2,
@@ -313,12 +314,12 @@ def test_run_txt_metadata(p_run, tmp_path):
     lines = [f"{key} {meta[key]!r}" if isinstance(meta[key], float) else f"{key} {meta[key]}"
              for key in ("dt", "l0", "direction", "polarisation", "k", "m", "a", "n_layers", "z_source")]
     (d / "run.txt").write_text("\n".join(lines + ["kt 0", "waveform step"]) + "\n")
-    run = report.load_run(str(d))
+    run = grun.load_run(str(d))
     assert run.meta["waveform"] == "step" and run.meta["n_layers"] == 80
     assert run.meta["dt"] == meta["dt"]  # repr round-trips floats exactly
     (d / "run.txt").write_text("dt\n")
     with pytest.raises(ValueError, match=r"run.txt, line 1: expected 'key value'"):
-        report.load_run(str(d))
+        grun.load_run(str(d))
 
 
 def test_theory_uses_precompressed_contact_distance():
@@ -327,7 +328,7 @@ def test_theory_uses_precompressed_contact_distance():
     a, k, m = A, KN, M
     dc = 2 * a * (1 - 1e-3)
     meta = {"a": a, "k": k, "m": m, "l0": dc / np.sqrt(2), "direction": "z", "polarisation": "z"}
-    th = report.theory(meta, n_k=3)
+    th = gth.theory(meta, n_k=3)
     assert th.v_continuum == pytest.approx(dc * np.sqrt(k / m), rel=1e-12)
     assert th.v_long == pytest.approx(dc * np.sqrt(k / m), rel=1e-6)
     assert th.omega0 == pytest.approx(2 * np.sqrt(2 * k / m), rel=1e-12)  # independent of d
@@ -373,12 +374,18 @@ def test_missing_metadata_names_both_files(p_run, tmp_path, capsys):
 
 @pytest.mark.parametrize("drop", [["waveform"], ["amplitude"], ["waveform", "amplitude"]])
 def test_front_speed_line_says_what_is_missing(p_run, drop):
-    run = report.load_run(str(p_run))
+    run = grun.load_run(str(p_run))
     meta = dict(run.meta, waveform="step", amplitude=2e-7)
     for key in drop:
         del meta[key]
-    run = report.RunData(run.t, run.z, run.fields, meta)
-    line = report.front_line(run, report.analyse_run(run))
+    run = grun.RunData(run.t, run.z, run.fields, meta)
+    res = ana.analyse_run(run)
+    fit, why = res.front
+    assert fit is None and all(repr(key) in why for key in drop)
+    # the report says it: report.json's front_speed entry and report.md's line
+    data = report.report_data(run, res)
+    assert data["front_speed"]["velocity"]["value"] is None and data["front_speed"]["reason"] == why
+    line = next(l for l in report.report_markdown(data).splitlines() if l.startswith("Front speed"))
     assert line.startswith("Front speed: not measured, the metadata has no ")
     assert all(repr(key) in line for key in drop)
 
@@ -395,7 +402,7 @@ def test_lattice_command_follows_direction_and_overlap(direction, axis, capsys):
     l0 = dc / np.sqrt(2) if axis == "z" else dc / 2
     assert cli.main(["lattice", "--n", "3", "--direction", direction, "--overlap", repr(overlap)]) == 0
     out = capsys.readouterr().out
-    th = report.theory({"a": a, "k": k, "m": m, "l0": l0, "direction": axis, "polarisation": axis}, n_k=3)
+    th = gth.theory({"a": a, "k": k, "m": m, "l0": l0, "direction": axis, "polarisation": axis}, n_k=3)
     # printed with 6 significant digits: rel 5e-6
     p_speed = float(_line(out, "long-wave speeds").split()[2])
     assert p_speed == pytest.approx(th.v_long, rel=5e-6)

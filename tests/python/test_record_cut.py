@@ -8,7 +8,8 @@ import warnings
 import numpy as np
 import pytest
 
-from granwave import chain, cli, columns, io as gio, report
+from granwave import chain, cli, columns, io as gio
+from granwave import analysis as ana, run as grun
 
 STEP = 100  # time steps between samples
 
@@ -230,7 +231,7 @@ def test_report_speed_and_dispersion_on_a_killed_run(chain_run, tmp_path, capsys
     d = tmp_path / "killed"
     shutil.copytree(chain_run, d)
     text = (chain_run / "layers.dat").read_text()
-    whole = report.load_run(str(chain_run))
+    whole = grun.load_run(str(chain_run))
     cut = text.index("\n", int(0.9 * len(text))) + 5  # a few bytes into a row, 90 % through the file
     (d / "layers.dat").write_text(text[:cut])
     n_complete = sum(e <= cut for e in _block_ends(text))
@@ -248,7 +249,7 @@ def test_report_speed_and_dispersion_on_a_killed_run(chain_run, tmp_path, capsys
         assert cli.main(["--no-progress", cmd, str(d)]) == 0
         assert f"granwave {cmd}: warning: {d / 'layers.dat'}: cut at byte {cut}" in capsys.readouterr().err
     # the samples read are the whole run's first ones, unchanged
-    run = report.load_run(str(d))
+    run = grun.load_run(str(d))
     np.testing.assert_array_equal(run.fields["szz"], whole.fields["szz"][:n_complete])
 
 
@@ -257,13 +258,13 @@ def test_speed_tracks_sigma_xx_of_a_p_wave_along_x(tmp_path, capsys):
     r = chain.simulate_chain(80, 2 * KN, M, DT, int(80 / W / DT), sample_every=5, amplitude=2e-7)
     d = tmp_path / "x"
     chain.write_run_dir(str(d), r, A, KN, M, A, timestep=DT, polarisation="x", direction="x")
-    run = report.load_run(str(d))
+    run = grun.load_run(str(d))
     assert np.ptp(run.fields["sxx"]) > 0 and np.ptp(run.fields["sxz"]) == 0
     assert cli.main(["--no-progress", "speed", str(d)]) == 0
     default = capsys.readouterr().out
     assert cli.main(["--no-progress", "speed", str(d), "--column", "sxx"]) == 0
     assert capsys.readouterr().out == default
-    res = report.analyse_run(run)
+    res = ana.analyse_run(run)
     assert res.track is not None
     v1 = float(re.search(r"V1 \(linear fit\)\s+(\S+) m/s", default).group(1))
     # speed and report track the same field and layers: V1 equal to its 8 printed digits

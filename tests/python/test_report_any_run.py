@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from granwave import chain, cli, dispersion as disp, report, speed
+from granwave import analysis as ana, run as grun, theory as gth
 
 A, KN = 1e-3, 1e5                      # paper particle (section 2.2)
 M = 2000 * 4 / 3 * np.pi * A**3
@@ -41,8 +42,8 @@ def ricker_runs(tmp_path_factory):
 @pytest.fixture(scope="module")
 def reflected(ricker_runs):
     """(RunData, RunAnalysis) of the reflected run with the defaults."""
-    run = report.load_run(str(ricker_runs[0]))
-    return run, report.analyse_run(run)
+    run = grun.load_run(str(ricker_runs[0]))
+    return run, ana.analyse_run(run)
 
 
 def test_report_defaults_on_a_reflected_and_a_short_run(ricker_runs, tmp_path, capsys):
@@ -53,17 +54,17 @@ def test_report_defaults_on_a_reflected_and_a_short_run(ricker_runs, tmp_path, c
         text = (out / "report.md").read_text()
         assert "| Vp1 linear fit of peak z(t) vs long-wave speed (m/s) | not measured" not in text
     capsys.readouterr()
-    ref = report.load_run(str(long))
+    ref = grun.load_run(str(long))
     for run_dir in (reflected_dir, short):
-        res = report.analyse_run(report.load_run(str(run_dir)))
+        res = ana.analyse_run(grun.load_run(str(run_dir)))
         # the same layers of a chain twice as long: no reflection can reach them in the record
-        tr, _ = report.track_stress_pulse(ref, layers=(int(res.layers[0]), int(res.layers[-1]) + 1))
+        tr, _ = ana.track_stress_pulse(ref, layers=(int(res.layers[0]), int(res.layers[-1]) + 1))
         # the reflected front's head is cut at Ai(4)/Ai_max = 1.8e-3 (x2 at the held end) of its
         # height; such a ripple shifts a peak of rise time tau ~ 14 samples by <= 4e-3 tau = 0.05 dt
         np.testing.assert_allclose(res.peaks.time, tr.peaks.time, rtol=0, atol=0.05 * EVERY * DT_MD)
     # the reflected run tracks from the first candidate layer and drops only the last ones, whose
     # first peak the reflection reaches first; each is listed with its reason
-    res = report.analyse_run(report.load_run(str(reflected_dir)))
+    res = ana.analyse_run(grun.load_run(str(reflected_dir)))
     assert res.layers[0] == 2 and res.layers[-1] < N - 3
     assert [j for j, _ in res.track.dropped] == list(range(res.layers[-1] + 1, N - 2))
 
@@ -71,11 +72,11 @@ def test_report_defaults_on_a_reflected_and_a_short_run(ricker_runs, tmp_path, c
 def test_t_max_limits_every_quantity(reflected):
     run = reflected[0]
     t_max = 0.5 * float(run.t[-1])
-    res = report.analyse_run(run, t_max=t_max)
+    res = ana.analyse_run(run, t_max=t_max)
     assert np.all(res.peaks.time <= t_max) and res.t_window <= t_max
     assert res.spectrum.omega.size == int(np.floor(t_max / run.meta["dt"] * (1 + 1e-12))) + 1
     with pytest.raises(ValueError, match="t_max must be positive"):
-        report.usable_record(run, t_max=-1.0)
+        ana.usable_record(run, t_max=-1.0)
 
 
 def test_band_limited_fit(ricker_runs, reflected, capsys):
@@ -109,12 +110,12 @@ def test_group_velocity_of_the_chain():
     for pol, w0 in (("z", OMEGA0), ("x", 2 * np.sqrt(KN / M))):
         meta = {"a": A, "k": KN, "m": M, "l0": L0, "direction": "z", "polarisation": pol}
         for frac in (0.1, 0.5, 0.9):
-            k, vg = report.group_velocity(meta, frac * w0)
+            k, vg = gth.group_velocity(meta, frac * w0)
             assert k == pytest.approx(2 / L0 * np.arcsin(frac), rel=1e-9)  # bisection to 1e-12 of the zone
             # central difference over 1e-6 of the zone: truncation ~1e-12, round-off 1e-16/1e-6
             assert vg == pytest.approx(w0 * L0 / 2 * np.sqrt(1 - frac**2), rel=1e-8)
     with pytest.raises(ValueError, match="not on the acoustic branch"):
-        report.group_velocity(meta, 1.01 * 2 * np.sqrt(KN / M))
+        gth.group_velocity(meta, 1.01 * 2 * np.sqrt(KN / M))
 
 
 def test_pulse_compared_with_group_velocity_at_its_dominant_frequency(reflected):
@@ -130,12 +131,15 @@ def test_pulse_compared_with_group_velocity_at_its_dominant_frequency(reflected)
     resolution = 2 * np.pi / (16 * n * run.meta["dt"])  # zero-padded bin of pulse_theory
     assert p.omega == pytest.approx(expect, abs=resolution)
     assert p.v_group == pytest.approx(OMEGA0 * L0 / 2 * np.sqrt(1 - (p.omega / OMEGA0) ** 2), rel=1e-8)
-    rows = {name: (meas, th) for name, meas, th, _ in report.report_rows(run, res)}
+    # the report's row, as report.json stores it and report.md prints it
+    data = report.report_data(run, res)
+    rows = {q["label"]: (q["measured"], q["theory"]) for q in data["quantities"]}
     name = f"Vp1 vs group velocity at the dominant frequency {p.omega:.6g} 1/s (m/s)"
     assert rows[name] == (res.linear.velocity, p.v_group)
+    assert f"| {name} | {res.linear.velocity:.6g} | {p.v_group:.6g} |" in report.report_markdown(data)
     # a step has no dominant frequency: the long-wave comparison only
     step = dict(run.meta, waveform="step")
-    assert report.analyse_run(report.RunData(run.t, run.z, run.fields, step)).pulse is None
+    assert ana.analyse_run(grun.RunData(run.t, run.z, run.fields, step)).pulse is None
 
 
 def test_speed_and_report_tell_one_story(ricker_runs, reflected, tmp_path, capsys):
@@ -153,7 +157,7 @@ def test_speed_and_report_tell_one_story(ricker_runs, reflected, tmp_path, capsy
     with open(tmp_path / "speed.csv", newline="") as fh:
         assert [float(r["v_m_per_s"]) for r in csv.DictReader(fh)] == res.profile.speed.tolist()
     # --sign -1 follows the other lobe in both commands
-    neg = report.analyse_run(report.load_run(str(run_dir)), sign=-1)
+    neg = ana.analyse_run(grun.load_run(str(run_dir)), sign=-1)
     assert cli.main(["--no-progress", "speed", str(run_dir), "--negative"]) == 0
     assert f"V1 (linear fit)  {neg.linear.velocity:.8g} m/s" in capsys.readouterr().out
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from granwave import chain, cli, report
+from granwave import analysis as ana, run as grun
 
 A, KN = 1e-3, 1e5                      # paper particle (section 2.2)
 M = 2000 * 4 / 3 * np.pi * A**3
@@ -121,8 +122,8 @@ def test_every_number_of_report_md_is_in_report_json(runs, name, tmp_path, capsy
 
 
 def test_report_json_holds_the_analysis_values(runs):
-    run = report.load_run(str(runs["ricker"]))
-    res = report.analyse_run(run)
+    run = grun.load_run(str(runs["ricker"]))
+    res = ana.analyse_run(run)
     data = json.loads(json.dumps(report.report_data(run, res), allow_nan=False))
     rows = {q["name"]: q for q in data["quantities"]}
     # the same floats as the result objects (JSON round-trips a double exactly)
@@ -145,8 +146,8 @@ def test_report_json_holds_the_analysis_values(runs):
 
 
 def test_not_measured_quantities_carry_their_reasons(runs, tmp_path):
-    run = report.load_run(str(runs["nostress"]))
-    res = report.analyse_run(run)
+    run = grun.load_run(str(runs["nostress"]))
+    res = ana.analyse_run(run)
     data = report.report_data(run, res)
     assert [(m["quantity"], m["reason"]) for m in data["not_measured"]] == list(res.missing)
     rows = {q["name"]: q for q in data["quantities"]}
@@ -162,13 +163,13 @@ def test_not_measured_quantities_carry_their_reasons(runs, tmp_path):
 
 
 def test_front_speed_reason_when_the_amplitude_is_missing(runs):
-    run = report.load_run(str(runs["step"]))
+    run = grun.load_run(str(runs["step"]))
     meta = dict(run.meta)
     del meta["amplitude"]
-    run = report.RunData(run.t, run.z, run.fields, meta)
-    front = report.report_data(run, report.analyse_run(run))["front_speed"]
+    run = grun.RunData(run.t, run.z, run.fields, meta)
+    front = report.report_data(run, ana.analyse_run(run))["front_speed"]
     assert front["velocity"]["value"] is None and "'amplitude'" in front["reason"]
-    full = report.load_run(str(runs["step"]))
-    fit = report.report_data(full, report.analyse_run(full))["front_speed"]
+    full = grun.load_run(str(runs["step"]))
+    fit = report.report_data(full, ana.analyse_run(full))["front_speed"]
     # the step front travels at the long-wave speed 218.51 m/s (Airy-head fit, section 3.3) to < 1 %
     assert fit["reason"] is None and math.isclose(fit["velocity"]["value"], 218.51, rel_tol=1e-2)

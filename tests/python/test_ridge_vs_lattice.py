@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from granwave import chain, dispersion as disp, report
+from granwave import analysis as ana, run as grun, theory as gth
 from pyhelpers import readonly
 
 A, KN = 1e-3, 1e5                      # paper particle (section 2.2)
@@ -124,8 +125,8 @@ def x_run(tmp_path_factory):
     r = chain.simulate_chain(N, K, M, DT_MD, n_steps, sample_every=EVERY, amplitude=2e-7, K2=K2)
     chain.write_run_dir(str(d), r, L, KN, M, A, timestep=DT_MD, polarisation="x", direction="x",
                         extra={"kt": KT, "waveform": "step", "amplitude": 2e-7})
-    run = report.load_run(str(d))
-    return run, report.analyse_run(run)
+    run = grun.load_run(str(d))
+    return run, ana.analyse_run(run)
 
 
 def test_report_along_x_compares_the_ridge_with_the_lattice_branch(x_run):
@@ -133,7 +134,7 @@ def test_report_along_x_compares_the_ridge_with_the_lattice_branch(x_run):
     th = res.theory
     # the lattice P branch along x is the chain's (u_x decouples from the rotations: mirrors y, z)
     k = np.linspace(0.01, 1, 50) * np.pi / L
-    np.testing.assert_allclose(report.acoustic_branch(run.meta, k), exact_branch(k), rtol=1e-10)
+    np.testing.assert_allclose(gth.acoustic_branch(run.meta, k), exact_branch(k), rtol=1e-10)
     assert th.v_long == pytest.approx(V_LONG, rel=1e-6)  # slope at 1e-4 pi/l0: dispersion 1e-9
     # not a sine: the ratio to the zone-edge sine is sqrt((K + 4 K2)/K) = 1.612 at k -> 0 (first
     # point of k_axis at pi/(120 l0): dispersion ~1e-4)
@@ -158,8 +159,8 @@ def test_nearest_layer_branches_keep_the_sine_theory(direction, pol, kt):
     # transverse wave has no next-nearest coupling without kt (the in-plane contact is normal to it)
     l0 = 2 * A / np.sqrt(2) if direction == "z" else A
     meta = {"a": A, "k": KN, "kt": kt, "m": M, "l0": l0, "direction": direction, "polarisation": pol}
-    th = report.theory(meta)
+    th = gth.theory(meta)
     assert th.is_sine
     # with rotations the S wave along z bends away from the sine (section 3.5)
-    th_s = report.theory(dict(meta, kt=KT, direction="z", polarisation="x", l0=2 * A / np.sqrt(2)))
+    th_s = gth.theory(dict(meta, kt=KT, direction="z", polarisation="x", l0=2 * A / np.sqrt(2)))
     assert not th_s.is_sine and th_s.sine_deviation > 0.01

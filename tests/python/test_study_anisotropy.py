@@ -4,7 +4,7 @@ the module relies on, and the analysis of a wave along x on a synthetic plane-ch
 import numpy as np
 import pytest
 
-from granwave import report
+from granwave import analysis as ana
 from granwave.studies import anisotropy, waves
 from test_study_waves import DC, KN, M, chain_run, lattice_branch, spacing
 
@@ -59,7 +59,7 @@ def test_the_p_wave_along_x_is_not_a_sine():
 @pytest.fixture(scope="module")
 def x_chain():
     run = chain_run("x", "x")
-    return run, report.analyse_run(run)
+    return run, ana.analyse_run(run)
 
 
 def test_analyse_wave_along_x(x_chain):

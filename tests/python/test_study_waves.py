@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from pyhelpers import readonly
-from granwave import columns, lattice, paper, report
+from granwave import columns, lattice, paper
+from granwave import analysis as ana, run as grun
 from granwave.studies import waves
 
 A, KN = 1e-3, 1e5                         # paper particle and stiffness (section 2.2)
@@ -52,7 +53,7 @@ def chain_run(direction="z", pol="z", n_layers=120, n_samples=700, per_sample=3,
     meta = {"dt": dt, "l0": l0, "direction": direction, "polarisation": pol, "k": KN, "kt": 0.0, "m": M,
             "a": A, "n_layers": n_layers, "z_source": 0.0, "waveform": "step", "amplitude": 2e-7,
             "steps_per_sample": per_sample}
-    return report.RunData(t=np.arange(n_samples) * dt, z=np.arange(n_layers) * l0, fields=fields, meta=meta)
+    return grun.RunData(t=np.arange(n_samples) * dt, z=np.arange(n_layers) * l0, fields=fields, meta=meta)
 
 
 @pytest.mark.parametrize("direction,pol", WAVES)
@@ -181,7 +182,7 @@ def test_the_paper_inverts_the_group_velocity():
 @pytest.fixture(scope="module")
 def p_chain():
     run = chain_run("z", "z")
-    return run, report.analyse_run(run)
+    return run, ana.analyse_run(run)
 
 
 def test_analyse_mode_maps_the_run_layers_onto_the_chain(p_chain):

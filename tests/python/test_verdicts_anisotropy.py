@@ -5,7 +5,7 @@ import copy
 
 import pytest
 
-from granwave import report
+from granwave import analysis as ana
 from granwave.studies import anisotropy, waves
 from test_study_waves import chain_run
 
@@ -23,7 +23,7 @@ def result():
     by_wave = {}
     for wave in anisotropy.WAVES:
         run = chain_run(*wave, n_layers=140 if wave[0] == "x" else 120)
-        by_wave[wave] = anisotropy.analyse_wave(run, report.analyse_run(run))
+        by_wave[wave] = anisotropy.analyse_wave(run, ana.analyse_run(run))
     d = waves.contact_geometry(run.meta)[1]
     C = anisotropy.eq10_tensor(float(run.meta["k"]), d)
     speeds = {}

@@ -6,7 +6,8 @@ import copy
 import numpy as np
 import pytest
 
-from granwave import paper, report
+from granwave import paper
+from granwave import analysis as ana
 from granwave.studies import waves
 from test_study_waves import chain_run
 
@@ -14,7 +15,7 @@ from test_study_waves import chain_run
 @pytest.fixture(scope="module")
 def p_and_s():
     p, s = chain_run("z", "z", n_layers=200, n_samples=1000), chain_run("z", "x", n_layers=200, n_samples=1000)
-    rp, rs = report.analyse_run(p), report.analyse_run(s)
+    rp, rs = ana.analyse_run(p), ana.analyse_run(s)
     P, S = waves.analyse_mode(p, rp), waves.analyse_mode(s, rs)
     return P, S, waves.analyse_mode_wavelengths(p, rp)
 

@@ -31,7 +31,8 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .. import paper, report, speed, stiffness
+from .. import paper, speed, stiffness
+from .. import analysis as ana, run as grun, theory as gth
 from . import _common, waves
 
 STUDIES = ("anisotropy", "p_wave", "s_wave")
@@ -114,7 +115,7 @@ def analyse_wave(run, res, run_dir: str = "") -> Dict[str, object]:
     out: Dict[str, object] = {"run": run_dir, "wave": list(wave), "label": label(wave), "spacing": l,
                               "n_layers": int(run.z.size), "rho": th.rho, "reasons": {}}
     measured: Dict[str, Optional[float]] = {}
-    front = report.front_speed_result(run, res)
+    front = res.front
     measured["front"] = None if front is None or front[0] is None else front[0].velocity
     if measured["front"] is None:
         out["reasons"]["front"] = "not a step source" if front is None else front[1]
@@ -130,7 +131,7 @@ def analyse_wave(run, res, run_dir: str = "") -> Dict[str, object]:
         chain_v1 = speed.linear_speed(run.z[sel], waves.chain_peak_times(run, sel, res.t_end)).velocity
     else:
         out["reasons"]["V1"] = "the pulse was not tracked"
-    no_sine = report.sine_theory_reason(th)
+    no_sine = gth.sine_theory_reason(th)
     if no_sine is None and res.fit is not None:
         measured["sine"] = res.fit.velocity
     else:

@@ -25,7 +25,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import paper, speed
-from .. import report as rp
+from .. import analysis as ana, run as grun
 from . import _common
 
 STUDIES = ("cross_section", "cross_section_poly", "polydisperse")
@@ -187,13 +187,13 @@ def _ncell(r: Mapping[str, object]) -> int:
     return int(r["vars"].get("ncell", 4))
 
 
-def _signal(run: rp.RunData) -> np.ndarray:
+def _signal(run: grun.RunData) -> np.ndarray:
     """(sigma_zz - sigma0_zz)/sigma0_zz of every layer, sigma0 of its own packing."""
     s = run.fields["szz"]
     return (s - s[0]) / s[0]
 
 
-def _layer(run: rp.RunData, z_over_l0: float) -> int:
+def _layer(run: grun.RunData, z_over_l0: float) -> int:
     return int(np.argmin(np.abs((run.z - run.z[0]) / float(run.meta["l0"]) - z_over_l0)))
 
 
@@ -215,17 +215,17 @@ def _coordination(run_dir: str) -> Optional[float]:
     return None
 
 
-def _speeds(run: rp.RunData) -> Tuple[Optional[float], Optional[float], List[str]]:
-    res = rp.analyse_run(run)
+def _speeds(run: grun.RunData) -> Tuple[Optional[float], Optional[float], List[str]]:
+    res = ana.analyse_run(run)
     why = [f"{a}: {b}" for a, b in res.missing if a.startswith("peak tracking")]
-    front = rp.front_speed_result(run, res)
+    front = res.front
     if front and front[0] is None:
         why.append(f"front speed: {front[1]}")
     return (res.linear.velocity if res.linear is not None else None,
             front[0].velocity if front and front[0] is not None else None, why)
 
 
-def _first_peaks(run: rp.RunData, t_end: np.ndarray) -> Dict[str, Optional[float]]:
+def _first_peaks(run: grun.RunData, t_end: np.ndarray) -> Dict[str, Optional[float]]:
     dt = float(run.meta["dt"])
     x = _signal(run)
     out = {}
@@ -241,11 +241,11 @@ def _first_peaks(run: rp.RunData, t_end: np.ndarray) -> Dict[str, Optional[float
 def analyse_mono(runs: Sequence[dict]) -> Dict[str, object]:
     """The monodisperse cross-sections against the smallest one."""
     rows = sorted(runs, key=_ncell)
-    loaded = {_ncell(r): rp.load_run(r["dir"]) for r in rows}
+    loaded = {_ncell(r): grun.load_run(r["dir"]) for r in rows}
     ref_n = min(loaded)
     ref = loaded[ref_n]
     s_ref = ref.fields["szz"]
-    te = rp.usable_record(ref)
+    te = ana.usable_record(ref)
     j10 = _layer(ref, paper.FIG2_POSITIONS[0])
     peak = _first_peaks(ref, te)[str(paper.FIG2_POSITIONS[0])] * float(s_ref[0, j10])  # Pa
     sigma0 = float(s_ref[0, j10])
@@ -277,8 +277,8 @@ def analyse_mono(runs: Sequence[dict]) -> Dict[str, object]:
 
 def analyse_poly(runs: Sequence[dict], seed_runs: Sequence[dict]) -> Dict[str, object]:
     """The polydisperse cross-sections against each other and against the 4 x 4 seed spread."""
-    loaded = {_ncell(r): rp.load_run(r["dir"]) for r in sorted(runs, key=_ncell)}
-    seeds = {str(r["vars"].get("seed")): rp.load_run(r["dir"]) for r in seed_runs}
+    loaded = {_ncell(r): grun.load_run(r["dir"]) for r in sorted(runs, key=_ncell)}
+    seeds = {str(r["vars"].get("seed")): grun.load_run(r["dir"]) for r in seed_runs}
     out: Dict[str, object] = {"ncell": sorted(loaded), "expected_ncell": [4, 8, 16], "first_peak": {},
                               "coordination": {str(_ncell(r)): _coordination(r["dir"]) for r in runs},
                               "seed_coordination": {str(r["vars"].get("seed")): _coordination(r["dir"])
@@ -289,7 +289,7 @@ def analyse_poly(runs: Sequence[dict], seed_runs: Sequence[dict]) -> Dict[str, o
         out["not_measured"].append(f"no finished cross_section_poly run with ncell = {missing} in the tree")
     ends = {}
     for n, run in loaded.items():
-        ends[n] = rp.usable_record(run)
+        ends[n] = ana.usable_record(run)
         out["first_peak"][str(n)] = _first_peaks(run, ends[n])
         v1, front, why = _speeds(run)
         out["V1"][str(n)], out["front"][str(n)] = v1, front
@@ -311,7 +311,7 @@ def analyse_poly(runs: Sequence[dict], seed_runs: Sequence[dict]) -> Dict[str, o
     if len(seeds) >= 2:
         names = sorted(seeds)
         sd: Dict[str, object] = {"seeds": names, "ncell": 4, "pairs": {}, "V1": {}, "front": {}}
-        te = {s: rp.usable_record(run) for s, run in seeds.items()}
+        te = {s: ana.usable_record(run) for s, run in seeds.items()}
         peaks = {s: _first_peaks(run, te[s]) for s, run in seeds.items()}
         for zl in paper.FIG2_POSITIONS:
             vals = []
@@ -379,7 +379,7 @@ def plot_mono_roundoff(result: Mapping[str, object], ax=None):
     return ax
 
 
-def plot_poly_signals(loaded: Mapping[int, rp.RunData], seeds: Mapping[str, rp.RunData], axes=None):
+def plot_poly_signals(loaded: Mapping[int, grun.RunData], seeds: Mapping[str, grun.RunData], axes=None):
     """Polydisperse signals (sigma_zz - sigma0)/sigma0 at z/l0 = 10, 80, 150 for each
     cross-section (figure 8's positions), the 4 x 4 seeds in grey. Returns the first Axes."""
     if axes is None:
@@ -452,8 +452,8 @@ def plot(result: Mapping[str, object], runs: Mapping[str, List[dict]], out_dir: 
         figures.save(plot_mono_roundoff(result), os.path.join(out_dir, "cross_section_mono.png"))
         names.append("cross_section_mono.png")
     if result.get("poly"):
-        loaded = {_ncell(r): rp.load_run(r["dir"]) for r in runs.get("cross_section_poly", [])}
-        seeds = {str(r["vars"].get("seed")): rp.load_run(r["dir"]) for r in runs.get("polydisperse", [])
+        loaded = {_ncell(r): grun.load_run(r["dir"]) for r in runs.get("cross_section_poly", [])}
+        seeds = {str(r["vars"].get("seed")): grun.load_run(r["dir"]) for r in runs.get("polydisperse", [])
                  if str(r["vars"].get("poly")) == POLY_DA_OVER_DELTA and str(r["vars"].get("ncell", "4")) == "4"
                  and str(r["vars"].get("seed")) != "4711"}
         figures.save(plot_poly_signals(loaded, seeds), os.path.join(out_dir, "cross_section_poly_signals.png"))

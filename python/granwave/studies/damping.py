@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import paper, speed
 from . import _common
-from .. import report as rp
+from .. import analysis as ana, run as grun, theory as gth
 
 STUDIES = ("damping",)
 
@@ -371,22 +371,22 @@ def _gamma(r: Mapping[str, object]) -> float:
     return float(r["vars"].get("gamman", 0.0))
 
 
-def _signal(run: rp.RunData, j: int) -> np.ndarray:
+def _signal(run: grun.RunData, j: int) -> np.ndarray:
     """(sigma_zz - sigma0_zz)/sigma0_zz of layer j."""
     s = run.fields["szz"][:, j]
     return (s - s[0]) / s[0]
 
 
-def _layer(run: rp.RunData, z_over_l0: float) -> int:
+def _layer(run: grun.RunData, z_over_l0: float) -> int:
     return int(np.argmin(np.abs((run.z - run.z[0]) / float(run.meta["l0"]) - z_over_l0)))
 
 
-def _analyse_run(run: rp.RunData, width_positions: Sequence[float]) -> Dict[str, object]:
+def _analyse_run(run: grun.RunData, width_positions: Sequence[float]) -> Dict[str, object]:
     """The per-run numbers: first peaks (figure 3 right), coda (at CODA_Z_OVER_L0 and
     WIDTH_Z_OVER_L0), V1, front speed and the first pulse's duration at ``width_positions``."""
     dt = float(run.meta["dt"])
     l0 = float(run.meta["l0"])
-    res = rp.analyse_run(run)
+    res = ana.analyse_run(run)
     out: Dict[str, object] = {"first_peak": {}, "coda": {}, "width": {}, "reasons": {}}
     for zl in paper.FIG3_RIGHT_POSITIONS:
         j = _layer(run, zl)
@@ -416,12 +416,12 @@ def _analyse_run(run: rp.RunData, width_positions: Sequence[float]) -> Dict[str,
             v = res.linear.velocity if res.linear is not None else res.theory.v_long
             k = 2 * np.pi / (v * T)
             out["width"][str(zl)] = {"T": T, "lambda_over_l0": v * T / l0, "k": k,
-                                     "v_group": rp.group_velocity(run.meta,
-                                                                  float(rp.acoustic_branch(run.meta, k)[0]))[1]}
+                                     "v_group": gth.group_velocity(run.meta,
+                                                                  float(gth.acoustic_branch(run.meta, k)[0]))[1]}
     out["V1"] = res.linear.velocity if res.linear is not None else None
     if res.linear is None:
         out["reasons"]["V1"] = "; ".join(f"{a}: {b}" for a, b in res.missing)
-    front = rp.front_speed_result(run, res)
+    front = res.front
     out["front"] = front[0].velocity if front and front[0] is not None else None
     if out["front"] is None:
         out["reasons"]["front speed"] = front[1] if front else "not a step source"
@@ -436,7 +436,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
     per_run = []
     meta = None
     for r in rows:
-        run = rp.load_run(r["dir"])
+        run = grun.load_run(r["dir"])
         meta = meta or run.meta
         per_run.append(_analyse_run(run, paper.FIG3_RIGHT_POSITIONS if _gamma(r) == 0.0 else (WIDTH_Z_OVER_L0,)))
     k, m = float(meta["k"]), float(meta["m"])
@@ -530,7 +530,7 @@ def _axes(ax, figsize=(6.4, 4.4)):
     return _common.axes(ax, figsize)
 
 
-def plot_signals(signals: Mapping[float, rp.RunData], ax=None, positions: Sequence[float] = (10, 80)):
+def plot_signals(signals: Mapping[float, grun.RunData], ax=None, positions: Sequence[float] = (10, 80)):
     """Figure 3 left: sigma_zz/sigma0_zz against t (ms) at ``positions`` (z/l0), the
     undamped run dashed, the damped ones solid. ``signals``: gamma0 -> run. Returns the Axes."""
     ax = _axes(ax, (7, 4.4))
@@ -632,7 +632,7 @@ def plot(result: Mapping[str, object], runs: Mapping[str, List[dict]], out_dir: 
     for r in runs["damping"]:
         g = _gamma(r)
         if g in (0.0, paper.DAMPING_GAMMA0):
-            shown[g] = rp.load_run(r["dir"])
+            shown[g] = grun.load_run(r["dir"])
     names = []
     if shown:
         figures.save(plot_signals(shown), os.path.join(out_dir, "damping_fig3_left.png"))

@@ -43,7 +43,7 @@ from .. import chain as gchain
 from . import _common, waves
 from .. import dispersion as disp
 from .. import lattice, paper, speed, stiffness
-from .. import report as rp
+from .. import analysis as ana, run as grun, theory as gth
 
 STUDIES = ("friction", "sliding", "rotational")
 
@@ -210,7 +210,7 @@ def airy_peak_time(z: float, v: float, c3: float) -> float:
 # --- speeds from per-layer signals -----------------------------------------------------------------
 
 def front_arrivals(u: np.ndarray, dt: float, amplitude: float, t_end: np.ndarray,
-                   fraction: float = rp.FRONT_ARRIVAL_FRACTION) -> np.ndarray:
+                   fraction: float = ana.FRONT_ARRIVAL_FRACTION) -> np.ndarray:
     """First up-crossing (s) of fraction * amplitude by each column of u[t, layer]
     (linear interpolation, as speed.front_speed); NaN where it is not inside the
     layer's record (t <= t_end[j]) or the signal starts above it."""
@@ -874,13 +874,13 @@ def _kt(r: Mapping[str, object]) -> float:
     return float(r["vars"].get("kt", 0.0))
 
 
-def _layer(run: rp.RunData, z_over_l0: float) -> int:
+def _layer(run: grun.RunData, z_over_l0: float) -> int:
     l0 = float(run.meta["l0"])
     return int(np.argmin(np.abs(run.z - run.z[0] - z_over_l0 * l0)))
 
 
-def _stress(run: rp.RunData) -> np.ndarray:
-    s = rp.wave_stress(run)
+def _stress(run: grun.RunData) -> np.ndarray:
+    s = grun.wave_stress(run)
     return s - s[0]
 
 
@@ -891,7 +891,7 @@ def _branches(meta: Mapping[str, object]) -> Tuple[Callable, Callable]:
             lambda k: lattice.frictional_s_branches(np.asarray(k), kn, kt, m, a, d=d)[:, 1])
 
 
-def _rotational_map(run: rp.RunData, res: rp.RunAnalysis) -> Dict[str, object]:
+def _rotational_map(run: grun.RunData, res: ana.RunAnalysis) -> Dict[str, object]:
     """The rotational branch in the run's map (S wave, kt > 0)."""
     shear, rot = _branches(run.meta)
     l0 = float(run.meta["l0"])
@@ -910,14 +910,14 @@ def _rotational_map(run: rp.RunData, res: rp.RunAnalysis) -> Dict[str, object]:
     return out
 
 
-def _analyse_friction_run(run: rp.RunData) -> Tuple[Dict[str, object], rp.RunAnalysis]:
+def _analyse_friction_run(run: grun.RunData) -> Tuple[Dict[str, object], ana.RunAnalysis]:
     meta = run.meta
-    res = rp.analyse_run(run)
+    res = ana.analyse_run(run)
     th = res.theory
     l0, dt = float(meta["l0"]), float(meta["dt"])
-    c3 = dispersion_c3(lambda k: rp.acoustic_branch(meta, k), th.v_long, l0)
+    c3 = dispersion_c3(lambda k: gth.acoustic_branch(meta, k), th.v_long, l0)
     s = _stress(run)
-    u = rp.wave_signal(run, "displacement")
+    u = grun.wave_signal(run, "displacement")
     out: Dict[str, object] = {"kt": float(meta["kt"]), "kt_over_k": float(meta["kt"]) / float(meta["k"]),
                               "v_long": th.v_long, "c3": c3, "c3_over_sine": c3 / (th.v_long * l0**2 / 24)}
     out["speeds"] = analyse_speeds(run.z, s, u, dt, res.t_end, float(meta["amplitude"]), th.v_long, c3, l0)
@@ -998,7 +998,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
     p_scaling: List[Dict[str, object]] = []
     s_maps: List[Dict[str, object]] = []
     for r in sorted(runs.get("friction", []), key=_kt):
-        run = rp.load_run(r["dir"])
+        run = grun.load_run(r["dir"])
         meta = run.meta
         kn, m, a, l0 = float(meta["k"]), float(meta["m"]), float(meta["a"]), float(meta["l0"])
         d = contact_distance(l0)
@@ -1092,8 +1092,8 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
                 out["fig7_step"]["chain"] = chain_map_contrast(ch, shear, rot, l0, out["fig7_step"]["map"]["d_omega"])
 
     for r in runs.get("rotational", []):
-        run = rp.load_run(r["dir"])
-        res = rp.analyse_run(run)
+        run = grun.load_run(r["dir"])
+        res = ana.analyse_run(run)
         mp = _rotational_map(run, res)
         mp["f0"] = float(r["vars"].get("wave_param", "nan"))
         mp["kt_over_k"] = float(run.meta["kt"]) / float(run.meta["k"])
@@ -1145,7 +1145,7 @@ def _analyse_sliding(rs: Sequence[Mapping[str, object]]) -> Dict[str, object]:
     times: Dict[str, np.ndarray] = {}
     speeds: Dict[str, Tuple[float, float]] = {}
     for r in rs:
-        run = rp.load_run(r["dir"])
+        run = grun.load_run(r["dir"])
         mus, mud = _mu_pair(r)
         pol = str(run.meta["polarisation"])
         j = _layer(run, SLIDING_SIGNAL_POSITION)
@@ -1395,8 +1395,8 @@ def plot(result: Mapping[str, object], runs: Mapping[str, List[dict]], out_dir: 
     if maps:
         fig, axs = plt.subplots(1, len(maps), figsize=(6.6 * len(maps), 5.2), squeeze=False)
         for ax, (d, title, gm) in zip(axs[0], maps):
-            run = rp.load_run(d)
-            res = rp.analyse_run(run)
+            run = grun.load_run(d)
+            res = ana.analyse_run(run)
             plot_map(res.spectrum, run.meta, p_fit, title, ax, gap_omega=gm)
             del run, res
         names.append(_save(fig, out_dir, "friction_fig7_map.png"))
@@ -1414,7 +1414,7 @@ def plot(result: Mapping[str, object], runs: Mapping[str, List[dict]], out_dir: 
                 mus, mud = _mu_pair(r)
                 label = f"mus = {mus:g}, mud = {mud:g}"
                 c = _contacts(r["dir"])
-                run = rp.load_run(r["dir"])
+                run = grun.load_run(r["dir"])
                 if c is not None and c[:, 1].max() > 0:
                     counts.append((label, c[:, 0] * _dt_md(run.meta), c[:, 1]))
                 signals.append((label, mus, run.t, _stress(run)[:, _layer(run, info["position"])]))

@@ -36,7 +36,8 @@ import numpy as np
 from .. import dispersion as disp
 from . import _common
 from .. import io as gio
-from .. import paper, report, speed, stiffness
+from .. import paper, speed, stiffness
+from .. import analysis as ana, run as grun
 
 __all__ = [
     "STUDIES",
@@ -659,8 +660,8 @@ _pct = _common.percent
 
 def _analyse_wave_run(run_dir: str, run=None) -> Dict[str, object]:
     """Speeds, first peaks and receiver-side rest of one wave run (polydisperse or monodisperse)."""
-    run = report.load_run(run_dir) if run is None else run
-    res = report.analyse_run(run)
+    run = grun.load_run(run_dir) if run is None else run
+    res = ana.analyse_run(run)
     th = res.theory
     dt = float(run.meta["dt"])
     l0 = float(run.meta["l0"])
@@ -669,10 +670,10 @@ def _analyse_wave_run(run_dir: str, run=None) -> Dict[str, object]:
                               "rho_lattice": th.rho, "missing": [list(m) for m in res.missing]}
     out["v1"] = res.linear.velocity if res.linear is not None else None
     out["tracked"] = [int(res.layers[0]), int(res.layers[-1])] if res.track is not None else None
-    fr = report.front_speed_result(run, res)
+    fr = res.front
     out["front"] = fr[0].velocity if fr is not None and fr[0] is not None else None
     out["front_reason"] = fr[1] if fr is not None else "not a step source"
-    layers = report.signal_layers(run)
+    layers = grun.signal_layers(run)
     szz = run.fields["szz"][:, layers]
     peaks = analyse_first_peaks(szz, dt, res.t_end[layers])
     ends = analyse_pulse_ends(szz, dt, res.t_end[layers])
@@ -751,7 +752,7 @@ def analyse(runs: Mapping[str, Sequence[Mapping[str, object]]]) -> Dict[str, obj
     per_poly: Dict[str, List[Dict[str, object]]] = {}
     for r in runs.get("polydisperse", []):
         d = str(r["dir"])
-        rl = report.load_run(d)
+        rl = grun.load_run(d)
         wave = _analyse_wave_run(d, rl)
         pack = _analyse_packing(d, rl.meta, rl.fields["uz"])
         relax = _read_keyvalue(os.path.join(d, "relax.txt"))
@@ -862,7 +863,7 @@ def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object
         late = None if dt is None else decay_rate(np.asarray(cost["series_step"]) * dt,
                                                    np.asarray(cost["series_ratio"]))
         if meta is None and os.path.isfile(os.path.join(d, "run.txt")):
-            meta = report.read_run_metadata(d)[0]
+            meta = grun.read_run_metadata(d)[0]
         mth = {"gamma": float(r["vars"].get("relax_gamma", relax.get("relax_gamma", "nan"))),
                "drag": float(r["vars"].get("relax_drag", relax.get("relax_drag", "nan"))),
                "run": str(r.get("name", os.path.basename(d))), "cost": cost, "late_rate": late,
@@ -881,7 +882,7 @@ def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object
                                            / (cost["stage2_steps"] * dt))
         # the acceleration every layer starts the wave with (its record: RESET_FIT_TIME after the reset)
         try:
-            rr = report.load_run(d)
+            rr = grun.load_run(d)
             l0_ = float(rr.meta["l0"])
             js = [j for j in range(rr.z.size) if (rr.z[j] - rr.z[0]) / l0_ >= RESET_FIRST_LAYER and j <= rr.z.size - 2]
             acc = np.array([reset_acceleration(rr.t, rr.fields["vz"][:, j])["accel"] for j in js])
@@ -991,7 +992,7 @@ def plot_signals(runs, poly: str, delta_label: str, ax=None):
     layers = [int(round(z)) for z in paper.FIG2_POSITIONS]
     t_max = 0.0
     for n, r in enumerate(_runs_of(runs, poly)):
-        run = report.load_run(str(r["dir"]))
+        run = grun.load_run(str(r["dir"]))
         t_max = max(t_max, float(run.t[-1]))
         s = run.fields["szz"]
         for c, j, z in zip(colours, layers, paper.FIG2_POSITIONS):
@@ -999,7 +1000,7 @@ def plot_signals(runs, poly: str, delta_label: str, ax=None):
                     label=f"Da = {delta_label}, z = {z:g} l0" if n == 0 else None)
     m = _mono_run(runs)
     if m is not None:
-        run = report.load_run(str(m["dir"]))
+        run = grun.load_run(str(m["dir"]))
         s = run.fields["szz"]
         for c, j, z in zip(colours, layers, paper.FIG2_POSITIONS):
             ax.plot(run.t * 1e3, s[:, j] / s[0, j], color=c, lw=0.9, ls="--", alpha=0.8,
@@ -1060,8 +1061,8 @@ def plot_dispersion(run_dir: str, label: str, ax=None, decades: float = 2.0):
     """(k, omega) map of the P wave (velocity field) of one run with the monodisperse
     lattice P branch (figures 5 left and 9 right); grey scale over ``decades``."""
     ax = _axes(ax, (6.5, 4.6))
-    run = report.load_run(run_dir)
-    res = report.analyse_run(run)
+    run = grun.load_run(run_dir)
+    res = ana.analyse_run(run)
     th = res.theory
     kk = np.concatenate([-th.k_axis[::-1], th.k_axis])
     branch = np.concatenate([th.lattice_branches[::-1, 0], th.lattice_branches[:, 0]])
@@ -1086,7 +1087,7 @@ def plot_coordination(runs, ax=None):
         if not os.path.isfile(path):
             continue
         c = np.loadtxt(path, comments="#", ndmin=2)
-        meta, _ = report.read_run_metadata(str(r["dir"]))
+        meta, _ = grun.read_run_metadata(str(r["dir"]))
         t = c[:, 0] * float(meta["dt"]) / float(meta["steps_per_sample"])
         key = _poly_key(r)
         seed = str(r["vars"]["seed"])
@@ -1485,7 +1486,7 @@ def _signals_text(result, fig) -> List[str]:
                     "does not grow with Da at both positions")
                  + "; the first peak arrives later as the speed falls (table: times). The paper prints no number "
                  "for figure 8; the first-peak times and heights are read before the far-end reflection can arrive "
-                 "(report.usable_record).")
+                 "(ana.usable_record).")
     L += _fig8_axis_text(result)
     L.append("")
     return L

@@ -23,7 +23,7 @@ from typing import Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from .. import paper, speed
-from .. import report as rp
+from .. import analysis as ana, run as grun, theory as gth
 from . import _common
 from .damping import FIRST_LOBE_REL_HEIGHT, PULSE_END_LEVEL, pulse_and_coda
 
@@ -179,13 +179,13 @@ def ringing_frequency(v: np.ndarray, dt: float, t_start: float = 0.0) -> float:
 
 # --- analysis of the runs ------------------------------------------------------------------
 
-def _signal(run: rp.RunData) -> np.ndarray:
+def _signal(run: grun.RunData) -> np.ndarray:
     """(sigma_zz - sigma0_zz)/sigma0_zz of every layer (the source layer's own sigma0 too)."""
     s = run.fields["szz"]
     return (s - s[0]) / s[0]
 
 
-def _layer(run: rp.RunData, z_over_l0: float) -> int:
+def _layer(run: grun.RunData, z_over_l0: float) -> int:
     return int(np.argmin(np.abs((run.z - run.z[0]) / float(run.meta["l0"]) - z_over_l0)))
 
 
@@ -193,7 +193,7 @@ def _step_run(runs: Sequence[dict]) -> Optional[dict]:
     return next((r for r in runs if str(r["vars"].get("ncell", "4")) == STEP_NCELL), None)
 
 
-def _source_numbers(run: rp.RunData, t_end: np.ndarray, omega0: float) -> Dict[str, object]:
+def _source_numbers(run: grun.RunData, t_end: np.ndarray, omega0: float) -> Dict[str, object]:
     """Signals, first lobe and coda, speeds, net impulse and ringing of one source's run."""
     dt = float(run.meta["dt"])
     x = _signal(run)
@@ -243,23 +243,23 @@ def _source_numbers(run: rp.RunData, t_end: np.ndarray, omega0: float) -> Dict[s
 def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
     """The numbers of section 3.1's two sources (see the module docstring)."""
     kick_row = runs["velocity"][0]
-    kick = rp.load_run(kick_row["dir"])
+    kick = grun.load_run(kick_row["dir"])
     step_row = _step_run(runs.get("cross_section", []))
-    th = rp.theory(kick.meta)
+    th = gth.theory(kick.meta)
     out: Dict[str, object] = {"omega0": th.omega0, "v_long": th.v_long, "v0": float(kick.meta["amplitude"]),
                               "step": None, "derivative": None, "not_measured": []}
-    te_kick = rp.usable_record(kick, th)
+    te_kick = ana.usable_record(kick, th)
     out["velocity"] = _source_numbers(kick, te_kick, th.omega0)
     out["not_measured"] += [f"velocity: {why}" for why in out["velocity"].pop("reasons")]
     if step_row is None:
         out["not_measured"].append(f"the step source: no cross_section run with ncell = {STEP_NCELL} in the tree")
         return out
-    step = rp.load_run(step_row["dir"])
+    step = grun.load_run(step_row["dir"])
     if step.z.size != kick.z.size or step.t.size != kick.t.size or float(step.meta["dt"]) != float(kick.meta["dt"]):
         out["not_measured"].append(f"the step run has {step.z.size} layers x {step.t.size} samples, the velocity run "
                                    f"{kick.z.size} x {kick.t.size}: not the same scene")
         return out
-    te_step = rp.usable_record(step, th)
+    te_step = ana.usable_record(step, th)
     out["step"] = _source_numbers(step, te_step, th.omega0)
     out["step"]["amplitude"] = float(step.meta["amplitude"])
     out["not_measured"] += [f"step: {why}" for why in out["step"].pop("reasons")]
@@ -281,7 +281,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
 
 # --- figures -------------------------------------------------------------------------------
 
-def plot_signals(kick: rp.RunData, step: Optional[rp.RunData], scale: Optional[float] = None,
+def plot_signals(kick: grun.RunData, step: Optional[grun.RunData], scale: Optional[float] = None,
                  shift: float = 0.0, axes=None):
     """Figure 2 with both sources: (sigma_zz - sigma0)/sigma0 against t (ms) at
     z/l0 = 10, 80, 150, one panel each; with ``scale`` also C d s_step/dt (t + shift)
@@ -336,9 +336,9 @@ def plot(result: Mapping[str, object], runs: Mapping[str, List[dict]], out_dir: 
     matplotlib.use("Agg")
     from .. import figures
 
-    kick = rp.load_run(runs["velocity"][0]["dir"])
+    kick = grun.load_run(runs["velocity"][0]["dir"])
     row = _step_run(runs.get("cross_section", []))
-    step = rp.load_run(row["dir"]) if row is not None and result.get("step") else None
+    step = grun.load_run(row["dir"]) if row is not None and result.get("step") else None
     der = result.get("derivative")
     ax = plot_signals(kick, step, scale=der["scale_theory"] if der else None, shift=der["shift"] if der else 0.0)
     figures.save(ax, os.path.join(out_dir, "velocity_signals.png"))

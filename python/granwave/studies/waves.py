@@ -2,10 +2,10 @@
 
 Runs: the sweep studies ``p_wave`` (step source, polarisation z) and
 ``s_wave`` (polarisation x), 260 layers and 1500 samples of 1e-6 s. Each run
-is analysed by :func:`granwave.report.analyse_run` (peak tracking, V1, the
+is analysed by :func:`granwave.analysis.analyse_run` (peak tracking, V1, the
 sine fit of the 2D FFT, the front speed) and set beside two theories:
 
-* the exact lattice (:func:`granwave.report.theory`, contact distance
+* the exact lattice (:func:`granwave.theory.theory`, contact distance
   d = 2a (1 - delta/d)) and eq. 10 with the paper's l = d = 2a;
 * the layer chain of the *pre-loaded* packing (:func:`plane_springs`,
   :func:`chain_signals`): without friction a plane wave along an axis moves
@@ -33,7 +33,8 @@ import numpy as np
 from .. import chain as gchain
 from . import _common
 from .. import dispersion as disp
-from .. import lattice, paper, report, speed, stiffness
+from .. import lattice, paper, speed, stiffness
+from .. import analysis as ana, run as grun, theory as gth
 
 STUDIES = ("p_wave", "s_wave")
 
@@ -369,8 +370,8 @@ def paper_implied_speeds(lambda_k_over_l0: Sequence[float], v0: float) -> np.nda
 @functools.lru_cache(maxsize=5)
 def analysed(run_dir: str):
     """(RunData, RunAnalysis) of a run directory, kept for plot() after analyse()."""
-    run = report.load_run(run_dir)
-    return run, report.analyse_run(run)
+    run = grun.load_run(run_dir)
+    return run, ana.analyse_run(run)
 
 
 @functools.lru_cache(maxsize=8)
@@ -490,7 +491,7 @@ def analyse_mode(run, res, run_dir: str = "") -> Dict[str, object]:
                      "to_layer": ranges}
     else:
         out["V1"] = None
-    front = report.front_speed_result(run, res)
+    front = res.front
     out["front_speed"] = None if front is None else {
         "value": None if front[0] is None else front[0].velocity, "reason": front[1]}
     fits = {}
@@ -506,7 +507,7 @@ def analyse_mode(run, res, run_dir: str = "") -> Dict[str, object]:
     out["ridge"] = None if rc is None else {
         "rms_percent": rc.rms_percent, "max_percent": rc.max_percent, "rms_bins": rc.rms_bins,
         "max_bins": rc.max_bins, "v_long_ridge": rc.v_long_ridge, "n_long": rc.n_long}
-    sig = report.summarise_signals(run, res.t_end, res.track.sign if res.track is not None else None)
+    sig = res.signals
     out["signals"] = [{"z_over_l0": s.z_over_l0, "arrival": s.arrival, "peak_time": s.peak_time,
                        "peak_height": s.peak_height, "unit": "sigma0" if s.relative else "Pa"} for s in sig]
     out["contacts"] = contact_census(run_dir) if run_dir else None
@@ -540,7 +541,7 @@ def analyse_mode_wavelengths(run, res, positions: Sequence[float] = paper.WAVELE
     ref = chain_reference(run)
     # a position is measured where its layer is a tracked one (mobile, its peak inside the record)
     inside = (np.abs(run.z[cols] - zq) <= 0.5 * l0) & np.isin(cols, sel)
-    x = res.track.sign * (report.wave_stress(run) - report.wave_stress(run)[0])
+    x = res.track.sign * (grun.wave_stress(run) - grun.wave_stress(run)[0])
     durations = {name: np.full(zq.size, np.nan) for name, _ in DURATIONS}
     durations_chain = {name: np.full(zq.size, np.nan) for name, _ in DURATIONS}
     no_duration = []
@@ -612,8 +613,8 @@ def plot_signals(run, ax=None, positions: Sequence[float] = paper.FIG2_POSITIONS
     """sigma/sigma0 (P) or sigma - sigma(0) (S, Pa) against t (ms) at z/l0 = positions (figure 2)."""
     ax = _axes(ax)
     l0 = float(run.meta["l0"])
-    raw = report.wave_stress(run)
-    comp = report.wave_stress_name(run)[1:]
+    raw = grun.wave_stress(run)
+    comp = grun.wave_stress_name(run)[1:]
     scaled = run.mode == "P"
     for zl in positions:
         j = int(np.argmin(np.abs(run.z - run.z[0] - zl * l0)))

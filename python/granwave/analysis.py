@@ -1,0 +1,390 @@
+"""Analysis of one wave-propagation run: everything measured, in one :class:`RunAnalysis`.
+
+:func:`analyse_run` measures, on a run read by :mod:`granwave.run`, the speeds
+(peak tracking, V1, V(z), the front speed of a step; section 3.3), the
+signals of figure 2, the dispersion (2D FFT, sine fit, ridge vs lattice;
+section 3.4) and the wavelengths, against the theory of the run's
+parameters (:mod:`granwave.theory`). The writers of :mod:`granwave.report`
+and :mod:`granwave.figures` format its result and measure nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from . import dispersion as disp
+from . import paper, speed
+from .run import RunData, has_static_stress, signal_layers, wave_signal, wave_stress, wave_stress_name
+from .theory import Theory, acoustic_branch, group_velocity, theory
+
+__all__ = [
+    "PulseTheory",
+    "SignalSummary",
+    "RunAnalysis",
+    "SIGNAL_ARRIVAL_PERCENT",
+    "FRONT_ARRIVAL_FRACTION",
+    "BROADBAND_WAVEFORMS",
+    "summarise_signals",
+    "usable_record",
+    "track_stress_pulse",
+    "pulse_theory",
+    "analyse_run",
+]
+
+@dataclass(frozen=True)
+class PulseTheory:
+    """The lattice group velocity at the dominant frequency of a pulse.
+
+    omega : dominant angular frequency (1/s), the peak of the power
+        spectrum of the tracked stress at the first tracked layer;
+    k : wavenumber of the acoustic branch at omega (1/m);
+    v_group : d omega/dk there (m/s); layer : the layer whose signal was used.
+    """
+
+    omega: float
+    k: float
+    v_group: float
+    layer: int
+
+
+@dataclass(frozen=True)
+class RunAnalysis:
+    """Everything measured from one run; a quantity that could not be
+    measured is None and listed in ``missing`` as (quantity, reason)."""
+
+    theory: Theory
+    t_end: np.ndarray                       # (n_layers,) end of each layer's usable record (s)
+    track: Optional[speed.PulseTrack]       # layers indexed in the run
+    profile: Optional[speed.SpeedProfile]
+    linear: Optional[speed.LinearFit]
+    spectrum: Optional[disp.Spectrum]
+    ridge: Optional[np.ndarray]
+    band: Optional[disp.ExcitedBand]
+    fit: Optional[disp.SineFit]
+    fit_paper: Optional[disp.SineFit]
+    t_window: float
+    pulse: Optional[PulseTheory] = None
+    wavelengths: List[Tuple[float, float, float, float]] = field(default_factory=list)
+    missing: Tuple[Tuple[str, str], ...] = ()
+    field_kind: str = "velocity"
+    k_range_given: bool = False
+    ridge_check: Optional[disp.RidgeComparison] = None
+    signals: Tuple["SignalSummary", ...] = ()    # figure 2's layers (:func:`summarise_signals`)
+    # step source: (front fit, None) or (None, why not measured); None for another source
+    front: Optional[Tuple[Optional[speed.FrontFit], Optional[str]]] = None
+    arrivals: Optional[np.ndarray] = None      # first arrival (s) at 1 % of each tracked layer's first peak
+
+    @property
+    def layers(self) -> np.ndarray:
+        """Indices of the tracked layers (empty if the pulse was not tracked)."""
+        return self.track.layers if self.track is not None else np.zeros(0, dtype=np.int64)
+
+    @property
+    def peaks(self) -> Optional[speed.PeakTimes]:
+        return self.track.peaks if self.track is not None else None
+
+    @property
+    def signal_sign(self) -> float:
+        return self.track.sign if self.track is not None else float("nan")
+
+
+#: Arrival level of the figure-2 signals: percent of the first peak.
+SIGNAL_ARRIVAL_PERCENT = 1.0
+
+
+@dataclass(frozen=True)
+class SignalSummary:
+    """First arrival (1 % of the first peak), first-peak time and height of the
+    stress signal at one layer (figure 2); height relative to sigma0 when that
+    is non-zero, else in Pa."""
+
+    z_over_l0: float
+    arrival: float
+    peak_time: float
+    peak_height: float
+    relative: bool
+
+
+def summarise_signals(run: RunData, t_end: Optional[np.ndarray] = None,
+                      sign: Optional[float] = None) -> List[SignalSummary]:
+    """Arrival, first peak and its height at the figure-2 layers, each before
+    its ``t_end`` (s); layers where the pulse is not inside the record are left out."""
+    raw = wave_stress(run)
+    dt, l0 = run.params.dt, run.params.l0
+    layers = signal_layers(run)
+    if not layers or np.all(np.isnan(raw)):
+        return []
+    s = raw[:, layers] - raw[0, layers]
+    te = None if t_end is None else np.asarray(t_end)[layers]
+    if sign is None:
+        sign = speed.pulse_sign(s, dt, t_end=te)[0]
+    out = []
+    for n, j in enumerate(layers):
+        column = sign * s[:, n:n + 1]
+        tj = None if te is None else te[n]
+        try:
+            dur = speed.pulse_duration(column, dt, level=SIGNAL_ARRIVAL_PERCENT / 100, t_end=tj)
+            peaks = speed.first_peaks(column, dt, t_end=tj)
+        except ValueError:
+            continue  # the pulse has not arrived (or not passed) within the record
+        relative = has_static_stress(run, j)
+        height = sign * peaks.amplitude[0] / (raw[0, j] if relative else 1.0)
+        out.append(SignalSummary((run.z[j] - run.z[0]) / l0, float(dur.arrival[0]), float(peaks.time[0]),
+                                 float(height), relative))
+    return out
+
+
+#: The reflected front's Airy head is cut where Ai has fallen to 1e-3 of its
+#: peak (Ai(4) = 9.5e-4, peak 0.536 at -1.02): this many head widths.
+REFLECTION_MARGIN_WIDTHS = 4.0
+
+
+def usable_record(run: RunData, th: Optional[Theory] = None, t_max: Optional[float] = None) -> np.ndarray:
+    """End of each layer's usable record (s), shape (n_layers,).
+
+    The part before the wave reflected at the far end arrives, and at most
+    ``t_max`` (s) and the record's end. The far end is taken at the last
+    layer (the held layers lie beyond it, so this is early by their
+    thickness); the fastest signal travels at the largest lattice group
+    velocity v. The reflected front reaches layer j at
+    t_r = (2 L - z_j)/v (z_j, L: distances of layer j and of the far end
+    from the source), led by its Airy head of width
+    X = (v l0^2 t_r / 8)^(1/3) (the k^3 term of omega = omega0 sin(k l0/2));
+    the record ends REFLECTION_MARGIN_WIDTHS X / v before t_r.
+    """
+    th = theory(run.params, n_k=121) if th is None else th
+    l0 = run.params.l0
+    v = th.v_group_max
+    z_src = run.params.z_source if run.params.z_source is not None else float(run.z[0])
+    dist = np.abs(run.z - z_src)
+    t_r = (2.0 * dist.max() - dist) / v
+    width = np.cbrt(v * l0 * l0 * t_r / 8.0)
+    end = t_r - REFLECTION_MARGIN_WIDTHS * width / v
+    cap = float(run.t[-1]) if t_max is None else min(float(run.t[-1]), float(t_max))
+    if t_max is not None and not t_max > 0:
+        raise ValueError(f"t_max must be positive, got {t_max!r}")
+    return np.minimum(end, cap)
+
+
+def track_stress_pulse(run: RunData, th: Optional[Theory] = None, layers: Optional[Tuple[int, int]] = None,
+                       skip: int = 2, t_max: Optional[float] = None, sign: Optional[float] = None,
+                       field_name: Optional[str] = None) -> Tuple[speed.PulseTrack, np.ndarray]:
+    """First peaks of the stress of the polarisation (or ``field_name``) relative to t = 0.
+
+    Candidate layers are ``layers`` (first, stop) or skip .. n_layers - skip;
+    each is read up to its :func:`usable_record` end; the pulse is tracked
+    along the longest run of consecutive layers whose first peak is inside
+    its record (:func:`speed.track_pulse`), the sign being that of the
+    leading lobe unless given. Returns (track with layer indices of the
+    run, t_end of every layer).
+    """
+    th = theory(run.params) if th is None else th
+    name = field_name or wave_stress_name(run)
+    if name not in run.fields:
+        raise ValueError(f"no field {name!r}; fields: {sorted(run.fields)}")
+    x = run.fields[name] - run.fields[name][0]
+    if np.all(np.isnan(x)):
+        raise ValueError(f"the layer {'stress' if name == wave_stress_name(run) else name} is NaN everywhere "
+                         "(recorded with compute stress/layer ... stress no?): the peak tracking needs it; "
+                         "'granwave dispersion' and 'granwave speed --column uz' need only the motion")
+    t_end = usable_record(run, th, t_max=t_max)
+    lo, hi = layers if layers is not None else (skip, run.z.size - skip)
+    if not 0 <= lo < hi <= run.z.size:
+        raise ValueError(f"layers {lo}:{hi} outside 0:{run.z.size}")
+    tr = speed.track_pulse(x[:, lo:hi], run.params.dt, t_end=t_end[lo:hi], sign=sign)
+    track = speed.PulseTrack(layers=tr.layers + lo, peaks=tr.peaks, sign=tr.sign, sign_reason=tr.sign_reason,
+                             dropped=tuple((j + lo, why) for j, why in tr.dropped))
+    return track, t_end
+
+
+#: Waveforms whose stress pulse has no dominant frequency (white up to omega0).
+BROADBAND_WAVEFORMS = ("step", "velocity")
+
+
+def pulse_theory(run: RunData, track: speed.PulseTrack, t_end: np.ndarray) -> PulseTheory:
+    """Dominant frequency of the tracked pulse and the lattice group velocity there.
+
+    The power spectrum of the tracked stress at the first tracked layer (up
+    to its t_end, zero-padded 16 times: frequency resolution
+    2 pi/(16 T)) peaks at omega; v_group = d omega/dk of the acoustic
+    branch at that frequency (:func:`group_velocity`). A peak at omega = 0
+    (a low-pass pulse such as the stress of a ramp) gives v_group = the
+    long-wave speed.
+    """
+    dt = run.params.dt
+    j = int(track.layers[0])
+    n = int(np.floor(t_end[j] / dt * (1 + 1e-12))) + 1
+    x = track.sign * (wave_stress(run)[:n, j] - wave_stress(run)[0, j])
+    power = np.abs(np.fft.rfft(x, n=16 * x.size)) ** 2
+    omega = 2 * np.pi * np.fft.rfftfreq(16 * x.size, dt)
+    w = float(omega[int(np.argmax(power))])
+    if w == 0.0:
+        th = theory(run.params, n_k=2)
+        return PulseTheory(omega=0.0, k=0.0, v_group=th.v_long, layer=j)
+    k, vg = group_velocity(run.params, w)
+    return PulseTheory(omega=w, k=k, v_group=vg, layer=j)
+
+
+def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_kind: str = "velocity",
+                window_fraction: float = 0.85, skip: int = 2, t_max: Optional[float] = None,
+                sign: Optional[float] = None, k_range: Optional[Tuple[float, float]] = None) -> RunAnalysis:
+    """Measure speeds and dispersion of a run.
+
+    Parameters
+    ----------
+    layers : (first, stop) candidate layers (0-based, stop exclusive) for
+        the peak tracking, default skip .. n_layers - skip. Each layer is
+        read up to :func:`usable_record` (before the far-end reflection and
+        ``t_max``); the pulse is tracked along the longest run of
+        consecutive layers with a first peak there (:func:`track_stress_pulse`).
+    field_kind : signal for the 2D FFT: "velocity" (default),
+        "displacement" or "stress". The displacement of a step or ramp
+        source stays shifted behind the front; cut by the window edges that
+        static shift leaks over the low-k columns and every row, which spoils
+        the row ridge of :func:`dispersion.fit_sine_both_ridges` (the
+        velocity has no such shift). Layer stress averages the two
+        neighbouring contact planes, which multiplies the spectrum by
+        |sin(k l0)| and erases the zone boundary, so it is a poor choice.
+    window_fraction : the FFT window is this fraction of the time the
+        fastest lattice signal needs to cross all layers (section 3.4: no
+        reflections in the window), capped by the record and ``t_max`` (s).
+    skip : layers skipped at each end (source and fixed layers).
+    sign : +1 or -1 for the stress pulse, default the sign of its leading
+        lobe (:func:`speed.pulse_sign`).
+    k_range : (k_lo, k_hi) (1/m) of the sine fit; default the excited
+        band of the spectrum (:func:`dispersion.excited_band`). The fit
+        combines the column and the row ridge so that the slope of the
+        source spectrum cancels (:func:`dispersion.fit_sine_both_ridges`).
+
+    A quantity that cannot be measured is None in the result and listed in
+    ``missing`` with the reason; the others are still measured.
+    """
+    p = run.params
+    th = theory(p)
+    l0, dt = p.l0, p.dt
+    missing: List[Tuple[str, str]] = []
+    t_end = usable_record(run, th, t_max=t_max)
+    track = prof = lin = pulse = None
+    try:
+        track, t_end = track_stress_pulse(run, th, layers=layers, skip=skip, t_max=t_max, sign=sign)
+    except ValueError as exc:
+        missing.append(("peak tracking (Vp1, V(z), wavelengths)", str(exc)))
+    if track is not None:
+        z = run.z[track.layers]
+        lin = speed.linear_speed(z, track.peaks.time)
+        try:
+            prof = speed.speed_profile(z, track.peaks.time)
+        except ValueError as exc:
+            missing.append(("V(z) profile", f"{exc} (tracked layers {track.layers[0]}..{track.layers[-1]})"))
+        waveform = p.waveform
+        if waveform is None:
+            missing.append(("group velocity at the dominant frequency",
+                            "no 'waveform' in the metadata, so the source may be a broadband step"))
+        elif waveform in BROADBAND_WAVEFORMS:
+            pass  # a step's pulse is compared with the long-wave speed (section 3.3)
+        else:
+            try:
+                pulse = pulse_theory(run, track, t_end)
+            except ValueError as exc:
+                missing.append(("group velocity at the dominant frequency", str(exc)))
+
+    crossing = (np.ptp(run.z) + l0) / th.v_group_max
+    t_cap = float(run.t[-1]) if t_max is None else min(float(run.t[-1]), float(t_max))
+    t_window = min(t_cap, window_fraction * crossing)
+    nt = int(np.floor(t_window / dt * (1 + 1e-12))) + 1
+    spec = om = band = fit = fit_p = None
+    u = wave_signal(run, field_kind)[:nt]
+    if np.any(np.isnan(u)):
+        missing.append(("dispersion relation", f"the {field_kind} field has NaN values (choose --field)"))
+    elif nt < 4:
+        missing.append(("dispersion relation", f"the FFT window of {t_window:.3g} s holds {nt} samples"))
+    else:
+        spec = disp.spectrum(u, dt, l0, spacing="fft")
+        om = disp.ridge(spec)
+        spec_p = disp.spectrum(u, dt, l0, spacing="paper")
+        try:
+            if k_range is None:
+                band = disp.excited_band(spec, om)
+                k_range = band.k_range
+            fit = disp.fit_sine_both_ridges(spec, om, l0, k_range)
+            fit_p = disp.fit_sine_both_ridges(spec_p, disp.ridge(spec_p), l0, k_range)
+        except ValueError as exc:
+            missing.append(("sine fit of the dispersion relation", str(exc)))
+    ridge_check = None
+    if fit is not None:
+        # the sine fit's ridge points against the exact branch at the same k: no fit, so
+        # valid also where the branch is not a sine (along x or y, or with rotations)
+        try:
+            ridge_check = disp.compare_ridge(fit.k, fit.omega, acoustic_branch(p, fit.k), spec.d_omega,
+                                             th.v_long)
+        except ValueError as exc:
+            missing.append(("ridge vs lattice branch", str(exc)))
+
+    wl = []
+    if track is not None and prof is not None:
+        z_source = p.z_source if p.z_source is not None else float(run.z[0])
+        zs = run.z[track.layers]
+        v0 = fit.velocity if fit is not None else th.v_long
+        no_end = []
+        for zl in paper.WAVELENGTH_POSITIONS:
+            zpos = z_source + zl * l0
+            j = int(np.argmin(np.abs(prof.z - zpos)))
+            if abs(prof.z[j] - zpos) > l0:
+                continue
+            jl = int(track.layers[int(np.argmin(np.abs(zs - prof.z[j])))])
+            col = track.sign * (wave_stress(run)[:, jl:jl + 1] - wave_stress(run)[0, jl])
+            v = float(prof.speed[j])
+            try:
+                lam_T = v * float(speed.pulse_duration(col, dt, t_end=t_end[jl]).duration[0]) / l0
+            except ValueError:
+                lam_T = float("nan")
+                no_end.append(zl)
+            lam_k = float(speed.wavelength_from_speed(np.array([v]), v0, l0)[0])
+            wl.append((zl, v, lam_T, lam_k / l0))
+        if no_end:
+            missing.append(("lambda = V T", f"at z/l0 = {no_end} the stress does not fall back below 1 % of "
+                                            "its first peak inside the record (no pulse duration T)"))
+    arrivals = None
+    if track is not None:
+        x = track.sign * (wave_stress(run)[:, track.layers] - wave_stress(run)[0, track.layers])
+        arrivals = speed.first_arrival(x, dt, track.peaks)
+    return RunAnalysis(theory=th, t_end=t_end, track=track, profile=prof, linear=lin, spectrum=spec,
+                       ridge=om, band=band, fit=fit, fit_paper=fit_p, t_window=float(t_window), pulse=pulse,
+                       wavelengths=wl, missing=tuple(missing), field_kind=field_kind,
+                       k_range_given=band is None and k_range is not None, ridge_check=ridge_check,
+                       signals=tuple(summarise_signals(run, t_end, None if track is None else track.sign)),
+                       front=_front_speed(run, track, t_end), arrivals=arrivals)
+
+
+
+#: Arrival level of the front-speed fit: fraction of the source shift.
+FRONT_ARRIVAL_FRACTION = 0.05
+
+
+def _front_speed(run: RunData, track: Optional[speed.PulseTrack],
+                 t_end: np.ndarray) -> Optional[Tuple[Optional[speed.FrontFit], Optional[str]]]:
+    """(front fit, None), or (None, why it is not measured); None for a non-step source."""
+    waveform, amplitude = run.params.waveform, run.params.amplitude
+    if waveform is not None and waveform != "step":
+        return None
+    absent = [key for key, val in (("waveform", waveform), ("amplitude", amplitude)) if val is None]
+    if absent:
+        return None, (f"the metadata has no {' and no '.join(repr(k) for k in absent)} "
+                      "(needed: waveform step and the source shift amplitude in m)")
+    if not float(amplitude) > 0:
+        return None, f"amplitude = {amplitude!r} is not a positive source shift (m)"
+    if track is None:
+        return None, "no tracked layers"
+    sel = track.layers
+    u = wave_signal(run, "displacement")
+    n = int(np.floor(float(np.min(t_end[sel])) / run.params.dt * (1 + 1e-12))) + 1
+    try:
+        return speed.front_speed(run.z[sel], u[:n, sel], run.params.dt, float(amplitude),
+                                 fraction=FRONT_ARRIVAL_FRACTION), None
+    except ValueError as exc:
+        return None, str(exc)
+
+
