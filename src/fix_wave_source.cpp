@@ -43,81 +43,43 @@ FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) 
     guard_every(GUARD_EVERY), guard_tolerance(GUARD_TOLERANCE), energy_setup(0.0), work_setup(0.0),
     created(0.0), id_pe(nullptr), pe(nullptr), reference(nullptr)
 {
-  if (narg < 5) error->all(FLERR, "{}: expected a waveform and its arguments", STYLE);
-
-  auto positive = [&](const char *name, int iarg) {
-    if (iarg >= narg) error->all(FLERR, "{}: waveform {} needs {}", STYLE, arg[3], name);
-    const double v = granwave_args::number(error, STYLE, name, arg[iarg]);
-    if (!(v > 0.0)) error->all(FLERR, "{}: {} must be > 0, got '{}'", STYLE, name, arg[iarg]);
-    return v;
-  };
-
-  const std::string style = arg[3];
-  amplitude = granwave_args::number(error, STYLE, style == "velocity" ? "velocity V" : "amplitude A", arg[4]);
-  int iarg = 5;
-  if (style == "step") {
-    waveform = STEP;
-  } else if (style == "ramp") {
-    waveform = RAMP;
-    param = positive("a duration T", iarg++);
-  } else if (style == "halfsine") {
-    waveform = HALFSINE;
-    param = positive("a duration T", iarg++);
-  } else if (style == "ricker") {
-    waveform = RICKER;
-    param = positive("a peak frequency f0", iarg++);
-  } else if (style == "velocity") {
-    waveform = VELOCITY;
-  } else {
-    error->all(FLERR, "{}: unknown waveform '{}' (expected step, ramp, halfsine, ricker or velocity)",
-               STYLE, style);
-  }
-
-  pol[0] = 0.0, pol[1] = 0.0, pol[2] = 1.0;
-  double start = current_time();
-  while (iarg < narg) {
-    const std::string key = arg[iarg];
-    if (key == "polarisation" || key == "polarization") {
-      if (iarg + 4 > narg) error->all(FLERR, "{}: keyword {} needs 3 values", STYLE, key);
-      for (int k = 0; k < 3; k++)
-        pol[k] = granwave_args::number(error, STYLE, "a polarisation component", arg[iarg + 1 + k]);
-      const double len = sqrt(pol[0] * pol[0] + pol[1] * pol[1] + pol[2] * pol[2]);
-      if (len == 0.0) error->all(FLERR, "{}: polarisation vector must not be zero", STYLE);
-      if (!std::isfinite(len)) error->all(FLERR, "{}: polarisation vector too long (its length overflows), got {} {} {}", STYLE, arg[iarg + 1], arg[iarg + 2], arg[iarg + 3]);
-      for (double &c : pol) c /= len;
-      iarg += 4;
-    } else if (key == "start") {
-      if (iarg + 2 > narg) error->all(FLERR, "{}: keyword start needs a time", STYLE);
-      start = granwave_args::number(error, STYLE, "start time t0", arg[iarg + 1]);
-      iarg += 2;
-    } else if (key == "guard") {
-      if (iarg + 2 > narg) error->all(FLERR, "{}: keyword guard needs 'no' or N [tolerance]", STYLE);
-      if (strcmp(arg[iarg + 1], "no") == 0) {
-        guard_every = 0;
-        guard_explicit = 1;
-        iarg += 2;
-        continue;
+  // the arguments of both engines (wave_source.h), and this engine's guard keyword
+  struct Engine {
+    FixGranwaveWaveSource *fix;
+    int narg;
+    char **arg;
+    const char *keywords = "polarisation, start or guard";
+    double number(const char *name, const char *text) { return granwave_args::number(fix->error, STYLE, name, text); }
+    void fail(const std::string &message) { fix->error->all(FLERR, "{}", message); }
+    int keyword(int iarg)
+    {
+      if (std::strcmp(arg[iarg], "guard") != 0) return iarg;
+      if (iarg + 2 > narg) fail(fmt::format("{}: keyword guard needs 'no' or N [tolerance]", STYLE));
+      fix->guard_explicit = 1;
+      if (std::strcmp(arg[iarg + 1], "no") == 0) {
+        fix->guard_every = 0;
+        return iarg + 2;
       }
-      guard_explicit = 1;
-      if (!granwave_args::parse_int(arg[iarg + 1], guard_every) || guard_every <= 0)
-        error->all(FLERR, "{}: guard interval must be a number of steps > 0 (or 'no'), got '{}'",
-                   STYLE, arg[iarg + 1]);
+      if (!granwave_args::parse_int(arg[iarg + 1], fix->guard_every) || fix->guard_every <= 0)
+        fail(fmt::format("{}: guard interval must be a number of steps > 0 (or 'no'), got '{}'", STYLE,
+                         arg[iarg + 1]));
       iarg += 2;
       if (iarg < narg && utils::is_double(arg[iarg])) {
-        if (!granwave_args::parse_double(arg[iarg], guard_tolerance) || !(guard_tolerance > 0.0))
-          error->all(FLERR, "{}: guard tolerance must be finite and > 0, got '{}'", STYLE, arg[iarg]);
+        if (!granwave_args::parse_double(arg[iarg], fix->guard_tolerance) || !(fix->guard_tolerance > 0.0))
+          fail(fmt::format("{}: guard tolerance must be finite and > 0, got '{}'", STYLE, arg[iarg]));
         iarg++;
       }
-    } else {
-      error->all(FLERR, "{}: unknown keyword '{}'", STYLE, key);
+      return iarg;
     }
-  }
-  clock.waveform = waveform;
-  clock.amplitude = amplitude;
-  clock.param = param;
-  clock.elapsed = current_time() - start;
-  if (domain->dimension == 2 && pol[2] != 0.0)
-    error->all(FLERR, "{}: polarisation must lie in the x-y plane for a 2d simulation", STYLE);
+  } engine{this, narg, arg};
+  const granwave::wave::SourceArgs args =
+      granwave::wave::parse_source(narg, arg, domain->dimension, STYLE, engine);
+  clock = args.clock;
+  waveform = clock.waveform;
+  amplitude = clock.amplitude;
+  param = clock.param;
+  for (int k = 0; k < 3; k++) pol[k] = args.pol[k];
+  clock.elapsed = args.has_start ? current_time() - args.start : 0.0;
 
   scalar_flag = 1;
   extscalar = 1;

@@ -9,8 +9,12 @@
 #ifndef GRANWAVE_STRESS_LAYER_H
 #define GRANWAVE_STRESS_LAYER_H
 
+#include <mpi.h>
+
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace granwave {
@@ -25,6 +29,94 @@ namespace layers {
 
   // per-layer sums, reduced over ranks: count, stress (6), displacement (3), velocity (3)
   enum Sum { SUM_COUNT = 0, SUM_STRESS = 1, SUM_DISPLACEMENT = 7, SUM_VELOCITY = 10, NSUM = 13 };
+
+  /* The arguments of compute ID group stress/layer, for both engines, from arg[iarg]:
+       dim x|y|z spacing l0 [origin z0] [nlayers N] [stress yes|no]
+     The engine (its glue) gives
+       double number(const char *name, const char *text), int integer(name, text):
+         the value, or its error;
+       void fail(const std::string &message): the error (does not return). */
+  struct LayerArgs {
+    int dim = -1;            // layer normal: 0, 1, 2
+    double spacing = 0.0;    // layer distance l0
+    double origin = NAN;     // NaN: the group's lowest position (default_layers)
+    int nlayers = 0;         // 0: up to the group's highest position (default_layers)
+    bool stress = true;
+  };
+
+  template <class Engine>
+  LayerArgs parse_layers(int iarg, int narg, char **arg, bool triclinic, int dimension, const char *style,
+                         Engine &engine)
+  {
+    const std::string s = style;
+    LayerArgs out;
+    for (; iarg < narg; iarg += 2) {
+      const std::string key = arg[iarg];
+      if (iarg + 1 >= narg) engine.fail(s + ": keyword " + key + " needs a value");
+      const std::string value = arg[iarg + 1];
+      if (key == "dim") {
+        if (value == "x" || value == "y" || value == "z") out.dim = value[0] - 'x';
+        else engine.fail(s + ": dim must be x, y or z, got '" + value + "'");
+      } else if (key == "spacing") {
+        out.spacing = engine.number("spacing", value.c_str());
+        if (!(out.spacing > 0.0)) engine.fail(s + ": spacing must be > 0, got '" + value + "'");
+      } else if (key == "origin") {
+        out.origin = engine.number("origin", value.c_str());
+      } else if (key == "nlayers") {
+        out.nlayers = engine.integer("nlayers", value.c_str());
+        if (out.nlayers < 1 || out.nlayers > MAX_LAYERS)
+          engine.fail(s + ": nlayers must be >= 1 and <= " + std::to_string(MAX_LAYERS) + ", got '" + value + "'");
+      } else if (key == "stress") {
+        if (value == "yes" || value == "no") out.stress = value == "yes";
+        else engine.fail(s + ": stress must be yes or no, got '" + value + "'");
+      } else {
+        engine.fail(s + ": unknown keyword '" + key + "' (expected dim, spacing, origin, nlayers, stress)");
+      }
+    }
+    if (out.dim < 0) engine.fail(s + ": keyword dim is required");
+    if (out.spacing <= 0.0) engine.fail(s + ": keyword spacing is required");
+    if (triclinic) engine.fail(s + " does not support triclinic boxes");
+    if (out.dim == 2 && dimension == 2) engine.fail(s + ": dim z in a 2d simulation");
+    return out;
+  }
+
+  // shortest text that reads back as v
+  inline std::string text(double v)
+  {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+    return std::string(buf, r.ptr);
+  }
+
+  // origin or nlayers not given: from the group's extent along dim (atoms
+  // i < nlocal with mask[i] & groupbit, over the ranks of world)
+  template <class Engine>
+  void default_layers(LayerArgs &a, int nlocal, const int *mask, int groupbit, double *const *x, MPI_Comm world,
+                      const char *style, const char *group, Engine &engine)
+  {
+    if (!std::isnan(a.origin) && a.nlayers > 0) return;
+    const std::string s = style;
+    double local[2] = {INFINITY, INFINITY};    // lowest position, minus the highest
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) {
+        local[0] = std::fmin(local[0], x[i][a.dim]);
+        local[1] = std::fmin(local[1], -x[i][a.dim]);
+      }
+    double lowest[2];
+    MPI_Allreduce(local, lowest, 2, MPI_DOUBLE, MPI_MIN, world);
+    const double lo = lowest[0], hi = -lowest[1];
+    if (!std::isfinite(lo)) engine.fail(s + ": group " + group + " is empty");
+    if (std::isnan(a.origin)) a.origin = lo;
+    if (a.nlayers > 0) return;
+    const double count = std::floor((hi - a.origin) / a.spacing + 0.5) + 1.0;    // as a double: no int overflow
+    if (count < 1.0)
+      engine.fail(s + ": no layer between origin " + text(a.origin) + " and the group's top " + text(hi));
+    if (count > MAX_LAYERS)
+      engine.fail(s + ": spacing " + text(a.spacing) + " gives " + text(count) + " layers from origin " +
+                  text(a.origin) + " to the group's top " + text(hi) + ", more than " +
+                  std::to_string(MAX_LAYERS) + "; give nlayers or a larger spacing");
+    a.nlayers = (int) count;
+  }
 
   // layer of a reference position along the layer normal; -1 outside 0..nlayers-1
   inline int layer_of(double position, double origin, double spacing, int nlayers)

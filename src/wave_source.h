@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
 
 namespace granwave {
 namespace wave {
@@ -93,6 +94,70 @@ namespace wave {
       return u;
     }
   };
+
+  /* The arguments of fix ID group wave/source, for both engines:
+       waveform args [polarisation px py pz] [start t0] [the engine's keywords]
+     The engine (its glue) gives
+       double number(const char *name, const char *text): the value, or its error;
+       void fail(const std::string &message): the error (does not return);
+       int keyword(int iarg): its own keyword at arg[iarg] read, the next iarg
+         (iarg itself: not its keyword);
+       const char *keywords: every keyword, for the unknown-keyword error. */
+  struct SourceArgs {
+    SourceClock clock;                    // waveform, amplitude, param
+    double pol[3] = {0.0, 0.0, 1.0};      // unit polarisation
+    bool has_start = false;
+    double start = 0.0;                   // start time t0 (has_start)
+  };
+
+  template <class Engine>
+  SourceArgs parse_source(int narg, char **arg, int dimension, const char *style, Engine &engine)
+  {
+    const std::string s = style;
+    SourceArgs out;
+    if (narg < 5) engine.fail(s + ": expected a waveform and its arguments");
+    const Waveform w = waveform_named(arg[3]);
+    if (w == UNKNOWN)
+      engine.fail(s + ": unknown waveform '" + arg[3] + "' (expected step, ramp, halfsine, ricker or velocity)");
+    out.clock.waveform = w;
+    out.clock.amplitude = engine.number(w == VELOCITY ? "velocity V" : "amplitude A", arg[4]);
+    int iarg = 5;
+    if (has_parameter(w)) {
+      const std::string name = w == RICKER ? "a peak frequency f0" : "a duration T";
+      if (iarg >= narg) engine.fail(s + ": waveform " + arg[3] + " needs " + name);
+      out.clock.param = engine.number(name.c_str(), arg[iarg]);
+      if (!(out.clock.param > 0.0)) engine.fail(s + ": " + name + " must be > 0, got '" + arg[iarg] + "'");
+      iarg++;
+    }
+    double *pol = out.pol;
+    while (iarg < narg) {
+      const std::string key = arg[iarg];
+      if (key == "polarisation" || key == "polarization") {
+        if (iarg + 4 > narg) engine.fail(s + ": keyword " + key + " needs 3 values");
+        for (int k = 0; k < 3; k++) pol[k] = engine.number("a polarisation component", arg[iarg + 1 + k]);
+        const double len = std::sqrt(pol[0] * pol[0] + pol[1] * pol[1] + pol[2] * pol[2]);
+        if (len == 0.0) engine.fail(s + ": polarisation vector must not be zero");
+        if (!std::isfinite(len))
+          engine.fail(s + ": polarisation vector too long (its length overflows), got " + arg[iarg + 1] + " " +
+                      arg[iarg + 2] + " " + arg[iarg + 3]);
+        for (int k = 0; k < 3; k++) pol[k] /= len;
+        iarg += 4;
+      } else if (key == "start") {
+        if (iarg + 2 > narg) engine.fail(s + ": keyword start needs a time");
+        out.start = engine.number("start time t0", arg[iarg + 1]);
+        out.has_start = true;
+        iarg += 2;
+      } else {
+        const int next = engine.keyword(iarg);
+        if (next == iarg)
+          engine.fail(s + ": unknown keyword '" + key + "' (expected " + engine.keywords + ")");
+        iarg = next;
+      }
+    }
+    if (dimension == 2 && pol[2] != 0.0)
+      engine.fail(s + ": polarisation must lie in the x-y plane for a 2d simulation");
+    return out;
+  }
 
   // Work -f.dx on one source particle over a step by the trapezoidal rule
   // (exact for linear springs): f_before, f_after along the polarisation.

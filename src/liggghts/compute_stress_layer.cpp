@@ -36,60 +36,22 @@ ComputeGranwaveStressLayer::ComputeGranwaveStressLayer(LAMMPS *lmp, int &iarg, i
     Compute(lmp, iarg, narg, arg), dim(-1), spacing(0.0), origin(NAN), nlayers(0), stress_flag(1), store(NULL),
     virial(NULL), nmax(0), warned_outside(0), warned_layers(0)
 {
-  // iarg: after the style (and LIGGGHTS' own update_on_run_end keyword)
-  for (; iarg < narg; iarg += 2) {
-    const std::string key = arg[iarg];
-    if (iarg + 1 >= narg) fail(error, FLERR, "{}: keyword {} needs a value", STYLE, key);
-    const std::string value = arg[iarg + 1];
-    if (key == "dim") {
-      if (value == "x") dim = 0;
-      else if (value == "y") dim = 1;
-      else if (value == "z") dim = 2;
-      else fail(error, FLERR, "{}: dim must be x, y or z, got '{}'", STYLE, value);
-    } else if (key == "spacing") {
-      spacing = granwave_liggghts::number(error, STYLE, "spacing", value.c_str());
-      if (!(spacing > 0.0)) fail(error, FLERR, "{}: spacing must be > 0, got '{}'", STYLE, value);
-    } else if (key == "origin") {
-      origin = granwave_liggghts::number(error, STYLE, "origin", value.c_str());
-    } else if (key == "nlayers") {
-      nlayers = granwave_liggghts::integer(error, STYLE, "nlayers", value.c_str());
-      if (nlayers < 1 || nlayers > MAX_LAYERS)
-        fail(error, FLERR, "{}: nlayers must be >= 1 and <= {}, got '{}'", STYLE, MAX_LAYERS, value);
-    } else if (key == "stress") {
-      if (value == "yes") stress_flag = 1;
-      else if (value == "no") stress_flag = 0;
-      else fail(error, FLERR, "{}: stress must be yes or no, got '{}'", STYLE, value);
-    } else {
-      fail(error, FLERR, "{}: unknown keyword '{}' (expected dim, spacing, origin, nlayers, stress)", STYLE, key);
-    }
-  }
-  if (dim < 0) fail(error, FLERR, "{}: keyword dim is required", STYLE);
-  if (spacing <= 0.0) fail(error, FLERR, "{}: keyword spacing is required", STYLE);
-  if (domain->triclinic) fail(error, FLERR, "{} does not support triclinic boxes", STYLE);
-  if (dim == 2 && domain->dimension == 2) fail(error, FLERR, "{}: dim z in a 2d simulation", STYLE);
-
-  // default layers: from the group's extent along dim now
-  if (std::isnan(origin) || nlayers == 0) {
-    double lo = INFINITY, hi = -INFINITY;
-    for (int i = 0; i < atom->nlocal; i++)
-      if (atom->mask[i] & groupbit) {
-        lo = MIN(lo, atom->x[i][dim]);
-        hi = MAX(hi, atom->x[i][dim]);
-      }
-    double glo, ghi;
-    MPI_Allreduce(&lo, &glo, 1, MPI_DOUBLE, MPI_MIN, world);
-    MPI_Allreduce(&hi, &ghi, 1, MPI_DOUBLE, MPI_MAX, world);
-    if (!std::isfinite(glo)) fail(error, FLERR, "{}: group {} is empty", STYLE, group->names[igroup]);
-    if (std::isnan(origin)) origin = glo;
-    if (nlayers == 0) {
-      const double count = floor((ghi - origin) / spacing + 0.5) + 1.0;    // as a double: no int overflow
-      if (count < 1.0) fail(error, FLERR, "{}: no layer between origin {} and the group's top {}", STYLE, origin, ghi);
-      if (count > MAX_LAYERS)
-        fail(error, FLERR, "{}: spacing {} gives {} layers from origin {} to the group's top {}, more than {}; give "
-                   "nlayers or a larger spacing", STYLE, spacing, count, origin, ghi, MAX_LAYERS);
-      nlayers = (int) count;
-    }
-  }
+  // the arguments of both engines (stress_layer.h), from iarg: after the style
+  // (and LIGGGHTS' own update_on_run_end keyword)
+  struct Engine {
+    Error *error;
+    double number(const char *name, const char *text) { return granwave_liggghts::number(error, STYLE, name, text); }
+    int integer(const char *name, const char *text) { return granwave_liggghts::integer(error, STYLE, name, text); }
+    void fail(const std::string &message) { granwave_liggghts::fail(error, FLERR, "{}", message); }
+  } engine{error};
+  LayerArgs args = parse_layers(iarg, narg, arg, domain->triclinic, domain->dimension, STYLE, engine);
+  iarg = narg;
+  default_layers(args, atom->nlocal, atom->mask, groupbit, atom->x, world, STYLE, group->names[igroup], engine);
+  dim = args.dim;
+  spacing = args.spacing;
+  origin = args.origin;
+  nlayers = args.nlayers;
+  stress_flag = args.stress ? 1 : 0;
 
   array_flag = 1;
   size_array_rows = nlayers;

@@ -41,49 +41,25 @@ using granwave::wave::NPERATOM;
 FixGranwaveWaveSource::FixGranwaveWaveSource(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), work(0.0), force_p(0.0), kicked(0), reference(NULL)
 {
-  if (narg < 5) fail(error, FLERR, "{}: expected a waveform and its arguments", STYLE);
-  clock.waveform = wave::waveform_named(arg[3]);
-  if (clock.waveform == wave::UNKNOWN)
-    fail(error, FLERR, "{}: unknown waveform '{}' (expected step, ramp, halfsine, ricker or velocity)", STYLE,
-         arg[3]);
-  const bool velocity = clock.waveform == wave::VELOCITY;
-  clock.amplitude = granwave_liggghts::number(error, STYLE, velocity ? "velocity V" : "amplitude A", arg[4]);
-  int iarg = 5;
-  if (wave::has_parameter((wave::Waveform) clock.waveform)) {
-    const char *name = clock.waveform == wave::RICKER ? "a peak frequency f0" : "a duration T";
-    if (iarg >= narg) fail(error, FLERR, "{}: waveform {} needs {}", STYLE, arg[3], name);
-    clock.param = granwave_liggghts::number(error, STYLE, name, arg[iarg]);
-    if (!(clock.param > 0.0)) fail(error, FLERR, "{}: {} must be > 0, got '{}'", STYLE, name, arg[iarg]);
-    iarg++;
-  }
-
-  pol[0] = 0.0, pol[1] = 0.0, pol[2] = 1.0;
-  double start = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  const double now = start;
-  while (iarg < narg) {
-    const std::string key = arg[iarg];
-    if (key == "polarisation" || key == "polarization") {
-      if (iarg + 4 > narg) fail(error, FLERR, "{}: keyword {} needs 3 values", STYLE, key);
-      for (int k = 0; k < 3; k++)
-        pol[k] = granwave_liggghts::number(error, STYLE, "a polarisation component", arg[iarg + 1 + k]);
-      const double len = sqrt(pol[0] * pol[0] + pol[1] * pol[1] + pol[2] * pol[2]);
-      if (len == 0.0) fail(error, FLERR, "{}: polarisation vector must not be zero", STYLE);
-      if (!std::isfinite(len)) fail(error, FLERR, "{}: polarisation vector too long (its length overflows), got {} {} {}", STYLE, arg[iarg + 1], arg[iarg + 2], arg[iarg + 3]);
-      for (int k = 0; k < 3; k++) pol[k] /= len;
-      iarg += 4;
-    } else if (key == "start") {
-      if (iarg + 2 > narg) fail(error, FLERR, "{}: keyword start needs a time", STYLE);
-      start = granwave_liggghts::number(error, STYLE, "start time t0", arg[iarg + 1]);
-      iarg += 2;
-    } else if (key == "guard") {
-      fail(error, FLERR, "{}: keyword guard (the energy balance) exists in the LAMMPS fix only", STYLE);
-    } else {
-      fail(error, FLERR, "{}: unknown keyword '{}' (expected polarisation or start)", STYLE, key);
+  // the arguments of both engines (wave_source.h); guard is the LAMMPS fix's
+  struct Engine {
+    Error *error;
+    char **arg;
+    const char *keywords = "polarisation or start";
+    double number(const char *name, const char *text) { return granwave_liggghts::number(error, STYLE, name, text); }
+    void fail(const std::string &message) { granwave_liggghts::fail(error, FLERR, "{}", message); }
+    int keyword(int iarg)
+    {
+      if (std::strcmp(arg[iarg], "guard") == 0)
+        fail(std::string(STYLE) + ": keyword guard (the energy balance) exists in the LAMMPS fix only");
+      return iarg;
     }
-  }
-  clock.elapsed = now - start;
-  if (domain->dimension == 2 && pol[2] != 0.0)
-    fail(error, FLERR, "{}: polarisation must lie in the x-y plane for a 2d simulation", STYLE);
+  } engine{error, arg};
+  const wave::SourceArgs args = wave::parse_source(narg, arg, domain->dimension, STYLE, engine);
+  clock = args.clock;
+  for (int k = 0; k < 3; k++) pol[k] = args.pol[k];
+  clock.elapsed = args.has_start ? update->atime + (update->ntimestep - update->atimestep) * update->dt - args.start : 0.0;
+  const bool velocity = clock.waveform == wave::VELOCITY;
 
   scalar_flag = 1;
   extscalar = 1;
