@@ -377,7 +377,11 @@ def _cmd_report(args) -> int:
         if unknown:
             raise SystemExit(f"granwave report: unknown --study {sorted(unknown)}; studies: {studies.ORDER}")
         out = args.out or os.path.join(args.run_dir, "report")
-        for f in reproduction.write_reproduction(args.run_dir, out, only=args.study):
+        try:
+            files = reproduction.write_tree_report(args.run_dir, out, only=args.study)
+        except ValueError as exc:
+            raise SystemExit(f"granwave report: {exc}")
+        for f in files:
             print(f)
         return 0
     if args.study:

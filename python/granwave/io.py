@@ -572,58 +572,16 @@ def read_ave_time_record(path: PathLike, progress: bool = False, truncated: str 
 
 
 def read_log(path: PathLike) -> List[Dict[str, np.ndarray]]:
-    """Read the thermo tables of a LAMMPS log file.
+    """The thermo tables of a LAMMPS log file, one dict (column -> float array) per run.
 
-    A table starts at a header line whose first word is ``Step`` and ends at
-    the line starting with ``Loop time``. Lines starting with ``WARNING:``
-    inside a table are skipped (LAMMPS interleaves them with thermo output);
-    any other non-numeric line, or a row with the wrong number of fields, is
-    an error.
-
-    Returns
-    -------
-    list of dict
-        One dict per run, mapping column name to a float array of shape
-        (n_rows,). ``Step`` is returned as float like the other columns.
-
-    Raises
-    ------
-    ValueError
-        If a table is not closed by ``Loop time`` (truncated log), a row is
-        malformed, or the file has no thermo table.
+    :func:`granwave.logs.read_log` with ``strict=True``: ``WARNING:`` and
+    ``Fix halt condition ... met`` lines inside a table are skipped, any other
+    non-numeric line or a row with the wrong number of fields is a ValueError,
+    as is a table not closed by ``Loop time`` or a file without a table.
     """
-    runs: List[Dict[str, np.ndarray]] = []
-    header: Optional[List[str]] = None
-    rows: List[List[float]] = []
-    start = 0
-    lineno = 0
-    with open(path, "r", encoding="utf-8", errors="replace") as fh:
-        for lineno, raw in enumerate(fh, start=1):
-            line = raw.strip()
-            words = line.split()
-            if header is None:
-                if words and words[0] == "Step":
-                    header = words
-                    rows = []
-                    start = lineno
-                continue
-            if line.startswith("Loop time"):
-                arr = np.asarray(rows, dtype=float).reshape(len(rows), len(header))
-                runs.append({name: arr[:, i].copy() for i, name in enumerate(header)})
-                header = None
-                continue
-            if not words or line.startswith("WARNING:"):
-                continue
-            if len(words) != len(header):
-                raise _error(
-                    path, lineno, f"thermo row has {len(words)} fields, header at line {start} has {len(header)}"
-                )
-            rows.append(_floats(path, lineno, words))
-    if header is not None:
-        raise _error(path, lineno, f"truncated log: thermo table started at line {start} has no 'Loop time' line")
-    if not runs:
-        raise _error(path, None, "no thermo table (line starting with 'Step') found")
-    return runs
+    from . import logs
+
+    return [run.table for run in logs.read_log(path, strict=True).runs]
 
 
 # ---------------------------------------------------------------------------

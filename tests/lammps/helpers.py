@@ -37,27 +37,10 @@ def read_dump(path):
 
 
 def thermo(log_text, run_index=-1):
-    """Thermo table of one run in a LAMMPS log/screen text: {column: array}."""
-    tables = []
-    lines = log_text.splitlines()
-    i = 0
-    while i < len(lines):
-        if lines[i].split()[:1] == ["Step"]:
-            names = lines[i].split()
-            rows = []
-            i += 1
-            while i < len(lines) and not lines[i].startswith("Loop time"):
-                parts = lines[i].split()
-                if len(parts) == len(names):
-                    try:
-                        rows.append([float(p) for p in parts])
-                    except ValueError:
-                        pass    # a warning line inside the table
-                i += 1
-            arr = np.array(rows)
-            tables.append({name: arr[:, k] for k, name in enumerate(names)})
-        i += 1
-    return tables[run_index]
+    """Thermo table of one run in a LAMMPS log/screen text: {column: array} (granwave.logs)."""
+    from granwave import logs
+
+    return logs.thermo(log_text, run_index)
 
 
 def _norm(v):

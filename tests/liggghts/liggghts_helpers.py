@@ -124,22 +124,10 @@ def run_engine(program, deck, name, *, cwd, nprocs=1, variables=None, timeout=RU
 def thermo(text):
     """The last thermo table of a LAMMPS or LIGGGHTS screen output as
     {column: array}; LAMMPS' 'v_' prefix of variables is dropped, so both
-    engines give the same names."""
-    tables, names, rows = [], None, []
-    for line in text.splitlines():
-        fields = line.split()
-        if fields[:1] == ["Step"]:
-            names, rows = [n[2:] if n.startswith("v_") else n for n in fields], []
-            tables.append((names, rows))
-        elif names and len(fields) == len(names):
-            try:
-                rows.append([float(f) for f in fields])
-            except ValueError:
-                names = None        # the table ended (e.g. "Loop time of ...")
-    assert tables, "no thermo table in the output"
-    names, rows = tables[-1]
-    data = np.array(rows).reshape(len(rows), len(names))
-    return {n: data[:, k] for k, n in enumerate(names)}
+    engines give the same names (granwave.logs)."""
+    from granwave import logs
+
+    return logs.thermo(text, strip_v=True)
 
 
 def deck_number(text, pattern):

@@ -27,7 +27,6 @@ only reads the run directories and calls them.
 from __future__ import annotations
 
 import os
-import re
 from dataclasses import dataclass
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
@@ -36,7 +35,7 @@ import numpy as np
 from .. import dispersion as disp
 from . import _common
 from .. import io as gio
-from .. import paper, speed, stiffness
+from .. import logs, paper, speed, stiffness
 from .. import analysis as ana, run as grun
 
 __all__ = [
@@ -403,50 +402,15 @@ class RelaxationStage:
         return int(self.table["Step"][0])
 
 
-_LOOP = re.compile(r"^Loop time of (\S+) on \d+ procs for (\d+) steps")
-#: the echoed ``timestep`` command of the log (the "Time step :" of the setup goes to the screen only)
-_TIMESTEP = re.compile(r"^\s*(?:timestep\s+|Time step\s*:\s*)([-+0-9.eE]+)\s*$")
-
-
 def read_log_stages(path: str) -> Tuple[List[RelaxationStage], Optional[float]]:
-    """The runs of a LAMMPS log: each thermo table with its 'Loop time' line, and the MD time step (s).
-
-    A table starts at a header line whose first word is ``Step`` and ends at
-    'Loop time'; rows are the lines of as many numbers as the header has
-    names, other lines inside are skipped. (:func:`granwave.io.read_log`
-    rejects them, but ``fix halt`` prints its "Fix halt condition ... met"
-    inside the table, which ends every halted relaxation stage; it also does
-    not return the loop times.)
-    """
-    stages: List[RelaxationStage] = []
-    dt = None
-    header: Optional[List[str]] = None
-    rows: List[List[float]] = []
-    with open(path, "r", encoding="utf-8", errors="replace") as fh:
-        for line in fh:
-            m = _TIMESTEP.match(line)
-            if m and dt is None:
-                dt = float(m.group(1))
-            words = line.split()
-            if header is None:
-                if words and words[0] == "Step":
-                    header, rows = words, []
-                continue
-            m = _LOOP.match(line)
-            if m:
-                arr = np.asarray(rows, dtype=float).reshape(len(rows), len(header))
-                stages.append(RelaxationStage({n: arr[:, i].copy() for i, n in enumerate(header)},
-                                              int(m.group(2)), float(m.group(1))))
-                header = None
-                continue
-            if len(words) == len(header):
-                try:
-                    rows.append([float(w) for w in words])
-                except ValueError:
-                    pass
+    """The runs of a LAMMPS log closed by their 'Loop time' line (:func:`granwave.logs.read_log`:
+    ``fix halt``'s "Fix halt condition ... met" inside a table ends every halted relaxation
+    stage) and the MD time step (s)."""
+    log = logs.read_log(path)
+    stages = [RelaxationStage(r.table, r.steps, r.loop_time) for r in log.runs if r.loop_time is not None]
     if not stages:
         raise ValueError(f"{path}: no thermo table closed by 'Loop time'")
-    return stages, dt
+    return stages, log.timestep
 
 
 def analyse_relaxation_log(stages: Sequence[RelaxationStage], ratio_key: str = "v_ekin_epot",
@@ -828,22 +792,11 @@ def _summary(entries: Sequence[Mapping[str, object]]) -> Dict[str, object]:
 
 def _modify_share(path: str, steps: Optional[int]) -> Optional[float]:
     """Share of a run's loop time in fixes and computes: the 'Modify' %total of the timing
-    breakdown after the log's 'Loop time ... for <steps> steps' line (None if absent)."""
+    breakdown of the log's run of <steps> steps (None if absent)."""
     if not steps or not os.path.isfile(path):
         return None
-    with open(path, "r", encoding="utf-8", errors="replace") as fh:
-        lines = fh.readlines()
-    for i, line in enumerate(lines):
-        m = _LOOP.match(line)
-        if m and int(m.group(2)) == int(steps):
-            for nxt in lines[i + 1:i + 15]:
-                words = [x.strip() for x in nxt.split("|")]
-                if words and words[0] == "Modify" and len(words) >= 6:
-                    try:
-                        return float(words[5]) / 100.0
-                    except ValueError:
-                        return None
-    return None
+    run = next((r for r in logs.read_log(path).runs if r.steps == int(steps)), None)
+    return None if run is None else run.timing.get("Modify")
 
 
 def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object]) -> Dict[str, object]:
