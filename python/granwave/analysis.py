@@ -15,8 +15,10 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
+from . import columns as gcol
 from . import dispersion as disp
 from . import paper, speed
+from .io import describe_nonfinite
 from .run import RunData, has_static_stress, signal_layers, wave_signal, wave_stress, wave_stress_name
 from .theory import Theory, acoustic_branch, group_velocity, theory
 
@@ -91,6 +93,19 @@ class RunAnalysis:
         return self.track.sign if self.track is not None else float("nan")
 
 
+def _samples_until(run: RunData, t_end: np.ndarray) -> np.ndarray:
+    """Samples of each layer up to its t_end (s), shape (n_layers,)."""
+    n = np.floor(np.asarray(t_end, dtype=float) / run.params.dt * (1 + 1e-12)).astype(np.int64) + 1
+    return np.clip(n, 0, run.t.size)
+
+
+def _read_only(n: np.ndarray, layers) -> np.ndarray:
+    """n for the given layers, 0 for the others (what a measurement reads of each layer)."""
+    out = np.zeros_like(n)
+    out[layers] = n[layers]
+    return out
+
+
 #: Arrival level of the figure-2 signals: percent of the first peak.
 SIGNAL_ARRIVAL_PERCENT = 1.0
 
@@ -111,7 +126,8 @@ class SignalSummary:
 def summarise_signals(run: RunData, t_end: Optional[np.ndarray] = None,
                       sign: Optional[float] = None) -> List[SignalSummary]:
     """Arrival, first peak and its height at the figure-2 layers, each before
-    its ``t_end`` (s); layers where the pulse is not inside the record are left out."""
+    its ``t_end`` (s); layers where the pulse is not inside the record, or with
+    a NaN or inf value there, are left out."""
     raw = wave_stress(run)
     dt, l0 = run.params.dt, run.params.l0
     layers = signal_layers(run)
@@ -125,6 +141,8 @@ def summarise_signals(run: RunData, t_end: Optional[np.ndarray] = None,
     for n, j in enumerate(layers):
         column = sign * s[:, n:n + 1]
         tj = None if te is None else te[n]
+        if not np.all(np.isfinite(column if tj is None else column[:int(_samples_until(run, [tj])[0])])):
+            continue  # a NaN or inf value in its record: left out (analyse_run says so)
         try:
             dur = speed.pulse_duration(column, dt, level=SIGNAL_ARRIVAL_PERCENT / 100, t_end=tj)
             peaks = speed.first_peaks(column, dt, t_end=tj)
@@ -179,7 +197,8 @@ def track_stress_pulse(run: RunData, th: Optional[Theory] = None, layers: Option
     along the longest run of consecutive layers whose first peak is inside
     its record (:func:`speed.track_pulse`), the sign being that of the
     leading lobe unless given. Returns (track with layer indices of the
-    run, t_end of every layer).
+    run, t_end of every layer). A NaN or inf value in a candidate layer's
+    record is a ValueError that names it.
     """
     th = theory(run.params) if th is None else th
     name = field_name or wave_stress_name(run)
@@ -194,6 +213,10 @@ def track_stress_pulse(run: RunData, th: Optional[Theory] = None, layers: Option
     lo, hi = layers if layers is not None else (skip, run.z.size - skip)
     if not 0 <= lo < hi <= run.z.size:
         raise ValueError(f"layers {lo}:{hi} outside 0:{run.z.size}")
+    bad = describe_nonfinite(run.fields[name], name, _read_only(_samples_until(run, t_end), slice(lo, hi)))
+    if bad:
+        raise ValueError(f"{bad}, inside the record of the candidate layers {lo}..{hi - 1}: the peak tracking "
+                         "would read it, so it is refused")
     tr = speed.track_pulse(x[:, lo:hi], run.params.dt, t_end=t_end[lo:hi], sign=sign)
     track = speed.PulseTrack(layers=tr.layers + lo, peaks=tr.peaks, sign=tr.sign, sign_reason=tr.sign_reason,
                              dropped=tuple((j + lo, why) for j, why in tr.dropped))
@@ -297,8 +320,9 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
     nt = int(np.floor(t_window / dt * (1 + 1e-12))) + 1
     spec = om = band = fit = fit_p = None
     u = wave_signal(run, field_kind)[:nt]
-    if np.any(np.isnan(u)):
-        missing.append(("dispersion relation", f"the {field_kind} field has NaN values (choose --field)"))
+    bad = describe_nonfinite(u, f"the {field_kind} field")
+    if bad:
+        missing.append(("dispersion relation", f"{bad} inside the FFT window (choose --field)"))
     elif nt < 4:
         missing.append(("dispersion relation", f"the FFT window of {t_window:.3g} s holds {nt} samples"))
     else:
@@ -351,6 +375,11 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
     if track is not None:
         x = track.sign * (wave_stress(run)[:, track.layers] - wave_stress(run)[0, track.layers])
         arrivals = speed.first_arrival(x, dt, track.peaks)
+    if not np.all(np.isnan(wave_stress(run))):
+        fig2 = signal_layers(run)
+        bad = describe_nonfinite(wave_stress(run), wave_stress_name(run), _read_only(_samples_until(run, t_end), fig2))
+        if bad:
+            missing.append(("figure-2 signals at the layers with such values", f"{bad}: left out"))
     return RunAnalysis(theory=th, t_end=t_end, track=track, profile=prof, linear=lin, spectrum=spec,
                        ridge=om, band=band, fit=fit, fit_paper=fit_p, t_window=float(t_window), pulse=pulse,
                        wavelengths=wl, missing=tuple(missing), field_kind=field_kind,
@@ -381,6 +410,10 @@ def _front_speed(run: RunData, track: Optional[speed.PulseTrack],
     sel = track.layers
     u = wave_signal(run, "displacement")
     n = int(np.floor(float(np.min(t_end[sel])) / run.params.dt * (1 + 1e-12))) + 1
+    bad = describe_nonfinite(u[:n], gcol.displacement_name(str(run.meta["polarisation"])),
+                             _read_only(np.full(u.shape[1], n), sel))
+    if bad:
+        return None, f"{bad}, inside the front fit's record: refused"
     try:
         return speed.front_speed(run.z[sel], u[:n, sel], run.params.dt, float(amplitude),
                                  fraction=FRONT_ARRIVAL_FRACTION), None

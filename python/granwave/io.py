@@ -39,6 +39,7 @@ __all__ = [
     "DumpSnapshot",
     "read_ave_time_vector",
     "read_ave_time_record",
+    "describe_nonfinite",
     "continuation_files",
     "read_log",
     "read_dump_local",
@@ -70,10 +71,14 @@ class RecordNote:
     """What a reader left out of a record, and where.
 
     kind : "cut" (an incomplete sample where a file, or a section of it,
-        ends: a killed run) or "seam" (samples a resumed run wrote again).
+        ends: a killed run), "seam" (samples a resumed run wrote again) or
+        "nonfinite" (NaN or inf values of one column, each named by layer
+        and sample: :func:`describe_nonfinite`).
     path : the file; line, byte : 1-based line and byte offset where the
-        left-out part starts; n_samples : complete samples of the file
-        before it (cut) or samples dropped (seam); text : the message.
+        left-out part starts (nonfinite: the line of the first such value,
+        byte 0); n_samples : complete samples of the file before it (cut),
+        samples dropped (seam) or the column's non-finite values
+        (nonfinite); text : the message.
     """
 
     kind: str
@@ -407,7 +412,8 @@ def _read_sections_by_line(path: PathLike, progress: bool, truncated: str) -> Tu
 
 
 def _join(sections: Sequence[_Section], rtol: float, groups):
-    """(timesteps, data, columns, seam notes) of sections in order, joined by time step.
+    """(timesteps, data, columns, seam notes, (file, block line) of each sample) of sections
+    in order, joined by time step.
 
     Steps of a later section up to the last step before it must be steps of
     the record and equal to it within rtol of the largest magnitude of their
@@ -419,6 +425,7 @@ def _join(sections: Sequence[_Section], rtol: float, groups):
     n_cols = data.shape[2]
     names = tuple(first.columns) if first.columns is not None else tuple(f"c{i + 1}" for i in range(n_cols))
     steps = np.asarray(first.steps, dtype=np.int64)
+    where = [(first.path, int(line)) for line in first.lines]    # file and block line of each sample
     if callable(groups):
         groups = groups(names)
     groups = [list(g) for g in groups if len(g)] if groups else []
@@ -470,7 +477,73 @@ def _join(sections: Sequence[_Section], rtol: float, groups):
                              + (f": steps {last + interval}..{nxt - interval} are missing" if what == "gap" else ""))
             steps = np.concatenate([steps, new_steps[n_old:]])
             data = np.concatenate([data, new[n_old:]])
-    return steps, data, names, notes
+            where += [(sec.path, int(line)) for line in sec.lines[n_old:]]
+    return steps, data, names, notes, where
+
+
+#: At most this many non-finite values are named one by one in a message; the rest are counted.
+NONFINITE_NAMED = 20
+
+
+def _value_word(v: float) -> str:
+    return "NaN" if np.isnan(v) else ("inf" if v > 0 else "-inf")
+
+
+def describe_nonfinite(x: np.ndarray, name: str, n_valid: Optional[np.ndarray] = None,
+                       steps: Optional[np.ndarray] = None) -> Optional[str]:
+    """Where ``x[sample, layer]`` is NaN or inf, as text naming ``name``, the layer
+    (column index) and the sample (row index, with its time step when ``steps``
+    is given); only the first ``n_valid[layer]`` samples of each layer count.
+    None when every value counted is finite.
+
+    The first :data:`NONFINITE_NAMED` values are named (in sample order), the
+    rest counted, with the last of them named.
+    """
+    a = np.asarray(x, dtype=float)
+    bad = ~np.isfinite(a)
+    if n_valid is not None:
+        bad &= np.arange(a.shape[0])[:, None] < np.asarray(n_valid)[None, :]
+    if not bad.any():
+        return None
+    i, j = np.nonzero(bad)
+
+    def one(k: int) -> str:
+        at = f"layer {j[k]}, sample {i[k]}" + (f" (step {int(steps[i[k]])})" if steps is not None else "")
+        return f"{_value_word(a[i[k], j[k]])} at {at}"
+
+    n = i.size
+    if n == 1:
+        return f"{name} is {one(0)}"
+    named = "; ".join(one(k) for k in range(min(n, NONFINITE_NAMED)))
+    rest = "" if n <= NONFINITE_NAMED else f"; and {n - NONFINITE_NAMED} more, the last {one(n - 1)}"
+    return f"{name} is not finite at {n} values: {named}{rest}"
+
+
+def _nonfinite_notes(data: np.ndarray, steps: np.ndarray, names: Sequence[str], where: Sequence[Tuple[str, int]],
+                     labels) -> List[RecordNote]:
+    """One note per column with a NaN or inf value, naming each (layer, sample); the columns
+    that hold no finite value at all (not recorded, as the stress of ``stress no``) in one note."""
+    finite = np.isfinite(data)
+    if finite.all():
+        return []
+    labels = labels(names) if callable(labels) else (labels or {})
+    label = lambda c: f"{labels[c]} ({names[c]})" if c in labels else names[c]
+    notes: List[RecordNote] = []
+    empty = [c for c in range(data.shape[2]) if not finite[:, :, c].any()]
+    if empty:
+        path, line = where[0]
+        what = ", ".join(label(c) for c in empty)
+        notes.append(RecordNote("nonfinite", path, line, 0, int(data.shape[0] * data.shape[1] * len(empty)),
+                                f"{path}: {what} hold{'s' if len(empty) == 1 else ''} no finite value at any layer "
+                                f"or sample (not recorded, as the stress of compute stress/layer ... stress no)"))
+    for c in range(data.shape[2]):
+        if c in empty or finite[:, :, c].all():
+            continue
+        bad_i, bad_j = np.nonzero(~finite[:, :, c])
+        path, line = where[int(bad_i[0])]
+        text = describe_nonfinite(data[:, :, c], label(c), steps=steps)
+        notes.append(RecordNote("nonfinite", path, line + 1 + int(bad_j[0]), 0, int(bad_i.size), f"{path}: {text}"))
+    return notes
 
 
 def _check_mode(truncated: str) -> None:
@@ -478,18 +551,19 @@ def _check_mode(truncated: str) -> None:
         raise ValueError(f"truncated must be one of {_TRUNCATED_MODES}, got {truncated!r}")
 
 
-def _result(sections, notes, files, truncated, rtol, groups) -> AveTimeVector:
-    steps, data, names, seams = _join(sections, rtol, groups)
+def _result(sections, notes, files, truncated, rtol, groups, labels) -> AveTimeVector:
+    steps, data, names, seams, where = _join(sections, rtol, groups)
     if truncated == "warn":
         for n in notes:
             warnings.warn(n.text, RecordCutWarning, stacklevel=3)
-    return AveTimeVector(timesteps=steps, data=data, columns=names, notes=tuple(notes) + tuple(seams),
-                         files=tuple(files))
+    nonfinite = _nonfinite_notes(data, steps, names, where, labels)
+    return AveTimeVector(timesteps=steps, data=data, columns=names,
+                         notes=tuple(notes) + tuple(seams) + tuple(nonfinite), files=tuple(files))
 
 
 def read_ave_time_vector(path: PathLike, progress: bool = False, truncated: str = "warn",
                          seam_rtol: float = SEAM_RTOL,
-                         seam_groups=None) -> AveTimeVector:
+                         seam_groups=None, labels=None) -> AveTimeVector:
     """Read a LAMMPS ``fix ave/time ... mode vector`` output file.
 
     The format is: comment lines starting with ``#`` (the last of which is
@@ -507,6 +581,10 @@ def read_ave_time_vector(path: PathLike, progress: bool = False, truncated: str 
 
     ``progress=True`` shows a tqdm bar over the bytes read (large files).
 
+    Every NaN or inf value is named (column, layer, sample) in a note of kind
+    "nonfinite"; ``labels`` ({column index: name}, or a function of the
+    column names that returns it) names the columns in those notes.
+
     Raises
     ------
     ValueError
@@ -518,7 +596,7 @@ def read_ave_time_vector(path: PathLike, progress: bool = False, truncated: str 
     """
     _check_mode(truncated)
     sections, notes = _read_sections(path, progress, truncated)
-    return _result(sections, notes, [os.fspath(path)], truncated, seam_rtol, seam_groups)
+    return _result(sections, notes, [os.fspath(path)], truncated, seam_rtol, seam_groups, labels)
 
 
 def continuation_files(path: PathLike) -> List[str]:
@@ -534,7 +612,7 @@ def continuation_files(path: PathLike) -> List[str]:
 
 def read_ave_time_record(path: PathLike, progress: bool = False, truncated: str = "warn",
                          seam_rtol: float = SEAM_RTOL,
-                         seam_groups=None) -> AveTimeVector:
+                         seam_groups=None, labels=None) -> AveTimeVector:
     """A record written in several files by resumed runs, as one :class:`AveTimeVector`.
 
     ``path`` (e.g. ``layers.dat``) and its continuations ``path.N``
@@ -547,7 +625,7 @@ def read_ave_time_record(path: PathLike, progress: bool = False, truncated: str 
     function of the column names that returns them) and
     are read once. The first new sample must follow the record's last by
     the sample interval. Every file may end in a cut (a kill), noted as in
-    :func:`read_ave_time_vector`.
+    :func:`read_ave_time_vector`, as are its NaN and inf values (``labels``).
 
     Raises
     ------
@@ -563,7 +641,7 @@ def read_ave_time_record(path: PathLike, progress: bool = False, truncated: str 
         s, n = _read_sections(f, progress, truncated)
         sections += s
         notes += n
-    return _result(sections, notes, files, truncated, seam_rtol, seam_groups)
+    return _result(sections, notes, files, truncated, seam_rtol, seam_groups, labels)
 
 
 # ---------------------------------------------------------------------------

@@ -22,6 +22,7 @@ A per-atom ``dump custom`` record can stand in for layers.dat
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from dataclasses import dataclass
@@ -60,7 +61,8 @@ class RunData:
     fields : dict field -> ndarray (n_t, n_layers).
     meta : dict, content of run.json.
     notes : what the reader left out or joined (a record cut by a kill,
-        samples repeated by a resumed run), :class:`granwave.io.RecordNote`.
+        samples repeated by a resumed run) and every NaN or inf value by
+        field, layer and sample, :class:`granwave.io.RecordNote`.
     """
 
     t: np.ndarray
@@ -160,7 +162,16 @@ def load_run(run_dir: str, columns: Optional[Mapping[str, Union[int, str]]] = No
         idx = {n: _column_index(names, ref, n) for n, ref in mapping.items() if any(n in g for g in gcol.UNIT_GROUPS)}
         return [[idx[n] for n in g if n in idx] for g in gcol.UNIT_GROUPS]
 
-    ave = gio.read_ave_time_record(data_path, progress=progress, truncated="keep", seam_groups=unit_groups)
+    def labels(names):
+        # the notes name a NaN or inf value by its field (szz, vz, ...)
+        out = {}
+        for n, ref in mapping.items():
+            with contextlib.suppress(ValueError):
+                out[_column_index(names, ref, n)] = n
+        return out
+
+    ave = gio.read_ave_time_record(data_path, progress=progress, truncated="keep", seam_groups=unit_groups,
+                                   labels=labels)
     if ave.data.shape[1] != int(meta["n_layers"]):
         raise ValueError(f"{data_path}: {ave.data.shape[1]} rows per block, run.json says n_layers={meta['n_layers']}")
     steps = np.diff(ave.timesteps)
