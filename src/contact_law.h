@@ -471,10 +471,10 @@ GRANWAVE_INLINE double hertz_tangent_stiffness(double kn, double a) { return 1.5
 GRANWAVE_INLINE double hertz_normal_energy(double kn, double a, double overlap) { return 0.4 * kn * a * overlap * overlap; }
 // Tsuji's damping prefactor eta = alpha sqrt(m_ij F_el/delta) = alpha sqrt(m_ij k_n a),
 // i.e. alpha sqrt(m_ij k_n sqrt(R_ij)) delta^(1/4); F_n = F_el + eta d(delta)/dt
-GRANWAVE_INLINE double tsuji_prefactor(double alpha, double reduced_mass, double elastic, double overlap)
+// (written with k_n a: no division by delta)
+GRANWAVE_INLINE double tsuji_prefactor(double alpha, double reduced_mass, double kn, double a)
 {
-  const double s = overlap > 0.0 ? reduced_mass * elastic / overlap : 0.0;
-  return alpha * std::sqrt(s > 0.0 ? s : 0.0);
+  return alpha * std::sqrt(reduced_mass * kn * a);
 }
 // The tangential law of eqs. 2-8 at this contact: stiffness k_t a (Mindlin) and
 // dashpot x_gammat eta (LAMMPS' mindlin: the tangential damping is the normal
@@ -503,7 +503,7 @@ GRANWAVE_INLINE HertzKinematics hertz_kinematics(const HertzParams &p, const Con
   const double vn = dot(c.vrel, n);
   const double a = contact_radius(reff, overlap);
   const double elastic = hertz_elastic_force(p.kn, a, overlap);
-  const double eta = tsuji_prefactor(p.alpha, reduced_mass, elastic, overlap);
+  const double eta = tsuji_prefactor(p.alpha, reduced_mass, p.kn, a);
   const double fn = elastic + eta * (-vn);
   const Vec3 vt = FRICTION ? surface_tangential_velocity(c.vrel, vn, n, c.w) : Vec3{0.0, 0.0, 0.0};
   return {{n.x, n.y, n.z, overlap, fn, vt.x, vt.y, vt.z}, a, eta};
@@ -583,7 +583,8 @@ struct HertzLaw {
   static GRANWAVE_INLINE ContactTerms terms(const Params &p, const ContactInput &c, double reff, double mij)
   {
     const HertzKinematics hk = hertz_kinematics<FRICTION>(p, c, reff, mij);
-    return {hk.k, p.kt * hk.a, p.xgammat * hk.eta};
+    const Kinematics &k = hk.k;    // field by field: GCC does not vectorise the aggregate copy
+    return {{k.nx, k.ny, k.nz, k.overlap, k.fn, k.vtx, k.vty, k.vtz}, p.kt * hk.a, p.xgammat * hk.eta};
   }
   template <int MODEL>
   static GRANWAVE_INLINE ContactStep step(const Params &p, const ContactInput &c, double reff, double mij,
@@ -613,7 +614,9 @@ template <int N> struct ContactBatch {
   // stored spring and state
   alignas(64) double dx[N], dy[N], dz[N], radsum[N];
   alignas(64) double vx[N], vy[N], vz[N], wx[N], wy[N], wz[N];
-  alignas(64) double reff[N], mij[N];    // R_ij and m_ij (laws with PAIR only)
+  // laws with PAIR only: in a_i a_j, m_i m_j, m_i + m_j; out (vectorised pass) R_ij,
+  // m_ij and the contact's contact_rate_squared
+  alignas(64) double rr[N], mm[N], ms[N], reff[N], mij[N], rate2[N];
   // (the history of contact k at [4k, 4k + 4): spring x, y, z, state, as the
   // SPRING_FRICTION history, so that it is copied whole)
   alignas(64) double stored[4 * N];
@@ -640,8 +643,9 @@ GRANWAVE_INLINE int batch_pad(ContactBatch<N> &b, int count)
     b.vy[k] = b.vy[0];
     b.vz[k] = b.vz[0];
     if (PAIR) {
-      b.reff[k] = b.reff[0];
-      b.mij[k] = b.mij[0];
+      b.rr[k] = b.rr[0];
+      b.mm[k] = b.mm[0];
+      b.ms[k] = b.ms[0];
     }
     if (FRICTION) {
       b.wx[k] = b.wx[0];
@@ -695,8 +699,13 @@ GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    const ContactTerms t = Law::template terms<true>(p, batch_input<true>(b, k), Law::PAIR ? b.reff[k] : 0.0,
-                                                     Law::PAIR ? b.mij[k] : 0.0);
+    double reff = 0.0, mij = 0.0;
+    if (Law::PAIR) {    // R_ij = a_i a_j/(a_i + a_j), m_ij = m_i m_j/(m_i + m_j)
+      b.reff[k] = reff = b.rr[k] / b.radsum[k];
+      b.mij[k] = mij = b.mm[k] / b.ms[k];
+    }
+    const ContactTerms t = Law::template terms<true>(p, batch_input<true>(b, k), reff, mij);
+    if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, mij);
     const Kinematics &c = t.k;
     Vec3 spring = {0.0, 0.0, 0.0};
     bool tilted = false;
@@ -736,8 +745,13 @@ GRANWAVE_INLINE void batch_normal_force(const typename Law::Params &law, Contact
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    const Kinematics c = Law::template terms<false>(p, batch_input<false>(b, k), Law::PAIR ? b.reff[k] : 0.0,
-                                                    Law::PAIR ? b.mij[k] : 0.0).k;
+    double reff = 0.0, mij = 0.0;
+    if (Law::PAIR) {
+      b.reff[k] = reff = b.rr[k] / b.radsum[k];
+      b.mij[k] = mij = b.mm[k] / b.ms[k];
+    }
+    const Kinematics c = Law::template terms<false>(p, batch_input<false>(b, k), reff, mij).k;
+    if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, false, reff, c.overlap, mij);
     b.overlap[k] = c.overlap;
     b.fx[k] = c.fn * c.nx;
     b.fy[k] = c.fn * c.ny;

@@ -124,7 +124,7 @@ ContactParams PairGranwaveHertzStickslip::stability_coefficients(int i, int j, d
   const double a = granwave::contact_radius(granwave::effective_radius(radi, radj), overlap);
   const double mij = atom->rmass[i] * atom->rmass[j] / (atom->rmass[i] + atom->rmass[j]);
   const double eta =
-      granwave::tsuji_prefactor(p.alpha, mij, granwave::hertz_elastic_force(p.kn, a, overlap), overlap);
+      granwave::tsuji_prefactor(p.alpha, mij, p.kn, a);
   return {granwave::hertz_tangent_stiffness(p.kn, a), eta, p.kt * a, p.xgammat * eta, p.mus, p.mud};
 }
 

@@ -218,7 +218,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
         if (__builtin_expect(b.overlap[k] > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
           unstable_contact(i, j, b.overlap[k]);
         if (LAW::PAIR)
-          rate2_max = MAX(rate2_max, LAW::contact_rate_squared(law1, FRICTION, b.reff[k], b.overlap[k], b.mij[k]));
+          rate2_max = MAX(rate2_max, b.rate2[k]);
         if (FRICTION && history_update)
           granwave::store_history<MODEL>(bh[k], &b.next[4 * k]);
         fxi += b.fx[k];
@@ -334,8 +334,9 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
       b.vy[k] = vi.y - v[j].y;
       b.vz[k] = vi.z - v[j].z;
       if (LAW::PAIR) {
-        b.reff[k] = granwave::effective_radius(radi, radj);
-        b.mij[k] = rmass[i] * rmass[j] / (rmass[i] + rmass[j]);
+        b.rr[k] = radi * radj;    // R_ij and m_ij from them in the vectorised pass
+        b.mm[k] = rmass[i] * rmass[j];
+        b.ms[k] = rmass[i] + rmass[j];
       }
       if (FRICTION) {
         touch[jj] = 1;
