@@ -271,6 +271,9 @@ def build_parser() -> argparse.ArgumentParser:
     from . import sweep as gsweep
 
     gsweep.add_parser(sub)
+    from . import pack as gpack
+
+    gpack.add_parser(sub)
     return p
 
 
@@ -627,6 +630,7 @@ _COMMANDS = {
     "lattice": _cmd_lattice,
     "synth": _cmd_synth,
     "sweep": lambda args: __import__("granwave.sweep", fromlist=["command"]).command(args, _progress(args)),
+    "pack": lambda args: __import__("granwave.pack", fromlist=["command"]).command(args),
 }
 
 
