@@ -20,10 +20,13 @@ from typing import Dict, Optional, Sequence
 
 import numpy as np
 
-# a rattler has fewer contacts than d + 1 = 4, the fewest that can hold a sphere against
-# forces from all sides; removing one lowers its neighbours' counts, so the rule is applied
-# until no particle changes (the same rule with and without friction)
+# a rattler has fewer contacts than can hold it: d + 1 = 4 normal forces without friction,
+# 2 with friction (two forces along the chord through both contacts, inside the friction
+# cones, balance a sphere); removing one lowers its neighbours' counts, so the rule is
+# applied until no particle changes.  The d + 1 rule applied to a frictional packing
+# (Z about 4.7 at mu = 0.4) removes every particle.
 RATTLER_MIN_CONTACTS = 4
+RATTLER_MIN_CONTACTS_FRICTION = 2
 
 # -var names of the deck and the command-line options that set them
 _DECK_VARS = ("law", "n", "dist", "spread", "diameter", "density", "kn", "kt", "mus", "mud", "mu_prep",
@@ -78,14 +81,15 @@ def rattlers(ids: np.ndarray, pairs: np.ndarray, min_contacts: int = RATTLER_MIN
         rattler |= new
 
 
-def network(outdir) -> Dict[str, float]:
+def network(outdir, friction: bool) -> Dict[str, float]:
     """Coordination with and without rattlers and the size distribution of a packing
     directory (atoms.dump and contacts.dump of in.pack)."""
+    min_contacts = RATTLER_MIN_CONTACTS_FRICTION if friction else RATTLER_MIN_CONTACTS
     an, atoms = read_dump(Path(outdir) / "atoms.dump")
     cn, contacts = read_dump(Path(outdir) / "contacts.dump")
     ids = atoms[:, an.index("id")]
     pairs = contacts[:, :2]
-    r = rattlers(ids, pairs)
+    r = rattlers(ids, pairs, min_contacts)
     keep = ~r
     index = {int(t): k for k, t in enumerate(ids)}
     a = np.array([index[int(t)] for t in pairs[:, 0]], dtype=int)
@@ -94,7 +98,8 @@ def network(outdir) -> Dict[str, float]:
     d = 2.0 * atoms[:, an.index("radius")]
     n_keep = int(keep.sum())
     return {
-        "rattler_rule": f"fewer than {RATTLER_MIN_CONTACTS} contacts, removed repeatedly",
+        "rattler_rule": f"fewer than {min_contacts} contacts, removed repeatedly",
+        "rattler_min_contacts": min_contacts,
         "rattlers": int(r.sum()),
         "rattler_fraction": float(r.mean()),
         "coordination_nonrattler": 2.0 * int(live.sum()) / n_keep if n_keep else 0.0,
@@ -159,7 +164,10 @@ def pack(outdir, deck=None, plugin=None, python=None, **params) -> Dict[str, str
     if worst[1] >= 1.0:
         raise PackError(f"dt above dt_crit: the pair style's setup report gives dt = {worst[1]:.4g} dt_crit "
                         f"(dt_crit = {worst[0]:.6g} s); lower dt or dt_fraction")
-    extra = network(outdir)
+    meta = read_metadata(outdir / "packing.txt")
+    # friction: the packing's mus above the deck's stand-in 1e-9 for mu = 0, with kt > 0
+    friction = float(meta["mus"]) > 1e-9 and float(meta["kt"]) > 0
+    extra = network(outdir, friction)
     extra["dt_crit"] = reports[-1][0] if reports else float("nan")
     extra["dt_over_dtcrit_max"] = worst[1]
     with open(outdir / "packing.txt", "a") as fh:
