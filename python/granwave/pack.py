@@ -119,6 +119,18 @@ def dt_reports(log_text: str):
     return [(float(m.group(1)), float(m.group(3))) for m in _REPORT.finditer(log_text)]
 
 
+def _reduce_inputs(python=None) -> str:
+    """'local' where compute reduce takes 'inputs local' (LAMMPS 2 Aug 2023 on), else 'none'."""
+    code = ("import lammps; l = lammps.lammps(cmdargs=['-screen', 'none', '-log', 'none', '-nocite']); "
+            "print(l.version()); l.close()")
+    out = subprocess.run([python or sys.executable, "-c", code], capture_output=True, text=True)
+    try:
+        version = int(out.stdout.split()[-1])
+    except (IndexError, ValueError):
+        raise PackError(f"LAMMPS' Python module did not start: {out.stderr.strip()[-400:]}")
+    return "local" if version >= 20230802 else "none"
+
+
 def _deck_error(text: str) -> Optional[str]:
     for line in text.splitlines():
         if line.startswith("granwave pack: error:"):
@@ -150,6 +162,7 @@ def pack(outdir, deck=None, plugin=None, python=None, **params) -> Dict[str, str
     for name, value in params.items():
         if value is not None:
             cmd += ["-var", name, str(value)]
+    cmd += ["-var", "reduce_inputs", _reduce_inputs(python)]
     env = dict(os.environ, OMP_NUM_THREADS="1")
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
     log_text = log.read_text() if log.exists() else ""
