@@ -8,7 +8,9 @@
 #define GRANWAVE_CONTACT_LAW_H
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <string>
 
 // The law's functions are inlined into the engines' force loops whatever the
 // optimisation level: LIGGGHTS builds with -O2, at which GCC kept them as
@@ -91,6 +93,19 @@ inline constexpr LawDescriptor MOURAILLE_LUDING_LAW = {
 // What the coefficients of one pair must satisfy together besides each being
 // >= 0: the paper's mu_d <= mu_s (section 2.1).
 inline bool coefficients_consistent(const ContactParams &p) { return p.mud <= p.mus; }
+// a number as a message names it
+inline std::string coefficient_text(double v)
+{
+  char buf[32];
+  snprintf(buf, sizeof(buf), "%.15g", v);
+  return buf;
+}
+// what the coefficients of one pair violate together, "" if nothing (the parser's message)
+inline std::string coefficients_problem(const ContactParams &p)
+{
+  if (coefficients_consistent(p)) return "";
+  return "mud = " + coefficient_text(p.mud) + " must not exceed mus = " + coefficient_text(p.mus);
+}
 
 // Geometric mean of two types' coefficients, entry by entry (other members: a's).
 template <class Params>
@@ -449,6 +464,14 @@ inline bool coefficients_consistent(const HertzParams &p)
 {
   return p.mud <= p.mus && p.restitution >= TSUJI_MIN_RESTITUTION && p.restitution <= 1.0;
 }
+inline std::string coefficients_problem(const HertzParams &p)
+{
+  if (p.mud > p.mus) return "mud = " + coefficient_text(p.mud) + " must not exceed mus = " + coefficient_text(p.mus);
+  if (coefficients_consistent(p)) return "";
+  const std::string low = coefficient_text(TSUJI_MIN_RESTITUTION);
+  return "e = " + coefficient_text(p.restitution) + " must be in [" + low + ", 1] (below " + low +
+      ", Tsuji's spheres hardly separate)";
+}
 // The derived alpha of a coefficient set, computed again only when e changed.
 inline HertzParams hertz_prepared(HertzParams p)
 {
@@ -540,10 +563,15 @@ GRANWAVE_INLINE double hertz_energy(const HertzParams &p, double a, double overl
 
 /* ----------------------------------------------------------------------
    The normal laws as the force loops see them (one loop, templated on the
-   law): the coefficient struct, the terms of one contact (kinematics with
-   the total normal force f_n, and the tangential stiffness and damping of
-   eq. 5 at this contact), the whole contact step and the elastic energy.
+   law): the coefficient struct and its descriptor, the derived values
+   (prepared), the linear view the model choice and the friction warnings read
+   (kn, gamman, kt, gammat, mus, mud), the law linearised at one contact
+   (stability estimates), the terms of one contact (kinematics with the total
+   normal force f_n, and the tangential stiffness and damping of eq. 5 at this
+   contact), the whole contact step and the elastic energy.
    PAIR: R_ij and m_ij enter the law (the loops gather them per contact).
+   A law is added here, to GRANWAVE_LAWS, and as a pair style of
+   PairGranwaveLaw<its policy> (pair_granwave_law.h).
 ------------------------------------------------------------------------- */
 
 struct ContactTerms {
@@ -555,6 +583,10 @@ struct ContactTerms {
 struct LinearLaw {
   using Params = ContactParams;
   static constexpr bool PAIR = false;
+  static const LawDescriptorOf<Params> &descriptor() { return MOURAILLE_LUDING_LAW; }
+  static Params prepared(const Params &p) { return p; }
+  static ContactParams linear_view(const Params &p) { return p; }
+  static ContactParams linearised(const Params &p, double, double, double) { return p; }
   template <bool FRICTION>
   static GRANWAVE_INLINE ContactTerms terms(const Params &p, const ContactInput &c, double, double)
   {
@@ -579,6 +611,17 @@ struct LinearLaw {
 struct HertzLaw {
   using Params = HertzParams;
   static constexpr bool PAIR = true;
+  static const LawDescriptorOf<Params> &descriptor() { return HERTZ_MINDLIN_LAW; }
+  static Params prepared(const Params &p) { return hertz_prepared(p); }
+  // xgammat in gammat's place: the model choice reads only whether it is > 0
+  static ContactParams linear_view(const Params &p) { return {p.kn, 0.0, p.kt, p.xgammat, p.mus, p.mud}; }
+  // tangent stiffnesses (3/2) kn a and kt a, dashpots eta and xgammat eta at this overlap
+  static ContactParams linearised(const Params &p, double reff, double mij, double overlap)
+  {
+    const double a = contact_radius(reff, overlap);
+    const double eta = tsuji_prefactor(p.alpha, mij, p.kn, a);
+    return {hertz_tangent_stiffness(p.kn, a), eta, p.kt * a, p.xgammat * eta, p.mus, p.mud};
+  }
   template <bool FRICTION>
   static GRANWAVE_INLINE ContactTerms terms(const Params &p, const ContactInput &c, double reff, double mij)
   {
@@ -606,6 +649,9 @@ struct HertzLaw {
     return c * c * reff * overlap / (mij * mij);
   }
 };
+
+// The laws the pair styles are built of (explicit instantiations of the loops).
+#define GRANWAVE_LAWS(X) X(LinearLaw) X(HertzLaw)
 
 // A batch of contacts in structure-of-arrays form, for evaluating the law of
 // tangential_force_half_step() over many contacts in one vectorised loop.

@@ -8,32 +8,17 @@
 #ifndef GRANWAVE_PAIR_GRAN_HERTZ_STICKSLIP_H
 #define GRANWAVE_PAIR_GRAN_HERTZ_STICKSLIP_H
 
-#include "pair_gran_hooke_stickslip.h"
+#include "pair_granwave_law.h"
 
 namespace LAMMPS_NS {
 
-// The machinery and force loops of gran/hooke/stickslip (cutoffs, history,
-// restart, reports; scalar and batched loops) with the law granwave::HertzLaw.
-class PairGranwaveHertzStickslip : public PairGranwaveHookeStickslip {
+// granwave::HertzLaw in the machinery and force loops of gran/hooke/stickslip;
+// its own: the setup report's lines
+class PairGranwaveHertzStickslip : public PairGranwaveLaw<granwave::HertzLaw> {
  public:
   PairGranwaveHertzStickslip(class LAMMPS *);
-  void compute(int, int) override;
-  void coeff(int, char **) override;
-  void init_style() override;
-  double init_one(int, int) override;
-  void write_restart(FILE *) override;
-  void read_restart(FILE *) override;
-  void write_data(FILE *) override;
-  void write_data_all(FILE *) override;
-  double single(int, int, int, int, double, double, double, double &) override;
 
  protected:
-  std::vector<granwave::HertzParams> hertz;    // (ntypes+1)^2, symmetric after init_one
-  granwave::HertzParams &hertz_law(int itype, int jtype) { return hertz[itype * (atom_ntypes + 1) + jtype]; }
-  void allocate() override;
-  void derive_linear_table();
-
-  granwave::ContactParams stability_coefficients(int i, int j, double rsq) override;
   std::string type_pair_report(int itype, int jtype, double mij) override;
   const char *stiffness_note() const override;
 };

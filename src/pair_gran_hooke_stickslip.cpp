@@ -201,20 +201,6 @@ static std::string coefficient_names(const granwave::LawDescriptorOf<P> &law, co
   return names;
 }
 
-// what the coefficients of one pair violate together, "" if nothing
-static std::string inconsistency(const ContactParams &p)
-{
-  return granwave::coefficients_consistent(p) ? "" : fmt::format("mud = {} must not exceed mus = {}", p.mud, p.mus);
-}
-static std::string inconsistency(const granwave::HertzParams &p)
-{
-  if (p.mud > p.mus) return fmt::format("mud = {} must not exceed mus = {}", p.mud, p.mus);
-  if (!granwave::coefficients_consistent(p))
-    return fmt::format("e = {} must be in [{}, 1] (below {}, Tsuji's spheres hardly separate)", p.restitution,
-                       granwave::TSUJI_MIN_RESTITUTION, granwave::TSUJI_MIN_RESTITUTION);
-  return "";
-}
-
 template <class P>
 void PairGranwaveHookeStickslip::parse_law(const granwave::LawDescriptorOf<P> &law, int narg, char **arg, P &p,
                                            double &cutoff)
@@ -290,11 +276,9 @@ void PairGranwaveHookeStickslip::parse_law(const granwave::LawDescriptorOf<P> &l
   }
   p = P{};
   for (int c = 0; c < ncoeff; c++) p.*(law.coefficients[c].field) = value[c];
-  const std::string why = inconsistency(p);
+  const std::string why = granwave::coefficients_problem(p);
   if (!why.empty()) error->all(FLERR, "{}: {}", COEFF, why);
 }
-template void PairGranwaveHookeStickslip::parse_law(const granwave::LawDescriptorOf<granwave::HertzParams> &, int,
-                                                    char **, granwave::HertzParams &, double &);
 
 // pair_coeff I J ...: the type pairs it sets (ilo..ihi x max(jlo, i)..jhi), counted
 void PairGranwaveHookeStickslip::coeff_pairs(int narg, char **arg, int &ilo, int &ihi, int &jlo, int &jhi)
@@ -312,17 +296,37 @@ void PairGranwaveHookeStickslip::coeff_pairs(int narg, char **arg, int &ilo, int
 
 void PairGranwaveHookeStickslip::coeff(int narg, char **arg)
 {
+  coeff_of<granwave::LinearLaw>(coeffs, narg, arg);
+}
+
+// pair_coeff of a law into its table (ntypes+1)^2: parsed by the law's
+// descriptor, its derived values prepared
+template <class LAW>
+void PairGranwaveHookeStickslip::coeff_of(std::vector<typename LAW::Params> &table, int narg, char **arg)
+{
   int ilo, ihi, jlo, jhi;
   coeff_pairs(narg, arg, ilo, ihi, jlo, jhi);
-  ContactParams p;
+  typename LAW::Params p;
   double cutoff;
-  parse_law(LAW, narg - 2, &arg[2], p, cutoff);
+  parse_law(LAW::descriptor(), narg - 2, &arg[2], p, cutoff);
+  p = LAW::prepared(p);
   for (int i = ilo; i <= ihi; i++)
     for (int j = MAX(jlo, i); j <= jhi; j++) {
-      law(i, j) = p;
+      table[i * (atom_ntypes + 1) + j] = p;
       cut_type[i * (atom_ntypes + 1) + j] = cutoff;
       setflag[i][j] = 1;
     }
+}
+
+// init_style: a type pair without pair_coeff takes the geometric means of I,I
+// and J,J (the law's descriptor), its derived values prepared
+template <class LAW> void PairGranwaveHookeStickslip::mix_of(std::vector<typename LAW::Params> &table)
+{
+  const int n1 = atom_ntypes + 1;
+  for (int i = 1; i <= atom_ntypes; i++)
+    for (int j = i + 1; j <= atom_ntypes; j++)
+      if (!setflag[i][j] && setflag[i][i] && setflag[j][j])
+        table[i * n1 + j] = LAW::prepared(granwave::mixed(LAW::descriptor(), table[i * n1 + i], table[j * n1 + j]));
 }
 
 /* ----------------------------------------------------------------------
@@ -393,11 +397,12 @@ void PairGranwaveHookeStickslip::init_style()
   if (comm->ghost_velocity == 0)
     error->all(FLERR, "{} requires ghost atoms to store velocity: use 'comm_modify vel yes'", style_name);
 
-  // mixed pairs take their coefficients from I,I and J,J (geometric means)
+  // mixed pairs take their coefficients from I,I and J,J (geometric means; a
+  // law of its own has mixed its table and derived this one from it already)
+  mix_of<granwave::LinearLaw>(coeffs);
   for (int i = 1; i <= atom_ntypes; i++)
     for (int j = i + 1; j <= atom_ntypes; j++)
       if (!setflag[i][j] && setflag[i][i] && setflag[j][j]) {
-        law(i, j) = granwave::mixed(LAW, law(i, i), law(j, j));
         const int n1 = atom_ntypes + 1;
         cut_type[i * n1 + j] = MAX(cut_type[i * n1 + i], cut_type[j * n1 + j]);
       }
@@ -743,8 +748,6 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
 #undef GW_BATCH
 #undef GW_TARGET
 #endif
-// the Hertz law's force pass (pair_gran_hertz_stickslip.cpp)
-template void PairGranwaveHookeStickslip::force_loops<granwave::HertzLaw>(const granwave::HertzParams *);
 
 /* ----------------------------------------------------------------------
    What report_timescales() reads of a law: the coefficients of one contact
@@ -752,9 +755,20 @@ template void PairGranwaveHookeStickslip::force_loops<granwave::HertzLaw>(const 
    law's are its type pair's, paper section 2.1.
 ------------------------------------------------------------------------- */
 
-ContactParams PairGranwaveHookeStickslip::stability_coefficients(int i, int j, double)
+ContactParams PairGranwaveHookeStickslip::stability_coefficients(int i, int j, double rsq)
 {
-  return law(atom->type[i], atom->type[j]);
+  return stability_of<granwave::LinearLaw>(coeffs, i, j, rsq);
+}
+
+// the law linearised at the contact of i and j at distance^2 rsq
+template <class LAW>
+ContactParams PairGranwaveHookeStickslip::stability_of(const std::vector<typename LAW::Params> &table, int i, int j,
+                                                        double rsq)
+{
+  const typename LAW::Params &p = table[atom->type[i] * (atom_ntypes + 1) + atom->type[j]];
+  const double radi = atom->radius[i], radj = atom->radius[j];
+  const double mi = atom->rmass[i], mj = atom->rmass[j];
+  return LAW::linearised(p, granwave::effective_radius(radi, radj), mi * mj / (mi + mj), radi + radj - sqrt(rsq));
 }
 
 std::string PairGranwaveHookeStickslip::type_pair_report(int i, int j, double mij)
@@ -1021,30 +1035,39 @@ granwave::ContactInput PairGranwaveHookeStickslip::single_input(int i, int j, do
 double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, double rsq, double,
                                           double, double &fforce)
 {
+  return single_of<granwave::LinearLaw>(coeffs, i, j, itype, jtype, rsq, fforce);
+}
+
+// single() of a law: the stored spring is the one of the last force evaluation,
+// no further increment (dt = 0); returns the elastic energy
+template <class LAW>
+double PairGranwaveHookeStickslip::single_of(const std::vector<typename LAW::Params> &table, int i, int j, int itype,
+                                             int jtype, double rsq, double &fforce)
+{
   for (int m = 0; m < single_extra; m++) svector[m] = 0.0;
   fforce = 0.0;
   const double radi = atom->radius[i], radj = atom->radius[j];
   const double radsum = radi + radj;
   if (rsq >= radsum * radsum || rsq == 0.0) return 0.0;
 
-  const ContactParams &p = law(itype, jtype);
+  const typename LAW::Params &p = table[itype * (atom_ntypes + 1) + jtype];
   const double *h = single_history(i, j);
   const Vec3 zero = {0.0, 0.0, 0.0};
   const granwave::ContactInput in = single_input(i, j, rsq);
-  // the stored spring is the one of the last force evaluation: no further increment (dt = 0)
+  const double reff = granwave::effective_radius(radi, radj);
+  const double mij = atom->rmass[i] * atom->rmass[j] / (atom->rmass[i] + atom->rmass[j]);
   granwave::ContactStep c;
   TangentialState stored = {zero, 0.0};
   if (model == SPRING_FRICTION) {
     if (h) stored = granwave::load_history<SPRING_FRICTION>(h);
-    c = granwave::contact_step<SPRING_FRICTION>(p, in, stored, 0.0);
+    c = LAW::template step<SPRING_FRICTION>(p, in, reff, mij, stored, 0.0);
   } else if (model == DASHPOT_FRICTION) {
     if (h) stored = granwave::load_history<DASHPOT_FRICTION>(h);
-    c = granwave::contact_step<DASHPOT_FRICTION>(p, in, stored, 0.0);
+    c = LAW::template step<DASHPOT_FRICTION>(p, in, reff, mij, stored, 0.0);
   } else {
-    c = granwave::contact_step<FRICTIONLESS>(p, in, stored, 0.0);
+    c = LAW::template step<FRICTIONLESS>(p, in, reff, mij, stored, 0.0);
   }
   const double overlap = c.k.overlap;
-  double energy = 0.5 * p.kn * overlap * overlap + 0.5 * p.kt * granwave::norm2(c.spring);
   fforce = c.k.fn / sqrt(rsq);
   svector[0] = c.k.fn;
   svector[1] = overlap;
@@ -1055,7 +1078,7 @@ double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, do
     svector[5] = sqrt(granwave::norm2(c.ft));
     svector[6] = stored.sliding;
   }
-  return energy;
+  return LAW::energy(p, overlap, reff, c.spring);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1181,16 +1204,26 @@ void PairGranwaveHookeStickslip::write_data_all(FILE *fp)
 {
   write_law_data_all(fp, LAW, coeffs);
 }
-// the Hertz law's (pair_gran_hertz_stickslip.cpp)
-using granwave::HertzParams;
-template void PairGranwaveHookeStickslip::write_law_restart(FILE *, const granwave::LawDescriptorOf<HertzParams> &,
-                                                            std::vector<HertzParams> &);
-template void PairGranwaveHookeStickslip::read_law_restart(FILE *, const granwave::LawDescriptorOf<HertzParams> &,
-                                                           std::vector<HertzParams> &);
-template void PairGranwaveHookeStickslip::write_law_data(FILE *, const granwave::LawDescriptorOf<HertzParams> &,
-                                                         std::vector<HertzParams> &);
-template void PairGranwaveHookeStickslip::write_law_data_all(FILE *, const granwave::LawDescriptorOf<HertzParams> &,
-                                                             std::vector<HertzParams> &);
+// every law's (GRANWAVE_LAWS, contact_law.h; the styles of PairGranwaveLaw)
+#define GW_LAW_MEMBERS(L)                                                                                    \
+  template void PairGranwaveHookeStickslip::force_loops<granwave::L>(const granwave::L::Params *);         \
+  template void PairGranwaveHookeStickslip::coeff_of<granwave::L>(std::vector<granwave::L::Params> &, int,  \
+                                                                  char **);                                \
+  template void PairGranwaveHookeStickslip::mix_of<granwave::L>(std::vector<granwave::L::Params> &);        \
+  template double PairGranwaveHookeStickslip::single_of<granwave::L>(const std::vector<granwave::L::Params> &, \
+                                                                     int, int, int, int, double, double &);  \
+  template ContactParams PairGranwaveHookeStickslip::stability_of<granwave::L>(                            \
+      const std::vector<granwave::L::Params> &, int, int, double);                                         \
+  template void PairGranwaveHookeStickslip::write_law_restart(                                             \
+      FILE *, const granwave::LawDescriptorOf<granwave::L::Params> &, std::vector<granwave::L::Params> &);  \
+  template void PairGranwaveHookeStickslip::read_law_restart(                                              \
+      FILE *, const granwave::LawDescriptorOf<granwave::L::Params> &, std::vector<granwave::L::Params> &);  \
+  template void PairGranwaveHookeStickslip::write_law_data(                                                \
+      FILE *, const granwave::LawDescriptorOf<granwave::L::Params> &, std::vector<granwave::L::Params> &);  \
+  template void PairGranwaveHookeStickslip::write_law_data_all(                                            \
+      FILE *, const granwave::LawDescriptorOf<granwave::L::Params> &, std::vector<granwave::L::Params> &);
+GRANWAVE_LAWS(GW_LAW_MEMBERS)
+#undef GW_LAW_MEMBERS
 
 /* ---------------------------------------------------------------------- */
 

@@ -142,7 +142,14 @@ class PairGranwaveHookeStickslip : public Pair {
   const double *single_history(int, int) const;                  // for single()
   granwave::ContactInput single_input(int, int, double) const;    // for single()
   __attribute__((noinline, cold)) void unstable_contact(int, int, double);
-  // pair_coeff, restart files and data files of a law, from its descriptor
+  // pair_coeff, mixing, single(), stability estimates, restart files and data
+  // files of a law, from its policy and descriptor (granwave::LinearLaw, ...)
+  template <class LAW> void coeff_of(std::vector<typename LAW::Params> &, int, char **);
+  template <class LAW> void mix_of(std::vector<typename LAW::Params> &);
+  template <class LAW>
+  double single_of(const std::vector<typename LAW::Params> &, int, int, int, int, double, double &);
+  template <class LAW>
+  granwave::ContactParams stability_of(const std::vector<typename LAW::Params> &, int, int, double);
   void coeff_pairs(int narg, char **arg, int &ilo, int &ihi, int &jlo, int &jhi);
   template <class P> void parse_law(const granwave::LawDescriptorOf<P> &, int, char **, P &, double &);
   template <class P> void write_law_restart(FILE *, const granwave::LawDescriptorOf<P> &, std::vector<P> &);
