@@ -225,7 +225,7 @@ def _fast_section(path: PathLike) -> Optional[_Section]:
                 columns = words[1:]
             pos += len(line)
         fh.seek(pos)
-        body = fh.read()  # read after the header: no copy of the data
+        body = fh.read(os.fstat(fh.fileno()).st_size - pos)  # the data after the header, in one read
     if not body.endswith(b"\n") or b"#" in body:
         return None
     end1 = body.find(b"\n")
@@ -252,19 +252,19 @@ def _fast_section(path: PathLike) -> Optional[_Section]:
     if (np.any(blocks[:, 1] != n_rows) or np.any(rows[:, :, 0] != np.arange(1, n_rows + 1))
             or np.any(steps != np.floor(steps)) or np.any(np.abs(steps) >= 2.0**53)):
         return None
-    # fields per line: 2 in a block header, n_cols + 1 in a row
+    # fields per line: 2 in a block header, n_cols + 1 in a row. With single spaces between
+    # fields and nothing else below '!' but the line ends, a line of k spaces holds k + 1
+    # fields; numpy cannot read fewer numbers than fields, and read exactly their total
     b = np.frombuffer(body, dtype=np.uint8)
-    space = b <= 32
-    starts = np.flatnonzero(space[:-1] & ~space[1:]) + 1
-    if not space[0]:
-        starts = np.concatenate([[0], starts])
     ends = np.flatnonzero(b == 10)
-    if ends.size != n_blocks * (n_rows + 1):
+    if (ends.size != n_blocks * (n_rows + 1) or np.count_nonzero(b < 32) != ends.size or body.startswith(b" ")
+            or b"  " in body or b" \n" in body or b"\n " in body):
         return None
-    per_line = np.diff(np.searchsorted(starts, ends), prepend=0)
-    want = np.full((n_blocks, n_rows + 1), n_cols + 1)
-    want[:, 0] = 2
-    if not np.array_equal(per_line, want.ravel()):
+    line_starts = np.concatenate([[0], ends[:-1] + 1])
+    spaces = np.add.reduceat((b == 32).view(np.uint8), line_starts, dtype=np.int64)
+    want = np.full((n_blocks, n_rows + 1), n_cols)
+    want[:, 0] = 1
+    if not np.array_equal(spaces, want.ravel()):
         return None
     block_lines = lineno + 1 + (n_rows + 1) * np.arange(n_blocks)
     return _Section(p, first_comment or lineno + 1, columns, steps.astype(np.int64).tolist(), block_lines.tolist(),
