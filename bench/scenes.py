@@ -249,19 +249,24 @@ def parse_phases(text: str) -> List[dict]:
     return [r for r in out if r["steps"] > 0]
 
 
-def run_scene(env, scene: Scene, style: str, ranks: int, work: Path, smoke: bool) -> List[dict]:
+def deck_text(scene: Scene, style: str, smoke: bool = False):
+    """The deck run for `style` and its -var variables (smoke: SMOKE_STEPS per run)."""
     text = scene.deck(style)
     steps = scene.steps
     if smoke and scene.smoke:
         steps = [0 if re.search(r"^run\s+0\s*$", r.group(0)) else SMOKE_STEPS
                  for r in re.finditer(r"^run\s+\S+.*$", text, flags=re.M)]
-    text = with_census(with_runs(text, steps))
+    variables = dict(scene.variables, style=style)
+    if smoke and "nsteps" in variables:
+        variables["nsteps"] = SMOKE_STEPS
+    return with_census(with_runs(text, steps)), variables
+
+
+def run_scene(env, scene: Scene, style: str, ranks: int, work: Path, smoke: bool) -> List[dict]:
+    text, variables = deck_text(scene, style, smoke)
     work.mkdir(parents=True, exist_ok=True)
     deck = work / "in.scene"
     deck.write_text(text)
-    variables = dict(scene.variables, style=style)
-    if smoke and scene.name.startswith("wave"):
-        variables["nsteps"] = SMOKE_STEPS
     t0 = time.time()
     out = run_deck(env, deck, work, variables, nprocs=ranks)
     phases = parse_phases(out)
