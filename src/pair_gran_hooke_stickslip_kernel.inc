@@ -51,12 +51,13 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
+    const int jnum = numneigh[i];
+    if (jnum == 0) continue;    // dilute scenes: most atoms of a half list
     const double xi = x[i].x, yi = x[i].y, zi = x[i].z;
     const double radi = radius[i];
     const int itype = type[i];
     const Params *lawrow = &coeff_table[itype * ntypes1];
     const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
     int *touch = MODEL ? firsttouch[i] : nullptr;
     double *allhistory = MODEL ? firsthistory[i] : nullptr;
     double fxi = 0.0, fyi = 0.0, fzi = 0.0;
@@ -73,7 +74,9 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
       const double radsum = radi + radj;
 
       if (rsq >= radsum * radsum) {
-        if (MODEL) {
+        // a contact that ended: its history zeroed (LAMMPS' neighbour history zeroes
+        // the pairs not touching when it builds the list, so the others are zero)
+        if (MODEL && touch[jj]) {
           touch[jj] = 0;
           double *h = &allhistory[stride * jj];
           for (int m = 0; m < stride; m++) h[m] = 0.0;
@@ -277,19 +280,21 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
+    const int jnum = numneigh[i];
+    if (jnum == 0) continue;    // dilute scenes: most atoms of a half list
     const double xi = x[i].x, yi = x[i].y, zi = x[i].z;
     const double radi = radius[i];
     const Vec3 vi = v[i];
     const Vec3 wi = FRICTION ? radi * omega[i] : Vec3{0.0, 0.0, 0.0};
     const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
     int *touch = FRICTION ? firsttouch[i] : nullptr;
     double *allhistory = FRICTION ? firsthistory[i] : nullptr;
     if (ii + PREFETCH < inum) {    // the data of a later atom, ahead of its use:
       const int ia = ilist[ii + PREFETCH];
-      if (FRICTION)    // its history
-        for (int line = 0; line < 4; line++) __builtin_prefetch(firsthistory[ia] + 8 * line, 1, 0);
       const int n_ahead = numneigh[ia];
+      if (FRICTION)    // its history (the records of its contacts: at most 4 lines)
+        for (int line = 0; line < 4 && 8 * line < stride * n_ahead; line++)
+          __builtin_prefetch(firsthistory[ia] + 8 * line, 1, 0);
       if (n_ahead > 0) {    // its furthest neighbour's, most often that atom's first touch
         const int ja = firstneigh[ia][n_ahead - 1] & NEIGHMASK;
         __builtin_prefetch(&x[ja], 0, 0);
@@ -317,7 +322,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
       const double radsum = radi + radj;
       double *h = FRICTION ? &allhistory[stride * jj] : nullptr;
       if (rsq >= radsum * radsum) {
-        if (FRICTION) {
+        if (FRICTION && touch[jj]) {    // a contact that ended (as GW_EVAL)
           touch[jj] = 0;
           for (int m = 0; m < stride; m++) h[m] = 0.0;
         }
