@@ -526,7 +526,8 @@ GRANWAVE_INLINE HertzKinematics hertz_kinematics(const HertzParams &p, const Con
   const double vn = dot(c.vrel, n);
   const double a = contact_radius(reff, overlap);
   const double elastic = hertz_elastic_force(p.kn, a, overlap);
-  const double eta = tsuji_prefactor(p.alpha, reduced_mass, p.kn, a);
+  // undamped (e = 1): no square root (the loops are unswitched on alpha)
+  const double eta = p.alpha != 0.0 ? tsuji_prefactor(p.alpha, reduced_mass, p.kn, a) : 0.0;
   const double fn = elastic + eta * (-vn);
   const Vec3 vt = FRICTION ? surface_tangential_velocity(c.vrel, vn, n, c.w) : Vec3{0.0, 0.0, 0.0};
   return {{n.x, n.y, n.z, overlap, fn, vt.x, vt.y, vt.z}, a, eta};
@@ -641,12 +642,12 @@ struct HertzLaw {
   }
   // (omega^2)^2 of this contact alone, omega^2 = max((3/2) kn, 3.5 kt) a / m_ij (the
   // tangent stiffnesses; 3.5 kt with the rotations of two spheres): squared, so
-  // that the loops need no square root
+  // that the loops need no square root; minv = 1/m_ij
   static GRANWAVE_INLINE double contact_rate_squared(const Params &p, bool friction, double reff, double overlap,
-                                                     double mij)
+                                                     double minv)
   {
     const double c = friction && 3.5 * p.kt > 1.5 * p.kn ? 3.5 * p.kt : 1.5 * p.kn;
-    return c * c * reff * overlap / (mij * mij);
+    return c * c * reff * overlap * minv * minv;
   }
 };
 
@@ -745,13 +746,15 @@ GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    double reff = 0.0, mij = 0.0;
-    if (Law::PAIR) {    // R_ij = a_i a_j/(a_i + a_j), m_ij = m_i m_j/(m_i + m_j)
+    double reff = 0.0, mij = 0.0, minv = 0.0;
+    if (Law::PAIR) {    // R_ij = a_i a_j/(a_i + a_j), m_ij = m_i m_j/(m_i + m_j) and 1/m_ij: one division
       b.reff[k] = reff = b.rr[k] / b.radsum[k];
-      b.mij[k] = mij = b.mm[k] / b.ms[k];
+      const double inv = 1.0 / (b.mm[k] * b.ms[k]);
+      b.mij[k] = mij = b.mm[k] * b.mm[k] * inv;
+      minv = b.ms[k] * b.ms[k] * inv;
     }
     const ContactTerms t = Law::template terms<true>(p, batch_input<true>(b, k), reff, mij);
-    if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, mij);
+    if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
     const Kinematics &c = t.k;
     Vec3 spring = {0.0, 0.0, 0.0};
     bool tilted = false;
@@ -791,13 +794,15 @@ GRANWAVE_INLINE void batch_normal_force(const typename Law::Params &law, Contact
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    double reff = 0.0, mij = 0.0;
+    double reff = 0.0, mij = 0.0, minv = 0.0;
     if (Law::PAIR) {
       b.reff[k] = reff = b.rr[k] / b.radsum[k];
-      b.mij[k] = mij = b.mm[k] / b.ms[k];
+      const double inv = 1.0 / (b.mm[k] * b.ms[k]);
+      b.mij[k] = mij = b.mm[k] * b.mm[k] * inv;
+      minv = b.ms[k] * b.ms[k] * inv;
     }
     const Kinematics c = Law::template terms<false>(p, batch_input<false>(b, k), reff, mij).k;
-    if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, false, reff, c.overlap, mij);
+    if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, false, reff, c.overlap, minv);
     b.overlap[k] = c.overlap;
     b.fx[k] = c.fn * c.nx;
     b.fy[k] = c.fn * c.ny;

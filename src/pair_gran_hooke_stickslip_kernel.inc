@@ -96,7 +96,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
       const double overlap = c.k.overlap;
       if (__builtin_expect(overlap > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
         unstable_contact(i, j, overlap);
-      if (LAW::PAIR) rate2_max = MAX(rate2_max, LAW::contact_rate_squared(p, MODEL, reff, overlap, mij));
+      if (LAW::PAIR) rate2_max = MAX(rate2_max, LAW::contact_rate_squared(p, MODEL, reff, overlap, 1.0 / mij));
       const Vec3 fpair = c.force;
 
       if (MODEL) {
