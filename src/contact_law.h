@@ -526,8 +526,7 @@ GRANWAVE_INLINE HertzKinematics hertz_kinematics(const HertzParams &p, const Con
   const double vn = dot(c.vrel, n);
   const double a = contact_radius(reff, overlap);
   const double elastic = hertz_elastic_force(p.kn, a, overlap);
-  // undamped (e = 1): no square root (the loops are unswitched on alpha)
-  const double eta = p.alpha != 0.0 ? tsuji_prefactor(p.alpha, reduced_mass, p.kn, a) : 0.0;
+  const double eta = tsuji_prefactor(p.alpha, reduced_mass, p.kn, a);
   const double fn = elastic + eta * (-vn);
   const Vec3 vt = FRICTION ? surface_tangential_velocity(c.vrel, vn, n, c.w) : Vec3{0.0, 0.0, 0.0};
   return {{n.x, n.y, n.z, overlap, fn, vt.x, vt.y, vt.z}, a, eta};
