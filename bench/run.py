@@ -147,6 +147,11 @@ def summarise(records):
     return rows
 
 
+def style_label(style, law):
+    """The pair style a run's 'style' names (stickslip: the law's own granwave style)."""
+    return "gran/hertz/stickslip" if style == "stickslip" and law == "hertz" else STOCK_LABEL[style]
+
+
 def fmt(ms, digits=3, pct=False):
     if ms is None or ms[0] is None:
         return "-"
@@ -171,7 +176,8 @@ def tables_markdown(rows, meta):
                   "| ---: | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
         for r in sub:
             lines.append("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |".format(
-                r["size"], r["model"], r["ranks"], STOCK_LABEL[r["style"]], fmt(r["Matom_steps_per_s"]),
+                r["size"], r["model"], r["ranks"], style_label(r["style"], meta.get("law", "linear")),
+                fmt(r["Matom_steps_per_s"]),
                 fmt(r["core_ns_per_atom_step"]), fmt(r["pair_core_ns_per_contact"]),
                 fmt(r["pair_fraction"], pct=True), fmt(r["modify_fraction"], pct=True),
                 fmt(r.get("speedup_loop")), fmt(r.get("speedup_pair")), fmt(r.get("efficiency"), 2)))
