@@ -202,6 +202,17 @@ def _store_section(path: PathLike, sec: _Section, key: np.ndarray) -> None:
             os.remove(tmp)
 
 
+def _parse(text: bytes, count: int) -> Optional[np.ndarray]:
+    """The ``count`` numbers of text by numpy's C parser; None if it reads another count or stops early."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)
+        try:
+            values = np.fromstring(text, sep=" ")
+        except (DeprecationWarning, ValueError):
+            return None
+    return values if values.size == count else None
+
+
 def _fast_section(path: PathLike) -> Optional[_Section]:
     """The one section of a whole, well-formed file, parsed by numpy's C parser; None for any other file.
 
@@ -236,28 +247,13 @@ def _fast_section(path: PathLike) -> Optional[_Section]:
     n_rows, n_cols = int(head[1]), len(row) - 1
     if n_rows <= 0 or (columns is not None and len(columns) != n_cols):
         return None
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", DeprecationWarning)
-        try:
-            values = np.fromstring(body, sep=" ")
-        except (DeprecationWarning, ValueError):
-            return None
-    size = 2 + n_rows * (n_cols + 1)
-    if values.size == 0 or values.size % size:
-        return None
-    blocks = values.reshape(-1, size)
-    n_blocks = blocks.shape[0]
-    rows = blocks[:, 2:].reshape(n_blocks, n_rows, n_cols + 1)
-    steps = blocks[:, 0]
-    if (np.any(blocks[:, 1] != n_rows) or np.any(rows[:, :, 0] != np.arange(1, n_rows + 1))
-            or np.any(steps != np.floor(steps)) or np.any(np.abs(steps) >= 2.0**53)):
-        return None
     # fields per line: 2 in a block header, n_cols + 1 in a row. With single spaces between
     # fields and nothing else below '!' but the line ends, a line of k spaces holds k + 1
-    # fields; numpy cannot read fewer numbers than fields, and read exactly their total
+    # fields; numpy cannot read fewer numbers than fields, and must read exactly their total
     b = np.frombuffer(body, dtype=np.uint8)
     ends = np.flatnonzero(b == 10)
-    if (ends.size != n_blocks * (n_rows + 1) or np.count_nonzero(b < 32) != ends.size or body.startswith(b" ")
+    n_blocks = ends.size // (n_rows + 1)
+    if (ends.size % (n_rows + 1) or np.count_nonzero(b < 32) != ends.size or body.startswith(b" ")
             or b"  " in body or b" \n" in body or b"\n " in body):
         return None
     line_starts = np.concatenate([[0], ends[:-1] + 1])
@@ -265,6 +261,16 @@ def _fast_section(path: PathLike) -> Optional[_Section]:
     want = np.full((n_blocks, n_rows + 1), n_cols)
     want[:, 0] = 1
     if not np.array_equal(spaces, want.ravel()):
+        return None
+    size = 2 + n_rows * (n_cols + 1)
+    values = _parse(body, n_blocks * size)
+    if values is None:
+        return None
+    blocks = values.reshape(-1, size)
+    rows = blocks[:, 2:].reshape(n_blocks, n_rows, n_cols + 1)
+    steps = blocks[:, 0]
+    if (np.any(blocks[:, 1] != n_rows) or np.any(rows[:, :, 0] != np.arange(1, n_rows + 1))
+            or np.any(steps != np.floor(steps)) or np.any(np.abs(steps) >= 2.0**53)):
         return None
     block_lines = lineno + 1 + (n_rows + 1) * np.arange(n_blocks)
     return _Section(p, first_comment or lineno + 1, columns, steps.astype(np.int64).tolist(), block_lines.tolist(),
