@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import pickle
 import sys
 import time
 from typing import Dict, List, Optional, Sequence
@@ -27,8 +28,12 @@ def is_section3(tree_dir: str) -> bool:
     return all(studies.module(name).STUDIES[0] in present for name in studies.ORDER)
 
 
+def _print_log(text: str) -> None:
+    print(text, file=sys.stderr)
+
+
 def write_tree_report(tree_dir: str, out_dir: str, only: Optional[Sequence[str]] = None,
-                      log=lambda s: print(s, file=sys.stderr)) -> List[str]:
+                      log=_print_log) -> List[str]:
     """Section 3's document for section 3's tree (:func:`write_reproduction`), else the
     sweep summary with every run's report (:func:`granwave.sweep_report.write_sweep_report`)."""
     if is_section3(tree_dir):
@@ -62,8 +67,46 @@ def analyse_tree(tree_dir: str, only: Optional[Sequence[str]] = None, log=None) 
     return out
 
 
+def _study(tree_dir: str, name: str, fig_dir: str, log):
+    """(result, markdown section) of one study module (analysis, figures, text), or None
+    when its main study is not in the tree."""
+    result = analyse_tree(tree_dir, [name], log).get(name)
+    if result is None:
+        return None
+    mod = studies.module(name)
+    figs = mod.plot(result, _runs(tree_dir, mod.STUDIES), fig_dir)
+    return result, mod.markdown(result, [os.path.join("figures", f) for f in figs])
+
+
+def _studies_in_parallel(tree_dir: str, names: Sequence[str], fig_dir: str, log):
+    """Every module's :func:`_study`, in worker processes (one per core, or $GRANWAVE_JOBS;
+    the modules read separate runs), most runs first; results and sections in the order of
+    ``names``. The workers log to stderr unless ``log`` is None or can be pickled."""
+    import concurrent.futures
+    import multiprocessing
+
+    jobs = os.environ.get("GRANWAVE_JOBS", "")
+    jobs = min(len(names), int(jobs) if jobs.isdigit() and int(jobs) > 0 else os.cpu_count() or 1)
+    if jobs < 2:
+        done = {n: _study(tree_dir, n, fig_dir, log) for n in names}
+    else:
+        count = {n: sum(len(r) for r in _runs(tree_dir, studies.module(n).STUDIES).values()) for n in names}
+        methods = multiprocessing.get_all_start_methods()
+        ctx = multiprocessing.get_context("fork" if "fork" in methods else None)
+        try:
+            pickle.dumps(log)
+        except Exception:    # a lambda or closure does not reach a worker process
+            log = _print_log
+        with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=ctx) as pool:
+            futures = {n: pool.submit(_study, tree_dir, n, fig_dir, log)
+                       for n in sorted(names, key=lambda n: -count[n])}
+            done = {n: futures[n].result() for n in names}
+    results = {n: d[0] for n, d in done.items() if d is not None}
+    return results, [d[1] for d in done.values() if d is not None]
+
+
 def write_reproduction(tree_dir: str, out_dir: str, only: Optional[Sequence[str]] = None,
-                       log=lambda s: print(s, file=sys.stderr)) -> List[str]:
+                       log=_print_log) -> List[str]:
     """Write reproduction.md, reproduction.json and figures/ into out_dir (section 3's tree only)."""
     if not is_section3(tree_dir):
         raise ValueError(f"{tree_dir}: not the sweep of section 3 (examples/section3.toml): it lacks some of "
@@ -71,13 +114,7 @@ def write_reproduction(tree_dir: str, out_dir: str, only: Optional[Sequence[str]
     tree = sweep.read_tree(tree_dir)
     fig_dir = os.path.join(out_dir, "figures")
     os.makedirs(fig_dir, exist_ok=True)
-    results = analyse_tree(tree_dir, only, log)
-    sections = []
-    for name, result in results.items():
-        mod = studies.module(name)
-        runs = _runs(tree_dir, mod.STUDIES)
-        figs = mod.plot(result, runs, fig_dir)
-        sections.append(mod.markdown(result, [os.path.join("figures", f) for f in figs]))
+    results, sections = _studies_in_parallel(tree_dir, only or studies.ORDER, fig_dir, log)
     engine = os.path.basename(os.path.dirname(os.path.dirname(tree["lmp"][0]))) if tree.get("lmp") else "?"
     head = ["# Reproduction of section 3 of Mouraille & Luding (2006)", "",
             f"Written by `granwave report` from a sweep tree of `examples/section3.toml`'s studies "
