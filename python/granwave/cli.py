@@ -216,7 +216,11 @@ def build_parser() -> argparse.ArgumentParser:
     t = sub.add_parser("stiffness", help="stiffness tensor of eq. 10 and wave speeds",
                        description="Micro-macro stiffness tensor (eq. 10) of the ideal FCC packing or of a "
                                    "dump local contact list, Voigt matrix and Christoffel wave speeds.")
-    t.add_argument("--contacts", help="dump local file (default: ideal FCC fabric)")
+    t.add_argument("--contacts", help="dump local file (default: ideal FCC fabric); needs --rho or --metadata")
+    t.add_argument("--metadata", help="--contacts only: the packing's metadata file (packing.txt of granwave pack): "
+                                      "its bulk density rho_bulk")
+    t.add_argument("--packing", help="a granwave pack directory: eq. 10 over its contacts (atoms.dump, contacts.dump) "
+                                     "with each contact's stiffness, law and bulk density from its packing.txt")
     t.add_argument("--branch", default=None,
                    help="the three branch-vector columns r_i - r_j of the dump local, names of its ENTRIES line "
                         "or 0-based indices (default dx,dy,dz, the names 'dump_modify colname' gives "
@@ -225,8 +229,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="--contacts only: contacts listed once per pair (dump local, default) or once per particle")
     t.add_argument("--volume", type=_positive, help="--contacts only: volume (m^3); default the dump's box volume")
     t.add_argument("--rho", type=_positive,
-                   help="bulk density (kg/m^3); default 0.7405 rho0 / (1 - overlap)^3 (FCC), with --contacts "
-                        "0.7405 rho0")
+                   help="bulk density (kg/m^3); default 0.7405 rho0 / (1 - overlap)^3 (FCC); --contacts takes it "
+                        "or --metadata")
     t.add_argument("--overlap", type=float, default=None,
                    help="ideal FCC only: overlap delta/d of the contacts, d = 2a (1 - overlap) (default 0)")
     t.add_argument("--a", type=_positive, default=None,
@@ -234,8 +238,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "default 1e-3")
     t.add_argument("--rho0", type=_positive, default=None,
                    help="material density (kg/m^3) of the default --rho, default 2000")
-    t.add_argument("--kn", type=_positive, default=paper.NORMAL_STIFFNESS, help="normal stiffness (N/m), default 1e5")
-    t.add_argument("--kt", type=_non_negative, default=0.0, help="tangential stiffness (N/m), default 0")
+    t.add_argument("--kn", type=_positive, default=None, help="normal stiffness (N/m), default 1e5")
+    t.add_argument("--kt", type=_non_negative, default=None, help="tangential stiffness (N/m), default 0")
     t.add_argument("--direction", action="append", default=None,
                    help="propagation direction 'x,y,z' (repeatable; default z, x and (1,1,0))")
 
@@ -274,6 +278,9 @@ def build_parser() -> argparse.ArgumentParser:
     from . import pack as gpack
 
     gpack.add_parser(sub)
+    from . import modulus as gmodulus
+
+    gmodulus.add_parser(sub)
     return p
 
 
@@ -365,6 +372,22 @@ def _load_run(args, run_dir: str):
                          stress_columns=args.dump_stress)
 
 
+def _import_in_background(module: str) -> None:
+    """Import ``module`` in a daemon thread (matplotlib: with the Agg backend): it runs while the
+    main thread waits on the disk or in numpy code that releases the interpreter."""
+    import importlib
+    import threading
+
+    def load():
+        if module.startswith("matplotlib"):
+            import matplotlib
+
+            matplotlib.use("Agg")
+        importlib.import_module(module)
+
+    threading.Thread(target=load, name=f"import {module}", daemon=True).start()
+
+
 def _cmd_report(args) -> int:
     from . import analysis as ana, report, sweep
 
@@ -389,6 +412,7 @@ def _cmd_report(args) -> int:
         return 0
     if args.study:
         raise SystemExit("granwave report: --study applies to a sweep tree (a directory with sweep.json)")
+    _import_in_background("matplotlib.pyplot")    # for the figures, while the record is read
     run = _load_run(args, args.run_dir)
     res = ana.analyse_run(run, layers=args.layers, field_kind=args.field or "velocity",
                              window_fraction=0.85 if args.window_fraction is None else args.window_fraction,
@@ -511,23 +535,47 @@ def _cmd_stiffness(args) -> int:
     from . import io as gio
     from . import stiffness as st
 
-    if args.contacts:
+    if args.packing:
+        # the packing directory gives contacts, stiffnesses and density
+        wrong = [opt for opt in ("contacts", "metadata", "branch", "pairs", "volume", "a", "overlap", "rho0", "kn",
+                                 "kt") if getattr(args, opt) is not None]
+        why = "come(s) from the packing directory of --packing"
+    elif args.contacts:
         # the dump's branch vectors are the contacts: the ideal packing's radius and overlap do not enter
-        wrong = [opt for opt in ("a", "overlap") if getattr(args, opt) is not None]
+        wrong = [opt for opt in ("a", "overlap", "rho0") if getattr(args, opt) is not None]
         why = "describe(s) the ideal FCC packing, not the contacts of --contacts"
     else:
-        wrong = [opt for opt in ("branch", "pairs", "volume") if getattr(args, opt) is not None]
+        wrong = [opt for opt in ("branch", "pairs", "volume", "metadata") if getattr(args, opt) is not None]
         why = "apply only with --contacts"
     if wrong:
         raise SystemExit(f"granwave stiffness: {', '.join('--' + o for o in wrong)} {why}")
     if args.rho is not None and args.rho0 is not None:
         raise SystemExit("granwave stiffness: --rho0 sets only the default of --rho; give one of them")
+    if args.contacts and (args.rho is None) == (args.metadata is None):
+        raise SystemExit("granwave stiffness: --contacts needs the packing's bulk density: give --rho or "
+                         "--metadata (its packing.txt), one of them")
+    args.kn = paper.NORMAL_STIFFNESS if args.kn is None else args.kn
+    args.kt = 0.0 if args.kt is None else args.kt
     args.a = paper.RADIUS if args.a is None else args.a
     args.rho0 = paper.MATERIAL_DENSITY if args.rho0 is None else args.rho0
     args.branch = "dx,dy,dz" if args.branch is None else args.branch
     d = _contact_distance(args)
     rho_fcc = _mass(args.a, args.rho0) / st.fcc_fabric(d).volume
-    if args.contacts:
+    rho_note = "" if args.rho is not None else " (0.7405 rho0, ideal FCC)"
+    if args.packing:
+        from . import network
+        from .pack import read_metadata
+
+        meta = read_metadata(os.path.join(args.packing, "packing.txt"))
+        aff = network.affine_of_packing(args.packing, meta)
+        rho = network.bulk_density(meta) if args.rho is None else args.rho
+        rho_note = "" if args.rho is not None else " (the packing's total mass / box volume)"
+        kt_used = float(meta["kt"]) if network.friction_acts(meta) else 0.0
+        print(f"{meta['law']} contacts, kn {meta['kn']}, kt {kt_used:g}"
+              + (" at each contact's overlap: (3/2) kn a_c, kt a_c" if meta["law"] == "hertz" else ""))
+        C, n_contacts, volume, args.kt = aff.C, aff.contacts, float(meta["lx"]) * float(meta["ly"]) * \
+            float(meta["lz"]), kt_used
+    elif args.contacts:
         refs = [int(c) if c.isdigit() else c for c in args.branch.split(",")]
         try:
             cl = gio.read_dump_local(args.contacts, columns={"branch": refs, "force": None})
@@ -541,11 +589,18 @@ def _cmd_stiffness(args) -> int:
         fab = st.fcc_fabric(d)
         n, l, volume = fab.normals, fab.lengths, fab.volume
         pairs = "twice"
-    rho = args.rho if args.rho is not None else rho_fcc
-    C = st.stiffness_tensor(n, l, args.kn, volume, kt=args.kt, pairs_listed=pairs)
+    if not args.packing:
+        if args.metadata:
+            from .network import bulk_density
+            from .pack import read_metadata
+
+            rho, rho_note = bulk_density(read_metadata(args.metadata)), f" (bulk density of {args.metadata})"
+        else:
+            rho = args.rho if args.rho is not None else rho_fcc
+        C = st.stiffness_tensor(n, l, args.kn, volume, kt=args.kt, pairs_listed=pairs)
+        n_contacts = len(l)
     np.set_printoptions(precision=6, suppress=False, linewidth=120)
-    print(f"contacts {len(l)}, volume {volume:.6g} m^3, density {rho:.6g} kg/m^3"
-          + ("" if args.rho is not None else " (0.7405 rho0, ideal FCC)"))
+    print(f"contacts {n_contacts}, volume {volume:.6g} m^3, density {rho:.6g} kg/m^3{rho_note}")
     print("Voigt matrix (Pa), order xx yy zz yz xz xy (minor-symmetrised):")
     print(st.voigt(C))
     print(f"Cxxxx/Czzzz = {C[0, 0, 0, 0] / C[2, 2, 2, 2]:.6g}  Czxzx/Cyxyx = {C[2, 0, 2, 0] / C[1, 0, 1, 0]:.6g}"
@@ -631,6 +686,7 @@ _COMMANDS = {
     "synth": _cmd_synth,
     "sweep": lambda args: __import__("granwave.sweep", fromlist=["command"]).command(args, _progress(args)),
     "pack": lambda args: __import__("granwave.pack", fromlist=["command"]).command(args),
+    "modulus": lambda args: __import__("granwave.modulus", fromlist=["command"]).command(args),
 }
 
 

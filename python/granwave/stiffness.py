@@ -94,7 +94,7 @@ def stiffness_tensor(
     ----------
     normals : ndarray (n_contacts, 3), unit normals (normalised here again).
     lengths : ndarray (n_contacts,), branch length l (m), l ~ d.
-    kn, kt : normal and tangential contact stiffness (N/m).
+    kn, kt : normal and tangential contact stiffness (N/m), one number or one per contact.
     volume : representative volume V (m^3).
     tangents : ndarray (n_contacts, 3), optional
         Single tangential direction per contact (made orthogonal to n and
@@ -116,11 +116,14 @@ def stiffness_tensor(
         w = l * l
     else:
         raise ValueError(f"pairs_listed must be 'twice' or 'once', got {pairs_listed!r}")
-    C = kn * np.einsum("c,ca,cb,cd,ce->abde", w, n, n, n, n)
-    if kt != 0.0:
+    kn_c = np.broadcast_to(np.asarray(kn, dtype=float), l.shape)
+    kt_c = np.broadcast_to(np.asarray(kt, dtype=float), l.shape)
+    C = np.einsum("c,ca,cb,cd,ce->abde", w * kn_c, n, n, n, n)
+    if np.any(kt_c != 0.0):
+        wt = w * kt_c
         if tangents is None:
             proj = np.eye(3)[None, :, :] - np.einsum("ca,cb->cab", n, n)
-            C += kt * np.einsum("c,ca,cbe,cd->abde", w, n, proj, n)
+            C += np.einsum("c,ca,cbe,cd->abde", wt, n, proj, n)
         else:
             t = np.asarray(tangents, dtype=float)
             if t.shape != n.shape:
@@ -130,7 +133,7 @@ def stiffness_tensor(
             if np.any(tl <= 1e-12):
                 raise ValueError("a tangent is parallel to its normal")
             t = t / tl[:, None]
-            C += kt * np.einsum("c,ca,cb,cd,ce->abde", w, n, t, n, t)
+            C += np.einsum("c,ca,cb,cd,ce->abde", wt, n, t, n, t)
     return C / volume
 
 

@@ -174,14 +174,24 @@ def test_stiffness_rho0_with_rho_is_refused(capsys):
     _refused(capsys, ["stiffness", "--rho", "1000", "--rho0", "3000"], r"--rho0 sets only the default of --rho")
 
 
-def test_stiffness_contacts_rho0_sets_the_density(tmp_path, capsys):
-    # V ~ 1/sqrt(rho) and rho = 0.7405 rho0: four times rho0 halves every speed
+def test_stiffness_contacts_need_the_packings_density(tmp_path, capsys):
+    # a dump local holds no density: no FCC default, the packing's own or none
+    _refused(capsys, ["stiffness", "--contacts", _contacts(tmp_path)], r"--contacts needs the packing's bulk density")
+    _refused(capsys, ["stiffness", "--contacts", _contacts(tmp_path), "--rho0", "2000"],
+             r"--rho0 describe\(s\) the ideal FCC packing")
+
+
+def test_stiffness_contacts_density_from_rho_or_metadata(tmp_path, capsys):
+    # V ~ 1/sqrt(rho): four times the density halves every speed; the metadata's rho_bulk is that density
     c = _contacts(tmp_path)
-    _, base, _ = _run(capsys, "stiffness", "--contacts", c, "--direction", "0,0,1")
-    _, dense, _ = _run(capsys, "stiffness", "--contacts", c, "--direction", "0,0,1", "--rho0", repr(4 * RHO0))
+    _, base, _ = _run(capsys, "stiffness", "--contacts", c, "--direction", "0,0,1", "--rho", "1000")
+    _, dense, _ = _run(capsys, "stiffness", "--contacts", c, "--direction", "0,0,1", "--rho", "4000")
+    meta = tmp_path / "packing.txt"
+    meta.write_text("phi 0.5\nrho_bulk 4000\n")
+    _, from_meta, _ = _run(capsys, "stiffness", "--contacts", c, "--direction", "0,0,1", "--metadata", str(meta))
     v = [float(x) for x in _speeds(base)]
-    v4 = [float(x) for x in _speeds(dense)]
-    np.testing.assert_allclose(v4, np.array(v) / 2, rtol=5e-6)  # printed with %.6g
+    np.testing.assert_allclose([float(x) for x in _speeds(dense)], np.array(v) / 2, rtol=5e-6)  # printed with %.6g
+    assert _speeds(from_meta) == _speeds(dense)
 
 
 def test_stiffness_ideal_radius_scales_the_speeds(capsys):
