@@ -256,8 +256,9 @@ def _fast_section(path: PathLike) -> Optional[_Section]:
     if (ends.size % (n_rows + 1) or np.count_nonzero(b < 32) != ends.size or body.startswith(b" ")
             or b"  " in body or b" \n" in body or b"\n " in body):
         return None
-    line_starts = np.concatenate([[0], ends[:-1] + 1])
-    spaces = np.add.reduceat((b == 32).view(np.uint8), line_starts, dtype=np.int64)
+    # spaces per line: each space's line by a search among the line ends (a sum over the
+    # lines, np.add.reduceat, would first cast every byte to a 64-bit integer)
+    spaces = np.bincount(np.searchsorted(ends, np.flatnonzero(b == 32)), minlength=ends.size)
     want = np.full((n_blocks, n_rows + 1), n_cols)
     want[:, 0] = 1
     if not np.array_equal(spaces, want.ravel()):
