@@ -14,14 +14,8 @@ import numpy as np
 import pytest
 
 from granwave import analysis as ana, chain, columns as gcol, report, run as grun
+from test_report_any_run import A, DT_MD, EVERY, K, KN, L0, M, W    # the paper's particle, its P-wave chain
 
-A, KN = 1e-3, 1e5                      # paper particle (section 2.2)
-M = 2000 * 4 / 3 * np.pi * A**3
-K = 2 * KN                             # P-wave layer coupling per particle
-W = np.sqrt(K / M)
-DT_MD = 0.02 / W
-EVERY = 5
-L0 = 2 * A / np.sqrt(2)
 N = 80
 AMPLITUDE = 2e-7
 
