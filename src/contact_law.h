@@ -670,6 +670,7 @@ template <int N> struct ContactBatch {
   // spring at t and state for the next step (the same records)
   alignas(64) double overlap[N], fx[N], fy[N], fz[N], tx[N], ty[N], tz[N];
   alignas(64) double next[4 * N];
+  alignas(64) double energy[N];    // work: elastic energy (energy steps)
   alignas(64) int rare[N];    // work: tilted spring or sliding, done by the scalar law
 };
 

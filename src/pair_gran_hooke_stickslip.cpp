@@ -619,7 +619,8 @@ void PairGranwaveHookeStickslip::begin_force_pass(int eflag, int vflag)
 // had no contacts.
 void PairGranwaveHookeStickslip::end_force_pass()
 {
-  if (eflag_global) count_contacts();
+  if (eflag_global && !loop_census) count_contacts();    // unless the batched loop counted them
+  loop_census = false;
   if (contact_rate2_max > stiffening_limit * stiffening_limit && !update->setupflag) check_stiffening();
   if (update->setupflag &&
       (dt != reported_dt || dtcrit_estimate == 0.0 || coeff_generation != reported_generation))

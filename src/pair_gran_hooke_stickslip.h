@@ -124,6 +124,7 @@ class PairGranwaveHookeStickslip : public Pair {
   virtual const char *stiffness_note() const { return ""; }
   void count_contacts();    // pvector: sliding contacts, contacts, scalar-law contacts
   double scalar_law_census = -1.0;    // the batched loop's fallbacks on an energy step; -1: scalar loop
+  bool loop_census = false;    // this pass's loop set pvector itself (batched, energy step of a run)
   void warn_friction_settings();
   double dtcrit_estimate = 0.0;    // of the last setup report, 0 if none
   // laws whose stiffness grows with the overlap (Hertz): the stiffest single

@@ -181,6 +181,10 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
   double (*const vatom_)[6] = tally_atom ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
   double energy_sum = 0.0, virial_sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   double scalar_law_sum = 0.0;    // EV_GLOBAL: contacts the vectorised pass left to the scalar law
+  // EV_GLOBAL energy steps of a run (not setup, whose history stays as it was): the
+  // census of count_contacts, contacts and sliding ones, counted here
+  const bool census = tally_energy && update->setupflag == 0;
+  double contact_sum = 0.0, sliding_sum = 0.0;
   double rate2_max = 0.0;    // LAW::PAIR: the stiffest contact (contact_rate_squared)
   const typename LAW::Params law1 = coeff_table[1 * (atom_ntypes + 1) + 1];
   const double *radius = atom->radius;
@@ -207,6 +211,15 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
       granwave::batch_force<MODEL == SPRING_FRICTION, LAW>(law1, b, padded, dt_step);
     else
       granwave::batch_normal_force<LAW>(law1, b, padded);
+    if (tally_energy) {    // the spring at t; vectorised beside the law
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC ivdep
+#endif
+      for (int c = 0; c < padded; c++)
+        b.energy[c] = LAW::energy(law1, b.overlap[c], LAW::PAIR ? b.reff[c] : 0.0,
+                                  MODEL == SPRING_FRICTION ? Vec3{b.next[4 * c], b.next[4 * c + 1], b.next[4 * c + 2]}
+                                                           : Vec3{0.0, 0.0, 0.0});
+    }
     // scatter; consecutive contacts of one atom i are summed first, as in GW_EVAL
     // (in two parts if they span two batches)
     int k = 0;
@@ -249,11 +262,11 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
         if (EVFLAG == EV_GLOBAL) {
           const double share = (NEWTON || j < nlocal) ? 1.0 : 0.5;    // ev_tally_xyz's halves
           if (FRICTION) scalar_law_sum += share * b.rare[k];
-          if (tally_energy)    // the spring at t
-            energy_sum += share * LAW::energy(law1, b.overlap[k], LAW::PAIR ? b.reff[k] : 0.0,
-                                              MODEL == SPRING_FRICTION
-                                                  ? Vec3{b.next[4 * k], b.next[4 * k + 1], b.next[4 * k + 2]}
-                                                  : Vec3{0.0, 0.0, 0.0});
+          if (tally_energy) energy_sum += share * b.energy[k];
+          if (census) {
+            contact_sum += share;
+            if (FRICTION && b.next[4 * k + 3] != 0.0) sliding_sum += share;
+          }
           if (tally_atom || tally_virial) {    // r_ij (x) f_ij once for both
             double w[6];
             tally_pair_virial(tally_atom ? vi : nullptr,
@@ -359,6 +372,12 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
   contact_rate2_max = rate2_max;
   if (EVFLAG == EV_GLOBAL) {
     scalar_law_census = scalar_law_sum;
+    if (census) {
+      loop_census = true;
+      pvector[0] = sliding_sum;
+      pvector[1] = contact_sum;
+      pvector[2] = scalar_law_sum;
+    }
     eng_vdwl += energy_sum;
     for (int m = 0; m < 6; m++) virial[m] += virial_sum[m];
   }
