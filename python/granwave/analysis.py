@@ -11,7 +11,7 @@ and :mod:`granwave.figures` format its result and measure nothing.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List, Optional, Tuple
+from typing import TYPE_CHECKING, List, Optional, Tuple
 
 import numpy as np
 
@@ -21,6 +21,9 @@ from . import paper, speed
 from .io import describe_nonfinite
 from .run import RunData, has_static_stress, signal_layers, wave_signal, wave_stress, wave_stress_name
 from .theory import Theory, acoustic_branch, group_velocity, theory
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .network import PackingTheory
 
 __all__ = [
     "PulseTheory",
@@ -78,6 +81,9 @@ class RunAnalysis:
     # step source: (front fit, None) or (None, why not measured); None for another source
     front: Optional[Tuple[Optional[speed.FrontFit], Optional[str]]] = None
     arrivals: Optional[np.ndarray] = None      # first arrival (s) at 1 % of each tracked layer's first peak
+    # a run on a packing of granwave pack: its own theory (no FCC value) and how v_max was chosen
+    packing: Optional["PackingTheory"] = None
+    v_max_source: Optional[str] = None
 
     @property
     def layers(self) -> np.ndarray:
@@ -253,7 +259,8 @@ def pulse_theory(run: RunData, track: speed.PulseTrack, t_end: np.ndarray) -> Pu
 
 def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_kind: str = "velocity",
                 window_fraction: float = 0.85, skip: int = 2, t_max: Optional[float] = None,
-                sign: Optional[float] = None, k_range: Optional[Tuple[float, float]] = None) -> RunAnalysis:
+                sign: Optional[float] = None, k_range: Optional[Tuple[float, float]] = None,
+                v_max: Optional[float] = None) -> RunAnalysis:
     """Measure speeds and dispersion of a run.
 
     Parameters
@@ -277,6 +284,8 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
     skip : layers skipped at each end (source and fixed layers).
     sign : +1 or -1 for the stress pulse, default the sign of its leading
         lobe (:func:`speed.pulse_sign`).
+    v_max : (m/s) the fastest signal of the record windows of a run on a packing of granwave pack
+        (default :func:`packing_window_theory`'s); refused for a crystal, whose lattice gives it.
     k_range : (k_lo, k_hi) (1/m) of the sine fit; default the excited
         band of the spectrum (:func:`dispersion.excited_band`). The fit
         combines the column and the row ridge so that the slope of the
@@ -286,9 +295,19 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
     ``missing`` with the reason; the others are still measured.
     """
     p = run.params
-    th = theory(p)
-    l0, dt = p.l0, p.dt
     missing: List[Tuple[str, str]] = []
+    pk = packing_of(run)
+    v_max_source = None
+    if pk is None:
+        if v_max is not None:
+            raise ValueError("v_max replaces the lattice's fastest signal only for a run on a packing of "
+                             "granwave pack (run.txt 'fabric packing')")
+        th = theory(p)
+    else:
+        th, v_max_source = packing_window_theory(run, pk, v_max)
+        missing.append(("group velocity at the dominant frequency", NO_LATTICE))
+        missing.append(("ridge vs lattice branch", NO_LATTICE))
+    l0, dt = p.l0, p.dt
     t_end = usable_record(run, th, t_max=t_max)
     track = prof = lin = pulse = None
     try:
@@ -306,8 +325,8 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
         if waveform is None:
             missing.append(("group velocity at the dominant frequency",
                             "no 'waveform' in the metadata, so the source may be a broadband step"))
-        elif waveform in BROADBAND_WAVEFORMS:
-            pass  # a step's pulse is compared with the long-wave speed (section 3.3)
+        elif waveform in BROADBAND_WAVEFORMS or pk is not None:
+            pass  # a step's pulse is compared with the long-wave speed (section 3.3); a packing has no branch
         else:
             try:
                 pulse = pulse_theory(run, track, t_end)
@@ -338,7 +357,7 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
         except ValueError as exc:
             missing.append(("sine fit of the dispersion relation", str(exc)))
     ridge_check = None
-    if fit is not None:
+    if fit is not None and pk is None:
         # the sine fit's ridge points against the exact branch at the same k: no fit, so
         # valid also where the branch is not a sine (along x or y, or with rotations)
         try:
@@ -385,7 +404,66 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
                        wavelengths=wl, missing=tuple(missing), field_kind=field_kind,
                        k_range_given=band is None and k_range is not None, ridge_check=ridge_check,
                        signals=tuple(summarise_signals(run, t_end, None if track is None else track.sign)),
-                       front=_front_speed(run, track, t_end), arrivals=arrivals)
+                       front=_front_speed(run, track, t_end), arrivals=arrivals, packing=pk,
+                       v_max_source=v_max_source)
+
+
+#: Why a run on a disordered packing has no lattice value.
+NO_LATTICE = "no lattice branch: the packing is not a crystal (its theory is eq. 10 and the relaxed modulus)"
+
+
+def packing_of(run: RunData) -> Optional["PackingTheory"]:
+    """The packing's own theory of a run recorded by examples/packing/in.wave (run.txt
+    'fabric packing', 'packing DIR'), else None."""
+    if run.meta.get("fabric") != "packing":
+        return None
+    from .network import packing_theory
+
+    if "packing" not in run.meta:
+        raise ValueError("run.txt says 'fabric packing' but gives no 'packing' directory")
+    return packing_theory(str(run.meta["packing"]), str(run.meta["polarisation"]))
+
+
+def packing_window_theory(run: RunData, pk: "PackingTheory", v_max: Optional[float] = None):
+    """(Theory, how v_max was chosen) of a run on a packing: the packing's speeds, NaN for every
+    lattice value, and the fastest signal v_max of the record windows: given, or the larger of the
+    affine speed (eq. 10 of the packing's contacts, minor-symmetrised) and the linear fit of the
+    arrivals at FRONT_ARRIVAL_FRACTION of a step's shift over the layers (which the precursor of a
+    dispersive front makes faster than its centre)."""
+    nan = float("nan")
+    if v_max is not None:
+        if not v_max > 0:
+            raise ValueError(f"v_max must be > 0, got {v_max!r}")
+        v, how = float(v_max), "given (--v-max)"
+    else:
+        v, how = pk.v_affine_sym, "the affine speed of eq. 10 over the packing's contacts"
+        meas = _front_arrival_speed(run)
+        if meas is not None and meas > v:
+            v, how = meas, (f"the linear fit of the arrivals at {100 * FRONT_ARRIVAL_FRACTION:g} % of the "
+                            "source shift, faster than the affine speed")
+    th = Theory(mode=run.params.mode, rho=pk.rho, v_continuum=pk.v_affine, v_continuum_sym=pk.v_affine_sym,
+                omega0=nan, v_omega=nan, v_long=pk.v_relaxed if pk.v_relaxed is not None else nan,
+                k_axis=np.zeros(0), lattice_branches=np.zeros((0, 0)), branch_labels=(),
+                v_group_max=v, sine_deviation=float("inf"))
+    return th, how
+
+
+def _front_arrival_speed(run: RunData, skip: int = 2) -> Optional[float]:
+    """Slope of a linear fit of z against the first crossing of FRONT_ARRIVAL_FRACTION of the step's
+    shift, over the layers skip .. n - skip (None when the source is not a step or a layer is not
+    reached). The direct front reaches each layer before its reflection does."""
+    p = run.params
+    if p.waveform != "step" or not p.amplitude or run.z.size < 2 * skip + 2:
+        return None
+    u = wave_signal(run, "displacement")[:, skip:run.z.size - skip] / float(p.amplitude)
+    times = []
+    for j in range(u.shape[1]):
+        above = np.nonzero(u[:, j] > FRONT_ARRIVAL_FRACTION)[0]
+        if above.size == 0 or above[0] == 0:
+            return None
+        times.append(float(above[0]) * p.dt)
+    slope = np.polyfit(np.asarray(times), run.z[skip:run.z.size - skip], 1)[0]
+    return float(slope) if slope > 0 else None
 
 
 

@@ -170,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--window-fraction", type=_fraction_arg, default=None,
                    help="FFT window as fraction (0, 1] of the front's crossing time (default 0.85)")
     r.add_argument("--t-max", type=_positive, help="use samples with t <= T_MAX (s) only")
+    r.add_argument("--v-max", type=_positive,
+                   help="a run on a packing of granwave pack: the fastest signal (m/s) of the record windows "
+                        "(default: the affine speed or the 5 %% arrivals' linear fit, the larger)")
     r.add_argument("--sign", type=_sign_arg, default=None,
                    help="+1 or -1: sign of the tracked stress pulse (default: that of its leading lobe)")
     r.add_argument("--k-range", type=_k_range_arg,
@@ -394,7 +397,8 @@ def _cmd_report(args) -> int:
     if sweep.is_tree(args.run_dir):
         from . import reproduction, studies
 
-        given = [opt for opt in ("columns", "field", "layers", "window_fraction", "t_max", "sign", "k_range", "dump",
+        given = [opt for opt in ("columns", "field", "layers", "window_fraction", "t_max", "v_max", "sign", "k_range",
+                                 "dump",
                                  "layer_spacing", "layer_origin", "dump_stress") if getattr(args, opt) is not None]
         if given:
             raise SystemExit(f"granwave report: {', '.join('--' + g.replace('_', '-') for g in given)}: options of "
@@ -416,7 +420,7 @@ def _cmd_report(args) -> int:
     run = _load_run(args, args.run_dir)
     res = ana.analyse_run(run, layers=args.layers, field_kind=args.field or "velocity",
                              window_fraction=0.85 if args.window_fraction is None else args.window_fraction,
-                             t_max=args.t_max, sign=args.sign, k_range=args.k_range)
+                             t_max=args.t_max, sign=args.sign, k_range=args.k_range, v_max=args.v_max)
     for what, why in res.missing:
         print(f"granwave report: not measured: {what}: {why}", file=sys.stderr)
     out = args.out or os.path.join(args.run_dir, "report")

@@ -78,7 +78,7 @@ def plot_dispersion(run: RunData, res: "RunAnalysis", ax=None):
     kk = np.concatenate([-th.k_axis[::-1], th.k_axis])
     curves = [(kk, np.concatenate([th.lattice_branches[::-1, i], th.lattice_branches[:, i]]), lab)
               for i, lab in enumerate(th.branch_labels)]
-    top = 1.3 * float(np.max(th.lattice_branches))
+    top = 1.3 * float(np.max(th.lattice_branches)) if th.lattice_branches.size else float("inf")
     k = res.spectrum.k
     shown = k > 0
     if res.fit is not None:

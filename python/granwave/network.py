@@ -27,7 +27,7 @@ import numpy as np
 
 from . import stiffness as st
 
-__all__ = ["Network", "Affine", "contact_stiffnesses", "branch_vectors", "affine", "bulk_density",
+__all__ = ["Network", "Affine", "PackingTheory", "contact_stiffnesses", "branch_vectors", "affine", "bulk_density", "packing_theory",
            "read_packing", "affine_of_packing", "friction_acts"]
 
 #: |branch| must equal r_i + r_j - overlap to this relative accuracy: the dumps hold 17
@@ -181,3 +181,50 @@ def affine_of_packing(directory, meta: Optional[Mapping[str, object]] = None) ->
     meta = read_metadata(Path(directory) / "packing.txt") if meta is None else meta
     kt = float(meta["kt"]) if friction_acts(meta) else 0.0
     return affine(read_packing(directory), str(meta["law"]), float(meta["kn"]), kt, rho=bulk_density(meta))
+
+
+@dataclass(frozen=True)
+class PackingTheory:
+    """The theory of a wave along z in a packing, from the packing itself (no FCC value).
+
+    v_affine : eq. 10 as written (sqrt(C_zbzb/rho), b the polarisation); v_affine_sym : its
+    minor-symmetrised tensor (the tensor a symmetric strain sees, :func:`affine`'s voigt);
+    v_relaxed : sqrt(M/rho) of granwave modulus (modulus.txt: M_zz for P, G_xz for S along x),
+    None when not measured, with ``relaxed_reason``; rho : bulk density; contacts : summed.
+    """
+
+    v_affine: float
+    v_affine_sym: float
+    v_relaxed: Optional[float]
+    relaxed_reason: Optional[str]
+    rho: float
+    contacts: int
+    directory: str
+
+
+def packing_theory(directory, polarisation: str) -> PackingTheory:
+    """:class:`PackingTheory` of a wave along z polarised along ``polarisation`` in the packing
+    of a ``granwave pack`` directory (its modulus.txt, when granwave modulus has run)."""
+    from .pack import read_metadata
+
+    directory = Path(directory)
+    meta = read_metadata(directory / "packing.txt")
+    aff = affine_of_packing(directory, meta)
+    b = "xyz".index(polarisation)
+    sym = {0: aff.voigt[4, 4], 1: aff.voigt[3, 3], 2: aff.voigt[2, 2]}[b]
+    v_aff = float(np.sqrt(aff.C[2, b, 2, b] / aff.rho))
+    relaxed, why = None, None
+    key = {"z": "v_p", "x": "v_s"}.get(polarisation)
+    mod = directory / "modulus.txt"
+    if key is None:
+        why = "granwave modulus measures the xz shear, not yz"
+    elif not mod.exists():
+        why = f"no {mod.name} in the packing directory (run granwave modulus on it)"
+    else:
+        values = read_metadata(mod)
+        if key in values:
+            relaxed = float(values[key])
+        else:
+            why = f"{mod.name} has no {key} (granwave modulus --mode {'zz' if key == 'v_p' else 'xz'})"
+    return PackingTheory(v_affine=v_aff, v_affine_sym=float(np.sqrt(sym / aff.rho)), v_relaxed=relaxed,
+                         relaxed_reason=why, rho=aff.rho, contacts=aff.contacts, directory=str(directory))

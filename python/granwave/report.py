@@ -17,7 +17,7 @@ import numpy as np
 
 from . import dispersion as disp
 from . import paper, speed
-from .analysis import FRONT_ARRIVAL_FRACTION, SIGNAL_ARRIVAL_PERCENT, RunAnalysis
+from .analysis import FRONT_ARRIVAL_FRACTION, NO_LATTICE, SIGNAL_ARRIVAL_PERCENT, RunAnalysis
 from .run import RunData, signal_layers, wave_stress, wave_stress_name
 from .theory import Theory, sine_theory_reason
 
@@ -36,7 +36,9 @@ def _same_as_paper(params) -> bool:
                for key, val in paper.RUN_PARAMETERS.items())
 
 
-def _paper_numbers(run: RunData, th: Theory) -> Optional[Mapping[str, float]]:
+def _paper_numbers(run: RunData, th: Theory, res: Optional[RunAnalysis] = None) -> Optional[Mapping[str, float]]:
+    if res is not None and res.packing is not None:
+        return None  # the paper's numbers are those of its FCC crystal
     """The paper's numbers for the run's mode, when its parameters and direction are the paper's."""
     return paper.BY_MODE[th.mode] if _same_as_paper(run.params) and run.params.direction == "z" else None
 
@@ -93,7 +95,7 @@ def report_quantities(run: RunData, res: RunAnalysis) -> List[Dict[str, object]]
     branch is not a sine, :func:`sine_theory_reason`).
     """
     th = res.theory
-    paper = _paper_numbers(run, th)
+    paper = _paper_numbers(run, th, res)
     mode = th.mode
     pick = (lambda key: paper[key]) if paper else (lambda key: None)  # noqa: E731
     v1 = res.linear.velocity if res.linear is not None else None
@@ -102,7 +104,7 @@ def report_quantities(run: RunData, res: RunAnalysis) -> List[Dict[str, object]]
     if res.pulse is not None:
         specs.append(("V1_vs_group_velocity", f"V{mode.lower()}1 vs group velocity at the dominant frequency "
                       f"{res.pulse.omega:.6g} 1/s (m/s)", "m/s", v1, res.pulse.v_group, None, _TRACKING_MISSING))
-    no_sine = sine_theory_reason(th)
+    no_sine = sine_theory_reason(th) if res.packing is None else NO_LATTICE
     w0_th, vw_th = (th.omega0, th.v_omega) if no_sine is None else (None, None)
     for spacing, fit in (("fft", res.fit), ("paper", res.fit_paper)):
         specs.append((f"omega0_{spacing}", f"omega0 {mode} sine fit, spacing {spacing} (1/s)", "1/s",
@@ -154,7 +156,7 @@ def report_data(run: RunData, res: RunAnalysis) -> Dict[str, object]:
     th = res.theory
     p = run.params
     l0 = p.l0
-    paper = _paper_numbers(run, th)
+    paper = _paper_numbers(run, th, res)
     waveform = p.waveform
     data: Dict[str, object] = {
         "schema": REPORT_SCHEMA,
@@ -176,6 +178,11 @@ def report_data(run: RunData, res: RunAnalysis) -> Dict[str, object]:
         "pulse": None,
         "quantities": report_quantities(run, res),
         "paper": None if paper is None else {"V_theory": _q(paper["V_theory"], "m/s")},
+        "packing": None if res.packing is None else {
+            "directory": res.packing.directory, "contacts": res.packing.contacts,
+            "v_affine": _q(res.packing.v_affine, "m/s"), "v_affine_sym": _q(res.packing.v_affine_sym, "m/s"),
+            "v_relaxed": _q(res.packing.v_relaxed, "m/s"), "relaxed_reason": res.packing.relaxed_reason,
+            "rho_bulk": _q(res.packing.rho, "kg/m^3"), "v_max_source": res.v_max_source},
         "signals": None,
         "front_speed": None,
         "wavelengths": [{"z_over_l0": float(zl), "v": _q(v, "m/s"), "lambda_vt": _q(lt, "l0"),
@@ -229,8 +236,8 @@ def report_data(run: RunData, res: RunAnalysis) -> Dict[str, object]:
 
 
 def _ridge_data(run: RunData, res: RunAnalysis) -> Optional[Dict[str, object]]:
-    """The ridge_vs_lattice entry of report.json: null without a spectrum."""
-    if res.spectrum is None:
+    """The ridge_vs_lattice entry of report.json: null without a spectrum or a lattice."""
+    if res.spectrum is None or res.packing is not None:
         return None
     rc = res.ridge_check
     l0 = run.params.l0
@@ -286,8 +293,10 @@ def report_markdown(data: Mapping[str, object]) -> str:
     tr = data["tracking"]
     if tr is not None:
         lines.append(f"Peak tracking on layers {tr['first_layer']}..{tr['last_layer']} of the stress signal, each "
-                     f"read until the far-end reflection could reach it (fastest lattice signal "
-                     f"{_v(th['v_group_max']):.6g} m/s); {tr['sign_reason']}.")
+                     f"read until the far-end reflection could reach it (fastest "
+                     + ("lattice signal " if data.get("packing") is None else
+                        f"signal v_max, {data['packing']['v_max_source']}, ")
+                     + f"{_v(th['v_group_max']):.6g} m/s); {tr['sign_reason']}.")
         if tr["dropped"]:
             first = tr["dropped"][0]
             lines.append(f"Layers not tracked: {_layer_ranges([d['layer'] for d in tr['dropped']])} "
@@ -311,7 +320,16 @@ def report_markdown(data: Mapping[str, object]) -> str:
         shown = "not measured" if q["measured"] is None else _fmt(q["measured"])
         lines.append(f"| {q['label']} | {shown} | {_fmt(q['theory'])} | {_fmt_pct(q['measured_vs_theory_percent'])} | "
                      f"{_fmt(q['paper'])} | {_fmt_pct(q['measured_vs_paper_percent'])} |")
-    lines += [
+    pk = data.get("packing")
+    if pk is not None:
+        relaxed = (f"sqrt(M/rho_bulk) = {_v(pk['v_relaxed']):.6g} m/s from the relaxed modulus of granwave modulus"
+                   if _v(pk["v_relaxed"]) is not None else f"no relaxed modulus ({pk['relaxed_reason']})")
+        lines += ["", f"Theory from the packing itself ({pk['directory']}; no FCC value): V1 is compared with "
+                  f"{relaxed}; eq. 10 over its {pk['contacts']} contacts with each contact's stiffness (affine, "
+                  f"an upper bound) gives {_v(pk['v_affine']):.6g} m/s as written and "
+                  f"{_v(pk['v_affine_sym']):.6g} m/s minor-symmetrised; bulk density "
+                  f"{_v(pk['rho_bulk']):.6g} kg/m^3 (the packing's mass over its box volume). {NO_LATTICE}."]
+    lines += [] if pk is not None else [
         "",
         "Theory: V1 is compared with the long-wavelength speed of the exact lattice branch "
         f"({_v(th['v_long']):.6g} m/s); eq. 10 with the ideal FCC fabric gives {_v(th['v_continuum']):.6g} m/s "
@@ -327,6 +345,8 @@ def report_markdown(data: Mapping[str, object]) -> str:
                      f"lattice branch has k = {_v(p['k']):.6g} 1/m and d omega/dk = {_v(p['v_group']):.6g} m/s.")
     if data["paper"] is not None:
         lines.append(f"Paper (sections 3.3, 3.4): V{mode.lower()}z = {_v(data['paper']['V_theory'])} m/s from eq. 10.")
+    elif pk is not None:
+        lines.append("Paper column: n/a, the paper's numbers are those of its FCC crystal.")
     else:
         lines.append("Paper column: n/a, the run's parameters or direction differ from the paper's (a, k, m, kt, z).")
     no_sine = next((q["theory_reason"] for q in data["quantities"] if q.get("theory_reason")), None)
@@ -439,7 +459,8 @@ def _front_data(run: RunData, res: RunAnalysis) -> Optional[Dict[str, object]]:
     v = fit.velocity if fit is not None else None
     return {"velocity": _q(v, "m/s"), "vs_long_wave": _q(_percent(v, res.theory.v_long), "%"),
             "arrival_level": _q(100 * FRONT_ARRIVAL_FRACTION, "% of the source shift"),
-            "fit": "z = z0 + V t + b t^(1/3)", "reason": why}
+            "fit": "z = z0 + V t + b t^(1/3)", "reason": why,
+            "long_wave": "the lattice long-wave speed" if res.packing is None else "sqrt(M/rho_bulk) of the packing"}
 
 
 def _front_text(front: Mapping[str, object]) -> str:
@@ -447,4 +468,4 @@ def _front_text(front: Mapping[str, object]) -> str:
         return f"Front speed: not measured, {front['reason']}."
     return (f"Front speed (arrivals at {_v(front['arrival_level']):g} % of the source shift, fit "
             f"{front['fit']}, the Airy head of a dispersive front): {_v(front['velocity']):.5g} m/s "
-            f"({_fmt_pct(_v(front['vs_long_wave']))} vs the lattice long-wave speed).")
+            f"({_fmt_pct(_v(front['vs_long_wave']))} vs {front.get('long_wave', 'the lattice long-wave speed')}).")

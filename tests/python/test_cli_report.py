@@ -424,7 +424,7 @@ def test_stiffness_labels_polarisations_and_takes_overlap(capsys):
     assert out.count(f"{vp / np.sqrt(2):.6g} m/s polarised") == 2
 
 
-def test_stiffness_contacts_default_density_and_branch_error(tmp_path, capsys):
+def test_stiffness_contacts_density_and_branch_error(tmp_path, capsys):
     from granwave.lattice import fcc_neighbour_offsets
 
     d = 2e-3
@@ -434,8 +434,9 @@ def test_stiffness_contacts_default_density_and_branch_error(tmp_path, capsys):
     p = tmp_path / "c.local"
     p.write_text("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n6\nITEM: BOX BOUNDS pp pp pp\n"
                  f"0 {vol:.17g}\n0 1\n0 1\nITEM: ENTRIES c_p[1] c_p[2] c_p[3] c_p[4]\n{rows}\n")
-    # --rho defaults to 0.7405 rho0 as --help says: m per d^3/sqrt2, the ideal FCC speeds
-    assert cli.main(["stiffness", "--contacts", str(p), "--branch", "1,2,3"]) == 0
-    _check_stiffness_output(capsys.readouterr().out, d, M / (d**3 / np.sqrt(2)))
-    assert cli.main(["stiffness", "--contacts", str(p)]) == 2
+    # the FCC density given with --rho (a dump local has none): m per d^3/sqrt2, the ideal FCC speeds
+    rho = M / (d**3 / np.sqrt(2))
+    assert cli.main(["stiffness", "--contacts", str(p), "--branch", "1,2,3", "--rho", repr(rho)]) == 0
+    _check_stiffness_output(capsys.readouterr().out, d, rho)
+    assert cli.main(["stiffness", "--contacts", str(p), "--rho", repr(rho)]) == 2
     assert "--branch 'dx,dy,dz'" in capsys.readouterr().err
