@@ -112,3 +112,13 @@ def test_bulk_density_from_metadata():
     assert nw.bulk_density({"phi": "0.6", "density": "2000"}) == pytest.approx(1200.0, rel=1e-15)
     with pytest.raises(ValueError, match="no bulk density"):
         nw.bulk_density({"density": "2000"})
+
+
+def test_v_max_refused_for_a_crystal(tmp_path):
+    # a crystal's windows come from its lattice: a v_max of one's own would be a second home
+    from granwave import analysis, cli
+    from granwave.run import load_run
+
+    assert cli.main(["synth", str(tmp_path / "run"), "--layers", "20"]) == 0
+    with pytest.raises(ValueError, match="v_max replaces the lattice's fastest signal"):
+        analysis.analyse_run(load_run(str(tmp_path / "run")), v_max=100.0)
