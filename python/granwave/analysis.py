@@ -84,6 +84,9 @@ class RunAnalysis:
     # a run on a packing of granwave pack: its own theory (no FCC value) and how v_max was chosen
     packing: Optional["PackingTheory"] = None
     v_max_source: Optional[str] = None
+    # a step on a packing: {fraction: (speed, its standard error, layers)} of the arrivals at
+    # that fraction of the shift (:func:`arrival_speed`), or {fraction: why not}
+    arrival_speeds: Tuple[Tuple[float, Optional[Tuple[float, float, int]], Optional[str]], ...] = ()
 
     @property
     def layers(self) -> np.ndarray:
@@ -399,13 +402,54 @@ def analyse_run(run: RunData, layers: Optional[Tuple[int, int]] = None, field_ki
         bad = describe_nonfinite(wave_stress(run), wave_stress_name(run), _read_only(_samples_until(run, t_end), fig2))
         if bad:
             missing.append(("figure-2 signals at the layers with such values", f"{bad}: left out"))
+    arrival_speeds = tuple(_arrival_or_why(run, t_end, f, skip) for f in PACKING_ARRIVAL_FRACTIONS) \
+        if pk is not None and p.waveform == "step" else ()
+    missing += [(f"arrival speed at {100 * f:g} % of the shift", why) for f, _, why in arrival_speeds if why]
     return RunAnalysis(theory=th, t_end=t_end, track=track, profile=prof, linear=lin, spectrum=spec,
                        ridge=om, band=band, fit=fit, fit_paper=fit_p, t_window=float(t_window), pulse=pulse,
                        wavelengths=wl, missing=tuple(missing), field_kind=field_kind,
                        k_range_given=band is None and k_range is not None, ridge_check=ridge_check,
                        signals=tuple(summarise_signals(run, t_end, None if track is None else track.sign)),
                        front=_front_speed(run, track, t_end), arrivals=arrivals, packing=pk,
-                       v_max_source=v_max_source)
+                       v_max_source=v_max_source, arrival_speeds=arrival_speeds)
+
+
+#: Arrival levels (fractions of a step's shift) measured on a packing: half the shift, the
+#: long-wave measure; 5 %, the precursor a disordered packing's stiffer high frequencies carry.
+PACKING_ARRIVAL_FRACTIONS = (0.5, 0.05)
+
+
+def arrival_speed(run: RunData, t_end: np.ndarray, fraction: float, skip: int = 2) -> Tuple[float, float, int]:
+    """(V, standard error of V, layers) of a linear fit z = z0 + V t to the first up-crossings of
+    ``fraction`` of a step's shift (linear interpolation between samples) over the layers
+    skip, skip + 1, ... up to the first whose crossing is not inside its usable record."""
+    p = run.params
+    if not p.amplitude:
+        raise ValueError("no source shift 'amplitude' in the metadata")
+    u = wave_signal(run, "displacement") / float(p.amplitude)
+    ts, zs = [], []
+    for j in range(skip, run.z.size - skip):
+        above = np.nonzero(u[:, j] > fraction)[0]
+        if above.size == 0 or above[0] == 0:
+            break
+        i = int(above[0])
+        t = (i - 1 + (fraction - u[i - 1, j]) / (u[i, j] - u[i - 1, j])) * p.dt
+        if t > t_end[j]:
+            break
+        ts.append(t)
+        zs.append(float(run.z[j]))
+    if len(ts) < 3:
+        raise ValueError(f"{len(ts)} layer(s) reached by {100 * fraction:g} % of the shift inside their record "
+                         "(3 needed)")
+    coef, cov = np.polyfit(np.asarray(ts), np.asarray(zs), 1, cov=True)
+    return float(coef[0]), float(np.sqrt(cov[0, 0])), len(ts)
+
+
+def _arrival_or_why(run: RunData, t_end: np.ndarray, fraction: float, skip: int):
+    try:
+        return fraction, arrival_speed(run, t_end, fraction, skip), None
+    except ValueError as exc:
+        return fraction, None, str(exc)
 
 
 #: Why a run on a disordered packing has no lattice value.
