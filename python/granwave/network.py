@@ -27,8 +27,8 @@ import numpy as np
 
 from . import stiffness as st
 
-__all__ = ["Network", "Affine", "PackingTheory", "contact_stiffnesses", "branch_vectors", "affine", "bulk_density", "packing_theory",
-           "read_packing", "affine_of_packing", "friction_acts"]
+__all__ = ["Network", "Affine", "PackingTheory", "contact_stiffnesses", "branch_vectors", "affine", "bulk_density",
+           "packing_theory", "read_packing", "affine_of_packing", "friction_acts"]
 
 #: |branch| must equal r_i + r_j - overlap to this relative accuracy: the dumps hold 17
 #: digits, so a larger difference means a wrong image or a wrong pair.

@@ -29,11 +29,15 @@ def _granwave(*args):
 
 @pytest.fixture(scope="module")
 def wave(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("packing_wave")
+    return _packing_wave(tmp_path_factory.mktemp("packing_wave"), n=300, aspect=3)
+
+
+def _packing_wave(tmp, n, aspect, seed=4711):
+    """pack (linear, frictional, dense), granwave modulus --mode zz, in.wave: (pack dir, wave dir)."""
     pk, out = tmp / "pack", tmp / "wave"
-    proc = _granwave("pack", "--out", pk, "--deck", DECKS / "in.pack", "--plugin", PLUGIN, "--n", 300, "--aspect", 3,
+    proc = _granwave("pack", "--out", pk, "--deck", DECKS / "in.pack", "--plugin", PLUGIN, "--n", n, "--aspect", aspect,
                      "--kn", "1e5", "--kt", "2e4", "--mus", 0.4, "--mud", 0.3, "--mu-prep", 0, "--dist", "uniform",
-                     "--spread", 0.1)
+                     "--spread", 0.1, "--seed", seed)
     assert proc.returncode == 0, proc.stderr
     proc = _granwave("modulus", pk, "--deck", DECKS / "in.modulus", "--plugin", PLUGIN, "--mode", "zz")
     assert proc.returncode == 0, proc.stderr
@@ -91,3 +95,15 @@ def test_windows_from_the_packings_speed(wave):
     expect = np.minimum(t_r - 4 * np.cbrt(v * p.l0**2 * t_r / 8) / v, float(run.t[-1]))
     np.testing.assert_allclose(given.t_end, expect, rtol=1e-12)
     assert np.all(given.t_end <= res.t_end)
+
+
+@pytest.mark.slow
+def test_long_wave_speed_against_the_relaxed_modulus(tmp_path):
+    # a 60-d0 column of 1,200 spheres (doc/packing.md, seed 1): the step's half-shift arrivals
+    # against sqrt(M_zz/rho_bulk) within 2 %, the bound the long-wave check is held to; the fit's
+    # own standard error (0.2 %, doc/packing.md) is far below it
+    _, out = _packing_wave(tmp_path, n=1200, aspect=15, seed=1)
+    res = analysis.analyse_run(load_run(str(out)))
+    half = dict((f, fit) for f, fit, _ in res.arrival_speeds)[0.5]
+    assert half is not None and half[2] >= 40  # layers 2 .. ~47 of 56 reached inside their record
+    assert abs(half[0] / res.theory.v_long - 1) < 0.02
