@@ -442,6 +442,9 @@ def arrival_speed(run: RunData, t_end: np.ndarray, fraction: float, skip: int = 
         raise ValueError(f"{len(ts)} layer(s) reached by {100 * fraction:g} % of the shift inside their record "
                          "(3 needed)")
     coef, cov = np.polyfit(np.asarray(ts), np.asarray(zs), 1, cov=True)
+    if not coef[0] > 0:
+        raise ValueError(f"the arrivals at {100 * fraction:g} % of the shift do not move away from the source "
+                         f"(fitted V = {coef[0]:.4g} m/s over {len(ts)} layers)")
     return float(coef[0]), float(np.sqrt(cov[0, 0])), len(ts)
 
 

@@ -118,7 +118,8 @@ def report_quantities(run: RunData, res: RunAnalysis) -> List[Dict[str, object]]
     specs.append(("V_long_ridge", f"V long-wave slope of the ridge ({long_part}) vs long-wave speed (m/s)", "m/s",
                   rc.v_long_ridge if rc is not None else None, th.v_long, None, _RIDGE_MISSING, None))
     for fraction, fit, _ in res.arrival_speeds:
-        ref, ref_name = (th.v_long, "sqrt(M/rho_bulk)") if fraction >= 0.5 else (th.v_continuum_sym, "affine eq. 10")
+        ref, ref_name = ((th.v_long, "the relaxed sqrt(M/rho_bulk)") if fraction >= 0.5 else
+                         (th.v_continuum_sym, "affine eq. 10"))
         label = (f"V arrivals at {100 * fraction:g} % of the shift, linear fit"
                  + (f" over {fit[2]} layers (+- {fit[1]:.3g} standard error)" if fit else "") + f" vs {ref_name} (m/s)")
         specs.append((f"V_arrival_{100 * fraction:g}", label, "m/s", fit[0] if fit else None, ref, None,
