@@ -47,6 +47,8 @@ dump_modify contacts format float %.17g
 thermo_style custom step c_pvir
 run 0 post no
 undump contacts
+# the pressure stored now: a compute in a variable after write_restart's init is not current (29 Sep 2021)
+variable p0 equal $(c_pvir:%.10g)
 write_dump all custom atoms.dump id type radius mass x y z modify format float %.17g
 write_restart periodic.restart
 print \"\"\"law linear
@@ -59,7 +61,7 @@ kn {KN}
 kt 0
 mus 0
 dt 1e-7
-pressure $(c_pvir:%.10g)
+pressure ${{p0}}
 rho_bulk $(mass(all)/vol:%.17g)
 lx $(lx:%.17g)
 ly $(ly:%.17g)
