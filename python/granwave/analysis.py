@@ -84,8 +84,8 @@ class RunAnalysis:
     # a run on a packing of granwave pack: its own theory (no FCC value) and how v_max was chosen
     packing: Optional["PackingTheory"] = None
     v_max_source: Optional[str] = None
-    # a step on a packing: {fraction: (speed, its standard error, layers)} of the arrivals at
-    # that fraction of the shift (:func:`arrival_speed`), or {fraction: why not}
+    # a step on a packing: (fraction, (speed, its standard error, layers) or None, why not or None)
+    # of the arrivals at each of PACKING_ARRIVAL_FRACTIONS of the shift (:func:`arrival_speed`)
     arrival_speeds: Tuple[Tuple[float, Optional[Tuple[float, float, int]], Optional[str]], ...] = ()
 
     @property
@@ -496,21 +496,15 @@ def packing_window_theory(run: RunData, pk: "PackingTheory", v_max: Optional[flo
 
 
 def _front_arrival_speed(run: RunData, skip: int = 2) -> Optional[float]:
-    """Slope of a linear fit of z against the first crossing of FRONT_ARRIVAL_FRACTION of the step's
-    shift, over the layers skip .. n - skip (None when the source is not a step or a layer is not
-    reached). The direct front reaches each layer before its reflection does."""
-    p = run.params
-    if p.waveform != "step" or not p.amplitude or run.z.size < 2 * skip + 2:
+    """:func:`arrival_speed` at FRONT_ARRIVAL_FRACTION over the whole record (the direct front
+    reaches each layer before its reflection does); None when the source is not a step or the
+    arrivals give no speed."""
+    if run.params.waveform != "step":
         return None
-    u = wave_signal(run, "displacement")[:, skip:run.z.size - skip] / float(p.amplitude)
-    times = []
-    for j in range(u.shape[1]):
-        above = np.nonzero(u[:, j] > FRONT_ARRIVAL_FRACTION)[0]
-        if above.size == 0 or above[0] == 0:
-            return None
-        times.append(float(above[0]) * p.dt)
-    slope = np.polyfit(np.asarray(times), run.z[skip:run.z.size - skip], 1)[0]
-    return float(slope) if slope > 0 else None
+    try:
+        return arrival_speed(run, np.full(run.z.size, np.inf), FRONT_ARRIVAL_FRACTION, skip)[0]
+    except ValueError:
+        return None
 
 
 

@@ -76,10 +76,13 @@ def test_windows_from_the_packings_speed(wave):
     run = load_run(str(out))
     res = analysis.analyse_run(run)
     p = run.params
-    # v_max: the larger of the affine speed and the linear fit of the first crossings of 5 % of the shift
-    u = run.fields["uz"] - run.fields["uz"][0]
-    lay = range(2, run.z.size - 2)
-    t5 = [np.nonzero(u[:, j] > 0.05 * p.amplitude)[0][0] * p.dt for j in lay]
+    # v_max: the larger of the affine speed and the linear fit of the first crossings of 5 % of the
+    # shift (interpolated between samples), layers 2 .. n - 3
+    u = (run.fields["uz"] - run.fields["uz"][0]) / p.amplitude
+    t5 = []
+    for j in range(2, run.z.size - 2):
+        i = np.nonzero(u[:, j] > 0.05)[0][0]
+        t5.append((i - 1 + (0.05 - u[i - 1, j]) / (u[i, j] - u[i - 1, j])) * p.dt)
     v5 = np.polyfit(t5, run.z[2:run.z.size - 2], 1)[0]
     v_max = max(v5, res.packing.v_affine_sym)
     assert res.theory.v_group_max == pytest.approx(v_max, rel=1e-12)
