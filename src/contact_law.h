@@ -730,11 +730,54 @@ inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Ve
   b.next[4 * k + 3] = sliding;
 }
 
+// Eqs. 2-8 for every contact of a batch with the scalar law's cases (rotate_spring's
+// three, tangential_force's two) computed side by side and the one it takes kept:
+// the same operations as Law::step, so its results to round-off, in one vectorised
+// loop (a sqrt and two divisions more per contact than batch_force's common case).
+template <bool SPRING, class Law, int N>
+GRANWAVE_INLINE void batch_force_general(const typename Law::Params &p, ContactBatch<N> &b, int count, double dt)
+{
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC ivdep
+#endif
+  for (int k = 0; k < count; k++) {
+    const ContactTerms t = Law::template terms<true>(p, batch_input<true>(b, k), Law::PAIR ? b.reff[k] : 0.0,
+                                                     Law::PAIR ? b.mij[k] : 0.0);
+    const Kinematics &c = t.k;
+    Vec3 spring = {0.0, 0.0, 0.0};
+    if (SPRING) {    // eq. 2 (rotate_spring), then eq. 6
+      const Vec3 stored = {b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]};
+      const double len2 = norm2(stored);
+      const double s = dot(c.n(), stored);
+      const Vec3 proj = stored - s * c.n();
+      const double proj2 = norm2(proj);
+      const double tilted = proj2 <= 1e-24 * len2 ? 0.0 : std::sqrt(len2 / (proj2 > 0.0 ? proj2 : 1.0));
+      const double scale = small_tilt(s * s, len2) ? small_tilt_scale(s * s, len2) : tilted;
+      spring = scale * proj + dt * c.vt();
+    }
+    const Vec3 test = -1.0 * (t.kt * spring + t.gammat * c.vt());    // eq. 5
+    const double test2 = norm2(test);
+    const double fabsn = std::fabs(c.fn);
+    const double limit = coulomb_limit(p, b.stored[4 * k + 3], fabsn);
+    const bool sliding = test2 > limit * limit;
+    // eqs. 7, 8 (slide())
+    const double fd = p.mud * fabsn;
+    const Vec3 dir = (1.0 / std::sqrt(sliding ? test2 : 1.0)) * test;
+    const Vec3 fslide = fd * dir;
+    const Vec3 sslide = SPRING && t.kt > 0.0 ? (-1.0 / t.kt) * (fd * dir + t.gammat * c.vt()) : Vec3{0.0, 0.0, 0.0};
+    const Vec3 ft = {sliding ? fslide.x : test.x, sliding ? fslide.y : test.y, sliding ? fslide.z : test.z};
+    const Vec3 next = {sliding ? sslide.x : spring.x, sliding ? sslide.y : spring.y,
+                       sliding ? sslide.z : spring.z};
+    batch_store(b, k, c, ft, next, sliding ? 1.0 : 0.0);
+  }
+}
+
 // Eqs. 1-8 for contacts [0, count) of a batch, one set of coefficients of the
 // law Law, with the half-step order of tangential_force_half_step(); SPRING =
 // false: kt = 0, no spring (the dashpot law).  One vectorised pass for the
 // common contact (a spring of small tilt that sticks), then the scalar law for
-// the rare others.  Inlined always (GRANWAVE_INLINE), so that it is compiled for
+// the rare others, or batch_force_general when they are a quarter of the batch
+// or more.  Inlined always (GRANWAVE_INLINE), so that it is compiled for
 // the instruction set of its caller.
 template <bool SPRING, class Law = LinearLaw, int N>
 GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt)
@@ -773,6 +816,10 @@ GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N
     batch_store(b, k, c, test, spring, 0.0);    // case (1)
   }
   if (rare == 0) return;
+  if (4 * rare >= count) {    // many (flows, compression): all of eqs. 2-8 vectorised
+    batch_force_general<SPRING, Law>(p, b, count, dt);
+    return;
+  }
   for (int k = 0; k < count; k++) {
     if (!b.rare[k]) continue;
     // the rare contacts: the one contact step of the scalar loop

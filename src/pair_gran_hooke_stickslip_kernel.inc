@@ -162,6 +162,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
 {
   constexpr int BATCH = 64;
   constexpr int PREFETCH = 8;
+  constexpr int FLAT_PAIRS_PER_ATOM = 4;    // below: the loop over the pairs
   static_assert(BATCH % GW_LANES == 0, "padding stays within the batch");
   constexpr bool FRICTION = MODEL != FRICTIONLESS;
   granwave::ContactBatch<BATCH> b;
@@ -291,7 +292,82 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
     count = 0;
   };
 
-  for (int ii = 0; ii < inum; ii++) {
+  // A contact into the batch: delx... = x_i - x_j, vi = v_i, wi = a_i omega_i, h its history.
+  auto gather = [&](int i, int j, double delx, double dely, double delz, double radi, double radj,
+                    const Vec3 &vi, const Vec3 &wi, double *h) __attribute__((always_inline)) {
+    if (count == BATCH) flush();    // a full batch (the atom may continue in the next)
+    const int k = count++;
+    b.dx[k] = delx;
+    b.dy[k] = dely;
+    b.dz[k] = delz;
+    b.radsum[k] = radi + radj;
+    b.vx[k] = vi.x - v[j].x;
+    b.vy[k] = vi.y - v[j].y;
+    b.vz[k] = vi.z - v[j].z;
+    if (LAW::PAIR) {
+      b.rr[k] = radi * radj;    // R_ij and m_ij from them in the vectorised pass
+      b.mm[k] = rmass[i] * rmass[j];
+      b.ms[k] = rmass[i] + rmass[j];
+    }
+    if (FRICTION) {
+      b.wx[k] = wi.x + radj * omega[j].x;
+      b.wy[k] = wi.y + radj * omega[j].y;
+      b.wz[k] = wi.z + radj * omega[j].z;
+      granwave::load_history<MODEL>(h, &b.stored[4 * k]);
+      bh[k] = h;
+    }
+    bi[k] = i;
+    bj[k] = j;
+  };
+
+  // A dilute list (pour, a granular gas): one loop over its pairs, without the
+  // per-atom loop's overhead and mispredicted loop exits; the same contacts in
+  // the same order, so the same results.
+  if (list->inum > 0 && neighbor->ncalls != flat_ncalls) {    // a new list
+    flat_ncalls = neighbor->ncalls;
+    bigint npairs = 0;
+    for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
+    flat_list = npairs < FLAT_PAIRS_PER_ATOM * inum;
+    flat_pairs.clear();
+    if (flat_list) {
+      flat_pairs.reserve(3 * npairs);
+      for (int ii = 0; ii < inum; ii++) {
+        const int i = ilist[ii];
+        for (int jj = 0; jj < numneigh[i]; jj++) {
+          flat_pairs.push_back(i);
+          flat_pairs.push_back(firstneigh[i][jj] & NEIGHMASK);
+          flat_pairs.push_back(jj);
+        }
+      }
+    }
+  }
+  if (flat_list) {
+    const int *pair = flat_pairs.data();
+    const int npairs = static_cast<int>(flat_pairs.size() / 3);
+    for (int p = 0; p < npairs; p++) {
+      const int i = pair[3 * p], j = pair[3 * p + 1], jj = pair[3 * p + 2];
+      const double delx = x[i].x - x[j].x;
+      const double dely = x[i].y - x[j].y;
+      const double delz = x[i].z - x[j].z;
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double radi = radius[i], radj = radius[j];
+      const double radsum = radi + radj;
+      int *touch = FRICTION ? &firsttouch[i][jj] : nullptr;
+      double *h = FRICTION ? &firsthistory[i][stride * jj] : nullptr;
+      if (rsq >= radsum * radsum) {
+        if (FRICTION && *touch) {    // a contact that ended (as below)
+          *touch = 0;
+          for (int m = 0; m < stride; m++) h[m] = 0.0;
+        }
+        continue;
+      }
+      if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
+      if (FRICTION) *touch = 1;
+      gather(i, j, delx, dely, delz, radi, radj, v[i], FRICTION ? radi * omega[i] : Vec3{0.0, 0.0, 0.0}, h);
+    }
+  }
+
+  for (int ii = 0; ii < inum && !flat_list; ii++) {
     const int i = ilist[ii];
     const int jnum = numneigh[i];
     if (jnum == 0) continue;    // dilute scenes: most atoms of a half list
@@ -342,30 +418,8 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
         continue;
       }
       if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
-      if (count == BATCH) flush();    // a full batch (the atom may continue in the next)
-      const int k = count++;
-      b.dx[k] = delx;
-      b.dy[k] = dely;
-      b.dz[k] = delz;
-      b.radsum[k] = radsum;
-      b.vx[k] = vi.x - v[j].x;
-      b.vy[k] = vi.y - v[j].y;
-      b.vz[k] = vi.z - v[j].z;
-      if (LAW::PAIR) {
-        b.rr[k] = radi * radj;    // R_ij and m_ij from them in the vectorised pass
-        b.mm[k] = rmass[i] * rmass[j];
-        b.ms[k] = rmass[i] + rmass[j];
-      }
-      if (FRICTION) {
-        touch[jj] = 1;
-        b.wx[k] = wi.x + radj * omega[j].x;
-        b.wy[k] = wi.y + radj * omega[j].y;
-        b.wz[k] = wi.z + radj * omega[j].z;
-        granwave::load_history<MODEL>(h, &b.stored[4 * k]);
-        bh[k] = h;
-      }
-      bi[k] = i;
-      bj[k] = j;
+      if (FRICTION) touch[jj] = 1;
+      gather(i, j, delx, dely, delz, radi, radj, vi, wi, h);
     }
   }
   if (count > 0) flush();

@@ -112,20 +112,45 @@ fix pull small addforce v_fx v_fy v_fz"""
     return x, diameter, box, v, w, "f f f", "off", "kn 1e5 gamman 0.01 kt 2e4 gammat 0 mus 0.3 mud 0.2", pull
 
 
+def gas_scene():
+    """A granular gas: 300 spheres (+-0.1 % polydisperse) placed at random in a
+    periodic box at packing fraction 0.3, 3 m/s random velocities and spins:
+    contacts form, slide and end (their history is zeroed when they end), and the
+    atoms move 0.4 d in the run, so the list is rebuilt several times.  About 1.6
+    pairs per atom in the half list (0.3 (2.2a/a)^3/2 within a + a + skin): the
+    batched loop runs over the list's pairs, not its atoms (FLAT_PAIRS_PER_ATOM)."""
+    rng = np.random.default_rng(5)
+    count, side = 300, (300 * 4.0 / 3.0 * math.pi * RADIUS ** 3 / 0.3) ** (1.0 / 3.0)
+    x = []
+    while len(x) < count:
+        p = rng.random(3) * side
+        d = np.array(x) - p if x else np.zeros((0, 3))
+        d -= side * np.round(d / side)
+        if not x or np.min(np.sum(d * d, axis=1)) > (2.01 * RADIUS) ** 2:
+            x.append(p)
+    diameter = 2 * RADIUS * (1 + 2e-3 * (rng.random(count) - 0.5))
+    v = rng.normal(size=(count, 3)) * 3.0 / np.sqrt(3)
+    w = rng.normal(size=(count, 3)) * 3.0 / RADIUS / np.sqrt(3)
+    return (np.array(x), diameter, [(0.0, side)] * 3, v, w, "p p p", "on",
+            "kn 1e5 gamman 0.01 kt 2e4 gammat 0 mus 0.3 mud 0.2", "")
+
+
 # the Hertz law at the scenes' overlaps: dashpot scene delta = 2e-6 m, R_ij = a/2,
 # contact radius 3.2e-5 m (kn 1e5 N/m -> 3.2e9 N/m^2); big sphere delta = 2e-6 m,
 # R_ij = (8/9) a, contact radius 4.2e-5 m (kn 1e5 -> 2.4e9, kt 2e4 -> 4.8e8)
 HERTZ_COEFFS = {"dashpot friction": "kn 3.2e9 e 0.9 kt 0 xgammat 0.05 mus 0.2 mud 0.1",
-                "big sphere": "kn 2.4e9 e 0.9 kt 4.8e8 xgammat 0 mus 0.3 mud 0.2"}
+                "big sphere": "kn 2.4e9 e 0.9 kt 4.8e8 xgammat 0 mus 0.3 mud 0.2",
+                "gas": "kn 3.2e9 e 0.9 kt 6.4e8 xgammat 0 mus 0.3 mud 0.2"}
 
 
-@pytest.fixture(scope="module", params=["dashpot friction", "big sphere", "hertz dashpot friction",
-                                        "hertz big sphere"])
+@pytest.fixture(scope="module", params=["dashpot friction", "big sphere", "gas", "hertz dashpot friction",
+                                        "hertz big sphere", "hertz gas"])
 def runs(request, tmp_path_factory):
     root = tmp_path_factory.mktemp(request.param.replace(" ", "_"))
     base = request.param.removeprefix("hertz ")
-    x, diameter, box, v, w, boundary, newton, coeffs, extra = (dashpot_scene if base == "dashpot friction"
-                                                               else big_sphere_scene)()
+    x, diameter, box, v, w, boundary, newton, coeffs, extra = {"dashpot friction": dashpot_scene,
+                                                               "big sphere": big_sphere_scene,
+                                                               "gas": gas_scene}[base]()
     style = "gran/hooke/stickslip"
     if request.param.startswith("hertz "):
         style, coeffs = "gran/hertz/stickslip", HERTZ_COEFFS[base]
