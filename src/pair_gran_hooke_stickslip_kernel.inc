@@ -3,6 +3,36 @@
    pair_gran_hooke_stickslip.cpp once per instruction set (GW_EVAL, GW_TARGET).
 ------------------------------------------------------------------------- */
 
+#ifndef GRANWAVE_FLAT_PAIRS
+#define GRANWAVE_FLAT_PAIRS
+// A dilute list (fewer than FLAT_PAIRS_PER_ATOM pairs per atom: a pour, a granular
+// gas) is run over its pairs i, j, jj (list order), without the per-atom loop's
+// overhead and mispredicted loop exits.  Made again when the list is new; returns
+// whether the list is dilute.
+static constexpr int FLAT_PAIRS_PER_ATOM = 4;
+static bool flat_pairs_of(const NeighList *list, bigint ncalls, bigint &flat_ncalls, bool &flat_list,
+                          std::vector<int> &flat_pairs)
+{
+  if (list->inum == 0 || ncalls == flat_ncalls) return flat_list && list->inum > 0;
+  flat_ncalls = ncalls;
+  bigint npairs = 0;
+  for (int ii = 0; ii < list->inum; ii++) npairs += list->numneigh[list->ilist[ii]];
+  flat_list = npairs < FLAT_PAIRS_PER_ATOM * bigint(list->inum);
+  flat_pairs.clear();
+  if (!flat_list) return false;
+  flat_pairs.reserve(3 * npairs);
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      flat_pairs.push_back(i);
+      flat_pairs.push_back(list->firstneigh[i][jj] & NEIGHMASK);
+      flat_pairs.push_back(jj);
+    }
+  }
+  return true;
+}
+#endif
+
 /* ----------------------------------------------------------------------
    One pass over the half list with the normal law LAW (granwave::LinearLaw,
    granwave::HertzLaw) and its coefficient table (ntypes+1)^2.  MODEL fixes at
@@ -49,7 +79,60 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
   int **firsttouch = MODEL ? fix_history->firstflag : nullptr;
   double **firsthistory = MODEL ? fix_history->firstvalue : nullptr;
 
-  for (int ii = 0; ii < inum; ii++) {
+  // a dilute list on a step without tallies: one loop over its pairs (flat_pairs_of),
+  // each contact's force and torque added to i and j at once (another order of the sums)
+  const bool flat = EVFLAG == EV_NONE && flat_pairs_of(list, neighbor->ncalls, flat_ncalls, flat_list, flat_pairs);
+  const int npairs = flat ? static_cast<int>(flat_pairs.size() / 3) : 0;
+  for (int p = 0; p < npairs; p++) {
+    const int i = flat_pairs[3 * p], j = flat_pairs[3 * p + 1], jj = flat_pairs[3 * p + 2];
+    const double delx = x[i].x - x[j].x;
+    const double dely = x[i].y - x[j].y;
+    const double delz = x[i].z - x[j].z;
+    const double rsq = delx * delx + dely * dely + delz * delz;
+    const double radi = radius[i], radj = radius[j];
+    const double radsum = radi + radj;
+    double *h = MODEL ? &firsthistory[i][stride * jj] : nullptr;
+    if (rsq >= radsum * radsum) {
+      if (MODEL && firsttouch[i][jj]) {    // a contact that ended (as below)
+        firsttouch[i][jj] = 0;
+        for (int m = 0; m < stride; m++) h[m] = 0.0;
+      }
+      continue;
+    }
+    if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
+    const Params &pp = ONETYPE ? onelaw : coeff_table[type[i] * ntypes1 + type[j]];
+    const granwave::ContactInput in = {{delx, dely, delz}, rsq, radsum, v[i] - v[j],
+                                       MODEL ? radi * omega[i] + radj * omega[j] : Vec3{0.0, 0.0, 0.0}};
+    const double reff = LAW::PAIR ? granwave::effective_radius(radi, radj) : 0.0;
+    const double mij = LAW::PAIR ? rmass[i] * rmass[j] / (rmass[i] + rmass[j]) : 0.0;
+    const granwave::ContactStep c = LAW::template step<MODEL>(pp, in, reff, mij, granwave::load_history<MODEL>(h),
+                                                              dt_step);    // eqs. 1-8
+    if (__builtin_expect(c.k.overlap > UNSTABLE_OVERLAP * MIN(radi, radj), 0))
+      unstable_contact(i, j, c.k.overlap);
+    if (LAW::PAIR) rate2_max = MAX(rate2_max, LAW::contact_rate_squared(pp, MODEL, reff, c.k.overlap, 1.0 / mij));
+    if (MODEL) {
+      firsttouch[i][jj] = 1;
+      if (history_update) granwave::store_history<MODEL>(h, c.next);
+      torque[i].x -= radi * c.nxf.x;    // eq. 4, as below
+      torque[i].y -= radi * c.nxf.y;
+      torque[i].z -= radi * c.nxf.z;
+      if (NEWTON || j < nlocal) {
+        torque[j].x -= radj * c.nxf.x;
+        torque[j].y -= radj * c.nxf.y;
+        torque[j].z -= radj * c.nxf.z;
+      }
+    }
+    f[i].x += c.force.x;
+    f[i].y += c.force.y;
+    f[i].z += c.force.z;
+    if (NEWTON || j < nlocal) {
+      f[j].x -= c.force.x;
+      f[j].y -= c.force.y;
+      f[j].z -= c.force.z;
+    }
+  }
+
+  for (int ii = 0; ii < inum && !flat; ii++) {
     const int i = ilist[ii];
     const int jnum = numneigh[i];
     if (jnum == 0) continue;    // dilute scenes: most atoms of a half list
@@ -162,7 +245,6 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
 {
   constexpr int BATCH = 64;
   constexpr int PREFETCH = 8;
-  constexpr int FLAT_PAIRS_PER_ATOM = 4;    // below: the loop over the pairs
   static_assert(BATCH % GW_LANES == 0, "padding stays within the batch");
   constexpr bool FRICTION = MODEL != FRICTIONLESS;
   granwave::ContactBatch<BATCH> b;
@@ -320,28 +402,10 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
     bj[k] = j;
   };
 
-  // A dilute list (pour, a granular gas): one loop over its pairs, without the
-  // per-atom loop's overhead and mispredicted loop exits; the same contacts in
-  // the same order, so the same results.
-  if (list->inum > 0 && neighbor->ncalls != flat_ncalls) {    // a new list
-    flat_ncalls = neighbor->ncalls;
-    bigint npairs = 0;
-    for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
-    flat_list = npairs < FLAT_PAIRS_PER_ATOM * inum;
-    flat_pairs.clear();
-    if (flat_list) {
-      flat_pairs.reserve(3 * npairs);
-      for (int ii = 0; ii < inum; ii++) {
-        const int i = ilist[ii];
-        for (int jj = 0; jj < numneigh[i]; jj++) {
-          flat_pairs.push_back(i);
-          flat_pairs.push_back(firstneigh[i][jj] & NEIGHMASK);
-          flat_pairs.push_back(jj);
-        }
-      }
-    }
-  }
-  if (flat_list) {
+  // a dilute list: one loop over its pairs (flat_pairs_of), the same contacts in
+  // the same order as the loop over the atoms below, so the same results
+  const bool flat = flat_pairs_of(list, neighbor->ncalls, flat_ncalls, flat_list, flat_pairs);
+  if (flat) {
     const int *pair = flat_pairs.data();
     const int npairs = static_cast<int>(flat_pairs.size() / 3);
     for (int p = 0; p < npairs; p++) {
@@ -367,7 +431,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
     }
   }
 
-  for (int ii = 0; ii < inum && !flat_list; ii++) {
+  for (int ii = 0; ii < inum && !flat; ii++) {
     const int i = ilist[ii];
     const int jnum = numneigh[i];
     if (jnum == 0) continue;    // dilute scenes: most atoms of a half list

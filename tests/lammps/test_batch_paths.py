@@ -160,13 +160,19 @@ def runs(request, tmp_path_factory):
                       types=1 + np.arange(n) % 2)
     write_shuffled_data(root / "one.data", root / "shuffled.data", n, np.random.default_rng(3))
     out = {}
-    for name, data, isa, loop in (("one", "one", "", "auto"), ("one-avx2", "one", "avx2", "auto"),
-                                  ("one-baseline", "one", "baseline", "auto"), ("scalar", "one", "", "scalar"),
-                                  ("two", "two", "", "auto"), ("shuffled", "shuffled", "", "auto")):
+    cases = [("one", "one", "", "auto"), ("one-avx2", "one", "avx2", "auto"),
+             ("one-baseline", "one", "baseline", "auto"), ("scalar", "one", "", "scalar"),
+             ("two", "two", "", "auto"), ("shuffled", "shuffled", "", "auto")]
+    if base == "gas":    # a skin of d: ~10 pairs per atom, so both loops run over the atoms
+        cases += [("atoms", "one", "", "auto"), ("atoms-wider", "one", "", "auto")]
+    for name, data, isa, loop in cases:
         d = root / name
         script = SCRIPT.format(boundary=boundary, newton=newton, data=root / f"{data}.data", style=style,
                                coeffs=coeffs, extra=extra, steps=1500)
         script = script.replace(f"pair_style {style}", f"pair_style {style} loop {loop}")
+        if name.startswith("atoms"):
+            skin = 2 * RADIUS * (1.5 if name == "atoms-wider" else 1.0)
+            script = script.replace("neighbor 0.0002 bin", f"neighbor {skin!r} bin")
         text = run_lammps(script, d, env={"GRANWAVE_ISA": isa})
         atoms = read_dump(d / "atoms.dump")[-1][1]
         loop = [ln.split("force loop:")[1].split(",")[0].strip() for ln in text.splitlines() if "force loop:" in ln]
@@ -256,6 +262,23 @@ def test_each_instruction_set_equals_the_scalar_loop_to_round_off(runs, isa):
     for k, name in enumerate(THERMO):
         assert_within_round_off(out[isa]["thermo"][:, k], out["scalar"]["thermo"][:, k],
                                 out["shuffled"]["thermo"][:, k], f"{scene} {isa} {name}", floor=1e-15)
+
+
+@pytest.mark.parametrize("run", ["one", "scalar"])
+def test_a_dilute_list_run_by_its_pairs_equals_the_loops_over_its_atoms(runs, run):
+    """The gas with a skin of d (both loops over the atoms) against the gas with
+    the skin of the other runs (over the pairs): the same contacts.  Another skin
+    rebuilds the list at other steps, where the periodic images are wrapped (a
+    rounding of x), so the round-off scale is that of the skin alone: the run with
+    a skin of 1.5 d against the one of d, both over the atoms (the shuffled run
+    differs by nothing here: an atom of the gas rarely has two contacts at once)."""
+    scene, out = runs
+    if not scene.endswith("gas"):
+        pytest.skip("a dense list: its loops run over the atoms")
+    for group, cols in (("positions", slice(0, 3)), ("velocities", slice(3, 6)),
+                        ("spins", slice(6, 9))):
+        assert_within_round_off(out["atoms"]["state"][:, cols], out[run]["state"][:, cols],
+                                out["atoms-wider"]["state"][:, cols], f"{scene} {run} {group}", floor=1e-15)
 
 
 def test_the_runs_ran_the_loops_they_chose(runs):
