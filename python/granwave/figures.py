@@ -18,10 +18,11 @@ from .run import RunData, has_static_stress, signal_layers, wave_stress, wave_st
 if TYPE_CHECKING:  # pragma: no cover
     from .report import RunAnalysis
 
-__all__ = ["plot_signals", "plot_speed", "plot_dispersion", "save"]
+__all__ = ["axes", "plot_signals", "plot_speed", "plot_dispersion", "save"]
 
 
-def _axes(ax, figsize: Tuple[float, float]):
+def axes(ax, figsize: Tuple[float, float]):
+    """ax, or the Axes of a new figure of that size."""
     if ax is not None:
         return ax
     import matplotlib.pyplot as plt
@@ -35,7 +36,7 @@ def plot_signals(run: RunData, ax=None):
     Scaled by its static value sigma0 when every shown layer has one (normal
     stress of a P wave), else minus its value at t = 0 (Pa). Returns the Axes.
     """
-    ax = _axes(ax, (6, 4))
+    ax = axes(ax, (6, 4))
     l0 = float(run.meta["l0"])
     raw = wave_stress(run)
     sigma0 = raw[0]
@@ -54,7 +55,7 @@ def plot_speed(run: RunData, res: "RunAnalysis", ax=None):
     """V(z) of the first peak (figure 4) with the linear fit V1, the long-wave
     lattice speed and, for a band-limited pulse, the group velocity at its
     dominant frequency. Needs ``res.profile`` and ``res.linear``; returns the Axes."""
-    ax = _axes(ax, (6, 4))
+    ax = axes(ax, (6, 4))
     th = res.theory
     res.profile.plot(ax=ax, l0=float(run.meta["l0"]))
     ax.axhline(res.linear.velocity, ls="--", color="k", label=f"linear fit {res.linear.velocity:.4g} m/s")
@@ -70,7 +71,7 @@ def plot_dispersion(run: RunData, res: "RunAnalysis", ax=None):
     """The (k, omega) map of the 2D FFT (figures 5, 7) with the lattice branches,
     the ridge over the sine fit's band and the fit. Needs ``res.spectrum``;
     returns the Axes."""
-    ax = _axes(ax, (6, 4.5))
+    ax = axes(ax, (6, 4.5))
     th = res.theory
     l0 = float(run.meta["l0"])
     # theory branches drawn at +-k: a branch with d omega/dk < 0 (the rotational one) carries

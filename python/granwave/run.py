@@ -38,6 +38,7 @@ from . import paper
 from .params import RunParams
 
 __all__ = [
+    "layer_at",
     "RunData",
     "read_run_metadata",
     "load_run",
@@ -242,12 +243,17 @@ def has_static_stress(run: RunData, j: int) -> bool:
     return abs(float(wave_stress(run)[0, j])) > 1e-8 * scale
 
 
+def layer_at(run: RunData, z_over_l0: float) -> int:
+    """The layer nearest z/l0 = ``z_over_l0`` from the first layer (l0 of :attr:`RunData.params`)."""
+    return int(np.argmin(np.abs(run.z - run.z[0] - z_over_l0 * run.params.l0)))
+
+
 def signal_layers(run: RunData, positions: Sequence[float] = paper.FIG2_POSITIONS) -> List[int]:
     """Layers at z/l0 = ``positions`` from the first layer (default 10, 80, 150 of figure 2), those present."""
-    l0 = float(run.meta["l0"])
+    l0 = run.params.l0
     out = []
     for zl in positions:
-        j = int(np.argmin(np.abs(run.z - run.z[0] - zl * l0)))
+        j = layer_at(run, zl)
         if abs(run.z[j] - run.z[0] - zl * l0) <= 0.5 * l0:
             out.append(j)
     return out

@@ -1,4 +1,4 @@
-"""Small helpers the study modules share: JSON-safe numbers, a new Axes, and the
+"""Small helpers the study modules share: JSON-safe numbers and the
 verdicts of the generated prose.
 
 A verdict is a sentence computed from the numbers it summarises, with the
@@ -34,15 +34,6 @@ def percent(x, ref) -> Optional[float]:
     """100 (x/ref - 1), or None when either is missing or ref is 0."""
     x, ref = finite(x), finite(ref)
     return None if x is None or ref is None or ref == 0 else 100.0 * (x / ref - 1.0)
-
-
-def axes(ax, figsize):
-    """ax, or the Axes of a new figure of that size."""
-    if ax is not None:
-        return ax
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(figsize=figsize)[1]
 
 
 # --- verdicts -------------------------------------------------------------------------------

@@ -33,6 +33,7 @@ import numpy as np
 
 from .. import paper, speed, stiffness
 from .. import analysis as ana, run as grun, theory as gth
+from .. import figures as gfig
 from . import _common, waves
 
 STUDIES = ("anisotropy", "p_wave", "s_wave")
@@ -192,7 +193,7 @@ def plot_speed(run, res, wave_result: Mapping[str, object], ax=None):
     """V of the first peak against distance/l (x/l0 along x, l0 = d/2 there), five-layer
     weighted, with the pre-loaded chain, V1 and the long-wave speeds; y axis from the weighted
     curve and the lines, so single-plane tracking spikes near the source fall outside."""
-    ax = waves._axes(ax, (5.2, 4.0))
+    ax = gfig.axes(ax, (5.2, 4.0))
     meta = run.meta
     l = float(meta["l0"])
     axis = str(meta["direction"])
@@ -228,7 +229,7 @@ def plot_speed(run, res, wave_result: Mapping[str, object], ax=None):
 
 def plot_ratios(result: Mapping[str, object], ax=None):
     """Each ratio's estimates relative to the paper's value (%), one group per ratio."""
-    ax = waves._axes(ax, (7.5, 4.2))
+    ax = gfig.axes(ax, (7.5, 4.2))
     rows = result["ratios"]
     marks = (("eq10", "eq. 10", "k", "o"), ("theory_lattice", "lattice", "tab:green", "s"),
              ("theory_preload", "pre-loaded chain", "tab:olive", "D"), ("front", "measured: front speed", "tab:orange", "^"),

@@ -193,9 +193,6 @@ def _signal(run: grun.RunData) -> np.ndarray:
     return (s - s[0]) / s[0]
 
 
-def _layer(run: grun.RunData, z_over_l0: float) -> int:
-    return int(np.argmin(np.abs((run.z - run.z[0]) / float(run.meta["l0"]) - z_over_l0)))
-
 
 def _overlap(meta: Mapping[str, object]) -> float:
     """delta = 2 a - d with the contact distance d = sqrt(2) l0 along z (m)."""
@@ -230,7 +227,7 @@ def _first_peaks(run: grun.RunData, t_end: np.ndarray) -> Dict[str, Optional[flo
     x = _signal(run)
     out = {}
     for zl in paper.FIG2_POSITIONS:
-        j = _layer(run, zl)
+        j = grun.layer_at(run, zl)
         try:
             out[str(zl)] = float(speed.first_peaks(x[:, j:j + 1], dt, t_end=float(t_end[j])).amplitude[0])
         except ValueError:
@@ -246,7 +243,7 @@ def analyse_mono(runs: Sequence[dict]) -> Dict[str, object]:
     ref = loaded[ref_n]
     s_ref = ref.fields["szz"]
     te = ana.usable_record(ref)
-    j10 = _layer(ref, paper.FIG2_POSITIONS[0])
+    j10 = grun.layer_at(ref, paper.FIG2_POSITIONS[0])
     peak = _first_peaks(ref, te)[str(paper.FIG2_POSITIONS[0])] * float(s_ref[0, j10])  # Pa
     sigma0 = float(s_ref[0, j10])
     l0 = float(ref.meta["l0"])
@@ -304,7 +301,7 @@ def analyse_poly(runs: Sequence[dict], seed_runs: Sequence[dict]) -> Dict[str, o
             if pk is None:
                 row["by_z"][str(zl)] = None
                 continue
-            j = _layer(ra, zl)
+            j = grun.layer_at(ra, zl)
             row["by_z"][str(zl)] = signal_difference(_signal(ra)[:, j], _signal(rb)[:, j],
                                                      float(min(ends[a][j], ends[b][j])), float(ra.meta["dt"]), pk)
         out["differences"].append(row)
@@ -320,7 +317,7 @@ def analyse_poly(runs: Sequence[dict], seed_runs: Sequence[dict]) -> Dict[str, o
                     pk = peaks[b][str(zl)]
                     if pk is None:
                         continue
-                    j = _layer(seeds[a], zl)
+                    j = grun.layer_at(seeds[a], zl)
                     vals.append(signal_difference(_signal(seeds[a])[:, j], _signal(seeds[b])[:, j],
                                                   float(min(te[a][j], te[b][j])), float(seeds[a].meta["dt"]), pk))
             sd["pairs"][str(zl)] = vals
@@ -389,11 +386,11 @@ def plot_poly_signals(loaded: Mapping[int, grun.RunData], seeds: Mapping[str, gr
     colours = {4: "tab:blue", 8: "tab:orange", 16: "tab:green"}
     for ax, zl in zip(axes, paper.FIG2_POSITIONS):
         for k, (s, run) in enumerate(sorted(seeds.items())):
-            j = _layer(run, zl)
+            j = grun.layer_at(run, zl)
             ax.plot(run.t * 1e3, _signal(run)[:, j], color="0.7", lw=0.8,
                     label="4 x 4, other seeds" if k == 0 else None)
         for n, run in sorted(loaded.items()):
-            j = _layer(run, zl)
+            j = grun.layer_at(run, zl)
             ax.plot(run.t * 1e3, _signal(run)[:, j], color=colours.get(n), lw=1.2, label=f"{n} x {n}")
         ax.set_ylabel(f"(sigma_zz - sigma0)/sigma0\nz = {zl:g} l0")
         ax.grid(alpha=0.3)

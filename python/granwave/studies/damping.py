@@ -25,6 +25,7 @@ from typing import Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from .. import paper, speed
+from .. import figures as gfig
 from . import _common
 from .. import analysis as ana, run as grun, theory as gth
 
@@ -377,9 +378,6 @@ def _signal(run: grun.RunData, j: int) -> np.ndarray:
     return (s - s[0]) / s[0]
 
 
-def _layer(run: grun.RunData, z_over_l0: float) -> int:
-    return int(np.argmin(np.abs((run.z - run.z[0]) / float(run.meta["l0"]) - z_over_l0)))
-
 
 def _analyse_run(run: grun.RunData, width_positions: Sequence[float]) -> Dict[str, object]:
     """The per-run numbers: first peaks (figure 3 right), coda (at CODA_Z_OVER_L0 and
@@ -389,7 +387,7 @@ def _analyse_run(run: grun.RunData, width_positions: Sequence[float]) -> Dict[st
     res = ana.analyse_run(run)
     out: Dict[str, object] = {"first_peak": {}, "coda": {}, "width": {}, "reasons": {}}
     for zl in paper.FIG3_RIGHT_POSITIONS:
-        j = _layer(run, zl)
+        j = grun.layer_at(run, zl)
         x, te = _signal(run, j), float(res.t_end[j])
         try:
             pk = speed.first_peaks(x[:, None], dt, rel_height=FIRST_LOBE_REL_HEIGHT, t_end=te)
@@ -526,18 +524,15 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
 
 # --- figures --------------------------------------------------------------------------------
 
-def _axes(ax, figsize=(6.4, 4.4)):
-    return _common.axes(ax, figsize)
-
 
 def plot_signals(signals: Mapping[float, grun.RunData], ax=None, positions: Sequence[float] = (10, 80)):
     """Figure 3 left: sigma_zz/sigma0_zz against t (ms) at ``positions`` (z/l0), the
     undamped run dashed, the damped ones solid. ``signals``: gamma0 -> run. Returns the Axes."""
-    ax = _axes(ax, (7, 4.4))
+    ax = gfig.axes(ax, (7, 4.4))
     colours = ("tab:blue", "tab:red", "tab:green", "tab:purple")
     for c, zl in zip(colours, positions):
         for g, run in sorted(signals.items()):
-            j = _layer(run, zl)
+            j = grun.layer_at(run, zl)
             s = run.fields["szz"][:, j]
             ax.plot(run.t * 1e3, s / s[0], "--" if g == 0 else "-", color=c, lw=1.0 if g == 0 else 1.6,
                     label=f"z = {zl:g} l0, gamma0 = {g:g} kg/s")
@@ -552,7 +547,7 @@ def plot_first_peak(result: Mapping[str, object], ax=None):
     """Figure 3 right: first-peak height (sigma_peak - sigma0)/sigma0 against gamma0
     (log axis), one curve per z/l0, the undamped value as a dotted line, the
     strongest decay marked per curve and t_gamma = 2 tc as a vertical line."""
-    ax = _axes(ax, (7, 4.6))
+    ax = gfig.axes(ax, (7, 4.6))
     g = np.asarray(result["gamma0"], dtype=float)
     pos = g > 0
     sd = {d["z_over_l0"]: d for d in result["strongest_decay"]["by_position"]}
@@ -579,7 +574,7 @@ def plot_first_peak(result: Mapping[str, object], ax=None):
 def plot_speed(result: Mapping[str, object], ax=None):
     """First-peak speed V1 and front speed against gamma0 (log axis; gamma0 = 0 as
     dotted lines), with the lattice long-wave speed and the paper's Vp1 (undamped)."""
-    ax = _axes(ax)
+    ax = gfig.axes(ax, (6.4, 4.4))
     g = np.asarray(result["gamma0"], dtype=float)
     pos = g > 0
     sp = result["speed"]
@@ -604,7 +599,7 @@ def plot_speed(result: Mapping[str, object], ax=None):
 def plot_coda(result: Mapping[str, object], ax=None):
     """Coda height over first-peak height at z/l0 = 10 and 80 against gamma0 (log axes;
     gamma0 = 0 as dotted lines), the paper's gamma0 = 0.1 kg/s marked."""
-    ax = _axes(ax)
+    ax = gfig.axes(ax, (6.4, 4.4))
     g = np.asarray(result["gamma0"], dtype=float)
     pos = g > 0
     for zl, c in zip(result["coda"], ("tab:blue", "tab:red")):

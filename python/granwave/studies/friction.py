@@ -40,6 +40,7 @@ from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import chain as gchain
+from .. import figures as gfig
 from . import _common, waves
 from .. import dispersion as disp
 from .. import lattice, paper, speed, stiffness
@@ -874,10 +875,6 @@ def _kt(r: Mapping[str, object]) -> float:
     return float(r["vars"].get("kt", 0.0))
 
 
-def _layer(run: grun.RunData, z_over_l0: float) -> int:
-    l0 = float(run.meta["l0"])
-    return int(np.argmin(np.abs(run.z - run.z[0] - z_over_l0 * l0)))
-
 
 def _stress(run: grun.RunData) -> np.ndarray:
     s = grun.wave_stress(run)
@@ -937,7 +934,7 @@ def _analyse_friction_run(run: grun.RunData) -> Tuple[Dict[str, object], ana.Run
     out["shear_top"], out["gap_cut"] = shear_top, gap_cut
     out["chain_difference"] = {}
     for zl in paper.FIG2_POSITIONS:
-        j = _layer(run, zl)
+        j = grun.layer_at(run, zl)
         peak = float(np.max(s[:, j]))
         out["chain_difference"][f"{zl:g}"] = float(np.max(np.abs(s[:, j] - s_ch[:, j])) / peak) if peak > 0 else None
     # stress scales of this kt: the long-wave rho V^2, the static sigma0_zz, and the source's
@@ -952,7 +949,7 @@ def _analyse_friction_run(run: grun.RunData) -> Tuple[Dict[str, object], ana.Run
     out["pulse"] = {}
     out["chain_pulse"] = {}
     for zl in AMPLITUDE_POSITIONS:
-        j = _layer(run, zl)
+        j = grun.layer_at(run, zl)
         t_head = airy_peak_time(float(run.z[j] - run.z[0]), th.v_long, c3)
         pu = pulse_amplitude_and_coda(s[:, j], dt, float(res.t_end[j]), windows=(CODA_WINDOW / np.sqrt(f),),
                                       t_head=t_head)
@@ -1009,7 +1006,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
             cen = sliding_census(c, _dt_md(meta))
             out["sliding_friction_study"].append({"run": r["name"], "max": cen["max"], "contacts": cen["contacts"]})
         if run.mode == "P":
-            layers = [_layer(run, zl) for zl in paper.FIG2_POSITIONS]
+            layers = [grun.layer_at(run, zl) for zl in paper.FIG2_POSITIONS]
             s = _stress(run)
             if row["kt"] == 0.0:
                 p_ref = s[:, layers].copy()
@@ -1148,7 +1145,7 @@ def _analyse_sliding(rs: Sequence[Mapping[str, object]]) -> Dict[str, object]:
         run = grun.load_run(r["dir"])
         mus, mud = _mu_pair(r)
         pol = str(run.meta["polarisation"])
-        j = _layer(run, SLIDING_SIGNAL_POSITION)
+        j = grun.layer_at(run, SLIDING_SIGNAL_POSITION)
         s = _stress(run)[:, j]
         signals[(pol, mus, mud)] = s
         times[pol] = run.t
@@ -1197,9 +1194,6 @@ def _analyse_sliding(rs: Sequence[Mapping[str, object]]) -> Dict[str, object]:
 
 # --- figures -----------------------------------------------------------------------------------------
 
-def _axes(ax, figsize=(6.4, 4.4)):
-    return _common.axes(ax, figsize)
-
 
 _MODE_COLOURS = {"P": "tab:blue", "S": "tab:red"}
 
@@ -1217,7 +1211,7 @@ def _col(rows: Sequence[Mapping[str, object]], *keys) -> np.ndarray:
 def plot_speeds(result: Mapping[str, object], ax=None):
     """Figure 6: V1 and the front speed of the P and S waves against kt/k, with the lattice
     with rotations (solid) and eq. 10 with its kt term (dashed). Returns the Axes."""
-    ax = _axes(ax, (7, 5))
+    ax = gfig.axes(ax, (7, 5))
     tc = result["theory_curves"]
     g = np.asarray(tc["kt_over_k"])
     for mode in ("P", "S"):
@@ -1239,7 +1233,7 @@ def plot_speeds(result: Mapping[str, object], ax=None):
 def plot_speed_errors(result: Mapping[str, object], ax=None):
     """The measured speeds over the lattice long-wave speed minus 1 (%), with the
     V1 the Airy peak predicts (lines). Returns the Axes."""
-    ax = _axes(ax, (6, 5))
+    ax = gfig.axes(ax, (6, 5))
     for mode in ("P", "S"):
         c = _MODE_COLOURS[mode]
         rows = result[mode]
@@ -1264,7 +1258,7 @@ def plot_map(spec: disp.Spectrum, meta: Mapping[str, object], p_omega0: Optional
     branches (+-k, dashed so that the measured ridge under them stays visible), the
     frictionless P-wave sine fit omega0 sin(|k| l0/2) and, if given, the frequency of the
     source layer's gap mode (1/s). Returns the Axes."""
-    ax = _axes(ax, (6.4, 5))
+    ax = gfig.axes(ax, (6.4, 5))
     l0 = float(meta["l0"])
     shear, rot = _branches(meta)
     kk = np.linspace(-np.pi / l0, np.pi / l0, 401)
@@ -1290,7 +1284,7 @@ def plot_map(spec: disp.Spectrum, meta: Mapping[str, object], p_omega0: Optional
 
 def plot_sliding_counts(series: Sequence[Tuple[str, np.ndarray, np.ndarray]], ax=None):
     """Sliding contacts against t (ms), one (label, t (s), count) per run. Returns the Axes."""
-    ax = _axes(ax)
+    ax = gfig.axes(ax, (6.4, 4.4))
     for label, t, n in series:
         ax.plot(t * 1e3, n, lw=0.8, label=label)
     ax.set_xlabel("t (ms)")
@@ -1302,7 +1296,7 @@ def plot_sliding_counts(series: Sequence[Tuple[str, np.ndarray, np.ndarray]], ax
 def plot_sliding_signals(series: Sequence[Tuple[str, np.ndarray, np.ndarray]], marks: Sequence[Tuple[float, str]] = (),
                          ax=None, ylabel: str = "stress - stress(t=0) (Pa)"):
     """Signals (label, t (s), s (Pa)) of one layer, with vertical marks (t (s), label). Returns the Axes."""
-    ax = _axes(ax)
+    ax = gfig.axes(ax, (6.4, 4.4))
     for label, t, s in series:
         ax.plot(t * 1e3, s, lw=0.8, label=label)
     for t, label in marks:
@@ -1319,7 +1313,7 @@ def plot_amplitude(result: Mapping[str, object], ax=None):
     """First-peak stress (kPa, the crest at the Airy maximum, :func:`head_peak`) at z/l0 = 10 and
     80 against kt/k for P and S, with the exact layer chain's (x) and the Airy scaling
     v^(7/3) c3^(-1/3) from kt = 0 (dashed; 1 + kt/k for P). Returns the Axes."""
-    ax = _axes(ax, (6.4, 4.6))
+    ax = gfig.axes(ax, (6.4, 4.6))
     for mode in ("P", "S"):
         c = _MODE_COLOURS[mode]
         rows = result[mode]
@@ -1342,7 +1336,7 @@ def plot_amplitude(result: Mapping[str, object], ax=None):
 def plot_coda(result: Mapping[str, object], ax=None):
     """Coda RMS over the first peak at z/l0 = 10 and 80 against kt/k, in the fixed window
     (solid) and in the window scaled by 1/sqrt(1 + kt/k) (dotted). Returns the Axes."""
-    ax = _axes(ax, (6.4, 4.6))
+    ax = gfig.axes(ax, (6.4, 4.6))
     for mode in ("P", "S"):
         c = _MODE_COLOURS[mode]
         rows = result[mode]
@@ -1417,7 +1411,7 @@ def plot(result: Mapping[str, object], runs: Mapping[str, List[dict]], out_dir: 
                 run = grun.load_run(r["dir"])
                 if c is not None and c[:, 1].max() > 0:
                     counts.append((label, c[:, 0] * _dt_md(run.meta), c[:, 1]))
-                signals.append((label, mus, run.t, _stress(run)[:, _layer(run, info["position"])]))
+                signals.append((label, mus, run.t, _stress(run)[:, grun.layer_at(run, info["position"])]))
                 del run
             pair = next((p for p in info["pairs"] if p["pol"] == pol), None)
             if pair is not None:

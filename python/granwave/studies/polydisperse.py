@@ -33,6 +33,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import dispersion as disp
+from .. import figures as gfig
 from . import _common
 from .. import io as gio
 from .. import logs, paper, speed, stiffness
@@ -839,7 +840,7 @@ def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object
             l0_ = float(rr.meta["l0"])
             js = [j for j in range(rr.z.size) if (rr.z[j] - rr.z[0]) / l0_ >= RESET_FIRST_LAYER and j <= rr.z.size - 2]
             acc = np.array([reset_acceleration(rr.t, rr.fields["vz"][:, j])["accel"] for j in js])
-            j150 = int(np.argmin(np.abs(rr.z - rr.z[0] - REST_POSITIONS[0] * l0_)))
+            j150 = grun.layer_at(rr, REST_POSITIONS[0])
             mth["reset_accel"] = {"rms": float(np.sqrt(np.mean(acc**2))), "max": float(np.max(np.abs(acc))),
                                   "at_150": reset_acceleration(rr.t, rr.fields["vz"][:, j150])["accel"],
                                   "layers": [int(js[0]), int(js[-1])]}
@@ -922,9 +923,6 @@ def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object
 # =============================================================================
 
 
-def _axes(ax, figsize=(6.0, 4.0)):
-    return _common.axes(ax, figsize)
-
 
 def _runs_of(runs, poly: str) -> List[Mapping[str, object]]:
     return sorted([r for r in runs.get("polydisperse", []) if _poly_key(r) == poly],
@@ -940,7 +938,7 @@ def plot_signals(runs, poly: str, delta_label: str, ax=None):
     """sigma_zz/sigma0_zz against t (ms) at z/l0 = 10, 80, 150 for every seed of one
     polydispersity (solid) with the monodisperse column (dashed): figure 8 for 2 delta. The
     time axis ends at min(record, FIG8_T_MAX), the paper's 1.4 ms."""
-    ax = _axes(ax, (6.5, 4.2))
+    ax = gfig.axes(ax, (6.5, 4.2))
     colours = ("tab:blue", "tab:orange", "tab:green")
     layers = [int(round(z)) for z in paper.FIG2_POSITIONS]
     t_max = 0.0
@@ -971,7 +969,7 @@ def plot_speeds(result: Mapping[str, object], ax=None):
     """P speeds against Da/delta (figure 9 left): V1 and the front speed of every seed,
     eq. 10 with each packing's own fabric, the static modulus of its contact network
     and the ordered lattice."""
-    ax = _axes(ax, (6.5, 4.2))
+    ax = gfig.axes(ax, (6.5, 4.2))
     bp = result["by_poly"]
     keys = sorted(bp, key=float)
     mono = result.get("monodisperse")
@@ -1013,7 +1011,7 @@ def plot_speeds(result: Mapping[str, object], ax=None):
 def plot_dispersion(run_dir: str, label: str, ax=None, decades: float = 2.0):
     """(k, omega) map of the P wave (velocity field) of one run with the monodisperse
     lattice P branch (figures 5 left and 9 right); grey scale over ``decades``."""
-    ax = _axes(ax, (6.5, 4.6))
+    ax = gfig.axes(ax, (6.5, 4.6))
     run = grun.load_run(run_dir)
     res = ana.analyse_run(run)
     th = res.theory
@@ -1033,7 +1031,7 @@ def plot_dispersion(run_dir: str, label: str, ax=None, decades: float = 2.0):
 def plot_coordination(runs, ax=None):
     """Contact number during the wave minus its value at t = 0, every run (section 3.6:
     the coordination number oscillates by opening and closing contacts)."""
-    ax = _axes(ax, (6.5, 3.8))
+    ax = gfig.axes(ax, (6.5, 3.8))
     colours = {"0.5": "tab:blue", "1": "tab:orange", "2": "tab:red"}
     for r in sorted(runs.get("polydisperse", []), key=lambda r: (float(r["vars"]["poly"]), str(r["vars"]["seed"]))):
         path = os.path.join(str(r["dir"]), "contacts.dat")
@@ -1056,7 +1054,7 @@ def plot_relaxation(result: Mapping[str, object], ax=None):
     """E_kin/E_pot against the step for the four relaxation methods, the paper's 1e-7,
     the deck's 1e-12 and the predicted late decay of the default (drag on the slowest,
     overdamped shear mode of the column)."""
-    ax = _axes(ax, (6.5, 4.2))
+    ax = gfig.axes(ax, (6.5, 4.2))
     rel = result["relaxation"]
     for mth in rel["methods"]:
         st = np.asarray(mth["cost"]["series_step"])

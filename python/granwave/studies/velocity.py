@@ -185,9 +185,6 @@ def _signal(run: grun.RunData) -> np.ndarray:
     return (s - s[0]) / s[0]
 
 
-def _layer(run: grun.RunData, z_over_l0: float) -> int:
-    return int(np.argmin(np.abs((run.z - run.z[0]) / float(run.meta["l0"]) - z_over_l0)))
-
 
 def _step_run(runs: Sequence[dict]) -> Optional[dict]:
     return next((r for r in runs if str(r["vars"].get("ncell", "4")) == STEP_NCELL), None)
@@ -199,7 +196,7 @@ def _source_numbers(run: grun.RunData, t_end: np.ndarray, omega0: float) -> Dict
     x = _signal(run)
     out: Dict[str, object] = {"signals": [], "reasons": []}
     for zl in paper.FIG2_POSITIONS:
-        j = _layer(run, zl)
+        j = grun.layer_at(run, zl)
         try:
             pc = pulse_and_coda(x[:, j], dt, t_end=float(t_end[j]))
         except ValueError as exc:
@@ -291,7 +288,7 @@ def plot_signals(kick: grun.RunData, step: Optional[grun.RunData], scale: Option
 
         axes = plt.subplots(3, 1, figsize=(7.5, 8), sharex=True)[1]
     for ax, zl in zip(axes, paper.FIG2_POSITIONS):
-        j = _layer(kick, zl)
+        j = grun.layer_at(kick, zl)
         if step is not None:
             ax.plot(step.t * 1e3, _signal(step)[:, j], color="tab:blue", lw=1.2,
                     label="step source (shift Delta, held)")

@@ -31,6 +31,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import chain as gchain
+from .. import figures as gfig
 from . import _common
 from .. import dispersion as disp
 from .. import lattice, paper, speed, stiffness
@@ -605,19 +606,16 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
 
 # --------------------------------------------------------------------------- figures
 
-def _axes(ax, figsize=(6.4, 4.2)):
-    return _common.axes(ax, figsize)
-
 
 def plot_signals(run, ax=None, positions: Sequence[float] = paper.FIG2_POSITIONS):
     """sigma/sigma0 (P) or sigma - sigma(0) (S, Pa) against t (ms) at z/l0 = positions (figure 2)."""
-    ax = _axes(ax)
+    ax = gfig.axes(ax, (6.4, 4.2))
     l0 = float(run.meta["l0"])
     raw = grun.wave_stress(run)
     comp = grun.wave_stress_name(run)[1:]
     scaled = run.mode == "P"
     for zl in positions:
-        j = int(np.argmin(np.abs(run.z - run.z[0] - zl * l0)))
+        j = grun.layer_at(run, zl)
         y = raw[:, j] / raw[0, j] if scaled else raw[:, j] - raw[0, j]
         ax.plot(run.t * 1e3, y, lw=1, label=f"z = {(run.z[j] - run.z[0]) / l0:.0f} l0")
     ax.set_xlim(0, FIG2_T_MAX * 1e3)
@@ -632,7 +630,7 @@ def plot_speed(run, res, result_mode: Mapping[str, object], wavelengths: Optiona
     """V(z) of the first peak against distance/l0 (figure 4): layer-to-layer (dots), five-layer
     weighted, the pre-loaded chain (lattice), V1 and the long-wave theories; the y axis is
     set by the weighted curve and the theory lines, so single-layer tracking spikes fall outside."""
-    ax = _axes(ax)
+    ax = gfig.axes(ax, (6.4, 4.2))
     meta = run.meta
     l0 = float(meta["l0"])
     z_src = float(meta.get("z_source", run.z[0]))
@@ -681,7 +679,7 @@ def plot_speed(run, res, result_mode: Mapping[str, object], wavelengths: Optiona
 def plot_dispersion(run, res, ax=None, label: str = ""):
     """|F(omega, k)| of the 2D FFT with the exact lattice branch at +-k, the ridge over the
     sine fit's band and the sine fit (figure 5); omega range 1.3 x the branch maximum."""
-    ax = _axes(ax, (6.4, 4.6))
+    ax = gfig.axes(ax, (6.4, 4.6))
     th = res.theory
     l0 = float(run.meta["l0"])
     kk = np.concatenate([-th.k_axis[::-1], th.k_axis])
@@ -707,7 +705,7 @@ def plot_wavelengths(wl: Mapping[str, object], ax=None):
     """lambda/l0 against z/l0 (section 3.4): the paper's V T (error bars +-1) and k(V)
     values, ours with T = the first full oscillation and the first lobe, and k(V)
     (group velocity, V0 of the sine fit) from the local and the mean speed."""
-    ax = _axes(ax)
+    ax = gfig.axes(ax, (6.4, 4.2))
     z = np.asarray(wl["z_over_l0"], dtype=float)
     f = lambda a: np.asarray([np.nan if v is None else v for v in a], dtype=float)  # noqa: E731
     ax.errorbar(z, wl["paper_vt"], yerr=wl["paper_vt_margin"], fmt="s", color="k", mfc="none", capsize=3,
