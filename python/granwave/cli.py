@@ -12,6 +12,7 @@ import numpy as np
 
 from . import columns as gcol
 from . import paper
+from .params import layer_spacing
 
 __all__ = ["build_parser", "main"]
 
@@ -631,7 +632,7 @@ def _cmd_lattice(args) -> int:
     d = _contact_distance(args)
     e = _direction(args.direction)
     axis = _axis_name(e)
-    l0 = d / np.sqrt(2) if axis not in ("x", "y") else d / 2
+    l0 = layer_spacing(d, "x" if axis in ("x", "y") else "z")  # an oblique direction: the z spacing
     k = np.linspace(0, np.pi / l0, args.n)
     br = lat.branches_along(e, k, args.kn, args.kt, m, args.a, d=d)
     print(f"m = {m:.6g} kg, d = {d:.6g} m, l0 = {l0:.6g} m, k from 0 to pi/l0 = {np.pi / l0:.6g} 1/m "
@@ -669,7 +670,7 @@ def _cmd_synth(args) -> int:
     from . import chain
 
     m = _mass(args.a, args.rho0)
-    l0 = 2 * args.a / np.sqrt(2)
+    l0 = layer_spacing(2 * args.a, "z")
     K = 2 * args.kn if args.polarisation == "z" else args.kn  # per-particle layer coupling, kt = 0
     w = np.sqrt(K / m)
     dt = 0.02 / w

@@ -159,6 +159,11 @@ class RunParams:
         return contact_distance(self.l0, self.direction)
 
     @property
+    def contact_overlap(self) -> float:
+        """Overlap 2a - d (m) of the pre-compressed contacts."""
+        return 2.0 * self.a - self.d
+
+    @property
     def volume_per_particle(self) -> float:
         """d^3/sqrt(2) (m^3)."""
         return fcc_volume_per_particle(self.d)

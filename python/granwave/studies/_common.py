@@ -10,11 +10,15 @@ says where each comes from.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from decimal import Decimal
 from typing import Optional
 
 import numpy as np
+
+from .. import run as grun
+from ..params import RunParams
 
 #: Differences from the paper above this (percent) get a written reason, measured or
 #: marked as not explained. An editorial rule of doc/reproduction.md, not a test of
@@ -34,6 +38,17 @@ def percent(x, ref) -> Optional[float]:
     """100 (x/ref - 1), or None when either is missing or ref is 0."""
     x, ref = finite(x), finite(ref)
     return None if x is None or ref is None or ref == 0 else 100.0 * (x / ref - 1.0)
+
+
+@functools.lru_cache(maxsize=None)
+def _params_of_dir(run_dir: str) -> RunParams:
+    return RunParams.from_meta(grun.read_run_metadata(run_dir)[0])
+
+
+def run_params(row) -> RunParams:
+    """The run's own record (run.json or run.txt in ``row["dir"]``) of a sweep row,
+    not the values the sweep requested."""
+    return _params_of_dir(str(row["dir"]))
 
 
 # --- verdicts -------------------------------------------------------------------------------

@@ -111,7 +111,7 @@ def analyse_wave(run, res, run_dir: str = "") -> Dict[str, object]:
     wave = (str(meta["direction"]), str(meta["polarisation"]))
     th = res.theory
     l, d, overlap = waves.contact_geometry(meta)
-    kn, m = float(meta["k"]), float(meta["m"])
+    kn, m = run.params.k, run.params.m
     springs = waves.plane_springs(wave[0], wave[1], kn, d, overlap)
     out: Dict[str, object] = {"run": run_dir, "wave": list(wave), "label": label(wave), "spacing": l,
                               "n_layers": int(run.z.size), "rho": th.rho, "reasons": {}}
@@ -167,7 +167,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
     kn = a = None
     for w in by_wave.values():
         run, _ = waves.analysed(w["run"])
-        kn, a = float(run.meta["k"]), float(run.meta["a"])
+        kn, a = run.params.k, run.params.a
         d_contact = waves.contact_geometry(run.meta)[1]
         break
     if kn is None:

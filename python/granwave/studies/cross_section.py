@@ -194,11 +194,6 @@ def _signal(run: grun.RunData) -> np.ndarray:
 
 
 
-def _overlap(meta: Mapping[str, object]) -> float:
-    """delta = 2 a - d with the contact distance d = sqrt(2) l0 along z (m)."""
-    return float(2.0 * float(meta["a"]) - np.sqrt(2.0) * float(meta["l0"]))
-
-
 def _coordination(run_dir: str) -> Optional[float]:
     """Mean coordination of the mobile particles after the relaxation (relax.txt), None without it."""
     path = os.path.join(run_dir, "relax.txt")
@@ -250,7 +245,7 @@ def analyse_mono(runs: Sequence[dict]) -> Dict[str, object]:
     out: Dict[str, object] = {"ncell": sorted(loaded), "reference_ncell": ref_n, "peak_Pa": peak,
                               "peak_z_over_l0": paper.FIG2_POSITIONS[0], "sigma0_Pa": sigma0,
                               "ulp_scale": ulp_stress_scale(sigma0, float(np.max(np.abs(ref.z))) + 0.5 * l0,
-                                                            _overlap(ref.meta)) / peak,
+                                                            ref.params.contact_overlap) / peak,
                               "print_scale": print_unit(sigma0) / peak, "differences": [], "V1": {}, "front": {},
                               "not_measured": []}
     for n, run in loaded.items():

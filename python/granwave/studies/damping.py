@@ -369,7 +369,7 @@ def verdict_exponent(predicted: float, measured: float, bound: float) -> Verdict
 # --- analysis of the runs --------------------------------------------------------------------
 
 def _gamma(r: Mapping[str, object]) -> float:
-    return float(r["vars"].get("gamman", 0.0))
+    return _common.run_params(r).gamman or 0.0
 
 
 def _signal(run: grun.RunData, j: int) -> np.ndarray:

@@ -36,6 +36,7 @@ from . import _common
 from .. import dispersion as disp
 from .. import lattice, paper, speed, stiffness
 from .. import analysis as ana, run as grun, theory as gth
+from ..params import contact_distance, layer_spacing
 
 STUDIES = ("p_wave", "s_wave")
 
@@ -97,8 +98,8 @@ def contact_geometry(meta: Mapping[str, object]) -> Tuple[float, float, float]:
     """(spacing l, contact distance d, overlap 2a - d) (m) of a run: l = l0 of the
     record, d = sqrt(2) l0 along z and 2 l0 along x or y (section 2.2)."""
     l0 = float(meta["l0"])
-    d = np.sqrt(2.0) * l0 if str(meta["direction"]) == "z" else 2.0 * l0
-    return l0, float(d), float(2.0 * float(meta["a"]) - d)
+    d = contact_distance(l0, str(meta["direction"]))
+    return l0, d, float(2.0 * float(meta["a"]) - d)
 
 
 def plane_springs(direction: str, polarisation: str, kn: float, d: float, overlap: float = 0.0) -> Tuple[float, ...]:
@@ -119,7 +120,7 @@ def plane_springs(direction: str, polarisation: str, kn: float, d: float, overla
     e[axes[direction]] = 1.0
     q = np.zeros(3)
     q[axes[polarisation]] = 1.0
-    spacing = d / np.sqrt(2.0) if direction == "z" else d / 2.0
+    spacing = layer_spacing(d, direction)
     f0 = kn * overlap
     springs: Dict[int, float] = {}
     for r in lattice.fcc_neighbour_offsets(d):
