@@ -10,6 +10,12 @@ omega = 2 sqrt(K/m) |sin(k l/2)| for spacing l. A spring K2 to the
 next-nearest mass gives the planes of the FCC packing along x (d/2 apart,
 doc/theory.md), omega^2 = (4/m) (K sin^2(k l/2) + K2 sin^2(k l))
 (:func:`chain_omega`). Used by the tests and by ``granwave synth``.
+
+The exact layer chains of the FCC packing along z: the P wave's chain with
+the pre-load's geometric stiffness (:func:`p_chain_stress`), the S wave's
+{u_x, theta_y} chain with rotations (:func:`simulate_rotational_chain`) and
+the stress LAMMPS' compute stress/layer gives of them; :func:`record_chain`
+builds either from a run's record.
 """
 
 from __future__ import annotations
@@ -17,14 +23,17 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass
-from typing import Mapping, Optional
+from typing import Dict, Mapping, Optional, Tuple
 
 import numpy as np
 
 from . import columns as gcol
+from . import lattice
+from .params import RunParams, fcc_volume_per_particle, layer_spacing
 
 __all__ = ["ChainRun", "WAVEFORMS", "source_displacement", "chain_omega", "chain_omega_max", "simulate_chain",
-           "write_run_dir"]
+           "write_run_dir", "prestress_stiffness", "geometric_gap_stiffness", "p_chain_stress", "layer_chain_blocks",
+           "source_velocity", "simulate_rotational_chain", "rotational_chain_stress", "record_chain"]
 
 
 @dataclass(frozen=True)
@@ -213,3 +222,218 @@ def write_run_dir(path: str, run: ChainRun, l0: float, k: float, m: float, a: fl
     meta.update(extra or {})
     with open(os.path.join(path, "run.json"), "w", encoding="utf-8") as fh:
         json.dump(meta, fh, indent=2)
+
+
+# --- the layer chains of the FCC packing along z ------------------------------------------------
+
+def prestress_stiffness(kn: float, a: float, d: float) -> float:
+    """f/l (N/m) of the pre-loaded contacts: the static normal force f = kn (2 a - d) over the
+    contact length l = d. A contact under f turns with a lateral relative displacement, and f
+    turning with it gives the geometric stiffness -(f/l)(1 - n n^T) (softening): LAMMPS' normal
+    force follows the current centre line, the ideal lattice (eq. 10, lattice.dynamical_matrix)
+    leaves it out. It is delta/d = 1e-3 of kn and does not scale with kt."""
+    return float(kn * (2.0 * a - d) / d)
+
+
+def geometric_gap_stiffness(d: float, axis: int, f_over_l: float) -> float:
+    """Geometric stiffness (N/m, < 0) of one layer gap along z for a layer-uniform displacement
+    along ``axis``: -(f/l) sum (1 - n_axis^2) over the 4 contacts with the next layer."""
+    r = lattice.fcc_neighbour_offsets(d)
+    up = r[r[:, 2] > 0] / d
+    return float(-f_over_l * np.sum(1.0 - up[:, axis] ** 2))
+
+
+def p_chain_stress(kn: float, kt: float, m: float, a: float, d: float, n_samples: int, amplitude: float,
+                   dt: float = 1e-6 / 3, every: int = 3, geometric: bool = False, lammps_start: bool = False,
+                   n_layers: int = 200) -> Tuple[np.ndarray, np.ndarray]:
+    """(t (s), sigma_zz - sigma_zz(0) (Pa), (n_samples, n_layers)) of the P wave along z from the layer
+    chain (:func:`simulate_chain`): layer 0 the source, n_layers - 1 held, springs
+    2 (kn + kt) between layers (4 contacts with n_z^2 = 1/2), the stress the mean force of the two
+    gaps of a layer over d^2 (the end layers 0). ``geometric`` adds the pre-load's geometric stiffness
+    (:func:`geometric_gap_stiffness`, -2 f/l per gap); ``lammps_start`` places the step as fix
+    wave/source does, at 0 for t = 0 and at full height from the first MD step on (a ramp of 1e-30 s),
+    instead of at full height from t = 0."""
+    K = 2.0 * (kn + kt)
+    if geometric:
+        K += geometric_gap_stiffness(d, 2, prestress_stiffness(kn, a, d))
+    kw = {"waveform": "ramp", "param": 1e-30} if lammps_start else {}
+    r = simulate_chain(n_layers - 2, K, m, dt, (n_samples - 1) * every, sample_every=every,
+                              amplitude=amplitude, **kw)
+    S = np.zeros((r.force.shape[0], n_layers))
+    S[:, 1:-1] = r.force / (d * d)
+    if geometric:
+        # LAMMPS' virial sum r (x) f over a layer's 4 contacts with the next layer: the force changes
+        # (springs with the geometric term) give -sqrt(2) d (kn + kt - g) du/(2 V), the static force
+        # f0 = g d on the changing branch vectors +2 sqrt(2) f0 du/(2 V): together (kn + kt - 3 g)
+        # where the chain's force over d^2 has (kn + kt - g); and the kinetic term m v_z^2 over the
+        # volume per particle V = d^3/sqrt(2) (second order in the amplitude, ~1e-3 of the peak)
+        g = prestress_stiffness(kn, a, d)
+        S[:, 1:-1] *= (kn + kt - 3.0 * g) / (kn + kt - g)
+        S[:, 1:-1] += m * r.velocity**2 / fcc_volume_per_particle(d)
+    return r.t, S - S[0]
+
+
+# --- the {u_x, theta_y} layer chain with rotations ------------------------------------------------
+
+def layer_chain_blocks(kn: float, kt: float, m: float, a: float, d: float,
+                       geometric: float = 0.0) -> Tuple[np.ndarray, np.ndarray]:
+    """(Phi0, Phi1), 2 x 2 (1/s^2), of the mass-weighted {u_x, theta_y} layer chain along z.
+
+    A layer mode of the lattice has D(k) = Phi0 + Phi1 exp(i k l0) + Phi1^T exp(-i k l0)
+    (the 4 contacts with the layer above in Phi1, the in-plane contacts and the
+    diagonal terms in Phi0), so Phi0 = (D(0) + D(pi/l0))/2 and Phi1 follows from
+    D(0) - D(pi/l0) = 2 sym(Phi1) and D(pi/(2 l0)) - Phi0 = 2 i antisym(Phi1).
+    Coordinates y = (sqrt(m) u_x, sqrt(I) theta_y), I = 0.4 m a^2. ``geometric`` (N/m):
+    f/l of the pre-loaded contacts (:func:`prestress_stiffness`; 0: the ideal lattice),
+    whose geometric stiffness K_g = -(f/l) sum (1 - n_x^2) per gap acts on u_x only (the
+    normal force stays on the centre line when a particle rotates).
+    """
+    l0 = layer_spacing(d, "z")
+    idx = [0, 4]
+
+    def block(kz: float) -> np.ndarray:
+        return lattice.dynamical_matrix((0.0, 0.0, kz), kn, kt, m, a, d)[np.ix_(idx, idx)]
+
+    D0, Dz, Dh = block(0.0), block(np.pi / l0), block(0.5 * np.pi / l0)
+    phi0 = 0.5 * (D0 + Dz)
+    phi1 = 0.5 * (0.5 * (D0 - Dz) - 1j * (Dh - phi0))
+    phi0, phi1 = phi0.real.copy(), phi1.real.copy()
+    if geometric:
+        kg = geometric_gap_stiffness(d, 0, geometric)
+        phi0[0, 0] += 2.0 * kg / m
+        phi1[0, 0] -= kg / m
+    return phi0, phi1
+
+
+def source_velocity(t: np.ndarray, waveform: str, amplitude: float, param: float = 0.0) -> np.ndarray:
+    """d/dt of :func:`source_displacement` (m/s): the velocity fix wave/source gives
+    the source layer at the end of each step (final_integrate), which the record's layer-0 velocity
+    holds; 0 for the step (shifted, then held at rest)."""
+    t = np.asarray(t, dtype=float)
+    if waveform == "step":
+        return np.zeros_like(t)
+    if waveform == "ramp":
+        return np.where((t > 0) & (t < param), amplitude / param, 0.0)
+    if waveform == "halfsine":
+        return np.where((t > 0) & (t < param), amplitude * np.pi / param * np.cos(np.pi * t / param), 0.0)
+    if waveform == "ricker":
+        x = np.pi * param * (t - 1.5 / param)
+        return np.where((t > 0) & (t <= 3.0 / param),
+                        amplitude * np.pi * param * (4 * x**3 - 6 * x) * np.exp(-x * x), 0.0)
+    raise ValueError(f"unknown waveform {waveform!r}")
+
+
+def simulate_rotational_chain(n: int, kn: float, kt: float, m: float, a: float, d: float, dt: float,
+                              n_steps: int, sample_every: int, amplitude: float, waveform: str = "step",
+                              param: float = 0.0, geometric: float = 0.0, lammps_start: bool = False,
+                              record_source_velocity: bool = False) -> Dict[str, np.ndarray]:
+    """S wave along z with rotations: the {u_x, theta_y} layer chain, velocity Verlet.
+
+    n layers; layer 0 is the source, which follows :func:`source_displacement`
+    in u_x (the step at full height from t = 0) and does not rotate, layer n - 1 is held
+    (both as the groups of examples/common/fcc_packing.lmp, which are not integrated).
+    Returns t (n_samples,) (s) and ux, vx, theta (n_samples, n) (m, m/s, rad), sampled
+    every ``sample_every`` steps of dt (s). ``geometric``: f/l of the pre-load
+    (:func:`layer_chain_blocks`); ``lammps_start``: the step at 0 for t = 0 and at full
+    height from the first step on, as fix wave/source places it; ``record_source_velocity``:
+    vx of layer 0 is the source's prescribed velocity (:func:`source_velocity`), as LAMMPS
+    records it, instead of 0.
+    """
+    phi0, phi1 = layer_chain_blocks(kn, kt, m, a, d, geometric=geometric)
+    w = np.sqrt(np.array([m, lattice.MOMENT_OF_INERTIA_FACTOR * m * a * a]))
+    y = np.zeros((n, 2))
+    v = np.zeros((n, 2))
+
+    def source(step: int) -> float:
+        if waveform == "step":
+            return 0.0 if (lammps_start and step == 0) else amplitude
+        return float(source_displacement(np.array([step * dt]), waveform, amplitude, param)[0])
+
+    y[0, 0] = source(0) * w[0]
+
+    def acc(q: np.ndarray) -> np.ndarray:
+        f = np.zeros_like(q)
+        f[1:-1] = -(q[1:-1] @ phi0.T + q[2:] @ phi1.T + q[:-2] @ phi1)
+        return f
+
+    f = acc(y)
+    n_samples = n_steps // sample_every + 1
+    ux, vx, th = (np.empty((n_samples, n)) for _ in range(3))
+    ux[0], vx[0], th[0] = y[:, 0] / w[0], v[:, 0] / w[0], y[:, 1] / w[1]
+    moving = waveform != "step" or lammps_start
+    j = 1
+    for step in range(1, n_steps + 1):
+        v[1:-1] += 0.5 * dt * f[1:-1]
+        y[1:-1] += dt * v[1:-1]
+        if moving:
+            y[0, 0] = source(step) * w[0]
+        f = acc(y)
+        v[1:-1] += 0.5 * dt * f[1:-1]
+        if step % sample_every == 0:
+            ux[j], vx[j], th[j] = y[:, 0] / w[0], v[:, 0] / w[0], y[:, 1] / w[1]
+            j += 1
+    t = np.arange(j) * dt * sample_every
+    out = {"t": t, "ux": ux[:j], "vx": vx[:j], "theta": th[:j]}
+    if record_source_velocity:
+        out["vx"][:, 0] = source_velocity(t, waveform, amplitude, param)
+    return out
+
+
+def rotational_chain_stress(ch: Mapping[str, np.ndarray], kn: float, kt: float, a: float, d: float,
+                            f0: float = 0.0) -> np.ndarray:
+    """sigma_xz (Pa), (n_samples, n), of a :func:`simulate_rotational_chain` record, as LAMMPS'
+    compute stress/layer has it: the per-atom virial sum (x_i - x_j)_x f_z / 2 over the 12
+    contacts over the volume per particle d^3/sqrt(2) (f the force on i; pair gran's r (x) f,
+    not symmetrised), NaN at the end layers 0 and n - 1.
+
+    For layer-uniform u_x and theta_y a neighbour in layer j + s (s = -1, 0, 1) has the relative
+    contact displacement (u_{j+s} - u_j) e_x - a (theta_{j+s} + theta_j) e_y x n; the normal part
+    kn (Delta.n) n and the tangential kt (Delta - (Delta.n) n) give f_z. Summed over the offsets
+    of :func:`lattice.fcc_neighbour_offsets`: sigma_j = -d [(kn - kt) (u_{j+1} - u_{j-1})/sqrt(2)
+    + a kt (theta_{j+1} + theta_{j-1} + 6 theta_j)]/(2 V). ``f0`` (N): the static normal force
+    of the pre-load; it adds the geometric force -(f0/d)(Delta_c - (Delta_c.n) n) of the turning
+    normal (Delta_c the centres' relative displacement) and the virial of f0 on the changing
+    branch vector, f0 n_z Delta_c,x: sigma_j then has kn - kt + f0/d in the first term and
+    -2 f0/(d sqrt(2)) beside it, i.e. (kn - kt - f0/d) (u_{j+1} - u_{j-1})/sqrt(2). Linear in the
+    wave's amplitude (the kinetic term m v_x v_z is 0).
+    """
+    u = np.asarray(ch["ux"], dtype=float)
+    th = np.asarray(ch["theta"], dtype=float)
+    V = fcc_volume_per_particle(d)
+    l0 = layer_spacing(d, "z")
+    cu = {-1: 0.0, 0: 0.0, 1: 0.0}
+    cth = {-1: 0.0, 0: 0.0, 1: 0.0}
+    for r in lattice.fcc_neighbour_offsets(d):
+        nv = r / np.linalg.norm(r)
+        s_ = int(np.rint(r[2] / l0))
+        cu[s_] += (f0 * nv[2] - r[0] * (kn - kt + f0 / d) * nv[0] * nv[2]) / (2 * V)
+        cth[s_] += -r[0] * kt * a * nv[0] / (2 * V)
+    out = np.full_like(u, np.nan)
+    uj, tj = u[:, 1:-1], th[:, 1:-1]
+    out[:, 1:-1] = (cu[1] * (u[:, 2:] - uj) + cu[-1] * (u[:, :-2] - uj) + cu[0] * 0.0
+                    + cth[1] * (th[:, 2:] + tj) + cth[-1] * (th[:, :-2] + tj) + cth[0] * 2 * tj)
+    return out
+
+
+def record_chain(meta: Mapping[str, object], n_samples: int, faithful: bool = True) -> Tuple[np.ndarray, np.ndarray]:
+    """(t (s), stress of the polarisation minus t = 0 (Pa), (n_samples, n_layers)) of a step-source
+    run along z from its exact layer chain: P (pol z) :func:`p_chain_stress`, S (pol x) the
+    {u_x, theta_y} chain and :func:`rotational_chain_stress`; ``faithful``: with the pre-load's
+    geometric stiffness and fix wave/source's start (what the LAMMPS record has beyond the
+    ideal lattice)."""
+    p = RunParams.from_meta(meta)
+    kn, kt, m, a, d = p.k, p.kt, p.m, p.a, p.d
+    every = int(meta.get("steps_per_sample", 3))
+    dt = float(meta["dt"]) / every
+    amp = float(meta["amplitude"])
+    n = int(meta["n_layers"])
+    if str(meta["polarisation"]) == "z":
+        return p_chain_stress(kn, kt, m, a, d, n_samples, amp, dt, every, geometric=faithful,
+                              lammps_start=faithful, n_layers=n)
+    ch = simulate_rotational_chain(n, kn, kt, m, a, d, dt, (n_samples - 1) * every, every, amp,
+                                   geometric=prestress_stiffness(kn, a, d) if faithful else 0.0,
+                                   lammps_start=faithful)
+    S = rotational_chain_stress(ch, kn, kt, a, d, f0=prestress_stiffness(kn, a, d) * d if faithful else 0.0)
+    S = S - S[0]
+    S[:, [0, -1]] = 0.0
+    return ch["t"], S

@@ -115,7 +115,7 @@ def test_gap_mode_of_the_held_source_layer():
     shear and the rotational branch, so it cannot propagate: its amplitude falls away from the
     source. The frequency is read to the window's bin (2 pi/0.6 ms)."""
     kt = 2 * KN
-    ch = fr.simulate_rotational_chain(200, KN, kt, M, A, D, DT_MD, 3600, 3, SHIFT)
+    ch = chain.simulate_rotational_chain(200, KN, kt, M, A, D, DT_MD, 3600, 3, SHIFT)
     g = fr.gap_mode(readonly(ch["vx"]), 1e-6)
     shear, rot = _branches(kt)
     k = np.linspace(0, np.pi / L0, 801)
@@ -150,7 +150,7 @@ def test_rotational_branch_of_a_ricker_source_travels_forward():
     shear, rot = _branches(kt)
     share = {}
     for waveform, f0 in (("ricker", 1.2e5), ("step", 0.0)):
-        ch = fr.simulate_rotational_chain(200, KN, kt, M, A, D, DT_MD, 2700, 3, SHIFT, waveform=waveform, param=f0)
+        ch = chain.simulate_rotational_chain(200, KN, kt, M, A, D, DT_MD, 2700, 3, SHIFT, waveform=waveform, param=f0)
         spec = dispersion.spectrum(ch["vx"][:899], 1e-6, L0)
         c = fr.branch_contrast(spec, rot, others=(shear,), l0=L0)
         assert c["forward"] > 10 * c["backward"]
@@ -247,7 +247,7 @@ def test_rotational_chain_stress_has_the_long_wave_modulus():
     gamma = 1e-6
     n = 8
     z = np.arange(n) * L0
-    phi0, phi1 = fr.layer_chain_blocks(KN, kt, M, A, D)
+    phi0, phi1 = chain.layer_chain_blocks(KN, kt, M, A, D)
     w = np.sqrt(np.array([M, 0.4 * M * A * A]))
     # rotational row at a layer: phi0[1] y_j + phi1[1] y_{j+1} + phi1^T[1] y_{j-1} = 0, y = (sqrt(m) u, sqrt(I) th)
     # with u linear in z and theta uniform: solve for theta
@@ -256,7 +256,7 @@ def test_rotational_chain_stress_has_the_long_wave_modulus():
     a_t = w[1] * (phi0[1, 1] + phi1[1, 1] + phi1[1, 1])
     theta = -a_u / a_t
     ch = {"ux": (gamma * z)[None, :], "theta": np.full((1, n), theta)}
-    sig = fr.rotational_chain_stress(ch, KN, kt, A, D)[0, 1:-1]
+    sig = chain.rotational_chain_stress(ch, KN, kt, A, D)[0, 1:-1]
     np.testing.assert_allclose(sig, -(KN + kt) * D**2 / (2 * V) * gamma, rtol=1e-9)
     v = fr.long_wave_speeds([kt], KN, M, A, D)["S_lattice"][0]
     assert (KN + kt) * D**2 / (2 * V) == pytest.approx(M / V * v**2, rel=1e-7)
@@ -270,6 +270,6 @@ def test_source_velocity_is_the_derivative_of_the_source():
     for waveform, p in (("ricker", 1.2e5), ("halfsine", 2e-5), ("ramp", 2e-5)):
         num = (chain.source_displacement(t + h, waveform, SHIFT, p) - chain.source_displacement(t - h, waveform, SHIFT, p)) / (2 * h)
         inside = (t > 2 * h) & (np.abs(t - p) > 2 * h) if waveform != "ricker" else t < 3 / p - 2 * h
-        np.testing.assert_allclose(fr.source_velocity(t, waveform, SHIFT, p)[inside], num[inside],
+        np.testing.assert_allclose(chain.source_velocity(t, waveform, SHIFT, p)[inside], num[inside],
                                    rtol=1e-5, atol=1e-9 * np.max(np.abs(num)))
-    assert np.all(fr.source_velocity(t, "step", SHIFT) == 0)
+    assert np.all(chain.source_velocity(t, "step", SHIFT) == 0)

@@ -17,15 +17,15 @@ along z with the step source ("friction"); kt = 2 k with five (mus, mud) pairs
   rotational branch measured in the map (:func:`branch_contrast`,
   :func:`branch_offset`), a boundary mode in the gap between the branches
   (:func:`gap_mode`) against the exact {u_x, theta_y} layer chain
-  (:func:`simulate_rotational_chain`);
+  (:func:`granwave.chain.simulate_rotational_chain`);
 * sliding contacts per output step (:func:`sliding_census`) and where the two
   friction coefficients change the signal (:func:`signal_difference`);
 * first-peak amplitude and coda against kt (:func:`pulse_amplitude_and_coda`, the
   crest at the Airy maximum of the lattice branch, :func:`head_peak`), and the exact
   time scaling of the P wave with kt (:func:`scaling_check`);
 * the records against the exact layer chains of the lattice with the pre-load's
-  geometric stiffness and the source timing of fix wave/source (:func:`record_chain`,
-  :func:`rotational_chain_stress`): what the P rescaling leaves, why the S first peak
+  geometric stiffness and the source timing of fix wave/source (:func:`granwave.chain.record_chain`,
+  :func:`granwave.chain.rotational_chain_stress`): what the P rescaling leaves, why the S first peak
   grows with kt, and the source layer's velocity in the Ricker map.
 
 The numerics are small functions over arrays; :func:`analyse` only loads the runs
@@ -45,6 +45,7 @@ from . import _common, waves
 from .. import dispersion as disp
 from .. import lattice, paper, speed, stiffness
 from .. import analysis as ana, run as grun, theory as gth
+from ..params import RunParams, layer_spacing
 
 STUDIES = ("friction", "sliding", "rotational")
 
@@ -111,11 +112,6 @@ _pct = _common.percent
 
 # --- theory: long-wave speeds and the Airy head ------------------------------------------------
 
-def contact_distance(l0: float) -> float:
-    """Contact distance d (m) of the packing along z: l0 = d/sqrt(2)."""
-    return float(l0 * np.sqrt(2.0))
-
-
 def long_wave_speeds(kt: Sequence[float], kn: float, m: float, a: float, d: float) -> Dict[str, np.ndarray]:
     """Long-wave speeds (m/s) along z at tangential stiffnesses ``kt`` (N/m), arrays of len(kt).
 
@@ -134,7 +130,7 @@ def long_wave_speeds(kt: Sequence[float], kn: float, m: float, a: float, d: floa
     and (kn + kt) w for the minor-symmetrised tensor (w = d^2/(2 V)), the long-wave
     limit with free rotations, so S_eq10 / S_lattice = sqrt((kn + 3 kt)/(kn + kt)).
     """
-    l0 = d / np.sqrt(2.0)
+    l0 = layer_spacing(d, "z")
     k_small = 1e-4 * np.pi / l0
     fab = stiffness.fcc_fabric(d)
     rho = m / fab.volume
@@ -436,60 +432,13 @@ def scaling_check(t: np.ndarray, s_ref: np.ndarray, s: np.ndarray, factor: float
             "shape_max": float(np.max(np.abs(np.asarray(s)[ok] - pred)) / p)}
 
 
-def prestress_stiffness(kn: float, a: float, d: float) -> float:
-    """f/l (N/m) of the pre-loaded contacts: the static normal force f = kn (2 a - d) over the
-    contact length l = d. A contact under f turns with a lateral relative displacement, and f
-    turning with it gives the geometric stiffness -(f/l)(1 - n n^T) (softening): LAMMPS' normal
-    force follows the current centre line, the ideal lattice (eq. 10, lattice.dynamical_matrix)
-    leaves it out. It is delta/d = 1e-3 of kn and does not scale with kt."""
-    return float(kn * (2.0 * a - d) / d)
-
-
-def geometric_gap_stiffness(d: float, axis: int, f_over_l: float) -> float:
-    """Geometric stiffness (N/m, < 0) of one layer gap along z for a layer-uniform displacement
-    along ``axis``: -(f/l) sum (1 - n_axis^2) over the 4 contacts with the next layer."""
-    r = lattice.fcc_neighbour_offsets(d)
-    up = r[r[:, 2] > 0] / d
-    return float(-f_over_l * np.sum(1.0 - up[:, axis] ** 2))
-
-
-def p_chain_stress(kn: float, kt: float, m: float, a: float, d: float, n_samples: int, amplitude: float,
-                   dt: float = 1e-6 / 3, every: int = 3, geometric: bool = False, lammps_start: bool = False,
-                   n_layers: int = 200) -> Tuple[np.ndarray, np.ndarray]:
-    """(t (s), sigma_zz - sigma_zz(0) (Pa), (n_samples, n_layers)) of the P wave along z from the layer
-    chain (:func:`granwave.chain.simulate_chain`): layer 0 the source, n_layers - 1 held, springs
-    2 (kn + kt) between layers (4 contacts with n_z^2 = 1/2), the stress the mean force of the two
-    gaps of a layer over d^2 (the end layers 0). ``geometric`` adds the pre-load's geometric stiffness
-    (:func:`geometric_gap_stiffness`, -2 f/l per gap); ``lammps_start`` places the step as fix
-    wave/source does, at 0 for t = 0 and at full height from the first MD step on (a ramp of 1e-30 s),
-    instead of at full height from t = 0."""
-    K = 2.0 * (kn + kt)
-    if geometric:
-        K += geometric_gap_stiffness(d, 2, prestress_stiffness(kn, a, d))
-    kw = {"waveform": "ramp", "param": 1e-30} if lammps_start else {}
-    r = gchain.simulate_chain(n_layers - 2, K, m, dt, (n_samples - 1) * every, sample_every=every,
-                              amplitude=amplitude, **kw)
-    S = np.zeros((r.force.shape[0], n_layers))
-    S[:, 1:-1] = r.force / (d * d)
-    if geometric:
-        # LAMMPS' virial sum r (x) f over a layer's 4 contacts with the next layer: the force changes
-        # (springs with the geometric term) give -sqrt(2) d (kn + kt - g) du/(2 V), the static force
-        # f0 = g d on the changing branch vectors +2 sqrt(2) f0 du/(2 V): together (kn + kt - 3 g)
-        # where the chain's force over d^2 has (kn + kt - g); and the kinetic term m v_z^2 over the
-        # volume per particle V = d^3/sqrt(2) (second order in the amplitude, ~1e-3 of the peak)
-        g = prestress_stiffness(kn, a, d)
-        S[:, 1:-1] *= (kn + kt - 3.0 * g) / (kn + kt - g)
-        S[:, 1:-1] += m * r.velocity**2 / (d**3 / np.sqrt(2.0))
-    return r.t, S - S[0]
-
-
 def chain_scaling_check(kn: float, kt_over_k: float, m: float, a: float, positions: Sequence[float],
                         n: int = 200, dt: float = 1e-6 / 3, n_steps: int = 3600, every: int = 3,
                         faithful: bool = False, d: Optional[float] = None) -> Dict[str, object]:
     """:func:`scaling_check` on the layer chain of :mod:`granwave.chain` (springs 2 kn and
     2 (kn + kt) between layers, the records' dt, samples and length) at layers z/l0 = ``positions``:
     the part of the LAMMPS difference that the integration at a fixed dt explains. ``faithful``
-    adds what LAMMPS does beyond the ideal chain (:func:`p_chain_stress`): the pre-load's geometric
+    adds what LAMMPS does beyond the ideal chain (:func:`granwave.chain.p_chain_stress`): the pre-load's geometric
     stiffness, which does not scale with 1 + kt/k, and the source placed in the first MD step, a
     time offset that does not scale with 1/sqrt(1 + kt/k). d: contact distance (m), default
     2 a (1 - delta/d) of the decks."""
@@ -497,8 +446,8 @@ def chain_scaling_check(kn: float, kt_over_k: float, m: float, a: float, positio
     d = 2 * a * (1 - paper.OVERLAP_OVER_DIAMETER) if d is None else d
     f = 1.0 + kt_over_k
     ns = n_steps // every + 1
-    t0, s0 = p_chain_stress(kn, 0.0, m, a, d, ns, amp, dt, every, geometric=faithful, lammps_start=faithful, n_layers=n)
-    _, s1 = p_chain_stress(kn, kt_over_k * kn, m, a, d, ns, amp, dt, every, geometric=faithful,
+    t0, s0 = gchain.p_chain_stress(kn, 0.0, m, a, d, ns, amp, dt, every, geometric=faithful, lammps_start=faithful, n_layers=n)
+    _, s1 = gchain.p_chain_stress(kn, kt_over_k * kn, m, a, d, ns, amp, dt, every, geometric=faithful,
                            lammps_start=faithful, n_layers=n)
     out = {"peak_ratio": {}, "shape_max": {}}
     for zl in positions:
@@ -507,172 +456,6 @@ def chain_scaling_check(kn: float, kt_over_k: float, m: float, a: float, positio
         out["peak_ratio"][f"{zl:g}"] = c["peak_ratio"]
         out["shape_max"][f"{zl:g}"] = c["shape_max"]
     return out
-
-
-# --- the {u_x, theta_y} layer chain with rotations ------------------------------------------------
-
-def layer_chain_blocks(kn: float, kt: float, m: float, a: float, d: float,
-                       geometric: float = 0.0) -> Tuple[np.ndarray, np.ndarray]:
-    """(Phi0, Phi1), 2 x 2 (1/s^2), of the mass-weighted {u_x, theta_y} layer chain along z.
-
-    A layer mode of the lattice has D(k) = Phi0 + Phi1 exp(i k l0) + Phi1^T exp(-i k l0)
-    (the 4 contacts with the layer above in Phi1, the in-plane contacts and the
-    diagonal terms in Phi0), so Phi0 = (D(0) + D(pi/l0))/2 and Phi1 follows from
-    D(0) - D(pi/l0) = 2 sym(Phi1) and D(pi/(2 l0)) - Phi0 = 2 i antisym(Phi1).
-    Coordinates y = (sqrt(m) u_x, sqrt(I) theta_y), I = 0.4 m a^2. ``geometric`` (N/m):
-    f/l of the pre-loaded contacts (:func:`prestress_stiffness`; 0: the ideal lattice),
-    whose geometric stiffness K_g = -(f/l) sum (1 - n_x^2) per gap acts on u_x only (the
-    normal force stays on the centre line when a particle rotates).
-    """
-    l0 = d / np.sqrt(2.0)
-    idx = [0, 4]
-
-    def block(kz: float) -> np.ndarray:
-        return lattice.dynamical_matrix((0.0, 0.0, kz), kn, kt, m, a, d)[np.ix_(idx, idx)]
-
-    D0, Dz, Dh = block(0.0), block(np.pi / l0), block(0.5 * np.pi / l0)
-    phi0 = 0.5 * (D0 + Dz)
-    phi1 = 0.5 * (0.5 * (D0 - Dz) - 1j * (Dh - phi0))
-    phi0, phi1 = phi0.real.copy(), phi1.real.copy()
-    if geometric:
-        kg = geometric_gap_stiffness(d, 0, geometric)
-        phi0[0, 0] += 2.0 * kg / m
-        phi1[0, 0] -= kg / m
-    return phi0, phi1
-
-
-def source_velocity(t: np.ndarray, waveform: str, amplitude: float, param: float = 0.0) -> np.ndarray:
-    """d/dt of :func:`granwave.chain.source_displacement` (m/s): the velocity fix wave/source gives
-    the source layer at the end of each step (final_integrate), which the record's layer-0 velocity
-    holds; 0 for the step (shifted, then held at rest)."""
-    t = np.asarray(t, dtype=float)
-    if waveform == "step":
-        return np.zeros_like(t)
-    if waveform == "ramp":
-        return np.where((t > 0) & (t < param), amplitude / param, 0.0)
-    if waveform == "halfsine":
-        return np.where((t > 0) & (t < param), amplitude * np.pi / param * np.cos(np.pi * t / param), 0.0)
-    if waveform == "ricker":
-        x = np.pi * param * (t - 1.5 / param)
-        return np.where((t > 0) & (t <= 3.0 / param),
-                        amplitude * np.pi * param * (4 * x**3 - 6 * x) * np.exp(-x * x), 0.0)
-    raise ValueError(f"unknown waveform {waveform!r}")
-
-
-def simulate_rotational_chain(n: int, kn: float, kt: float, m: float, a: float, d: float, dt: float,
-                              n_steps: int, sample_every: int, amplitude: float, waveform: str = "step",
-                              param: float = 0.0, geometric: float = 0.0, lammps_start: bool = False,
-                              record_source_velocity: bool = False) -> Dict[str, np.ndarray]:
-    """S wave along z with rotations: the {u_x, theta_y} layer chain, velocity Verlet.
-
-    n layers; layer 0 is the source, which follows :func:`granwave.chain.source_displacement`
-    in u_x (the step at full height from t = 0) and does not rotate, layer n - 1 is held
-    (both as the groups of examples/common/fcc_packing.lmp, which are not integrated).
-    Returns t (n_samples,) (s) and ux, vx, theta (n_samples, n) (m, m/s, rad), sampled
-    every ``sample_every`` steps of dt (s). ``geometric``: f/l of the pre-load
-    (:func:`layer_chain_blocks`); ``lammps_start``: the step at 0 for t = 0 and at full
-    height from the first step on, as fix wave/source places it; ``record_source_velocity``:
-    vx of layer 0 is the source's prescribed velocity (:func:`source_velocity`), as LAMMPS
-    records it, instead of 0.
-    """
-    phi0, phi1 = layer_chain_blocks(kn, kt, m, a, d, geometric=geometric)
-    w = np.sqrt(np.array([m, lattice.MOMENT_OF_INERTIA_FACTOR * m * a * a]))
-    y = np.zeros((n, 2))
-    v = np.zeros((n, 2))
-
-    def source(step: int) -> float:
-        if waveform == "step":
-            return 0.0 if (lammps_start and step == 0) else amplitude
-        return float(gchain.source_displacement(np.array([step * dt]), waveform, amplitude, param)[0])
-
-    y[0, 0] = source(0) * w[0]
-
-    def acc(q: np.ndarray) -> np.ndarray:
-        f = np.zeros_like(q)
-        f[1:-1] = -(q[1:-1] @ phi0.T + q[2:] @ phi1.T + q[:-2] @ phi1)
-        return f
-
-    f = acc(y)
-    n_samples = n_steps // sample_every + 1
-    ux, vx, th = (np.empty((n_samples, n)) for _ in range(3))
-    ux[0], vx[0], th[0] = y[:, 0] / w[0], v[:, 0] / w[0], y[:, 1] / w[1]
-    moving = waveform != "step" or lammps_start
-    j = 1
-    for step in range(1, n_steps + 1):
-        v[1:-1] += 0.5 * dt * f[1:-1]
-        y[1:-1] += dt * v[1:-1]
-        if moving:
-            y[0, 0] = source(step) * w[0]
-        f = acc(y)
-        v[1:-1] += 0.5 * dt * f[1:-1]
-        if step % sample_every == 0:
-            ux[j], vx[j], th[j] = y[:, 0] / w[0], v[:, 0] / w[0], y[:, 1] / w[1]
-            j += 1
-    t = np.arange(j) * dt * sample_every
-    out = {"t": t, "ux": ux[:j], "vx": vx[:j], "theta": th[:j]}
-    if record_source_velocity:
-        out["vx"][:, 0] = source_velocity(t, waveform, amplitude, param)
-    return out
-
-
-def rotational_chain_stress(ch: Mapping[str, np.ndarray], kn: float, kt: float, a: float, d: float,
-                            f0: float = 0.0) -> np.ndarray:
-    """sigma_xz (Pa), (n_samples, n), of a :func:`simulate_rotational_chain` record, as LAMMPS'
-    compute stress/layer has it: the per-atom virial sum (x_i - x_j)_x f_z / 2 over the 12
-    contacts over the volume per particle d^3/sqrt(2) (f the force on i; pair gran's r (x) f,
-    not symmetrised), NaN at the end layers 0 and n - 1.
-
-    For layer-uniform u_x and theta_y a neighbour in layer j + s (s = -1, 0, 1) has the relative
-    contact displacement (u_{j+s} - u_j) e_x - a (theta_{j+s} + theta_j) e_y x n; the normal part
-    kn (Delta.n) n and the tangential kt (Delta - (Delta.n) n) give f_z. Summed over the offsets
-    of :func:`lattice.fcc_neighbour_offsets`: sigma_j = -d [(kn - kt) (u_{j+1} - u_{j-1})/sqrt(2)
-    + a kt (theta_{j+1} + theta_{j-1} + 6 theta_j)]/(2 V). ``f0`` (N): the static normal force
-    of the pre-load; it adds the geometric force -(f0/d)(Delta_c - (Delta_c.n) n) of the turning
-    normal (Delta_c the centres' relative displacement) and the virial of f0 on the changing
-    branch vector, f0 n_z Delta_c,x: sigma_j then has kn - kt + f0/d in the first term and
-    -2 f0/(d sqrt(2)) beside it, i.e. (kn - kt - f0/d) (u_{j+1} - u_{j-1})/sqrt(2). Linear in the
-    wave's amplitude (the kinetic term m v_x v_z is 0).
-    """
-    u = np.asarray(ch["ux"], dtype=float)
-    th = np.asarray(ch["theta"], dtype=float)
-    V = d**3 / np.sqrt(2.0)
-    l0 = d / np.sqrt(2.0)
-    cu = {-1: 0.0, 0: 0.0, 1: 0.0}
-    cth = {-1: 0.0, 0: 0.0, 1: 0.0}
-    for r in lattice.fcc_neighbour_offsets(d):
-        nv = r / np.linalg.norm(r)
-        s_ = int(np.rint(r[2] / l0))
-        cu[s_] += (f0 * nv[2] - r[0] * (kn - kt + f0 / d) * nv[0] * nv[2]) / (2 * V)
-        cth[s_] += -r[0] * kt * a * nv[0] / (2 * V)
-    out = np.full_like(u, np.nan)
-    uj, tj = u[:, 1:-1], th[:, 1:-1]
-    out[:, 1:-1] = (cu[1] * (u[:, 2:] - uj) + cu[-1] * (u[:, :-2] - uj) + cu[0] * 0.0
-                    + cth[1] * (th[:, 2:] + tj) + cth[-1] * (th[:, :-2] + tj) + cth[0] * 2 * tj)
-    return out
-
-
-def record_chain(meta: Mapping[str, object], n_samples: int, faithful: bool = True) -> Tuple[np.ndarray, np.ndarray]:
-    """(t (s), stress of the polarisation minus t = 0 (Pa), (n_samples, n_layers)) of a step-source
-    run along z from its exact layer chain: P (pol z) :func:`p_chain_stress`, S (pol x) the
-    {u_x, theta_y} chain and :func:`rotational_chain_stress`; ``faithful``: with the pre-load's
-    geometric stiffness and fix wave/source's start (what the LAMMPS record has beyond the
-    ideal lattice)."""
-    kn, kt, m, a = (float(meta[x]) for x in ("k", "kt", "m", "a"))
-    d = contact_distance(float(meta["l0"]))
-    every = int(meta.get("steps_per_sample", 3))
-    dt = float(meta["dt"]) / every
-    amp = float(meta["amplitude"])
-    n = int(meta["n_layers"])
-    if str(meta["polarisation"]) == "z":
-        return p_chain_stress(kn, kt, m, a, d, n_samples, amp, dt, every, geometric=faithful,
-                              lammps_start=faithful, n_layers=n)
-    ch = simulate_rotational_chain(n, kn, kt, m, a, d, dt, (n_samples - 1) * every, every, amp,
-                                   geometric=prestress_stiffness(kn, a, d) if faithful else 0.0,
-                                   lammps_start=faithful)
-    S = rotational_chain_stress(ch, kn, kt, a, d, f0=prestress_stiffness(kn, a, d) * d if faithful else 0.0)
-    S = S - S[0]
-    S[:, [0, -1]] = 0.0
-    return ch["t"], S
 
 
 # --- the (k, omega) map ------------------------------------------------------------------------------
@@ -789,7 +572,7 @@ def gap_mode(v: np.ndarray, dt: float, t_start: float = GAP_MODE_T_START, n_laye
 def chain_map_contrast(ch: Mapping[str, np.ndarray], shear: Callable, rot: Callable, l0: float,
                        d_omega: float) -> Dict[str, object]:
     """:func:`branch_contrast` of the rotational branch in the map of a
-    :func:`simulate_rotational_chain` record (v_x), over the window of d_omega (1/s)."""
+    :func:`granwave.chain.simulate_rotational_chain` record (v_x), over the window of d_omega (1/s)."""
     dt = float(ch["t"][1] - ch["t"][0])
     nt = int(round(2 * np.pi / (d_omega * dt)))
     spec = disp.spectrum(ch["vx"][:nt], dt, l0)
@@ -872,7 +655,7 @@ def precursor_level(t: np.ndarray, s: np.ndarray, t_from: float, t_to: float) ->
 # --- loading and the per-run analysis ----------------------------------------------------------------
 
 def _kt(r: Mapping[str, object]) -> float:
-    return float(r["vars"].get("kt", 0.0))
+    return _common.run_params(r).kt
 
 
 
@@ -882,8 +665,8 @@ def _stress(run: grun.RunData) -> np.ndarray:
 
 
 def _branches(meta: Mapping[str, object]) -> Tuple[Callable, Callable]:
-    kn, kt, m, a = float(meta["k"]), float(meta["kt"]), float(meta["m"]), float(meta["a"])
-    d = contact_distance(float(meta["l0"]))
+    p = RunParams.from_meta(meta)
+    kn, kt, m, a, d = p.k, p.kt, p.m, p.a, p.d
     return (lambda k: lattice.frictional_s_branches(np.asarray(k), kn, kt, m, a, d=d)[:, 0],
             lambda k: lattice.frictional_s_branches(np.asarray(k), kn, kt, m, a, d=d)[:, 1])
 
@@ -901,9 +684,9 @@ def _rotational_map(run: grun.RunData, res: ana.RunAnalysis) -> Dict[str, object
     out["shear_top"] = float(np.max(shear(kk)))
     out["v_group_max"] = float(np.max(np.abs(np.diff(rot(kk)) / np.diff(kk))))
     out["d_omega"] = res.spectrum.d_omega
-    kn, kt, m, a = float(run.meta["k"]), float(run.meta["kt"]), float(run.meta["m"]), float(run.meta["a"])
+    p = run.params
     q = (np.arange(4) + 0.5) / 4 * np.pi / l0
-    out["ux_weight_quarters"] = [float(x) for x in mode_ux_weight(kn, kt, m, a, contact_distance(l0), q)]
+    out["ux_weight_quarters"] = [float(x) for x in mode_ux_weight(p.k, p.kt, p.m, p.a, p.d, q)]
     return out
 
 
@@ -915,15 +698,15 @@ def _analyse_friction_run(run: grun.RunData) -> Tuple[Dict[str, object], ana.Run
     c3 = dispersion_c3(lambda k: gth.acoustic_branch(meta, k), th.v_long, l0)
     s = _stress(run)
     u = grun.wave_signal(run, "displacement")
-    out: Dict[str, object] = {"kt": float(meta["kt"]), "kt_over_k": float(meta["kt"]) / float(meta["k"]),
+    p = run.params
+    out: Dict[str, object] = {"kt": p.kt, "kt_over_k": p.kt / p.k,
                               "v_long": th.v_long, "c3": c3, "c3_over_sine": c3 / (th.v_long * l0**2 / 24)}
     out["speeds"] = analyse_speeds(run.z, s, u, dt, res.t_end, float(meta["amplitude"]), th.v_long, c3, l0)
     f = 1.0 + out["kt_over_k"]
-    kn, kt, m, a = float(meta["k"]), float(meta["kt"]), float(meta["m"]), float(meta["a"])
-    d = contact_distance(l0)
-    pol = str(meta["polarisation"])
+    kn, kt, m, a, d = p.k, p.kt, p.m, p.a, p.d
+    pol = p.polarisation
     # the exact layer chain of this run (pre-load's geometric stiffness, fix wave/source's start)
-    t_ch, s_ch = record_chain(meta, run.t.size)
+    t_ch, s_ch = gchain.record_chain(meta, run.t.size)
     shear_top = gap_cut = None
     if run.mode != "P":
         kk = np.linspace(0.0, np.pi / l0, 801)
@@ -943,7 +726,7 @@ def _analyse_friction_run(run: grun.RunData) -> Tuple[Dict[str, object], ana.Run
     axis = {"x": 0, "y": 1, "z": 2}[pol]
     up = lattice.fcc_neighbour_offsets(d)
     up = up[up[:, 2] > 0] / d
-    g = prestress_stiffness(kn, a, d)
+    g = gchain.prestress_stiffness(kn, a, d)
     k_src = float(np.sum(kn * up[:, axis] ** 2 + (kt - g) * (1.0 - up[:, axis] ** 2)))
     out["stress_scales"] = {"rho_v2": float(th.rho * th.v_long**2), "source": k_src * float(meta["amplitude"]) / d**2}
     out["pulse"] = {}
@@ -997,8 +780,8 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
     for r in sorted(runs.get("friction", []), key=_kt):
         run = grun.load_run(r["dir"])
         meta = run.meta
-        kn, m, a, l0 = float(meta["k"]), float(meta["m"]), float(meta["a"]), float(meta["l0"])
-        d = contact_distance(l0)
+        p = run.params
+        kn, m, a, l0, d = p.k, p.m, p.a, p.l0, p.d
         row, res = _analyse_friction_run(run)
         row["run"] = r["name"]
         c = _contacts(r["dir"])
@@ -1063,7 +846,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
                                                      faithful=True, d=d)
     out["p_scaling"] = p_scaling
     if kn is not None:
-        out["prestress_over_k"] = prestress_stiffness(kn, a, d) / kn
+        out["prestress_over_k"] = gchain.prestress_stiffness(kn, a, d) / kn
     out["rotational_by_kt"] = s_maps
 
     if kn is not None:
@@ -1079,7 +862,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
                                                           float(at["S_frozen"][i]))
         if "gap_mode" in out:
             kt = paper.FIG7_KT_OVER_K * kn
-            ch = simulate_rotational_chain(200, kn, kt, m, a, d, 1e-6 / 3, 3600, 3, paper.SOURCE_SHIFT_OVER_DIAMETER * 2 * a)
+            ch = gchain.simulate_rotational_chain(200, kn, kt, m, a, d, 1e-6 / 3, 3600, 3, paper.SOURCE_SHIFT_OVER_DIAMETER * 2 * a)
             out["gap_mode"]["chain"] = gap_mode(ch["vx"], 1e-6)
             shear, rot = (lambda k: lattice.frictional_s_branches(np.asarray(k), kn, kt, m, a, d=d)[:, 0],
                           lambda k: lattice.frictional_s_branches(np.asarray(k), kn, kt, m, a, d=d)[:, 1])
@@ -1093,19 +876,20 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
         res = ana.analyse_run(run)
         mp = _rotational_map(run, res)
         mp["f0"] = float(r["vars"].get("wave_param", "nan"))
-        mp["kt_over_k"] = float(run.meta["kt"]) / float(run.meta["k"])
+        mp["kt_over_k"] = run.params.kt / run.params.k
         out["fig7_ricker"] = {"run": r["name"], "map": mp, "gap_mode": gap_mode(run.fields["vx"], float(run.meta["dt"]))}
         meta = run.meta
-        kn_, kt_, m_, a_, l0_ = (float(meta[x]) for x in ("k", "kt", "m", "a", "l0"))
+        p = run.params
+        kn_, kt_, m_, a_, l0_ = p.k, p.kt, p.m, p.a, p.l0
         shear, rot = _branches(meta)
         chains = {}
         for key, with_source in (("chain", True), ("chain_no_source", False)):
-            ch = simulate_rotational_chain(int(meta["n_layers"]), kn_, kt_, m_, a_, contact_distance(l0_),
+            ch = gchain.simulate_rotational_chain(int(meta["n_layers"]), kn_, kt_, m_, a_, p.d,
                                            float(meta["dt"]) / float(meta["steps_per_sample"]),
                                            (run.t.size - 1) * int(meta["steps_per_sample"]),
                                            int(meta["steps_per_sample"]), float(meta["amplitude"]),
                                            waveform=str(meta["waveform"]), param=mp["f0"],
-                                           geometric=prestress_stiffness(kn_, a_, contact_distance(l0_)),
+                                           geometric=gchain.prestress_stiffness(kn_, a_, p.d),
                                            record_source_velocity=with_source)
             out["fig7_ricker"][key] = chain_map_contrast(ch, shear, rot, l0_, mp["d_omega"])
             chains[key] = ch
@@ -1115,7 +899,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
         nt = res.spectrum.amplitude.shape[0]
         out["fig7_ricker"]["source_velocity"] = {
             "max": float(np.max(np.abs(vx[:, 0]))), "max_free": float(np.max(np.abs(vx[:, 1:]))),
-            "vs_prescribed": float(np.max(np.abs(vx[:, 0] - source_velocity(run.t, str(meta["waveform"]),
+            "vs_prescribed": float(np.max(np.abs(vx[:, 0] - gchain.source_velocity(run.t, str(meta["waveform"]),
                                                                              float(meta["amplitude"]), mp["f0"])))
                                    / np.max(np.abs(vx[:, 0]))),
             "chain_difference": float(np.max(np.abs(vx[:, 1:] - chains["chain"]["vx"][:vx.shape[0], 1:]))
@@ -1131,8 +915,11 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
 
 
 def _mu_pair(r: Mapping[str, object]) -> Tuple[float, float]:
-    mus = float(r["vars"].get("mus", paper.FRICTION_MU))
-    return mus, float(r["vars"].get("mud", mus))
+    """(mus, mud) of the run's record. A record written before mud was recorded
+    gets the sweep's requested mud, else mus (examples/common/fcc_packing.lmp's default)."""
+    p = _common.run_params(r)
+    mus = paper.FRICTION_MU if p.mus is None else p.mus
+    return mus, float(r["vars"].get("mud", mus)) if p.mud is None else p.mud
 
 
 def _analyse_sliding(rs: Sequence[Mapping[str, object]]) -> Dict[str, object]:
@@ -1150,9 +937,8 @@ def _analyse_sliding(rs: Sequence[Mapping[str, object]]) -> Dict[str, object]:
         signals[(pol, mus, mud)] = s
         times[pol] = run.t
         if pol not in speeds:
-            kn, m, a = float(run.meta["k"]), float(run.meta["m"]), float(run.meta["a"])
-            d = contact_distance(float(run.meta["l0"]))
-            th = long_wave_speeds([float(run.meta["kt"]), 0.0], kn, m, a, d)
+            p = run.params
+            th = long_wave_speeds([p.kt, 0.0], p.k, p.m, p.a, p.d)
             key = "P" if run.mode == "P" else "S"
             z = float(run.z[j] - run.z[0])
             speeds[pol] = (z / float(th[f"{key}_lattice"][0]), z / float(th[f"{key}_lattice"][1]))
