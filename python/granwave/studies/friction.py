@@ -1189,7 +1189,7 @@ def plot(result: Mapping[str, object], runs: Mapping[str, List[dict]], out_dir: 
             counts, signals = [], []
             marks: List[Tuple[float, str]] = []
             for r in sl:
-                if str(r["vars"].get("pol")) != pol:
+                if _common.run_params(r).polarisation != pol:
                     continue
                 mus, mud = _mu_pair(r)
                 label = f"mus = {mus:g}, mud = {mud:g}"
@@ -1427,26 +1427,10 @@ def _chain_record_text(result: Mapping[str, object]) -> str:
                                                            if v is not None]))
 
 
-def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
-    P, S = result.get("P", []), result.get("S", [])
+def _md_sliding(result: Mapping[str, object]) -> List[str]:
+    """The summary rows on sliding contacts: none at mu = 0.5, mus != mud, mu = 0.001."""
     sl = result.get("sliding", {})
-    fig = {os.path.basename(f): f for f in figures}
-    kts = result.get("kt_over_k", [])
-    lines = ["## The influence of friction (section 3.5)", "",
-             f"Step source, mu = {paper.FRICTION_MU:g}, kt/k = {', '.join(f'{x:g}' for x in kts)}: "
-             f"{len(P)} P waves (pol z) and {len(S)} S waves (pol x) along z (sweep study `friction`); "
-             f"kt = {paper.FIG7_KT_OVER_K:g} k with five (mus, mud) pairs (`sliding`, "
-             f"{len(sl.get('runs', []))} runs); the S wave at kt = {paper.FIG7_KT_OVER_K:g} k from a Ricker "
-             "pulse (`rotational`). Speeds are the linear fit V1 of the first-peak times of every layer whose "
-             "peak lies in its usable record (no consecutive tracking: where the carrier's crests pass through "
-             "the envelope the first crest above half the maximum jumps by a period, which only scatters the "
-             "fit) and the front speed (arrivals at 5 % of the source shift, fit z = z0 + V t + b t^(1/3)).",
-             "", "| quantity | paper | ours | difference | why |", "| --- | --- | --- | --- | --- |"]
-    paper_kts = list(paper.FRICTION_KT_OVER_K)
-    lines.append(f"| kt/k of the study (figure 6) | {', '.join(f'{x:g}' for x in paper_kts)} | "
-                 f"{', '.join(f'{x:g}' for x in kts)} | {'equal' if kts == paper_kts else 'differ'} | |")
-
-    # sliding at mu = 0.5 and mu = 0.001
+    lines: List[str] = []
     fr = result.get("sliding_friction_study", [])
     high = [r for r in sl.get("runs", []) if r["mus"] >= paper.FRICTION_MU]
     n_high = len(fr) + len(high)
@@ -1472,8 +1456,14 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      + "; the signal at z/l0 = " + f"{sl['position']:g} moves by "
                      + ", ".join(f"{100 * p['max']:.0f} % ({'P' if p['pol'] == 'z' else 'S'})" for p in to_low)
                      + f" of the mu = {paper.FRICTION_MU:g} first peak | | |")
+    return lines
 
-    # figure 6
+
+def _md_fig6(result: Mapping[str, object]) -> List[str]:
+    """The summary rows of figure 6: P and S speeds against eq. 10 and the lattice."""
+    P, S = result.get("P", []), result.get("S", [])
+    kts = result.get("kt_over_k", [])
+    lines: List[str] = []
     pre_thr = preload_speed_percent(result.get("prestress_over_k", 0.0))
     if P:
         d_front = [_pct(r["speeds"]["front"], r["eq10"]) for r in P]
@@ -1503,7 +1493,14 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      + str(verdict_matches([_pct(r['speeds']['front'], r['lattice']) for r in P + S], pre_thr,
                                            "against the lattice speeds, which go as sqrt(1 + kt/k)", PRELOAD_BASIS))
                      + " | |")
-    # dispersion
+    return lines
+
+
+def _md_dispersion(result: Mapping[str, object]) -> List[str]:
+    """The summary rows on the dispersion: the P sine fit and figure 7's branches."""
+    P, S = result.get("P", []), result.get("S", [])
+    kts = result.get("kt_over_k", [])
+    lines: List[str] = []
     if P:
         dp = [_pct(r.get("omega0_fit"), r["omega0_lattice"]) for r in P]
         lines.append(f"| P-wave dispersion with friction: sine fit omega0 against the lattice's zone-edge frequency "
@@ -1550,7 +1547,14 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                                  f"{m['omega_k0']:.3g} 1/s (theory), measured contrast {m['forward']:.3g}" for m in rk)
                      + f" | | visible (contrast >= {VISIBLE_CONTRAST:g}, maximum within a bin of the lattice branch) at "
                      f"kt/k = {', '.join(f'{x:g}' for x in seen) or 'none'}{why} |")
-    # amplitude and coda
+    return lines
+
+
+def _md_amplitude(result: Mapping[str, object]) -> List[str]:
+    """The summary rows on the first-peak amplitude and the coda against kt."""
+    P, S = result.get("P", []), result.get("S", [])
+    kts = result.get("kt_over_k", [])
+    lines: List[str] = []
     p2 = _rows_at(P, max(kts)) if kts else None
     if P and S and p2:
         pz = f"{AMPLITUDE_POSITIONS[-1]:g}"
@@ -1624,9 +1628,13 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      + (", ".join(f"{r['kt_over_k']:g}" for r in S if r["pulse"][pz]["coda"] is not None
                                   and s0["coda"] is not None and r["pulse"][pz]["coda"] < s0["coda"]) or "none")
                      + " |")
-    lines.append("")
+    return lines
 
-    # --- details
+
+def _md_speed_details(result: Mapping[str, object], fig: Mapping[str, str]) -> List[str]:
+    """The speeds' details (figure 6)."""
+    P, S = result.get("P", []), result.get("S", [])
+    lines: List[str] = []
     if "friction_fig6_speeds.png" in fig:
         lines += ["### Figure 6: speeds against kt", "", f"![figure 6]({fig['friction_fig6_speeds.png']})", ""]
     if P or S:
@@ -1651,7 +1659,12 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                   f"(kt/k >= 1.5, rms residual of the V1 fit up to {max(r['speeds']['V1_rms_l0'] or 0 for r in S):.2f} l0) "
                   "that crest is not the Airy maximum, and V1 departs from the Airy slope; the front speed "
                   "does not depend on it.", ""]
-    # P scaling
+    return lines
+
+
+def _md_p_scaling(result: Mapping[str, object]) -> List[str]:
+    """The P wave's scaling with 1 + kt/k and the layer chains."""
+    lines: List[str] = []
     ps = result.get("p_scaling", [])
     if ps:
         last = ps[-1]
@@ -1687,7 +1700,16 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      + "), LAMMPS by " + ", ".join(f"{100 * v:.2f} %" for v in last["shape_max"].values())
                      + " (" + ", ".join(f"{v:.4f}" for v in last["peak_ratio"].values()) + "). "
                      + _chain_record_text(result)), ""]
-    # figure 7
+    return lines
+
+
+def _md_fig7_details(result: Mapping[str, object], fig: Mapping[str, str]) -> List[str]:
+    """Figure 7's details: the rotational branch in the maps and the exact chains."""
+    S = result.get("S", [])
+    st = result.get("fig7_step")
+    ri = result.get("fig7_ricker")
+    rk = result.get("rotational_by_kt", [])
+    lines: List[str] = []
     if "friction_fig7_map.png" in fig:
         lines += ["### Figure 7: the S wave's (k, omega) map at kt = 2 k", "", f"![figure 7]({fig['friction_fig7_map.png']})", ""]
     if st:
@@ -1771,7 +1793,15 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                   + "). The measured ridge against the lattice shear branch over the excited band: "
                   + "; ".join(f"kt/k = {r['kt_over_k']:g}: rms {r['ridge']['rms_bins']:.2f} bins, max {r['ridge']['max_bins']:.2f}"
                               for r in S if r.get("ridge")) + ".", ""]
-    # sliding
+    return lines
+
+
+def _md_sliding_details(result: Mapping[str, object], fig: Mapping[str, str]) -> List[str]:
+    """The sliding runs' details."""
+    sl = result.get("sliding", {})
+    pairs = sl.get("pairs", [])
+    same = [p for p in pairs if p["ref"][0] == p["other"][0] == paper.FRICTION_MU]
+    lines: List[str] = []
     if "friction_sliding.png" in fig:
         lines += ["### Sliding contacts and the two friction coefficients", "", f"![sliding]({fig['friction_sliding.png']})", ""]
     if sl.get("runs"):
@@ -1805,6 +1835,13 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                       + (", and while none slides nothing (the mus = 0.5 pairs differ by exactly 0)."
                          if same and all(p["max"] == 0 for p in same) else ".")]
         lines.append("")
+    return lines
+
+
+def _md_amplitude_details(result: Mapping[str, object], fig: Mapping[str, str]) -> List[str]:
+    """The amplitude and coda details."""
+    P, S = result.get("P", []), result.get("S", [])
+    lines: List[str] = []
     if "friction_amplitude_coda.png" in fig:
         lines += ["### First peak and coda against kt", "", f"![amplitude and coda]({fig['friction_amplitude_coda.png']})", ""]
     if P and S:
@@ -1859,4 +1896,30 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                   "long-wave stress scale, (k + kt) for both waves. The coda's power above the shear branch's top "
                   "frequency (Hann window over the coda window) is the part only the rotational branch can carry "
                   "(kt = 0: the window's leakage).", ""]
+    return lines
+
+
+def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
+    P, S = result.get("P", []), result.get("S", [])
+    sl = result.get("sliding", {})
+    fig = {os.path.basename(f): f for f in figures}
+    kts = result.get("kt_over_k", [])
+    lines = ["## The influence of friction (section 3.5)", "",
+             f"Step source, mu = {paper.FRICTION_MU:g}, kt/k = {', '.join(f'{x:g}' for x in kts)}: "
+             f"{len(P)} P waves (pol z) and {len(S)} S waves (pol x) along z (sweep study `friction`); "
+             f"kt = {paper.FIG7_KT_OVER_K:g} k with five (mus, mud) pairs (`sliding`, "
+             f"{len(sl.get('runs', []))} runs); the S wave at kt = {paper.FIG7_KT_OVER_K:g} k from a Ricker "
+             "pulse (`rotational`). Speeds are the linear fit V1 of the first-peak times of every layer whose "
+             "peak lies in its usable record (no consecutive tracking: where the carrier's crests pass through "
+             "the envelope the first crest above half the maximum jumps by a period, which only scatters the "
+             "fit) and the front speed (arrivals at 5 % of the source shift, fit z = z0 + V t + b t^(1/3)).",
+             "", "| quantity | paper | ours | difference | why |", "| --- | --- | --- | --- | --- |"]
+    paper_kts = list(paper.FRICTION_KT_OVER_K)
+    lines.append(f"| kt/k of the study (figure 6) | {', '.join(f'{x:g}' for x in paper_kts)} | "
+                 f"{', '.join(f'{x:g}' for x in kts)} | {'equal' if kts == paper_kts else 'differ'} | |")
+    for part in (_md_sliding(result), _md_fig6(result), _md_dispersion(result), _md_amplitude(result)):
+        lines += part
+    lines.append("")
+    for part in (_md_speed_details(result, fig), _md_p_scaling(result), _md_fig7_details(result, fig), _md_sliding_details(result, fig), _md_amplitude_details(result, fig)):
+        lines += part
     return "\n".join(lines)
