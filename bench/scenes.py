@@ -210,7 +210,7 @@ SCENES = [
           ["stickslip", "hooke_history"], ["pour"],
           steps=[25000, 0], shipped=[200000, 200000],
           note="Near step 27,300 of the pour the turning blades' fix wall/gran/region throws a particle "
-               "(at ~9e4 length/time in LAMMPS' own Hertz deck too, atom 143 by step 28,000) into another, "
+               "(in LAMMPS' own Hertz deck too: atom 143 at 89 length/time at step 27,900) into another, "
                "which gran/hooke/stickslip stops at (an overlap of 0.79 of the smaller radius, past its "
                "instability guard of 0.5) and the stock styles run through: the pour is measured up to step "
                "25,000 and the mixing phase not at all."),
@@ -385,7 +385,14 @@ def main(argv=None):
     ap.add_argument("--tag", default="scenes")
     ap.add_argument("--no-doc", action="store_true")
     ap.add_argument("--work", default=str(Path(os.environ.get("TMPDIR", "/tmp")) / "granwave-scenes"))
+    ap.add_argument("--tables-from", default=None, help="no runs: write the doc tables of this results file")
     args = ap.parse_args(argv)
+    if args.tables_from:
+        data = json.loads(Path(args.tables_from).read_text())
+        tables = tables_markdown(data["summary"], data["meta"])
+        write_marked_block(REPO / "doc" / "performance.md", "SCENES", "bench/scenes.sh", "Performance", tables)
+        print(tables)
+        return
 
     env = read_env(*args.env.split("=", 1))
     if args.plugin:
