@@ -28,6 +28,7 @@ from .. import paper, speed
 from .. import figures as gfig
 from . import _common
 from .. import analysis as ana, run as grun, theory as gth
+from ..params import RunParams
 
 STUDIES = ("damping",)
 
@@ -59,6 +60,8 @@ STRONGEST_DECAY_RESOLUTION_DECADES = 0.05
 #: Precision of the paper's Vp1 ~ 216 m/s (section 3.3), the first-peak speed that "hardly
 #: changes" with damping (section 3.2): half a unit of its last printed digit, 0.5 m/s (0.23 %).
 VP1_HALF_UNIT = _common.half_unit("216")
+#: The same in percent of V1: the threshold of a speed change against gamma0.
+VP1_HALF_UNIT_PERCENT = 100 * VP1_HALF_UNIT / paper.VP1
 #: Precision of the paper's r = 0.78 (figure 3 caption): half a unit of its last printed digit.
 R_HALF_UNIT = _common.half_unit("0.78")
 
@@ -437,7 +440,8 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
         run = grun.load_run(r["dir"])
         meta = meta or run.meta
         per_run.append(_analyse_run(run, paper.FIG3_RIGHT_POSITIONS if _gamma(r) == 0.0 else (WIDTH_Z_OVER_L0,)))
-    k, m = float(meta["k"]), float(meta["m"])
+    rp = RunParams.from_meta(meta)
+    k, m = rp.k, rp.m
     not_measured = [{"gamma0": g, "quantity": q, "reason": why}
                     for g, pr in zip(gammas, per_run) for q, why in pr["reasons"].items()]
 
@@ -689,16 +693,11 @@ def speed_text(result: Mapping[str, object], threshold_percent: float) -> List[s
     return out
 
 
-def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
+def _contact_rows(result: Mapping[str, object]) -> List[str]:
+    """The rows on the contact: restitution, contact duration, t_gamma and the strongest decay."""
     c = result["contact"]
     sd = result["strongest_decay"]
-    sp = result["speed"]
-    i0 = _at(result, 0.0)
-    i1 = _at(result, paper.DAMPING_GAMMA0)
-    lines = ["## Signal shape and damping (section 3.2)", "",
-             f"P wave along z, step source, {len(result['gamma0'])} runs with gamma0 = "
-             f"{', '.join(f'{g:g}' for g in result['gamma0'])} kg/s (sweep study `damping`).", ""]
-    lines += ["| quantity | paper | ours | difference | why |", "| --- | --- | --- | --- | --- |"]
+    lines: List[str] = []
     lines.append(f"| r at gamma0 = {c['gamma0']:g} kg/s (section 2.1: exp(-eta0 tc)) | {paper.DAMPING_RESTITUTION:g} | "
                  f"{c['r']:.4f} | {_pct(c['r'], paper.DAMPING_RESTITUTION)} | "
                  + str(_common.absolute_agreement(c["r"] - paper.DAMPING_RESTITUTION, R_HALF_UNIT, "", 2,
@@ -735,17 +734,33 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      f"~{paper.STRONGEST_DECAY_TGAMMA_OVER_TC:g} | {d['t_gamma_over_tc']:.3f} "
                      f"(gamma0 = {d['gamma0']:.3g} kg/s{edge}) | "
                      f"{_pct(d['t_gamma_over_tc'], paper.STRONGEST_DECAY_TGAMMA_OVER_TC)} | {why} |")
+    return lines
+
+
+def _speed_rows(result: Mapping[str, object]) -> List[str]:
+    """The rows on the speed against gamma0."""
+    sp = result["speed"]
+    i0 = _at(result, 0.0)
+    lines: List[str] = []
     if i0 is not None and sp["V1"][i0] is not None:
         v0 = sp["V1"][i0]
         lines.append(f"| Vp1 at gamma0 = 0 (section 3.3) | {paper.VP1:g} m/s | {v0:.5g} m/s | "
                      f"{_pct(v0, paper.VP1)} | |")
-    speed_threshold = 100 * VP1_HALF_UNIT / paper.VP1
+    speed_threshold = VP1_HALF_UNIT_PERCENT
     if sp["V1_max_change"] is not None:
         sv = verdict_speed_change(100 * sp["V1_max_change"], speed_threshold)
         lines.append(f"| V1 change over gamma0 = 0 .. {max(result['gamma0']):g} kg/s | \"hardly changes\" | "
                      f"{100 * sp['V1_max_change']:.2f} % at most | "
                      f"{'within' if sv.holds else 'beyond'} the {_common.fmt_threshold(speed_threshold)} % threshold "
                      "(the paper's Vp1 ~ 216 m/s to half a unit) | below |")
+    return lines
+
+
+def _coda_rows(result: Mapping[str, object]) -> List[str]:
+    """The rows on the coda."""
+    i0 = _at(result, 0.0)
+    i1 = _at(result, paper.DAMPING_GAMMA0)
+    lines: List[str] = []
     z = str(CODA_Z_OVER_L0)
     cz = result["coda"][z]
     if i0 is not None and cz[i0] is not None:
@@ -757,8 +772,15 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      f"\"almost disappeared\" | {'; '.join(ours)} (undamped {cz[i0]['coda_ratio']:.3f}) | | "
                      f"above {result['coda_gamma0']:g} kg/s: {verdict_coda_gone(above)} |")
     lines.append("")
+    return lines
 
-    # explanations, each from the measured numbers
+
+def _explanations(result: Mapping[str, object]) -> List[str]:
+    """The explanations, each from the measured numbers."""
+    sd = result["strongest_decay"]
+    i0 = _at(result, 0.0)
+    i1 = _at(result, paper.DAMPING_GAMMA0)
+    lines: List[str] = []
     sampling = result.get("coda_sampling_error", 0.0)
     if i1 is not None and i0 is not None:
         text = []
@@ -817,9 +839,23 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                 + ". The estimate uses one frequency, 2 pi/T, of a pulse that is a band of them. T grows only as "
                 "z^p (the Airy widening, p = 1/3 in the long-wave limit) while the travel time grows as z, so "
                 "gamma_c falls as z^(2p - 1)." + trend)
+    return lines
+
+
+def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
+    sp = result["speed"]
+    i0 = _at(result, 0.0)
+    lines = ["## Signal shape and damping (section 3.2)", "",
+             f"P wave along z, step source, {len(result['gamma0'])} runs with gamma0 = "
+             f"{', '.join(f'{g:g}' for g in result['gamma0'])} kg/s (sweep study `damping`).", ""]
+    lines += ["| quantity | paper | ours | difference | why |", "| --- | --- | --- | --- | --- |"]
+    lines += _contact_rows(result)
+    lines += _speed_rows(result)
+    lines += _coda_rows(result)
+    lines += _explanations(result)
     if i0 is not None and sp["V1"][i0] is not None and sp["V1_max_change"] is not None:
         lines.append("")
-        lines += speed_text(result, speed_threshold)
+        lines += speed_text(result, VP1_HALF_UNIT_PERCENT)
     if result["not_measured"]:
         lines += ["", "Not measured:", ""] + [f"- gamma0 = {n['gamma0']:g} kg/s, {n['quantity']}: {n['reason']}"
                                            for n in result["not_measured"]]

@@ -418,8 +418,8 @@ def chain_reference(run, fine: bool = False) -> ChainReference:
     z_src = float(meta.get("z_source", run.z[0]))
     first = int(np.argmin(np.abs(run.z - (z_src + end * l0))))
     per_sample = int(meta.get("steps_per_sample", 1))
-    stress = _chain_stress(direction, str(meta["polarisation"]), float(meta["k"]), float(meta["m"]),
-                           float(meta["a"]), l0, float(meta["dt"]), per_sample, int(run.t.size),
+    p = run.params
+    stress = _chain_stress(direction, p.polarisation, p.k, p.m, p.a, l0, float(meta["dt"]), per_sample, int(run.t.size),
                            int(meta["n_layers"]) - 2 * end, float(meta["amplitude"]), bool(fine))
     spacing, d, overlap = contact_geometry(meta)
     springs = plane_springs(direction, str(meta["polarisation"]), float(meta["k"]), d, overlap)
@@ -879,28 +879,11 @@ def _row(label, paper_value, ours, theory_value, note, digits=6):
             f"{_fmt(theory_value, digits)} | {_fp(_pct(ours, theory_value))} | {note} |")
 
 
-def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
-    """The section of doc/reproduction.md for sections 3.1, 3.3 and 3.4 along z."""
-    fig = {os.path.basename(f): f for f in figures}
-    P, S = result.get("P", {}), result.get("S", {})
-    lines = ["## P and S waves along z: signals, speeds, dispersion, wavelengths (sections 3.1, 3.3, 3.4)", ""]
-    if "theory" not in P:
-        lines.append(f"Not measured: {P.get('reason', 'no P-wave run')}.")
-        return "\n".join(lines) + "\n"
-    lines += [
-        f"Runs: `p_wave` (step shift of the source layer along z, Delta/d = 1e-4, held) and `s_wave` (along x), "
-        f"{P['n_layers']} layers (layer 0 the source, the last one held), {P['n_samples']} samples of "
-        f"{P['dt'] * 1e6:g} us; l0 = {P['l0']:.6g} m (contact distance d = {P['theory']['contact_distance']:.6g} m = "
-        f"2a (1 - 1e-3)). Theory: the exact lattice at that contact distance; eq. 10 with the paper's l = d = 2a; "
-        "and the layer chain of the pre-loaded packing: a plane wave along z moves whole layers, coupled by "
-        "K = sum_c [kn (n.e)^2 - (f0/d) (1 - (n.e)^2)] per particle, the static contact force "
-        f"f0 = kn delta = {float(P['theory']['overlap']) * 1e5:.3g} N lowering the transverse stiffness "
-        f"(K = {P['theory']['springs_preload'][0]:.6g} N/m for P, "
-        + (f"{S['theory']['springs_preload'][0]:.6g} N/m for S" if "theory" in S else "S not run")
-        + "). The chain's step response, tracked by the same code on the same layers, is the lattice's "
-        "prediction for V1, V(z) and the durations.", ""]
-
-    # ---- figure 2
+def _signals_markdown(result: Mapping[str, object], fig: Mapping[str, str]) -> List[str]:
+    """Signals (section 3.1, figure 2)."""
+    P = result.get("P", {})
+    S = result.get("S", {})
+    lines: List[str] = []
     lines += ["### Signals (section 3.1, figure 2)", ""]
     if "waves_signals.png" in fig:
         lines += [f"![figure 2: stress at z/l0 = 10, 80, 150]({fig['waves_signals.png']})", ""]
@@ -928,8 +911,14 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                      f"{cc['sliding_max']:.0f} sliding, coordination of the mobile particles "
                      f"{cc['coordination_min']:.4f} ... {cc['coordination_max']:.4f}: {verdict_structure(cc)}.")
     lines.append("")
+    return lines
 
-    # ---- speeds
+
+def _speeds_markdown(result: Mapping[str, object], fig: Mapping[str, str]) -> List[str]:
+    """Wave speeds (section 3.3, figure 4)."""
+    P = result.get("P", {})
+    S = result.get("S", {})
+    lines: List[str] = []
     lines += ["### Wave speeds (section 3.3, figure 4)", ""]
     if "waves_speed.png" in fig:
         lines += [f"![figure 4: V(z) of the first peak]({fig['waves_speed.png']})", ""]
@@ -976,8 +965,14 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                               f"z/t_peak is {_fmt(mean20, 5)} m/s ({_fp(_pct(mean20, paper.V_OMEGA_PZ_AT_20))}); "
                               "see 'Wavelengths' below", 5))
     lines.append("")
+    return lines
 
-    # ---- dispersion
+
+def _dispersion_markdown(result: Mapping[str, object], fig: Mapping[str, str]) -> List[str]:
+    """The dispersion relation (section 3.4, figure 5)."""
+    P = result.get("P", {})
+    S = result.get("S", {})
+    lines: List[str] = []
     lines += ["### Dispersion relation (section 3.4, figure 5)", ""]
     if "waves_dispersion.png" in fig:
         lines += [f"![figure 5: dispersion maps of the P and S waves]({fig['waves_dispersion.png']})", ""]
@@ -1018,9 +1013,33 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
                          f"{r['max_percent']:.2g} % | | | | {r['rms_bins']:.2f} and {r['max_bins']:.2f} frequency bins; "
                          f"long-wave slope of the ridge {r['v_long_ridge']:.5g} m/s |")
     lines += ["", dispersion_summary(P, S), ""]
+    return lines
 
-    # ---- wavelengths
-    lines += _wavelength_markdown(wl, fig)
+
+def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
+    """The section of doc/reproduction.md for sections 3.1, 3.3 and 3.4 along z."""
+    fig = {os.path.basename(f): f for f in figures}
+    P, S = result.get("P", {}), result.get("S", {})
+    lines = ["## P and S waves along z: signals, speeds, dispersion, wavelengths (sections 3.1, 3.3, 3.4)", ""]
+    if "theory" not in P:
+        lines.append(f"Not measured: {P.get('reason', 'no P-wave run')}.")
+        return "\n".join(lines) + "\n"
+    lines += [
+        f"Runs: `p_wave` (step shift of the source layer along z, Delta/d = 1e-4, held) and `s_wave` (along x), "
+        f"{P['n_layers']} layers (layer 0 the source, the last one held), {P['n_samples']} samples of "
+        f"{P['dt'] * 1e6:g} us; l0 = {P['l0']:.6g} m (contact distance d = {P['theory']['contact_distance']:.6g} m = "
+        f"2a (1 - 1e-3)). Theory: the exact lattice at that contact distance; eq. 10 with the paper's l = d = 2a; "
+        "and the layer chain of the pre-loaded packing: a plane wave along z moves whole layers, coupled by "
+        "K = sum_c [kn (n.e)^2 - (f0/d) (1 - (n.e)^2)] per particle, the static contact force "
+        f"f0 = kn delta = {float(P['theory']['overlap']) * 1e5:.3g} N lowering the transverse stiffness "
+        f"(K = {P['theory']['springs_preload'][0]:.6g} N/m for P, "
+        + (f"{S['theory']['springs_preload'][0]:.6g} N/m for S" if "theory" in S else "S not run")
+        + "). The chain's step response, tracked by the same code on the same layers, is the lattice's "
+        "prediction for V1, V(z) and the durations.", ""]
+    lines += _signals_markdown(result, fig)
+    lines += _speeds_markdown(result, fig)
+    lines += _dispersion_markdown(result, fig)
+    lines += _wavelength_markdown(result.get("wavelengths", {}), fig)
     return "\n".join(lines).rstrip() + "\n"
 
 
