@@ -1774,36 +1774,10 @@ def _ratio_spread(methods) -> float:
     return max(v) / min(v) if v and min(v) > 0 else float("nan")
 
 
-def _relaxation_text(result, fig) -> List[str]:
+def _relaxation_rates_text(result: Mapping[str, object]) -> List[str]:
+    """The late decay rates and the energy the relaxation removes."""
     rel = result.get("relaxation")
-    if not rel:
-        return []
-    L = ["### Relaxation cost (section 2.2 A)", ""]
-    if "polydisperse_relaxation.png" in fig:
-        L += [f"![E_kin/E_pot during the relaxation]({fig['polydisperse_relaxation.png']})", ""]
-    L += ["| contact damping (kg/s) | drag (kg/s) | steps to 1e-7 | loop time (s) | steps to 1e-12 | loop time (s), "
-          "stages 1 + 2 | E_kin/E_pot at the end | late decay rate (1/s) | its fit: thermo rows, steps | predicted | "
-          "layer acceleration after the velocity reset, rms (m/s^2) |",
-          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for m in rel["methods"]:
-        c = m["cost"]
-        if c["reached_paper"]:
-            s1 = f"{c['stage1_steps']}"
-            t1 = f"{c['stage1_time']:.3g}"
-        else:
-            s1 = f"not reached in {c['stage1_steps']}"
-            t1 = f"{c['stage1_time']:.3g}"
-        reached2 = c["final_ratio"] < 1e-12 * 1.0001
-        s2 = f"{c['total_steps']}" if reached2 else "-"
-        t2 = f"{c['total_time']:.3g}" if reached2 else "-"
-        late = m.get("late_rate")
-        win = m.get("late_window") or {}
-        ra = m.get("reset_accel")
-        L.append(f"| {m['gamma']:g} | {m['drag']:g} | {s1} | {t1} | {s2} | {t2} | {c['final_ratio']:.3g} | "
-                 f"{_f(late, 3) if reached2 else 'n/a (capped)'} | "
-                 + (f"{win['rows']}, {win['steps']:.0f}" if win and reached2 else "-") + " | "
-                 f"{_f(m.get('predicted_late_rate'), 3)} | {'-' if not ra else format(ra['rms'], '.3g')} |")
-    L.append("")
+    L: List[str] = []
     L.append("Late decay rate: the slope of -ln(E_kin/E_pot) against time over the last decade of the relaxation "
              "(the thermo rows within a factor 10 of the last, every 2000 steps and at each halt); predicted: the "
              "energy decay rate of the slowest mode of the method's relaxed column (the slowest extended eigenmode "
@@ -1828,6 +1802,15 @@ def _relaxation_text(result, fig) -> List[str]:
                  f"vibrations, shared evenly between kinetic and potential energy in a harmonic network: "
                  f"E_kin = {released / 2:.3g} J expected, {und['cost']['mean_ekin']:.3g} J measured (mean over "
                  "the run), hence the plateau of E_kin/E_pot; it never relaxes.")
+    return L
+
+
+def _relaxation_wave_text(result: Mapping[str, object]) -> List[str]:
+    """The relaxed packing against the wave it carries."""
+    rel = result.get("relaxation")
+    und = next((x for x in rel["methods"] if x["drag"] == 0 and x["gamma"] == 0), None)
+    default = next((x for x in rel["methods"] if x["drag"] > 0 and x["gamma"] > 0), None)
+    L: List[str] = []
     w = rel.get("wave")
     if w and default:
         dc = default["cost"]
@@ -1856,6 +1839,13 @@ def _relaxation_text(result, fig) -> List[str]:
                  "the layers and the contact census every sample"
                  + (f", {100 * mod:.0f} % of its loop time in fixes and computes (Modify)" if mod is not None else "")
                  + "), and loop times of different runs on the 2 shared cores differ with the load.")
+    return L
+
+
+def _relaxation_modes_text(result: Mapping[str, object]) -> List[str]:
+    """The slow modes of the relaxation."""
+    rel = result.get("relaxation")
+    L: List[str] = []
     md = rel.get("modes")
     default = next((x for x in rel["methods"] if x["drag"] > 0 and x["gamma"] > 0), None)
     if md and default:
@@ -1913,5 +1903,41 @@ def _relaxation_text(result, fig) -> List[str]:
                      f"its late rate, {_f(x.get('late_rate'), 4)} 1/s, is the overdamped slow root "
                      f"{_f(x.get('predicted_late_rate'), 4)} 1/s to {_p(_pct(x.get('late_rate'), x.get('predicted_late_rate')), 2)}.")
         L.append(text)
+    return L
+
+
+def _relaxation_text(result, fig) -> List[str]:
+    rel = result.get("relaxation")
+    if not rel:
+        return []
+    L = ["### Relaxation cost (section 2.2 A)", ""]
+    if "polydisperse_relaxation.png" in fig:
+        L += [f"![E_kin/E_pot during the relaxation]({fig['polydisperse_relaxation.png']})", ""]
+    L += ["| contact damping (kg/s) | drag (kg/s) | steps to 1e-7 | loop time (s) | steps to 1e-12 | loop time (s), "
+          "stages 1 + 2 | E_kin/E_pot at the end | late decay rate (1/s) | its fit: thermo rows, steps | predicted | "
+          "layer acceleration after the velocity reset, rms (m/s^2) |",
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for m in rel["methods"]:
+        c = m["cost"]
+        if c["reached_paper"]:
+            s1 = f"{c['stage1_steps']}"
+            t1 = f"{c['stage1_time']:.3g}"
+        else:
+            s1 = f"not reached in {c['stage1_steps']}"
+            t1 = f"{c['stage1_time']:.3g}"
+        reached2 = c["final_ratio"] < 1e-12 * 1.0001
+        s2 = f"{c['total_steps']}" if reached2 else "-"
+        t2 = f"{c['total_time']:.3g}" if reached2 else "-"
+        late = m.get("late_rate")
+        win = m.get("late_window") or {}
+        ra = m.get("reset_accel")
+        L.append(f"| {m['gamma']:g} | {m['drag']:g} | {s1} | {t1} | {s2} | {t2} | {c['final_ratio']:.3g} | "
+                 f"{_f(late, 3) if reached2 else 'n/a (capped)'} | "
+                 + (f"{win['rows']}, {win['steps']:.0f}" if win and reached2 else "-") + " | "
+                 f"{_f(m.get('predicted_late_rate'), 3)} | {'-' if not ra else format(ra['rms'], '.3g')} |")
+    L.append("")
+    L += _relaxation_rates_text(result)
+    L += _relaxation_wave_text(result)
+    L += _relaxation_modes_text(result)
     L.append("")
     return L
