@@ -323,26 +323,10 @@ def _fmt(x, digits=6) -> str:
     return "n/a" if x is None else f"{x:.{digits}g}"
 
 
-def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
-    """The section of doc/reproduction.md for the anisotropy of section 3.3."""
-    fig = {os.path.basename(f): f for f in figures}
-    lines = ["## Anisotropy: waves along x and z (section 3.3)", ""]
-    if "ratios" not in result:
-        return "\n".join(lines + [f"Not measured: {result.get('reason')}.", ""])
+def _speeds_markdown(result: Mapping[str, object], fig: Mapping[str, str]) -> List[str]:
+    """The speeds of every wave against the theories."""
     ws = result["waves"]
-    lines += [
-        "The paper: 'a set of simulations exploring the anisotropy ... with P- and S-waves in other directions "
-        "... obtained similar agreement concerning the wave speeds', summarised by Cxxxx/Czzzz = 1.25, "
-        "Czxzx/Cyxyx = 2 and Czzzz/Czxzx = 2 (eq. 10; rho V^2 = C_{e q e q} for propagation e, polarisation q). "
-        "Runs: `anisotropy` (along x: the planes normal to x are d/2 apart, ends two planes thick), `p_wave` and "
-        "`s_wave` (along z). Cyxyx (S along y, pol x) is Cxyxy (S along x, pol y) by the square layers' 90 degree "
-        "rotation; without friction Czxzx = Cxzxz, so each S ratio is also measured with the S wave along x. "
-        "Along x a plane couples to the planes n +- 1 and n +- 2 (the in-layer neighbour at +-d): the P branch "
-        "omega^2 = (4/m) (K1 sin^2(k l/2) + K2 sin^2(k l)) is not a sine, so the layer-chain sine fit does not apply "
-        "to it; its ridge is compared with the exact lattice branch along x instead (the long-wave slope of the "
-        "ridge). The S waves along x are sines without friction.", ""]
-    if result.get("missing"):
-        lines += [f"Missing runs: {', '.join(result['missing'])}: their ratios are not measured.", ""]
+    lines: List[str] = []
     lines += ["### Speeds", "", "| wave | planes, tracked | " + " | ".join(w for _, w in ESTIMATES) +
               " | eq. 10 (l = d_c) = lattice | pre-loaded chain | chain V1 |",
               "| --- | --- |" + " --- |" * (len(ESTIMATES) + 3)]
@@ -372,7 +356,12 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
         lines += ["", "Ridge against the exact branch (no fit): " + "; ".join(
             f"{w['label']}: rms {w['ridge_vs_branch']['rms_percent']:.2g} % ({w['ridge_vs_branch']['rms_bins']:.2f} "
             f"frequency bins)" for w in rb) + "."]
-    # ratios
+    return lines
+
+
+def _ratios_markdown(result: Mapping[str, object], fig: Mapping[str, str]) -> List[str]:
+    """The speed ratios (rho V^2) against the paper and the theories."""
+    lines: List[str] = []
     lines += ["", "### Ratios (rho V^2, the density cancels)", ""]
     if "anisotropy_ratios.png" in fig:
         lines += [f"![anisotropy ratios]({fig['anisotropy_ratios.png']})", ""]
@@ -424,4 +413,28 @@ def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
               + ("n/a" if worst is None else
                  f"to {worst:.1e} %, " + ("exactly (round-off; threshold " if worst <= EXACT_PERCENT else
                                           "not exactly (threshold ") + f"{EXACT_PERCENT:g} %)") + ".", ""]
+    return lines
+
+
+def markdown(result: Mapping[str, object], figures: Sequence[str]) -> str:
+    """The section of doc/reproduction.md for the anisotropy of section 3.3."""
+    fig = {os.path.basename(f): f for f in figures}
+    lines = ["## Anisotropy: waves along x and z (section 3.3)", ""]
+    if "ratios" not in result:
+        return "\n".join(lines + [f"Not measured: {result.get('reason')}.", ""])
+    lines += [
+        "The paper: 'a set of simulations exploring the anisotropy ... with P- and S-waves in other directions "
+        "... obtained similar agreement concerning the wave speeds', summarised by Cxxxx/Czzzz = 1.25, "
+        "Czxzx/Cyxyx = 2 and Czzzz/Czxzx = 2 (eq. 10; rho V^2 = C_{e q e q} for propagation e, polarisation q). "
+        "Runs: `anisotropy` (along x: the planes normal to x are d/2 apart, ends two planes thick), `p_wave` and "
+        "`s_wave` (along z). Cyxyx (S along y, pol x) is Cxyxy (S along x, pol y) by the square layers' 90 degree "
+        "rotation; without friction Czxzx = Cxzxz, so each S ratio is also measured with the S wave along x. "
+        "Along x a plane couples to the planes n +- 1 and n +- 2 (the in-layer neighbour at +-d): the P branch "
+        "omega^2 = (4/m) (K1 sin^2(k l/2) + K2 sin^2(k l)) is not a sine, so the layer-chain sine fit does not apply "
+        "to it; its ridge is compared with the exact lattice branch along x instead (the long-wave slope of the "
+        "ridge). The S waves along x are sines without friction.", ""]
+    if result.get("missing"):
+        lines += [f"Missing runs: {', '.join(result['missing'])}: their ratios are not measured.", ""]
+    lines += _speeds_markdown(result, fig)
+    lines += _ratios_markdown(result, fig)
     return "\n".join(lines).rstrip() + "\n"

@@ -422,7 +422,7 @@ def chain_reference(run, fine: bool = False) -> ChainReference:
     stress = _chain_stress(direction, p.polarisation, p.k, p.m, p.a, l0, float(meta["dt"]), per_sample, int(run.t.size),
                            int(meta["n_layers"]) - 2 * end, float(meta["amplitude"]), bool(fine))
     spacing, d, overlap = contact_geometry(meta)
-    springs = plane_springs(direction, str(meta["polarisation"]), float(meta["k"]), d, overlap)
+    springs = plane_springs(direction, p.polarisation, p.k, d, overlap)
     return ChainReference(stress=stress, dt=float(meta["dt"]) / (per_sample if fine else 1), end=end,
                           springs=springs, first_mobile=first)
 
@@ -460,8 +460,8 @@ def analyse_mode(run, res, run_dir: str = "") -> Dict[str, object]:
     meta = run.meta
     th = res.theory
     l0, d, overlap = contact_geometry(meta)
-    kn, m = float(meta["k"]), float(meta["m"])
-    direction, pol = str(meta["direction"]), str(meta["polarisation"])
+    kn, m = run.params.k, run.params.m
+    direction, pol = run.params.direction, run.params.polarisation
     springs = plane_springs(direction, pol, kn, d, overlap)
     springs_free = plane_springs(direction, pol, kn, d, 0.0)
     out: Dict[str, object] = {
