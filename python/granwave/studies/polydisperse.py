@@ -38,6 +38,7 @@ from . import _common
 from .. import io as gio
 from .. import logs, paper, speed, stiffness
 from .. import analysis as ana, run as grun
+from ..params import RunParams
 
 __all__ = [
     "STUDIES",
@@ -680,19 +681,19 @@ def _analyse_wave_run(run_dir: str, run=None) -> Dict[str, object]:
     return out
 
 
-def _analyse_packing(run_dir: str, meta: Mapping[str, object], uz: np.ndarray) -> Dict[str, object]:
+def _analyse_packing(run_dir: str, params: RunParams, uz: np.ndarray) -> Dict[str, object]:
     """Contacts, coordination, eq. 10, static moduli and contacts at risk of a relaxed packing."""
     x, radii, box, periodic = _dump(run_dir)
-    l0 = float(meta["l0"])
-    n_layers = int(meta["n_layers"])
-    kn = float(meta["k"])
+    l0 = params.l0
+    n_layers = int(params.n_layers)
+    kn = params.k
     layer = layer_index(x[:, 2], box[2, 0], l0)
     if layer.min() != 0 or layer.max() != n_layers - 1:
         raise ValueError(f"{run_dir}/relaxed.dump: layers {layer.min()}..{layer.max()}, expected 0..{n_layers - 1}")
     area = float((box[0, 1] - box[0, 0]) * (box[1, 1] - box[1, 0]))
-    m0 = float(meta["m"])
-    masses = m0 * (radii / float(meta["a"])) ** 3
-    delta = float(paper.OVERLAP_OVER_DIAMETER) * 2.0 * float(meta["a"])
+    m0 = params.m
+    masses = m0 * (radii / params.a) ** 3
+    delta = float(paper.OVERLAP_OVER_DIAMETER) * 2.0 * params.a
     # near pairs up to a gap of delta/2, far beyond the wave's compression of a gap (~1e-7 m)
     near = find_contacts(x, radii, box, periodic=periodic, margin=0.5 * delta)
     contacts = near.touching()
@@ -719,7 +720,7 @@ def analyse(runs: Mapping[str, Sequence[Mapping[str, object]]]) -> Dict[str, obj
         d = str(r["dir"])
         rl = grun.load_run(d)
         wave = _analyse_wave_run(d, rl)
-        pack = _analyse_packing(d, rl.meta, rl.fields["uz"])
+        pack = _analyse_packing(d, rl.params, rl.fields["uz"])
         relax = _read_keyvalue(os.path.join(d, "relax.txt"))
         cpath = os.path.join(d, "contacts.dat")
         osc = None
@@ -870,7 +871,8 @@ def _relaxation(rel: Sequence[Mapping[str, object]], result: Mapping[str, object
                        "wave_modify_share": c.get("wave_modify_share")}
     if meta is None:
         return out
-    kn, m = float(meta["k"]), float(meta["m"])
+    rp = RunParams.from_meta(meta)
+    kn, m = rp.k, rp.m
     n_gaps = int(meta["n_layers"]) - 1
     modes: Dict[str, float] = {"n_gaps": n_gaps, "mass": m, "kn": kn,
                                "omega0_P": float(lattice.layer_chain_omega0(kn, m, "P"))}
