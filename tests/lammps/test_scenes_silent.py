@@ -12,7 +12,7 @@ import sys
 
 import pytest
 
-from lammps_run import PLUGIN, REPO, run_lammps
+from lammps_run import PLUGIN, REPO, lammps_version, run_lammps
 
 sys.path.insert(0, str(REPO / "bench"))
 import scenes  # noqa: E402
@@ -30,6 +30,9 @@ def warnings(out):
 @pytest.mark.parametrize("name", DROPIN)
 def test_scene_deck_prints_no_warning_the_stock_style_does_not(tmp_path, name, nprocs):
     scene = next(s for s in scenes.SCENES if s.name == name)
+    if name == "packing" and lammps_version() <= 20220106:
+        pytest.skip("bench/scenes/in.packing inserts with 'create_atoms random ... overlap', which LAMMPS "
+                    "29 Sep 2021 does not have")
     found = {}
     for style in scene.styles:
         text, variables = scenes.deck_text(scene, style, smoke=True)
