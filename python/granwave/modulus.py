@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Dict, List, Optional
 
 from . import network
-from .pack import PackError, _deck_error, _reduce_inputs, read_metadata
+from .pack import PackError, _deck_error, _reduce_inputs, read_metadata, write_metadata
 
 __all__ = ["ModulusError", "default_deck", "read_steps", "secant_moduli", "modulus", "add_parser", "command"]
 
@@ -140,9 +140,7 @@ def modulus(directory, eps: float = DEFAULT_EPS, lin_tol: float = DEFAULT_LIN_TO
             problems.append(f"{key} = {m1:.6g} Pa at strain {e1:.3g} and {m2:.6g} Pa at {e2:.3g} differ by "
                             f"{100 * lin:.3g} % (lin_tol {100 * lin_tol:.3g} %; contacts {steps[0]['contacts']:.0f} "
                             f"-> {c2:.0f}, sliding {s2:.0f}): not the linear response, lower --eps")
-    with open(directory / "modulus.txt", "w") as fh:
-        for k, v in res.items():
-            fh.write(f"{k} {v:.10g}\n" if isinstance(v, float) else f"{k} {v}\n")
+    write_metadata(directory / "modulus.txt", res)
     if problems:
         raise ModulusError("; ".join(problems))
     return res

@@ -53,6 +53,13 @@ def read_metadata(path) -> Dict[str, str]:
     return meta
 
 
+def write_metadata(path, values, mode: str = "w") -> None:
+    """``key value`` lines of read_metadata (floats to 10 digits); mode "a" appends."""
+    with open(path, mode) as fh:
+        for key, value in values.items():
+            fh.write(f"{key} {value:.10g}\n" if isinstance(value, float) else f"{key} {value}\n")
+
+
 def read_dump(path):
     """(column names, array) of a one-snapshot LAMMPS text dump (custom or local)."""
     lines = Path(path).read_text().splitlines()
@@ -183,9 +190,7 @@ def pack(outdir, deck=None, plugin=None, python=None, **params) -> Dict[str, str
     extra = network(outdir, friction)
     extra["dt_crit"] = reports[-1][0] if reports else float("nan")
     extra["dt_over_dtcrit_max"] = worst[1]
-    with open(outdir / "packing.txt", "a") as fh:
-        for key, value in extra.items():
-            fh.write(f"{key} {value:.10g}\n" if isinstance(value, float) else f"{key} {value}\n")
+    write_metadata(outdir / "packing.txt", extra, mode="a")
     return read_metadata(outdir / "packing.txt")
 
 
