@@ -515,7 +515,7 @@ struct HertzKinematics {
   double a;        // contact radius
   double eta;      // Tsuji prefactor
 };
-template <bool FRICTION>
+template <bool FRICTION, bool DAMPED = true>
 GRANWAVE_INLINE HertzKinematics hertz_kinematics(const HertzParams &p, const ContactInput &c, double reff,
                                                  double reduced_mass)
 {
@@ -527,7 +527,8 @@ GRANWAVE_INLINE HertzKinematics hertz_kinematics(const HertzParams &p, const Con
   const double vn = dot(c.vrel, n);
   const double a = contact_radius(reff, overlap);
   const double elastic = hertz_elastic_force(p.kn, a, overlap);
-  const double eta = tsuji_prefactor(p.alpha, reduced_mass, p.kn, a);
+  // DAMPED false (alpha = 0, e = 1): eta = 0 exactly, without its square root
+  const double eta = DAMPED ? tsuji_prefactor(p.alpha, reduced_mass, p.kn, a) : 0.0;
   const double fn = elastic + eta * (-vn);
   const Vec3 vt = FRICTION ? surface_tangential_velocity(c.vrel, vn, n, c.w) : Vec3{0.0, 0.0, 0.0};
   return {{n.x, n.y, n.z, overlap, fn, vt.x, vt.y, vt.z}, a, eta};
@@ -588,7 +589,9 @@ struct LinearLaw {
   static Params prepared(const Params &p) { return p; }
   static ContactParams linear_view(const Params &p) { return p; }
   static ContactParams linearised(const Params &p, double, double, double) { return p; }
-  template <bool FRICTION>
+  // damping costs a product here: the one path serves every gamman
+  static bool undamped(const Params &) { return false; }
+  template <bool FRICTION, bool DAMPED = true>
   static GRANWAVE_INLINE ContactTerms terms(const Params &p, const ContactInput &c, double, double)
   {
     return {kinematics<FRICTION>(p, c), p.kt, p.gammat};
@@ -623,10 +626,12 @@ struct HertzLaw {
     const double eta = tsuji_prefactor(p.alpha, mij, p.kn, a);
     return {hertz_tangent_stiffness(p.kn, a), eta, p.kt * a, p.xgammat * eta, p.mus, p.mud};
   }
-  template <bool FRICTION>
+  // e = 1: no damping (alpha = 0), so the batched loop skips eta's square root
+  static bool undamped(const Params &p) { return p.alpha == 0.0; }
+  template <bool FRICTION, bool DAMPED = true>
   static GRANWAVE_INLINE ContactTerms terms(const Params &p, const ContactInput &c, double reff, double mij)
   {
-    const HertzKinematics hk = hertz_kinematics<FRICTION>(p, c, reff, mij);
+    const HertzKinematics hk = hertz_kinematics<FRICTION, DAMPED>(p, c, reff, mij);
     const Kinematics &k = hk.k;    // field by field: GCC does not vectorise the aggregate copy
     return {{k.nx, k.ny, k.nz, k.overlap, k.fn, k.vtx, k.vty, k.vtz}, p.kt * hk.a, p.xgammat * hk.eta};
   }
@@ -791,8 +796,8 @@ GRANWAVE_INLINE void batch_force_general(const typename Law::Params &p, ContactB
 // the rare others, or batch_force_general when they are a quarter of the batch
 // or more.  Inlined always (GRANWAVE_INLINE), so that it is compiled for
 // the instruction set of its caller.
-template <bool SPRING, class Law = LinearLaw, int N>
-GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt)
+template <bool SPRING, class Law, bool DAMPED, int N>
+GRANWAVE_INLINE void batch_force_of(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt)
 {
   const typename Law::Params p = law;    // a local copy: its fields stay in registers
   int rare = 0;
@@ -803,7 +808,7 @@ GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N
   for (int k = 0; k < count; k++) {
     double reff = 0.0, mij = 0.0, minv = 0.0;
     if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
-    const ContactTerms t = Law::template terms<true>(p, batch_input<true>(b, k), reff, mij);
+    const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
     if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
     const Kinematics &c = t.k;
     Vec3 spring = {0.0, 0.0, 0.0};
@@ -838,10 +843,18 @@ GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N
     batch_store(b, k, t.k, t.ft, t.next.spring, t.next.sliding);
   }
 }
+template <bool SPRING, class Law = LinearLaw, int N>
+GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt)
+{
+  if (Law::undamped(law))
+    batch_force_of<SPRING, Law, false>(law, b, count, dt);
+  else
+    batch_force_of<SPRING, Law, true>(law, b, count, dt);
+}
 
 // The normal law alone (frictionless contacts) for contacts [0, count): overlap and force on i.
-template <class Law = LinearLaw, int N>
-GRANWAVE_INLINE void batch_normal_force(const typename Law::Params &law, ContactBatch<N> &b, int count)
+template <class Law, bool DAMPED, int N>
+GRANWAVE_INLINE void batch_normal_force_of(const typename Law::Params &law, ContactBatch<N> &b, int count)
 {
   const typename Law::Params p = law;
 #if defined(__GNUC__) && !defined(__clang__)
@@ -850,13 +863,21 @@ GRANWAVE_INLINE void batch_normal_force(const typename Law::Params &law, Contact
   for (int k = 0; k < count; k++) {
     double reff = 0.0, mij = 0.0, minv = 0.0;
     if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
-    const Kinematics c = Law::template terms<false>(p, batch_input<false>(b, k), reff, mij).k;
+    const Kinematics c = Law::template terms<false, DAMPED>(p, batch_input<false>(b, k), reff, mij).k;
     if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, false, reff, c.overlap, minv);
     b.overlap[k] = c.overlap;
     b.fx[k] = c.fn * c.nx;
     b.fy[k] = c.fn * c.ny;
     b.fz[k] = c.fn * c.nz;
   }
+}
+template <class Law = LinearLaw, int N>
+GRANWAVE_INLINE void batch_normal_force(const typename Law::Params &law, ContactBatch<N> &b, int count)
+{
+  if (Law::undamped(law))
+    batch_normal_force_of<Law, false>(law, b, count);
+  else
+    batch_normal_force_of<Law, true>(law, b, count);
 }
 
 // Two-particle contact duration and restitution (paper section 2.1).

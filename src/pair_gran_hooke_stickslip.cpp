@@ -718,18 +718,6 @@ __attribute__((always_inline)) static inline void tally_pair_virial(double *vi, 
   if (vatom_j)
     for (int m = 0; m < 6; m++) vatom_j[m] += 0.5 * w[m];
 }
-// the same, also returning r_ij (x) f_ij (EV_GLOBAL adds it to the global virial)
-__attribute__((always_inline)) static inline void tally_pair_virial(double *vi, double *vatom_j,
-                                                                    double dx, double dy, double dz,
-                                                                    double fx, double fy, double fz,
-                                                                    double *w)
-{
-  w[0] = dx * fx, w[1] = dy * fy, w[2] = dz * fz, w[3] = dx * fy, w[4] = dx * fz, w[5] = dy * fz;
-  if (vi)
-    for (int m = 0; m < 6; m++) vi[m] += w[m];
-  if (vatom_j)
-    for (int m = 0; m < 6; m++) vatom_j[m] += 0.5 * w[m];
-}
 
 // The force loop, compiled for baseline x86-64 and, where the compiler can,
 // for CPUs with AVX2 and FMA, chosen at run time.

@@ -262,6 +262,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
   const bool tally_energy = EVFLAG == EV_GLOBAL && eflag_global;
   const bool tally_virial = EVFLAG == EV_GLOBAL && vflag_global;
   double (*const vatom_)[6] = tally_atom ? reinterpret_cast<double (*)[6]>(vatom[0]) : nullptr;
+  alignas(64) double half_w[6][BATCH];    // per-atom virial: half r_ij (x) f_ij of each contact
   double energy_sum = 0.0, virial_sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   double scalar_law_sum = 0.0;    // EV_GLOBAL: contacts the vectorised pass left to the scalar law
   // EV_GLOBAL energy steps of a run (not setup, whose history stays as it was): the
@@ -303,10 +304,9 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
                                   MODEL == SPRING_FRICTION ? Vec3{b.next[4 * c], b.next[4 * c + 1], b.next[4 * c + 2]}
                                                            : Vec3{0.0, 0.0, 0.0});
     }
-    // the global virial alone (no per-atom one): r_ij (x) f_ij summed in GW_LANES lanes
-    // in one vectorised pass, halved where j is a ghost with newton off (ev_tally_xyz)
-    const bool virial_pass = tally_virial && !tally_atom;
-    if (EVFLAG == EV_GLOBAL && virial_pass) {
+    // the global virial: r_ij (x) f_ij summed in GW_LANES lanes in one vectorised
+    // pass, halved where j is a ghost with newton off (ev_tally_xyz)
+    if (EVFLAG == EV_GLOBAL && tally_virial) {
       alignas(64) double lane[6][GW_LANES] = {};
       for (int c0 = 0; c0 < padded; c0 += GW_LANES)
         for (int l = 0; l < GW_LANES; l++) {
@@ -322,6 +322,17 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
       for (int m = 0; m < 6; m++)
         for (int l = 0; l < GW_LANES; l++) virial_sum[m] += lane[m][l];
     }
+    // the per-atom virial: half of r_ij (x) f_ij to i and to j (ev_tally_xyz), in one
+    // vectorised pass (halving is exact: the sums equal half the summed products)
+    if (tally_atom)
+      for (int c = 0; c < padded; c++) {
+        half_w[0][c] = 0.5 * (b.dx[c] * b.fx[c]);
+        half_w[1][c] = 0.5 * (b.dy[c] * b.fy[c]);
+        half_w[2][c] = 0.5 * (b.dz[c] * b.fz[c]);
+        half_w[3][c] = 0.5 * (b.dx[c] * b.fy[c]);
+        half_w[4][c] = 0.5 * (b.dx[c] * b.fz[c]);
+        half_w[5][c] = 0.5 * (b.dy[c] * b.fz[c]);
+      }
     // scatter; consecutive contacts of one atom i are summed first, as in GW_EVAL
     // (in two parts if they span two batches)
     int k = 0;
@@ -329,7 +340,8 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
       const int i = bi[k];
       const double radi = radius[i];
       double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-      double vi[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+      // the virial of atom i (xx, yy, zz, xy, xz, yz): scalars, so that they stay in registers
+      double vi0 = 0.0, vi1 = 0.0, vi2 = 0.0, vi3 = 0.0, vi4 = 0.0, vi5 = 0.0;
       for (; k < count && bi[k] == i; k++) {
         const int j = bj[k];
         const double radj = radius[j];
@@ -358,9 +370,15 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
             torque[j].z -= radj * b.tz[k];
           }
         }
-        if (EVFLAG == EV_VATOM)
-          tally_pair_virial(vi, (NEWTON || j < nlocal) ? vatom_[j] : nullptr, b.dx[k], b.dy[k],
-                            b.dz[k], b.fx[k], b.fy[k], b.fz[k]);
+        if (tally_atom) {
+          const double w0 = half_w[0][k], w1 = half_w[1][k], w2 = half_w[2][k];
+          const double w3 = half_w[3][k], w4 = half_w[4][k], w5 = half_w[5][k];
+          vi0 += w0, vi1 += w1, vi2 += w2, vi3 += w3, vi4 += w4, vi5 += w5;
+          if (NEWTON || j < nlocal) {
+            double *vj = vatom_[j];
+            vj[0] += w0, vj[1] += w1, vj[2] += w2, vj[3] += w3, vj[4] += w4, vj[5] += w5;
+          }
+        }
         if (EVFLAG == EV_GLOBAL) {
           const double share = (NEWTON || j < nlocal) ? 1.0 : 0.5;    // ev_tally_xyz's halves
           if (FRICTION) scalar_law_sum += share * b.rare[k];
@@ -368,14 +386,6 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
           if (census) {
             contact_sum += share;
             if (FRICTION && b.next[4 * k + 3] != 0.0) sliding_sum += share;
-          }
-          if (tally_atom) {    // r_ij (x) f_ij once for both
-            double w[6];
-            tally_pair_virial(tally_atom ? vi : nullptr,
-                              tally_atom && (NEWTON || j < nlocal) ? vatom_[j] : nullptr, b.dx[k],
-                              b.dy[k], b.dz[k], b.fx[k], b.fy[k], b.fz[k], w);
-            if (tally_virial)
-              for (int m = 0; m < 6; m++) virial_sum[m] += share * w[m];
           }
         }
       }
@@ -387,8 +397,9 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
         torque[i].y += tyi;
         torque[i].z += tzi;
       }
-      if (EVFLAG == EV_VATOM || (EVFLAG == EV_GLOBAL && tally_atom))
-        for (int m = 0; m < 6; m++) vatom_[i][m] += 0.5 * vi[m];
+      if (tally_atom)
+        vatom_[i][0] += vi0, vatom_[i][1] += vi1, vatom_[i][2] += vi2, vatom_[i][3] += vi3,
+            vatom_[i][4] += vi4, vatom_[i][5] += vi5;
     }
     count = 0;
   };

@@ -30,7 +30,9 @@ Scenes (test_parallel_restart.py covers the spring-friction law):
   across two batches;
 - both again with gran/hertz/stickslip (the same loops with the Hertz law:
   R_ij and m_ij per contact), coefficients chosen for the same forces at the
-  scenes' overlaps: kn_Hertz = kn/a with a = sqrt(R_ij delta).
+  scenes' overlaps: kn_Hertz = kn/a with a = sqrt(R_ij delta); the gas also
+  undamped (e = 1), which the batched loop evaluates without the damping
+  prefactor's square root (eta = 0 exactly).
 """
 import math
 
@@ -142,20 +144,23 @@ def gas_scene():
 # R_ij = (8/9) a, contact radius 4.2e-5 m (kn 1e5 -> 2.4e9, kt 2e4 -> 4.8e8)
 HERTZ_COEFFS = {"dashpot friction": "kn 3.2e9 e 0.9 kt 0 xgammat 0.05 mus 0.2 mud 0.1",
                 "big sphere": "kn 2.4e9 e 0.9 kt 4.8e8 xgammat 0 mus 0.3 mud 0.2",
-                "gas": "kn 3.2e9 e 0.9 kt 6.4e8 xgammat 0 mus 0.3 mud 0.2"}
+                "gas": "kn 3.2e9 e 0.9 kt 6.4e8 xgammat 0 mus 0.3 mud 0.2",
+                # e = 1: no damping, the batched pass that leaves out Tsuji's square root
+                "undamped gas": "kn 3.2e9 e 1 kt 6.4e8 xgammat 0 mus 0.3 mud 0.2"}
 
 
 @pytest.fixture(scope="module", params=["dashpot friction", "big sphere", "gas", "hertz dashpot friction",
-                                        "hertz big sphere", "hertz gas"])
+                                        "hertz big sphere", "hertz gas", "hertz undamped gas"])
 def runs(request, tmp_path_factory):
     root = tmp_path_factory.mktemp(request.param.replace(" ", "_"))
-    base = request.param.removeprefix("hertz ")
+    law_case = request.param.removeprefix("hertz ")
+    base = law_case.removeprefix("undamped ")
     x, diameter, box, v, w, boundary, newton, coeffs, extra = {"dashpot friction": dashpot_scene,
                                                                "big sphere": big_sphere_scene,
                                                                "gas": gas_scene}[base]()
     style = "gran/hooke/stickslip"
     if request.param.startswith("hertz "):
-        style, coeffs = "gran/hertz/stickslip", HERTZ_COEFFS[base]
+        style, coeffs = "gran/hertz/stickslip", HERTZ_COEFFS[law_case]
     n = len(x)
     write_sphere_data(root / "one.data", x, diameter, DENSITY, box, v, w)
     write_sphere_data(root / "two.data", x, diameter, DENSITY, box, v, w, ntypes=2,
