@@ -555,6 +555,18 @@ void PairGranwaveHookeStickslip::coincident(int i, int j)
 void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
 {
   const double radi = atom->radius[i], radj = atom->radius[j];
+  const std::string what = fmt::format("{}: particles {} and {} overlap by {:.4g} = {:.3g} of the smaller radius at step {}",
+                                       style_name, atom->tag[i], atom->tag[j], overlap,
+                                       overlap / MIN(radi, radj), update->ntimestep);
+  // dt within the setup contacts' limit: the timestep is not the likely cause
+  if (!dtcrit_by_damping && dtcrit_estimate > 0.0 && dt < dtcrit_estimate)
+    error_one(fmt::format(
+        "{}: the integration went unstable or particles were driven together. The timestep dt = {:.6g} = "
+        "{:.4g} x the critical time step estimate 2/omega_max = {:.6g} of the setup contacts is within it, "
+        "so the likely cause is not the timestep but particles driven together faster than their contact "
+        "can stop them (a moving wall or region, particles inserted or moved by a fix, an impact faster "
+        "than the contact law allows) or contacts much stiffer than at setup (the Hertz law stiffens with "
+        "the overlap)", what, dt, dt / dtcrit_estimate, dtcrit_estimate));
   const std::string why = dtcrit_by_damping
       ? fmt::format("dashpot: timestep dt = {:.6g} = {:.4g} x the damping limit 2/nu_max = {:.6g} "
                     "of the setup contacts (gamman, gammat too large for this dt)",
@@ -562,12 +574,12 @@ void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
       : dtcrit_estimate > 0.0
       ? fmt::format("timestep dt = {:.6g} = {:.4g} x the critical time step estimate 2/omega_max = {:.6g} "
                     "of the setup contacts", dt, dt / dtcrit_estimate, dtcrit_estimate)
-      : fmt::format("timestep dt = {:.6g} (no critical time step estimate: no contacts at setup)", dt);
+      : fmt::format("timestep dt = {:.6g} (no critical time step estimate to check it against: no contacts "
+                    "at setup), or particles driven together faster than their contact can stop them (a "
+                    "moving wall or region, particles inserted or moved by a fix)", dt);
   error_one(fmt::format(
-      "{}: particles {} and {} overlap by {:.4g} = {:.3g} of the smaller radius at step {}: the "
-      "integration went unstable. Likely cause: the {}; velocity Verlet needs dt < 2/omega_max "
-      "(reduce the timestep; friction lowers the limit through the rotations)",
-      style_name, atom->tag[i], atom->tag[j], overlap, overlap / MIN(radi, radj), update->ntimestep, why));
+      "{}: the integration went unstable. Likely cause: the {}; velocity Verlet needs dt < 2/omega_max "
+      "(reduce the timestep; friction lowers the limit through the rotations)", what, why));
 }
 
 // A law whose tangent stiffness grows with the overlap (Hertz: (3/2) kn a): the

@@ -180,3 +180,51 @@ def test_guard_names_the_cause_and_dt_crit(tmp_path):
     # exact for the frictionless lattice (pair style doc), printed to 6 digits: 5e-6
     assert m and float(m.group(1)) == pytest.approx(dt_crit(KN, 0.0, MASS), rel=5e-6), guard
     assert "1.1 x" in guard, guard
+    assert "Likely cause: the timestep" in guard and "not the timestep" not in guard, guard
+
+
+def test_guard_names_a_drive_within_dt_crit(tmp_path):
+    """The same guard when the timestep is well within the estimate: two
+    spheres touching at setup (1e-6 m overlap, the estimate's contact) meet
+    head on at 200 m/s, so the linear contact's largest overlap would be
+    u sqrt(m_ij/kn) = 1.3 radii, past the guard's half radius within a few
+    steps of dt = 0.05 x (2/omega of that contact): an impact the contact law
+    cannot stop, not an unstable integration.  The error must say so, not
+    name the timestep, and give dt against the estimate (the block above, at
+    1.1 dt_crit, gets the other wording)."""
+    mass_ij = MASS / 2
+    dt = 0.05 * 2.0 / math.sqrt(KN / mass_ij)
+    gap = 2 * RADIUS - 1e-6
+    out = run_lammps(f"""
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+comm_modify vel yes
+region box block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box
+create_box 1 box
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {gap} 0 0 units box
+set type 1 diameter {2 * RADIUS}
+set type 1 density {DENSITY}
+pair_style gran/hooke/stickslip
+pair_coeff * * kn {KN} kt 0 mu 0
+neighbor {0.1 * RADIUS} bin
+fix integrate all nve/sphere
+velocity all set 100 0 0 units box
+set atom 2 vx -100
+timestep {dt}
+run 100
+""", tmp_path, check=False)
+    guard = unstable_error(out)
+    assert guard is not None, out[-2000:]
+    assert "driven together" in guard and "not the timestep" in guard, guard
+    m = re.search(r"dt = ([0-9.eE+-]+) = ([0-9.eE+-]+) x the critical time step estimate "
+                  r"2/omega_max = ([0-9.eE+-]+)", guard)
+    assert m, guard
+    dt_printed, ratio, estimate = (float(g) for g in m.groups())
+    # printed to 6 and 4 digits; the estimate of the one contact at setup is within
+    # its overlap's share of 2/omega (1e-6 m in 2 mm): the ratio is 0.05
+    assert dt_printed == pytest.approx(dt, rel=5e-6)
+    assert ratio == pytest.approx(dt_printed / estimate, rel=5e-4) and ratio < 1.0
+    assert ratio == pytest.approx(0.05, rel=1e-3)
