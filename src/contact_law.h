@@ -579,6 +579,7 @@ GRANWAVE_INLINE double hertz_energy(const HertzParams &p, double a, double overl
 struct ContactTerms {
   Kinematics k;
   double kt, gammat;    // eq. 5's stiffness and damping at this contact
+  double a;             // contact radius (laws with PAIR; 0 otherwise)
 };
 
 // Eqs. 1-8: constant kn, gamman, kt, gammat.
@@ -594,7 +595,7 @@ struct LinearLaw {
   template <bool FRICTION, bool DAMPED = true>
   static GRANWAVE_INLINE ContactTerms terms(const Params &p, const ContactInput &c, double, double)
   {
-    return {kinematics<FRICTION>(p, c), p.kt, p.gammat};
+    return {kinematics<FRICTION>(p, c), p.kt, p.gammat, 0.0};
   }
   template <int MODEL>
   static GRANWAVE_INLINE ContactStep step(const Params &p, const ContactInput &c, double, double,
@@ -606,6 +607,11 @@ struct LinearLaw {
   static GRANWAVE_INLINE double energy(const Params &p, double overlap, double, const Vec3 &spring)
   {
     return 0.5 * p.kn * overlap * overlap + 0.5 * p.kt * norm2(spring);
+  }
+  // the same from ContactTerms::a (unused here)
+  static GRANWAVE_INLINE double energy_at(const Params &p, double overlap, double, const Vec3 &spring)
+  {
+    return energy(p, overlap, 0.0, spring);
   }
   // constant stiffnesses: nothing to follow during a run
   static GRANWAVE_INLINE double contact_rate_squared(const Params &, bool, double, double, double) { return 0.0; }
@@ -633,7 +639,7 @@ struct HertzLaw {
   {
     const HertzKinematics hk = hertz_kinematics<FRICTION, DAMPED>(p, c, reff, mij);
     const Kinematics &k = hk.k;    // field by field: GCC does not vectorise the aggregate copy
-    return {{k.nx, k.ny, k.nz, k.overlap, k.fn, k.vtx, k.vty, k.vtz}, p.kt * hk.a, p.xgammat * hk.eta};
+    return {{k.nx, k.ny, k.nz, k.overlap, k.fn, k.vtx, k.vty, k.vtz}, p.kt * hk.a, p.xgammat * hk.eta, hk.a};
   }
   template <int MODEL>
   static GRANWAVE_INLINE ContactStep step(const Params &p, const ContactInput &c, double reff, double mij,
@@ -643,7 +649,12 @@ struct HertzLaw {
   }
   static GRANWAVE_INLINE double energy(const Params &p, double overlap, double reff, const Vec3 &spring)
   {
-    return hertz_energy(p, contact_radius(reff, overlap), overlap, spring);
+    return energy_at(p, overlap, contact_radius(reff, overlap), spring);
+  }
+  // the same at the contact radius a of ContactTerms::a (the batched loop: no square root)
+  static GRANWAVE_INLINE double energy_at(const Params &p, double overlap, double a, const Vec3 &spring)
+  {
+    return hertz_energy(p, a, overlap, spring);
   }
   // (omega^2)^2 of this contact alone, omega^2 = max((3/2) kn, 3.5 kt) a / m_ij (the
   // tangent stiffnesses; 3.5 kt with the rotations of two spheres): squared, so
@@ -667,8 +678,8 @@ template <int N> struct ContactBatch {
   alignas(64) double dx[N], dy[N], dz[N], radsum[N];
   alignas(64) double vx[N], vy[N], vz[N], wx[N], wy[N], wz[N];
   // laws with PAIR only: in a_i a_j, m_i m_j, m_i + m_j; out (vectorised pass) R_ij,
-  // m_ij and the contact's contact_rate_squared
-  alignas(64) double rr[N], mm[N], ms[N], reff[N], mij[N], rate2[N];
+  // m_ij, the contact's contact_rate_squared and its contact radius (ContactTerms::a)
+  alignas(64) double rr[N], mm[N], ms[N], reff[N], mij[N], rate2[N], radius[N];
   // (the history of contact k at [4k, 4k + 4): spring x, y, z, state, as the
   // SPRING_FRICTION history, so that it is copied whole)
   alignas(64) double stored[4 * N];
@@ -760,6 +771,7 @@ GRANWAVE_INLINE void batch_force_general(const typename Law::Params &p, ContactB
   for (int k = 0; k < count; k++) {
     const ContactTerms t = Law::template terms<true>(p, batch_input<true>(b, k), Law::PAIR ? b.reff[k] : 0.0,
                                                      Law::PAIR ? b.mij[k] : 0.0);
+    if (Law::PAIR) b.radius[k] = t.a;
     const Kinematics &c = t.k;
     Vec3 spring = {0.0, 0.0, 0.0};
     if (SPRING) {    // eq. 2 (rotate_spring), then eq. 6
@@ -809,6 +821,7 @@ GRANWAVE_INLINE void batch_force_of(const typename Law::Params &law, ContactBatc
     double reff = 0.0, mij = 0.0, minv = 0.0;
     if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
     const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
+    if (Law::PAIR) b.radius[k] = t.a;
     if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
     const Kinematics &c = t.k;
     Vec3 spring = {0.0, 0.0, 0.0};
@@ -863,7 +876,9 @@ GRANWAVE_INLINE void batch_normal_force_of(const typename Law::Params &law, Cont
   for (int k = 0; k < count; k++) {
     double reff = 0.0, mij = 0.0, minv = 0.0;
     if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
-    const Kinematics c = Law::template terms<false, DAMPED>(p, batch_input<false>(b, k), reff, mij).k;
+    const ContactTerms t = Law::template terms<false, DAMPED>(p, batch_input<false>(b, k), reff, mij);
+    const Kinematics &c = t.k;
+    if (Law::PAIR) b.radius[k] = t.a;
     if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, false, reff, c.overlap, minv);
     b.overlap[k] = c.overlap;
     b.fx[k] = c.fn * c.nx;

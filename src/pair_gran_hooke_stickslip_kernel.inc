@@ -300,27 +300,45 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
 #pragma GCC ivdep
 #endif
       for (int c = 0; c < padded; c++)
-        b.energy[c] = LAW::energy(law1, b.overlap[c], LAW::PAIR ? b.reff[c] : 0.0,
+        b.energy[c] = LAW::energy_at(law1, b.overlap[c], LAW::PAIR ? b.radius[c] : 0.0,
                                   MODEL == SPRING_FRICTION ? Vec3{b.next[4 * c], b.next[4 * c + 1], b.next[4 * c + 2]}
                                                            : Vec3{0.0, 0.0, 0.0});
     }
-    // the global virial: r_ij (x) f_ij summed in GW_LANES lanes in one vectorised
-    // pass, halved where j is a ghost with newton off (ev_tally_xyz)
+    // EV_GLOBAL: each contact's share, halved where j is a ghost with newton off
+    // (ev_tally_xyz's halves), none for the padding; then the global virial r_ij (x) f_ij,
+    // the energy, the contacts left to the scalar law and the census, each summed in
+    // GW_LANES lanes in a vectorised pass of its own (no test inside a pass)
+    alignas(64) double share[BATCH];
+    if (EVFLAG == EV_GLOBAL)
+      for (int c = 0; c < padded; c++) share[c] = (c < count) * ((NEWTON || bj[c] < nlocal) ? 1.0 : 0.5);
+    auto lane_sum = [&](auto term) __attribute__((always_inline)) {
+      alignas(64) double lane[GW_LANES] = {};
+      for (int c0 = 0; c0 < padded; c0 += GW_LANES)
+        for (int l = 0; l < GW_LANES; l++) lane[l] += share[c0 + l] * term(c0 + l);
+      double sum = 0.0;
+      for (int l = 0; l < GW_LANES; l++) sum += lane[l];
+      return sum;
+    };
     if (EVFLAG == EV_GLOBAL && tally_virial) {
       alignas(64) double lane[6][GW_LANES] = {};
       for (int c0 = 0; c0 < padded; c0 += GW_LANES)
         for (int l = 0; l < GW_LANES; l++) {
           const int c = c0 + l;
-          const double share = (c < count) * ((NEWTON || bj[c] < nlocal) ? 1.0 : 0.5);
-          lane[0][l] += share * (b.dx[c] * b.fx[c]);
-          lane[1][l] += share * (b.dy[c] * b.fy[c]);
-          lane[2][l] += share * (b.dz[c] * b.fz[c]);
-          lane[3][l] += share * (b.dx[c] * b.fy[c]);
-          lane[4][l] += share * (b.dx[c] * b.fz[c]);
-          lane[5][l] += share * (b.dy[c] * b.fz[c]);
+          lane[0][l] += share[c] * (b.dx[c] * b.fx[c]);
+          lane[1][l] += share[c] * (b.dy[c] * b.fy[c]);
+          lane[2][l] += share[c] * (b.dz[c] * b.fz[c]);
+          lane[3][l] += share[c] * (b.dx[c] * b.fy[c]);
+          lane[4][l] += share[c] * (b.dx[c] * b.fz[c]);
+          lane[5][l] += share[c] * (b.dy[c] * b.fz[c]);
         }
       for (int m = 0; m < 6; m++)
         for (int l = 0; l < GW_LANES; l++) virial_sum[m] += lane[m][l];
+    }
+    if (EVFLAG == EV_GLOBAL && tally_energy) energy_sum += lane_sum([&](int c) { return b.energy[c]; });
+    if (EVFLAG == EV_GLOBAL && FRICTION) scalar_law_sum += lane_sum([&](int c) { return double(b.rare[c]); });
+    if (EVFLAG == EV_GLOBAL && census) {
+      contact_sum += lane_sum([&](int) { return 1.0; });
+      if (FRICTION) sliding_sum += lane_sum([&](int c) { return b.next[4 * c + 3] != 0.0 ? 1.0 : 0.0; });
     }
     // the per-atom virial: half of r_ij (x) f_ij to i and to j (ev_tally_xyz), in one
     // vectorised pass (halving is exact: the sums equal half the summed products)
@@ -377,15 +395,6 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
           if (NEWTON || j < nlocal) {
             double *vj = vatom_[j];
             vj[0] += w0, vj[1] += w1, vj[2] += w2, vj[3] += w3, vj[4] += w4, vj[5] += w5;
-          }
-        }
-        if (EVFLAG == EV_GLOBAL) {
-          const double share = (NEWTON || j < nlocal) ? 1.0 : 0.5;    // ev_tally_xyz's halves
-          if (FRICTION) scalar_law_sum += share * b.rare[k];
-          if (tally_energy) energy_sum += share * b.energy[k];
-          if (census) {
-            contact_sum += share;
-            if (FRICTION && b.next[4 * k + 3] != 0.0) sliding_sum += share;
           }
         }
       }
