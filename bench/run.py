@@ -271,7 +271,7 @@ def main(argv=None):
                     help="what the scene records (in.bench): all = as examples/p_wave")
     ap.add_argument("--law", default="linear", choices=sorted(LAWS),
                     help="the packing's contact law: linear (gran/hooke/stickslip) or hertz (gran/hertz/stickslip)")
-    ap.add_argument("--tag", default=None, help="results name (default bench, bench-hertz for --law hertz)")
+    ap.add_argument("--tag", default=None, help="results name (default bench; bench-hertz, or bench-hertz-OUTPUT unless --output all, for --law hertz)")
     ap.add_argument("--no-doc", action="store_true", help="do not touch doc/performance.*")
     ap.add_argument("--work", default="/tmp/granwave-bench")
     ap.add_argument("--resume", action="store_true", help="keep the runs of an interrupted bench (same arguments)")
@@ -279,7 +279,9 @@ def main(argv=None):
 
     global MODELS, STYLES
     MODELS, STYLES = LAWS[args.law]["models"], LAWS[args.law]["styles"]
-    args.tag = args.tag or ("bench" if args.law == "linear" else f"bench-{args.law}")
+    # Hertz: one file per output (bench-hertz.json for all, bench-hertz-none.json ...)
+    args.tag = args.tag or ("bench" if args.law == "linear" else
+                            f"bench-{args.law}" + ("" if args.output == "all" else f"-{args.output}"))
     envs = [read_env(*e.split("=", 1)) for e in args.env]
     sizes = args.sizes.split(",") if args.sizes else ["3200", "51200"] + (["409600"] if args.large else [])
     ranks = [int(r) for r in args.ranks.split(",")]
