@@ -590,8 +590,8 @@ struct LinearLaw {
   static Params prepared(const Params &p) { return p; }
   static ContactParams linear_view(const Params &p) { return p; }
   static ContactParams linearised(const Params &p, double, double, double) { return p; }
-  // damping costs a product here: the one path serves every gamman
-  static bool undamped(const Params &) { return false; }
+  // damping costs a product here: one batched path serves every gamman
+  static constexpr bool UNDAMPED_PATH = false;
   template <bool FRICTION, bool DAMPED = true>
   static GRANWAVE_INLINE ContactTerms terms(const Params &p, const ContactInput &c, double, double)
   {
@@ -633,6 +633,7 @@ struct HertzLaw {
     return {hertz_tangent_stiffness(p.kn, a), eta, p.kt * a, p.xgammat * eta, p.mus, p.mud};
   }
   // e = 1: no damping (alpha = 0), so the batched loop skips eta's square root
+  static constexpr bool UNDAMPED_PATH = true;
   static bool undamped(const Params &p) { return p.alpha == 0.0; }
   template <bool FRICTION, bool DAMPED = true>
   static GRANWAVE_INLINE ContactTerms terms(const Params &p, const ContactInput &c, double reff, double mij)
@@ -679,7 +680,7 @@ template <int N> struct ContactBatch {
   alignas(64) double vx[N], vy[N], vz[N], wx[N], wy[N], wz[N];
   // laws with PAIR only: in a_i a_j, m_i m_j, m_i + m_j; out (vectorised pass) R_ij,
   // m_ij, the contact's contact_rate_squared and its contact radius (ContactTerms::a)
-  alignas(64) double rr[N], mm[N], ms[N], reff[N], mij[N], rate2[N], radius[N];
+  alignas(64) double rr[N], mm[N], ms[N], reff[N], mij[N], rate2[N], contact_radius[N];
   // (the history of contact k at [4k, 4k + 4): spring x, y, z, state, as the
   // SPRING_FRICTION history, so that it is copied whole)
   alignas(64) double stored[4 * N];
@@ -771,7 +772,7 @@ GRANWAVE_INLINE void batch_force_general(const typename Law::Params &p, ContactB
   for (int k = 0; k < count; k++) {
     const ContactTerms t = Law::template terms<true>(p, batch_input<true>(b, k), Law::PAIR ? b.reff[k] : 0.0,
                                                      Law::PAIR ? b.mij[k] : 0.0);
-    if (Law::PAIR) b.radius[k] = t.a;
+    if (Law::PAIR) b.contact_radius[k] = t.a;
     const Kinematics &c = t.k;
     Vec3 spring = {0.0, 0.0, 0.0};
     if (SPRING) {    // eq. 2 (rotate_spring), then eq. 6
@@ -821,7 +822,7 @@ GRANWAVE_INLINE void batch_force_of(const typename Law::Params &law, ContactBatc
     double reff = 0.0, mij = 0.0, minv = 0.0;
     if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
     const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
-    if (Law::PAIR) b.radius[k] = t.a;
+    if (Law::PAIR) b.contact_radius[k] = t.a;
     if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
     const Kinematics &c = t.k;
     Vec3 spring = {0.0, 0.0, 0.0};
@@ -859,10 +860,9 @@ GRANWAVE_INLINE void batch_force_of(const typename Law::Params &law, ContactBatc
 template <bool SPRING, class Law = LinearLaw, int N>
 GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt)
 {
-  if (Law::undamped(law))
-    batch_force_of<SPRING, Law, false>(law, b, count, dt);
-  else
-    batch_force_of<SPRING, Law, true>(law, b, count, dt);
+  if constexpr (Law::UNDAMPED_PATH)
+    if (Law::undamped(law)) return batch_force_of<SPRING, Law, false>(law, b, count, dt);
+  batch_force_of<SPRING, Law, true>(law, b, count, dt);
 }
 
 // The normal law alone (frictionless contacts) for contacts [0, count): overlap and force on i.
@@ -878,7 +878,7 @@ GRANWAVE_INLINE void batch_normal_force_of(const typename Law::Params &law, Cont
     if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
     const ContactTerms t = Law::template terms<false, DAMPED>(p, batch_input<false>(b, k), reff, mij);
     const Kinematics &c = t.k;
-    if (Law::PAIR) b.radius[k] = t.a;
+    if (Law::PAIR) b.contact_radius[k] = t.a;
     if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, false, reff, c.overlap, minv);
     b.overlap[k] = c.overlap;
     b.fx[k] = c.fn * c.nx;
@@ -889,10 +889,9 @@ GRANWAVE_INLINE void batch_normal_force_of(const typename Law::Params &law, Cont
 template <class Law = LinearLaw, int N>
 GRANWAVE_INLINE void batch_normal_force(const typename Law::Params &law, ContactBatch<N> &b, int count)
 {
-  if (Law::undamped(law))
-    batch_normal_force_of<Law, false>(law, b, count);
-  else
-    batch_normal_force_of<Law, true>(law, b, count);
+  if constexpr (Law::UNDAMPED_PATH)
+    if (Law::undamped(law)) return batch_normal_force_of<Law, false>(law, b, count);
+  batch_normal_force_of<Law, true>(law, b, count);
 }
 
 // Two-particle contact duration and restitution (paper section 2.1).

@@ -555,6 +555,8 @@ void PairGranwaveHookeStickslip::coincident(int i, int j)
 void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
 {
   const double radi = atom->radius[i], radj = atom->radius[j];
+  const char *driven = "particles driven together faster than their contact can stop them (a moving wall or "
+                       "region, particles inserted or moved by a fix, a fast impact)";
   const std::string what = fmt::format("{}: particles {} and {} overlap by {:.4g} = {:.3g} of the smaller radius at step {}",
                                        style_name, atom->tag[i], atom->tag[j], overlap,
                                        overlap / MIN(radi, radj), update->ntimestep);
@@ -563,10 +565,8 @@ void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
     error_one(fmt::format(
         "{}: the integration went unstable or particles were driven together. The timestep dt = {:.6g} = "
         "{:.4g} x the critical time step estimate 2/omega_max = {:.6g} of the setup contacts is within it, "
-        "so the likely cause is not the timestep but particles driven together faster than their contact "
-        "can stop them (a moving wall or region, particles inserted or moved by a fix, an impact faster "
-        "than the contact law allows) or contacts much stiffer than at setup (the Hertz law stiffens with "
-        "the overlap)", what, dt, dt / dtcrit_estimate, dtcrit_estimate));
+        "so the likely cause is not the timestep but {} or contacts much stiffer than at setup (the Hertz "
+        "law stiffens with the overlap)", what, dt, dt / dtcrit_estimate, dtcrit_estimate, driven));
   const std::string why = dtcrit_by_damping
       ? fmt::format("dashpot: timestep dt = {:.6g} = {:.4g} x the damping limit 2/nu_max = {:.6g} "
                     "of the setup contacts (gamman, gammat too large for this dt)",
@@ -575,8 +575,7 @@ void PairGranwaveHookeStickslip::unstable_contact(int i, int j, double overlap)
       ? fmt::format("timestep dt = {:.6g} = {:.4g} x the critical time step estimate 2/omega_max = {:.6g} "
                     "of the setup contacts", dt, dt / dtcrit_estimate, dtcrit_estimate)
       : fmt::format("timestep dt = {:.6g} (no critical time step estimate to check it against: no contacts "
-                    "at setup), or particles driven together faster than their contact can stop them (a "
-                    "moving wall or region, particles inserted or moved by a fix)", dt);
+                    "at setup), or {}", dt, driven);
   error_one(fmt::format(
       "{}: the integration went unstable. Likely cause: the {}; velocity Verlet needs dt < 2/omega_max "
       "(reduce the timestep; friction lowers the limit through the rotations)", what, why));

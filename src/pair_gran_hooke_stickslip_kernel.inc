@@ -300,7 +300,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
 #pragma GCC ivdep
 #endif
       for (int c = 0; c < padded; c++)
-        b.energy[c] = LAW::energy_at(law1, b.overlap[c], LAW::PAIR ? b.radius[c] : 0.0,
+        b.energy[c] = LAW::energy_at(law1, b.overlap[c], LAW::PAIR ? b.contact_radius[c] : 0.0,
                                   MODEL == SPRING_FRICTION ? Vec3{b.next[4 * c], b.next[4 * c + 1], b.next[4 * c + 2]}
                                                            : Vec3{0.0, 0.0, 0.0});
     }
