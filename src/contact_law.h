@@ -284,6 +284,23 @@ struct ContactInput {
   Vec3 vrel;        // v_i - v_j
   Vec3 w;           // a_i omega_i + a_j omega_j (friction only)
 };
+// A value rounded as it stands: the compiler may not fuse it into a multiply-add.
+GRANWAVE_INLINE Vec3 rounded(Vec3 a)
+{
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  asm("" : "+x"(a.x), "+x"(a.y), "+x"(a.z));
+#elif defined(__GNUC__)
+  asm("" : "+m"(a));
+#endif
+  return a;
+}
+// w of ContactInput from a_i omega_i and a_j omega_j, both products rounded before
+// the sum: every force loop (over pairs or atoms, batched or scalar, any instruction
+// set) then rounds it alike, whichever product it computes once per atom.
+GRANWAVE_INLINE Vec3 lever_sum(const Vec3 &ai_omega_i, double aj, const Vec3 &omega_j)
+{
+  return rounded(ai_omega_i) + rounded(aj * omega_j);
+}
 struct Kinematics {
   double nx, ny, nz, overlap, fn, vtx, vty, vtz;    // flat: the vectoriser splits it
   Vec3 n() const { return {nx, ny, nz}; }

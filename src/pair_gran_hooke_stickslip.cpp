@@ -1045,8 +1045,8 @@ granwave::ContactInput PairGranwaveHookeStickslip::single_input(int i, int j, do
   return {{x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]}, rsq, radi + radj,
           {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]},
           model == FRICTIONLESS ? zero
-                                : radi * Vec3{omega[i][0], omega[i][1], omega[i][2]} +
-                  radj * Vec3{omega[j][0], omega[j][1], omega[j][2]}};
+                                : granwave::lever_sum(radi * Vec3{omega[i][0], omega[i][1], omega[i][2]}, radj,
+                                                      Vec3{omega[j][0], omega[j][1], omega[j][2]})};
 }
 
 double PairGranwaveHookeStickslip::single(int i, int j, int itype, int jtype, double rsq, double,

@@ -102,7 +102,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
     if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
     const Params &pp = ONETYPE ? onelaw : coeff_table[type[i] * ntypes1 + type[j]];
     const granwave::ContactInput in = {{delx, dely, delz}, rsq, radsum, v[i] - v[j],
-                                       MODEL ? radi * omega[i] + radj * omega[j] : Vec3{0.0, 0.0, 0.0}};
+                                       MODEL ? granwave::lever_sum(radi * omega[i], radj, omega[j]) : Vec3{0.0, 0.0, 0.0}};
     const double reff = LAW::PAIR ? granwave::effective_radius(radi, radj) : 0.0;
     const double mij = LAW::PAIR ? rmass[i] * rmass[j] / (rmass[i] + rmass[j]) : 0.0;
     const granwave::ContactStep c = LAW::template step<MODEL>(pp, in, reff, mij, granwave::load_history<MODEL>(h),
@@ -171,7 +171,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
       const Params &p = ONETYPE ? onelaw : lawrow[type[j]];
       double *h = MODEL ? &allhistory[stride * jj] : nullptr;
       const granwave::ContactInput in = {{delx, dely, delz}, rsq, radsum, v[i] - v[j],
-                                         MODEL ? radi * omega[i] + radj * omega[j] : Vec3{0.0, 0.0, 0.0}};
+                                         MODEL ? granwave::lever_sum(radi * omega[i], radj, omega[j]) : Vec3{0.0, 0.0, 0.0}};
       const double reff = LAW::PAIR ? granwave::effective_radius(radi, radj) : 0.0;
       const double mij = LAW::PAIR ? rmass[i] * rmass[j] / (rmass[i] + rmass[j]) : 0.0;
       const granwave::ContactStep c = LAW::template step<MODEL>(p, in, reff, mij, granwave::load_history<MODEL>(h),
@@ -416,7 +416,6 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
   // A contact into the batch: delx... = x_i - x_j, vi = v_i, wi = a_i omega_i, h its history.
   auto gather = [&](int i, int j, double delx, double dely, double delz, double radi, double radj,
                     const Vec3 &vi, const Vec3 &wi, double *h) __attribute__((always_inline)) {
-    if (count == BATCH) flush();    // a full batch (the atom may continue in the next)
     const int k = count++;
     b.dx[k] = delx;
     b.dy[k] = dely;
@@ -431,9 +430,10 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
       b.ms[k] = rmass[i] + rmass[j];
     }
     if (FRICTION) {
-      b.wx[k] = wi.x + radj * omega[j].x;
-      b.wy[k] = wi.y + radj * omega[j].y;
-      b.wz[k] = wi.z + radj * omega[j].z;
+      const Vec3 w = granwave::lever_sum(wi, radj, omega[j]);
+      b.wx[k] = w.x;
+      b.wy[k] = w.y;
+      b.wz[k] = w.z;
       granwave::load_history<MODEL>(h, &b.stored[4 * k]);
       bh[k] = h;
     }
@@ -441,13 +441,16 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
     bj[k] = j;
   };
 
-  // a dilute list: one loop over its pairs (flat_pairs_of), the same contacts in
-  // the same order as the loop over the atoms below, so the same results
+  // The gathering loops stop when the batch is full and resume where they stopped
+  // (pair p; atom ii at neighbour jj0), so that the flush is outside them and the
+  // atom's values stay in registers.  The batches are the same as gathering on.
+  // A dilute list: one loop over its pairs (flat_pairs_of), the same contacts in
+  // the same order as the loop over the atoms below, so the same results.
   const bool flat = flat_pairs_of(list, neighbor->ncalls, flat_ncalls, flat_list, flat_pairs);
-  if (flat) {
+  const int npairs = flat ? static_cast<int>(flat_pairs.size() / 3) : 0;
+  for (int p = 0; p < npairs;) {
     const int *pair = flat_pairs.data();
-    const int npairs = static_cast<int>(flat_pairs.size() / 3);
-    for (int p = 0; p < npairs; p++) {
+    for (; p < npairs && count < BATCH; p++) {
       const int i = pair[3 * p], j = pair[3 * p + 1], jj = pair[3 * p + 2];
       const double delx = x[i].x - x[j].x;
       const double dely = x[i].y - x[j].y;
@@ -468,64 +471,73 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
       if (FRICTION) *touch = 1;
       gather(i, j, delx, dely, delz, radi, radj, v[i], FRICTION ? radi * omega[i] : Vec3{0.0, 0.0, 0.0}, h);
     }
+    if (count > 0) flush();
   }
 
-  for (int ii = 0; ii < inum && !flat; ii++) {
-    const int i = ilist[ii];
-    const int jnum = numneigh[i];
-    if (jnum == 0) continue;    // dilute scenes: most atoms of a half list
-    const double xi = x[i].x, yi = x[i].y, zi = x[i].z;
-    const double radi = radius[i];
-    const Vec3 vi = v[i];
-    const Vec3 wi = FRICTION ? radi * omega[i] : Vec3{0.0, 0.0, 0.0};
-    const int *jlist = firstneigh[i];
-    int *touch = FRICTION ? firsttouch[i] : nullptr;
-    double *allhistory = FRICTION ? firsthistory[i] : nullptr;
-    if (ii + PREFETCH < inum) {    // the data of a later atom, ahead of its use:
-      const int ia = ilist[ii + PREFETCH];
-      const int n_ahead = numneigh[ia];
-      if (FRICTION)    // its history (the records of its contacts: at most 4 lines)
-        for (int line = 0; line < 4 && 8 * line < stride * n_ahead; line++)
-          __builtin_prefetch(firsthistory[ia] + 8 * line, 1, 0);
-      if (n_ahead > 0) {    // its furthest neighbour's, most often that atom's first touch
-        const int ja = firstneigh[ia][n_ahead - 1] & NEIGHMASK;
-        __builtin_prefetch(&x[ja], 0, 0);
-        __builtin_prefetch(&v[ja], 0, 0);
-        __builtin_prefetch(&radius[ja], 0, 0);
-        __builtin_prefetch(&f[ja], 1, 0);
-        if (FRICTION) {
-          __builtin_prefetch(&omega[ja], 0, 0);
-          __builtin_prefetch(&torque[ja], 1, 0);
-        }
-        if (tally_atom) {    // 48 bytes: one or two cache lines
-          __builtin_prefetch(&vatom_[ja][0], 1, 0);
-          __builtin_prefetch(&vatom_[ja][5], 1, 0);
+  for (int ii = 0, jj0 = 0; ii < inum && !flat;) {
+    for (; ii < inum; ii++, jj0 = 0) {
+      const int i = ilist[ii];
+      const int jnum = numneigh[i];
+      if (jnum == 0) continue;    // dilute scenes: most atoms of a half list
+      const double xi = x[i].x, yi = x[i].y, zi = x[i].z;
+      const double radi = radius[i];
+      const Vec3 vi = v[i];
+      const Vec3 wi = FRICTION ? radi * omega[i] : Vec3{0.0, 0.0, 0.0};
+      const int *jlist = firstneigh[i];
+      int *touch = FRICTION ? firsttouch[i] : nullptr;
+      double *allhistory = FRICTION ? firsthistory[i] : nullptr;
+      if (jj0 == 0 && ii + PREFETCH < inum) {    // the data of a later atom, ahead of its use:
+        const int ia = ilist[ii + PREFETCH];
+        const int n_ahead = numneigh[ia];
+        if (FRICTION)    // its history (the records of its contacts: at most 4 lines)
+          for (int line = 0; line < 4 && 8 * line < stride * n_ahead; line++)
+            __builtin_prefetch(firsthistory[ia] + 8 * line, 1, 0);
+        if (n_ahead > 0) {    // its furthest neighbour's, most often that atom's first touch
+          const int ja = firstneigh[ia][n_ahead - 1] & NEIGHMASK;
+          __builtin_prefetch(&x[ja], 0, 0);
+          __builtin_prefetch(&v[ja], 0, 0);
+          __builtin_prefetch(&radius[ja], 0, 0);
+          __builtin_prefetch(&f[ja], 1, 0);
+          if (FRICTION) {
+            __builtin_prefetch(&omega[ja], 0, 0);
+            __builtin_prefetch(&torque[ja], 1, 0);
+          }
+          if (tally_atom) {    // 48 bytes: one or two cache lines
+            __builtin_prefetch(&vatom_[ja][0], 1, 0);
+            __builtin_prefetch(&vatom_[ja][5], 1, 0);
+          }
         }
       }
-    }
 
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double delx = xi - x[j].x;
-      const double dely = yi - x[j].y;
-      const double delz = zi - x[j].z;
-      const double rsq = delx * delx + dely * dely + delz * delz;
-      const double radj = radius[j];
-      const double radsum = radi + radj;
-      double *h = FRICTION ? &allhistory[stride * jj] : nullptr;
-      if (rsq >= radsum * radsum) {
-        if (FRICTION && touch[jj]) {    // a contact that ended (as GW_EVAL)
-          touch[jj] = 0;
-          for (int m = 0; m < stride; m++) h[m] = 0.0;
+      int jj = jj0;
+      for (; jj < jnum && count < BATCH; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        const double delx = xi - x[j].x;
+        const double dely = yi - x[j].y;
+        const double delz = zi - x[j].z;
+        const double rsq = delx * delx + dely * dely + delz * delz;
+        const double radj = radius[j];
+        const double radsum = radi + radj;
+        double *h = FRICTION ? &allhistory[stride * jj] : nullptr;
+        if (rsq >= radsum * radsum) {
+          if (FRICTION && touch[jj]) {    // a contact that ended (as GW_EVAL)
+            touch[jj] = 0;
+            for (int m = 0; m < stride; m++) h[m] = 0.0;
+          }
+          continue;
         }
-        continue;
+        if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
+        if (FRICTION) touch[jj] = 1;
+        gather(i, j, delx, dely, delz, radi, radj, vi, wi, h);
       }
-      if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
-      if (FRICTION) touch[jj] = 1;
-      gather(i, j, delx, dely, delz, radi, radj, vi, wi, h);
+      if (count == BATCH) {    // full: atom ii continues at jj in the next batch
+        jj0 = jj;
+        if (jj == jnum) ii++, jj0 = 0;
+        break;
+      }
     }
+    if (count > 0) flush();
   }
-  if (count > 0) flush();
   contact_rate2_max = rate2_max;
   if (EVFLAG == EV_GLOBAL) {
     scalar_law_census = scalar_law_sum;

@@ -52,11 +52,20 @@ def _wave(pk, name, amplitude=None):
     return out, run, res
 
 
+# thermo_modify format float %.10g (record.lmp): each printed value within half a unit of its
+# 10th digit, 5e-10 of itself
+THERMO_DIGITS = 5e-10
+
+
 def _released_from_thermo(out):
+    """Released energy over max|W| at the thermo rows, and the bound of its print rounding."""
     th = thermo((out / "log.lammps").read_text())
     e = th["KinEng"] + th["c_rot"] + th["PotEng"]
     w = th["f_source"]
-    return (w - (e - e[0])) / np.max(np.abs(w))
+    scale = np.max(np.abs(w))
+    size = np.abs(th["KinEng"]) + np.abs(th["c_rot"]) + np.abs(th["PotEng"])
+    rounding = THERMO_DIGITS * (np.abs(w) + size + size[0]) / scale
+    return (w - (e - e[0])) / scale, rounding
 
 
 def test_default_shift_passes_and_an_avalanche_is_flagged(loose):
@@ -65,16 +74,18 @@ def test_default_shift_passes_and_an_avalanche_is_flagged(loose):
     g = calm.linearity
     assert g is not None and not g.flagged, g.reasons
     # the thermo's released energy at its rows: within the work, as the guard found
-    assert np.max(_released_from_thermo(out)) < linearity.RELEASE_TOLERANCE
+    assert np.max(_released_from_thermo(out)[0]) < linearity.RELEASE_TOLERANCE
     assert "Linear: neither threshold is passed" in report.report_markdown(report.report_data(run, calm))
 
     out, run, hit = _wave(loose, "avalanche", 0.4 * overlap_d0)
     g = hit.linearity
     assert g.flagged and g.released_ratio > linearity.RELEASE_TOLERANCE
     # the thermo's last row already shows more released than the source did as work (its rows
-    # are a subset of the samples: the guard's maximum is at least as large)
-    released = _released_from_thermo(out)
-    assert released[-1] > linearity.RELEASE_TOLERANCE and g.released_ratio >= np.max(released) * (1 - 1e-9)
+    # are a subset of the samples: the guard's maximum is at least as large, to the thermo's
+    # print rounding; energy.dat is written to 17 digits)
+    released, rounding = _released_from_thermo(out)
+    assert released[-1] > linearity.RELEASE_TOLERANCE
+    assert g.released_ratio >= np.max(released - rounding)
     text = report.report_markdown(report.report_data(run, hit))
     assert "NOT LINEAR" in text and f"{g.amplitude_to:.3g} m" in text
 
