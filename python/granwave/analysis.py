@@ -605,7 +605,7 @@ def _arrival_speed(run: RunData, u: Optional[np.ndarray], t_end: np.ndarray, fra
     if not p.amplitude:
         raise ValueError("no source shift 'amplitude' in the metadata")
     if u is None:
-        raise KeyError(gcol.displacement_name(str(run.meta["polarisation"])))
+        raise KeyError(gcol.displacement_name(p.polarisation))
     sel = slice(skip, run.z.size - skip)
     t = speed.up_crossings(u[:, sel] / float(p.amplitude), p.dt, fraction, t_end[sel])
     reached = int(np.argmax(np.isnan(t))) if np.any(np.isnan(t)) else t.size
@@ -640,7 +640,7 @@ def packing_of(run: RunData) -> Optional["PackingTheory"]:
 
     if "packing" not in run.meta:
         raise ValueError("run.txt says 'fabric packing' but gives no 'packing' directory")
-    return packing_theory(str(run.meta["packing"]), str(run.meta["polarisation"]))
+    return packing_theory(str(run.meta["packing"]), run.params.polarisation)
 
 
 def packing_window_theory(run: RunData, pk: "PackingTheory", v_max: Optional[float] = None):

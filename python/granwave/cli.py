@@ -352,15 +352,15 @@ def _load_series(args, default_kind: str):
         if getattr(args, "z_column", None) is not None:
             raise SystemExit("granwave: --z-column names a column of a layers file; a run directory has z")
         run = _with_dt(_load_run(args, args.path), args.dt)
-        pol, direction = str(run.meta["polarisation"]), str(run.meta["direction"])
+        p = run.params
+        pol, direction = p.polarisation, p.direction
         default = {"velocity": "v" + pol, "stress": gcol.stress_name(direction, pol)}[default_kind]
         name = args.column or default
         if name not in run.fields:
             raise SystemExit(f"granwave: no field {name!r}; fields: {sorted(run.fields)}")
         x = run.fields[name]
         l0 = getattr(args, "l0", None)
-        l0 = float(run.meta["l0"]) if l0 is None else l0
-        return x - x[0], run.z, float(run.meta["dt"]), l0, run
+        return x - x[0], run.z, p.dt, p.l0 if l0 is None else l0, run
     ave = gio.read_ave_time_record(args.path, progress=_progress(args), truncated="keep")
     _print_notes(args, ave.notes)
     if args.column is None or args.dt is None:

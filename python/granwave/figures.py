@@ -37,7 +37,7 @@ def plot_signals(run: RunData, ax=None):
     stress of a P wave), else minus its value at t = 0 (Pa). Returns the Axes.
     """
     ax = axes(ax, (6, 4))
-    l0 = float(run.meta["l0"])
+    l0 = run.params.l0
     raw = wave_stress(run)
     sigma0 = raw[0]
     scaled = all(has_static_stress(run, j) for j in signal_layers(run))
@@ -57,7 +57,7 @@ def plot_speed(run: RunData, res: "RunAnalysis", ax=None):
     dominant frequency. Needs ``res.profile`` and ``res.linear``; returns the Axes."""
     ax = axes(ax, (6, 4))
     th = res.theory
-    res.profile.plot(ax=ax, l0=float(run.meta["l0"]))
+    res.profile.plot(ax=ax, l0=run.params.l0)
     ax.axhline(res.linear.velocity, ls="--", color="k", label=f"linear fit {res.linear.velocity:.4g} m/s")
     ax.axhline(th.v_long, ls="-", color="tab:green", label=f"long-wave theory {th.v_long:.4g} m/s")
     if res.pulse is not None:
@@ -73,7 +73,7 @@ def plot_dispersion(run: RunData, res: "RunAnalysis", ax=None):
     returns the Axes."""
     ax = axes(ax, (6, 4.5))
     th = res.theory
-    l0 = float(run.meta["l0"])
+    l0 = run.params.l0
     # theory branches drawn at +-k: a branch with d omega/dk < 0 (the rotational one) carries
     # energy towards +z at k < 0 (section 3.5, figure 7)
     kk = np.concatenate([-th.k_axis[::-1], th.k_axis])
