@@ -230,7 +230,7 @@ def load_dump_run(run_dir: str, dump_path: str, spacing: Optional[float] = None,
 
 def wave_stress_name(run: RunData) -> str:
     """The stress field the wave carries: ``szz`` for P along z, ``sxz`` for S along z polarised x."""
-    return gcol.stress_name(str(run.meta["direction"]), str(run.meta["polarisation"]))
+    return gcol.stress_name(run.params.direction, run.params.polarisation)
 
 
 def wave_stress(run: RunData) -> np.ndarray:
@@ -278,8 +278,8 @@ def wave_signal(run: RunData, kind: str) -> np.ndarray:
 
 def _signal_names(run: RunData) -> Dict[str, str]:
     """The fields of the "stress", "displacement" and "velocity" along the polarisation."""
-    pol = str(run.meta["polarisation"])
-    return {"stress": gcol.stress_name(str(run.meta["direction"]), pol), "displacement": gcol.displacement_name(pol),
+    pol = run.params.polarisation
+    return {"stress": gcol.stress_name(run.params.direction, pol), "displacement": gcol.displacement_name(pol),
             "velocity": gcol.velocity_name(pol)}
 
 
