@@ -102,7 +102,8 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
     if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
     const Params &pp = ONETYPE ? onelaw : coeff_table[type[i] * ntypes1 + type[j]];
     const granwave::ContactInput in = {{delx, dely, delz}, rsq, radsum, v[i] - v[j],
-                                       MODEL ? granwave::lever_sum(radi * omega[i], radj, omega[j]) : Vec3{0.0, 0.0, 0.0}};
+                                       MODEL ? granwave::lever_sum(radi * omega[i], radj, omega[j])
+                                             : Vec3{0.0, 0.0, 0.0}};
     const double reff = LAW::PAIR ? granwave::effective_radius(radi, radj) : 0.0;
     const double mij = LAW::PAIR ? rmass[i] * rmass[j] / (rmass[i] + rmass[j]) : 0.0;
     const granwave::ContactStep c = LAW::template step<MODEL>(pp, in, reff, mij, granwave::load_history<MODEL>(h),
@@ -171,7 +172,8 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
       const Params &p = ONETYPE ? onelaw : lawrow[type[j]];
       double *h = MODEL ? &allhistory[stride * jj] : nullptr;
       const granwave::ContactInput in = {{delx, dely, delz}, rsq, radsum, v[i] - v[j],
-                                         MODEL ? granwave::lever_sum(radi * omega[i], radj, omega[j]) : Vec3{0.0, 0.0, 0.0}};
+                                         MODEL ? granwave::lever_sum(radi * omega[i], radj, omega[j])
+                                               : Vec3{0.0, 0.0, 0.0}};
       const double reff = LAW::PAIR ? granwave::effective_radius(radi, radj) : 0.0;
       const double mij = LAW::PAIR ? rmass[i] * rmass[j] / (rmass[i] + rmass[j]) : 0.0;
       const granwave::ContactStep c = LAW::template step<MODEL>(p, in, reff, mij, granwave::load_history<MODEL>(h),
