@@ -151,7 +151,7 @@ def markdown(rows, sums, out, figs):
               + (", ".join(f"{r['law']} {r['pressure']:.3g} Pa seed {r['seed']} ({r['spin_quenches']})"
                            for r in rows if r["spin_quenches"]) or "none") + ".", "",
               f"LAMMPS time of the chains (the 'Total wall time' of every stage's log, summed; the chains "
-              f"run niced on a shared machine, two side by side unless GRANWAVE_JOBS says otherwise): linear {walls['linear'] / 60:.1f} min, "
+              f"run two side by side unless GRANWAVE_JOBS says otherwise): linear {walls['linear'] / 60:.1f} min, "
               f"Hertz {walls['hertz'] / 60:.1f} min.", ""]
     failed = failed_chains(out)
     lines += [f"Chains that failed ({len(failed)} of {len(rows) + len(failed)}), left out of every table and fit below:", ""]
