@@ -69,8 +69,9 @@ def plot_speed(run: RunData, res: "RunAnalysis", ax=None):
 
 def plot_dispersion(run: RunData, res: "RunAnalysis", ax=None):
     """The (k, omega) map of the 2D FFT (figures 5, 7) with the lattice branches,
-    the ridge over the sine fit's band and the fit. Needs ``res.spectrum``;
-    returns the Axes."""
+    the ridge over the sine fit's band and the fit, and for a run on a packing the
+    point where its coherent ridge ends (``res.cutoff``, unless it reaches the map's
+    edge). Needs ``res.spectrum``; returns the Axes."""
     ax = axes(ax, (6, 4.5))
     th = res.theory
     l0 = run.params.l0
@@ -86,6 +87,12 @@ def plot_dispersion(run: RunData, res: "RunAnalysis", ax=None):
         shown &= (k >= res.fit.k.min()) & (k <= res.fit.k.max())
     res.spectrum.plot(ax=ax, theory=curves, ridge_omega=np.where(shown, res.ridge, np.nan), fit=res.fit,
                       omega_range=(0, min(top, float(res.spectrum.omega[-1]))))
+    cut = res.cutoff
+    if cut is not None and not cut.reaches_edge:    # a packing's coherent ridge ends inside the map
+        ax.axvline(cut.k_cut, ls=":", lw=0.8, color="tab:cyan")
+        ax.plot([cut.k_cut], [cut.omega_cut], "v", ms=7, mfc="none", color="tab:cyan",
+                label=f"coherent ridge ends: k = {cut.k_cut * l0 / np.pi:.3f} pi/l0")
+        ax.legend(loc="upper left", fontsize=7)
     ax.set_xlim(-np.pi / l0, np.pi / l0)
     return ax
 
