@@ -129,8 +129,8 @@ namespace ContactModels
       // whose arms are a_i - delta/2)
       const granwave::Vec3 n = {sidata.en[0], sidata.en[1], sidata.en[2]};
       const granwave::Vec3 vrel = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
-      const granwave::Vec3 w = {sidata.radi * wi[0] + sidata.radj * wj[0], sidata.radi * wi[1] + sidata.radj * wj[1],
-                                sidata.radi * wi[2] + sidata.radj * wj[2]};
+      const granwave::Vec3 w = granwave::lever_sum(sidata.radi * granwave::Vec3{wi[0], wi[1], wi[2]}, sidata.radj,
+                                                   {wj[0], wj[1], wj[2]});
       const granwave::Vec3 vt = granwave::surface_tangential_velocity(vrel, sidata.vn, n, w);
       const granwave::Kinematics k = {n.x, n.y, n.z, sidata.deltan, sidata.Fn, vt.x, vt.y, vt.z};
       // not updating (setup, run 0): the force of the stored spring, no increment
