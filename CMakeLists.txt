@@ -94,6 +94,12 @@ endif()
 set_target_properties(granwaveplugin PROPERTIES PREFIX "" SUFFIX ".so" LINK_FLAGS "-rdynamic")
 install(TARGETS granwaveplugin LIBRARY DESTINATION lib/granwave)
 
+# The layer record's number parser of the Python package (python/granwave/io.py loads it
+# with ctypes; tools/build.sh installs it beside the package): no LAMMPS, no MPI
+add_library(granwave_record SHARED src/record_reader.cpp)
+target_compile_options(granwave_record PRIVATE -Wall -Wextra)
+install(TARGETS granwave_record LIBRARY DESTINATION lib/granwave)
+
 # Unit tests of the engine-neutral contact law (no LAMMPS run); each gtest is a
 # ctest entry of its own (gtest_discover_tests), so a GTEST_SKIP is counted as a skip
 option(GRANWAVE_TESTS "Build the C++ unit tests" ON)

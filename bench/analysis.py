@@ -8,9 +8,14 @@ does) with $GRANWAVE_LMP and $GRANWAVE_PLUGIN, reads LAMMPS' loop time from
 its log, then times in the same session, in separate processes:
 
 * the record reader on layers.dat: line by line (the reader before the fast
-  path), numpy's parser (the first read of a record), the side-car cache
-  (every later read);
+  path), numpy's parser and the C parser of src/record_reader.cpp
+  ($GRANWAVE_RECORD_LIB of env.sh; the first read of a record), the side-car
+  cache (every later read);
 * ``granwave report`` on the run, first read (no cache) and cached.
+
+The Python processes run the package of this checkout with its bytecode
+compiled once before the timed runs (in the work directory), as an installed
+package has it: the compile of a first import is not a cost of each report.
 
 Prints each wall time and its ratio to the loop time (report) or to the
 line-by-line read (reader); the median over the repeats, and min..max; the
@@ -42,6 +47,10 @@ t0 = time.perf_counter()
 if mode == "line":
     io._read_sections_by_line(path, False, "keep")
 else:
+    if mode == "numpy":
+        io._NATIVE = None
+    elif io._native_parser() is None:
+        raise SystemExit("bench/analysis.py: the C record parser is not built ($GRANWAVE_RECORD_LIB)")
     io.read_ave_time_record(path, truncated="keep")
 print(time.perf_counter() - t0)
 """
@@ -56,8 +65,9 @@ def loop_time(log: Path):
     return runs[0].loop_time, runs[0].loop_time * runs[0].cpu_use
 
 
-def py_env(cache: bool) -> dict:
-    env = dict(os.environ, PYTHONPATH=str(REPO / "python"))
+def py_env(cache: bool, pycache: Path) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(REPO / "python"), PYTHONPYCACHEPREFIX=str(pycache))
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     env.pop("GRANWAVE_NO_CACHE", None)
     if not cache:
         env["GRANWAVE_NO_CACHE"] = "1"
@@ -78,8 +88,8 @@ def timed(cmd, env, cpu: list) -> float:
     return wall
 
 
-def read_time(mode: str, record: Path, cache: bool) -> float:
-    out = subprocess.run([sys.executable, "-c", READ, mode, str(record)], env=py_env(cache), check=True,
+def read_time(mode: str, record: Path, cache: bool, pycache: Path) -> float:
+    out = subprocess.run([sys.executable, "-c", READ, mode, str(record)], env=py_env(cache, pycache), check=True,
                          capture_output=True, text=True).stdout
     return float(out.split()[-1])
 
@@ -98,7 +108,8 @@ def main() -> int:
         raise SystemExit("bench/analysis.py: source an env.sh of tools/build.sh first (GRANWAVE_LMP, GRANWAVE_PLUGIN)")
     work = Path(args.work or tempfile.mkdtemp(prefix="granwave-bench-analysis-"))
     work.mkdir(parents=True, exist_ok=True)
-    rows = {k: [] for k in ("loop", "loop_cpu", "line", "numpy", "cache", "report", "report_cached")}
+    rows = {k: [] for k in ("loop", "loop_cpu", "line", "numpy", "native", "cache", "report", "report_cached")}
+    pycache = work / "pycache"
     cpu = {"report": [], "report_cached": []}
     load = [Path("/proc/loadavg").read_text().split()[0] if Path("/proc/loadavg").exists() else "?"]
     for rep in range(args.repeats):
@@ -112,22 +123,26 @@ def main() -> int:
         rows["loop"].append(wall)
         rows["loop_cpu"].append(cpu_s)
         report = [sys.executable, "-m", "granwave", "--no-progress", "report", str(run), "--out", str(run / "report")]
-        rows["report"].append(timed(report, py_env(cache=False), cpu["report"]))
-        rows["line"].append(read_time("line", record, cache=False))
-        rows["numpy"].append(read_time("record", record, cache=False))
+        if rep == 0:    # compiles the bytecode (untimed)
+            subprocess.run(report, env=py_env(False, pycache), check=True, stdout=subprocess.DEVNULL)
+        rows["report"].append(timed(report, py_env(False, pycache), cpu["report"]))
+        rows["line"].append(read_time("line", record, False, pycache))
+        rows["numpy"].append(read_time("numpy", record, False, pycache))
+        rows["native"].append(read_time("native", record, False, pycache))
         # the cache is written for a record settled for granwave.io._CACHE_MIN_AGE (2 s)
         old = time.time_ns() - 10**10
         os.utime(record, ns=(old, old))
-        read_time("record", record, cache=True)
-        rows["cache"].append(read_time("record", record, cache=True))
-        rows["report_cached"].append(timed(report, py_env(cache=True), cpu["report_cached"]))
+        read_time("native", record, True, pycache)
+        rows["cache"].append(read_time("native", record, True, pycache))
+        rows["report_cached"].append(timed(report, py_env(True, pycache), cpu["report_cached"]))
     size = (work / "p_wave-0" / "layers.dat").stat().st_size / 1e6
     loop, line = rows["loop"], rows["line"]
     load.append(Path("/proc/loadavg").read_text().split()[0] if Path("/proc/loadavg").exists() else "?")
     print(f"P-wave scene, {args.repeats} repeats (median (min..max)); record {size:.1f} MB; "
           f"load average {load[0]} before, {load[1]} after")
     print(f"LAMMPS loop time                 {summary(loop)} s; CPU {summary(rows['loop_cpu'])} s")
-    for key, label in (("line", "read line by line"), ("numpy", "read, numpy parser"), ("cache", "read, cached")):
+    for key, label in (("line", "read line by line"), ("numpy", "read, numpy parser"), ("native", "read, C parser"),
+                       ("cache", "read, cached")):
         print(f"{label:32s} {summary(rows[key])} s, speed-up {summary([a / b for a, b in zip(line, rows[key])])}x")
     for key, label in (("report", "granwave report, first read"), ("report_cached", "granwave report, cached")):
         print(f"{label:32s} {summary(rows[key])} s, / loop time {summary([a / b for a, b in zip(rows[key], loop)])}; "

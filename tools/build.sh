@@ -54,6 +54,10 @@ if [ -f "$repo/python/pyproject.toml" ] || [ -f "$repo/python/setup.py" ]; then
   "$venv/bin/python" -m pip install -q --no-deps --no-build-isolation --no-index "$repo/python" >&2 \
     || die "pip install of python/ failed"
 fi
+# the record's C parser (src/record_reader.cpp) beside the installed package, where granwave.io looks
+record_lib="$build/libgranwave_record.so"
+[ -f "$record_lib" ] || die "$record_lib was not built"
+cp "$record_lib" "$site/granwave/"
 
 envfile="$build/env.sh"
 cat >"$envfile" <<ENV
@@ -62,6 +66,7 @@ export GRANWAVE_LMP="$prefix/bin/lmp"
 export GRANWAVE_PLUGIN="$plugin"
 export GRANWAVE_PLUGIN_BUILD="$build"
 export GRANWAVE_VENV="$venv"
+export GRANWAVE_RECORD_LIB="$record_lib"
 export PATH="$venv/bin:$prefix/bin:\$PATH"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 ENV

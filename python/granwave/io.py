@@ -235,15 +235,16 @@ def _block_shape(text: bytes, columns: Optional[List[str]]) -> Optional[Tuple[in
 
 
 def _fast_section(path: PathLike) -> Optional[_Section]:
-    """The one section of a whole, well-formed file, parsed by numpy's C parser; None for any other file.
+    """The one section of a whole, well-formed file, parsed by a C parser; None for any other file.
 
     A file qualifies when it ends in a line end, its comment lines all come
     first, and every block has the first block's row count, row indices 1..n
     and lines of 2 and n_cols + 1 fields, each field followed by one space or
     the line end. Anything else (a cut, an appended run, a malformed line)
     returns None, and the line-by-line reader reads the file and names the
-    problem. The data is read and parsed in pieces of whole lines
-    (:data:`_CHUNK_BYTES`).
+    problem. The numbers are parsed by src/record_reader.cpp where it is built
+    (:func:`_native_parser`), else by numpy's parser; both read the data in
+    pieces of whole lines (:data:`_CHUNK_BYTES`) and decline the same files.
     """
     p = os.fspath(path)
     lineno, columns, first_comment, pos = 0, None, None, 0
@@ -259,54 +260,30 @@ def _fast_section(path: PathLike) -> Optional[_Section]:
                 columns = words[1:]
             pos += len(line)
         fh.seek(pos)
-        size = os.fstat(fh.fileno()).st_size
-        values = np.empty(0)
-        n_fields, carry, shape = 0, b"", None
-        while True:
-            data = fh.read(_CHUNK_BYTES)
-            if not data:
-                if carry:   # the last line has no line end
-                    return None
-                break
-            text = carry + data
-            cut = text.rfind(b"\n") + 1
-            if cut == 0 or (shape is None and text.find(b"\n", text.find(b"\n") + 1) < 0):
-                carry = text    # no whole line yet (or not the first block header and row)
-                continue
-            text, carry = text[:cut], text[cut:]
-            if shape is None:
-                shape = _block_shape(text, columns)
-                if shape is None:
-                    return None
-                n_rows, n_cols = shape
-                # which field ends its line: 2 fields in a block header, n_cols + 1 in each row
-                period = 2 + n_rows * (n_cols + 1)
-                line_end = np.zeros(period, dtype=bool)
-                line_end[1::n_cols + 1] = True
-            if b"#" in text:
+        head = fh.read(_CHUNK_BYTES)
+        while head.count(b"\n") < 2:   # the first block header and row give the blocks' shape
+            more = fh.read(_CHUNK_BYTES)
+            if not more:
                 return None
-            # bytes up to the space are spaces and line ends, each one after a field (a piece
-            # starts after a line end); numpy must read one number from each field
-            b = np.frombuffer(text, dtype=np.uint8)
-            ends = np.flatnonzero(b <= 32)
-            sep = b[ends]
-            nl = sep == 10
-            if (ends[0] == 0 or np.any(np.diff(ends) == 1) or not np.all(nl | (sep == 32))
-                    or not np.array_equal(nl, np.resize(np.roll(line_end, -(n_fields % period)), nl.size))):
-                return None
-            got = _parse(text, ends.size)
-            if got is None:
-                return None
-            if n_fields + got.size > values.size:    # the fields of the rest of the file as dense as these
-                more = np.empty(n_fields + got.size + int(got.size * 1.25 * (size - fh.tell()) / len(text)))
-                more[:n_fields] = values[:n_fields]
-                values = more
-            values[n_fields:n_fields + got.size] = got
-            n_fields += got.size
-    if shape is None or n_fields % period:
+            head += more
+        shape = _block_shape(head, columns)
+        if shape is None:
+            return None
+        native = _native_parser()
+        if native is not None:
+            values = native(p, pos, shape, os.fstat(fh.fileno()).st_size)
+        else:
+            fh.seek(pos)
+            values = _numpy_fields(fh, shape)
+    if values is None:
+        return None
+    n_rows, n_cols = shape
+    period = 2 + n_rows * (n_cols + 1)
+    n_fields = values.size
+    if n_fields % period:
         return None
     n_blocks = n_fields // period
-    blocks = values[:n_fields].reshape(n_blocks, period)
+    blocks = values.reshape(n_blocks, period)
     rows = blocks[:, 2:].reshape(n_blocks, n_rows, n_cols + 1)
     steps = blocks[:, 0]
     if (np.any(blocks[:, 1] != n_rows) or np.any(rows[:, :, 0] != np.arange(1, n_rows + 1))
@@ -315,6 +292,98 @@ def _fast_section(path: PathLike) -> Optional[_Section]:
     block_lines = lineno + 1 + (n_rows + 1) * np.arange(n_blocks)
     return _Section(p, first_comment or lineno + 1, columns, steps.astype(np.int64).tolist(), block_lines.tolist(),
                     np.ascontiguousarray(rows[:, :, 1:]))
+
+
+def _numpy_fields(fh, shape: Tuple[int, int]) -> Optional[np.ndarray]:
+    """Every number of the blocks from fh's position to its end, by numpy's parser in pieces of
+    whole lines, blocks of ``shape`` (rows, data columns); None where :func:`_fast_section` declines."""
+    n_rows, n_cols = shape
+    # which field ends its line: 2 fields in a block header, n_cols + 1 in each row
+    period = 2 + n_rows * (n_cols + 1)
+    line_end = np.zeros(period, dtype=bool)
+    line_end[1::n_cols + 1] = True
+    size = os.fstat(fh.fileno()).st_size
+    values = np.empty(0)
+    n_fields, carry = 0, b""
+    while True:
+        data = fh.read(_CHUNK_BYTES)
+        if not data:
+            if carry:   # the last line has no line end
+                return None
+            break
+        text = carry + data
+        cut = text.rfind(b"\n") + 1
+        if cut == 0:
+            carry = text    # no whole line yet
+            continue
+        text, carry = text[:cut], text[cut:]
+        if b"#" in text:
+            return None
+        # bytes up to the space are spaces and line ends, each one after a field (a piece
+        # starts after a line end); numpy must read one number from each field
+        b = np.frombuffer(text, dtype=np.uint8)
+        ends = np.flatnonzero(b <= 32)
+        sep = b[ends]
+        nl = sep == 10
+        if (ends[0] == 0 or np.any(np.diff(ends) == 1) or not np.all(nl | (sep == 32))
+                or not np.array_equal(nl, np.resize(np.roll(line_end, -(n_fields % period)), nl.size))):
+            return None
+        got = _parse(text, ends.size)
+        if got is None:
+            return None
+        if n_fields + got.size > values.size:    # the fields of the rest of the file as dense as these
+            more = np.empty(n_fields + got.size + int(got.size * 1.25 * (size - fh.tell()) / len(text)))
+            more[:n_fields] = values[:n_fields]
+            values = more
+        values[n_fields:n_fields + got.size] = got
+        n_fields += got.size
+    return values[:n_fields]
+
+
+#: The C parser of src/record_reader.cpp once loaded (None: not built); see :func:`_native_parser`.
+_NATIVE: object = "unloaded"
+#: The library's file name, beside this package (tools/build.sh installs it there) unless
+#: $GRANWAVE_RECORD_LIB names it.
+NATIVE_LIBRARY = "libgranwave_record.so"
+
+
+def _load_native():
+    """granwave_read_record of the library, or None where it is not built; a library that
+    $GRANWAVE_RECORD_LIB names and that cannot be loaded is an error."""
+    import ctypes
+
+    named = os.environ.get("GRANWAVE_RECORD_LIB")
+    lib_path = named or os.path.join(os.path.dirname(os.path.abspath(__file__)), NATIVE_LIBRARY)
+    try:
+        fn = ctypes.CDLL(lib_path).granwave_read_record
+    except (OSError, AttributeError) as exc:
+        if named:
+            raise RuntimeError(f"GRANWAVE_RECORD_LIB={named}: {exc}") from None
+        return None
+    ll = ctypes.c_longlong
+    fn.restype = ll
+    fn.argtypes = [ctypes.c_char_p, ll, ll, ll, ll, ctypes.c_void_p, ll]
+    return fn
+
+
+def _native_parser():
+    """A function (path, start, (rows, data columns), file size) -> the numbers of the blocks from
+    byte ``start`` to the end, or None where :func:`_fast_section` declines; None when the C parser
+    is not built (then numpy's parser reads the record, slower, to the same numbers)."""
+    global _NATIVE
+    if _NATIVE == "unloaded":
+        _NATIVE = _load_native()
+    fn = _NATIVE
+    if fn is None:
+        return None
+
+    def parse(path: str, start: int, shape: Tuple[int, int], size: int) -> Optional[np.ndarray]:
+        # each number takes at least two bytes, itself and the space or line end after it
+        out = np.empty((size - start) // 2 + 1)
+        n = fn(os.fsencode(path), start, shape[0], shape[1], _CHUNK_BYTES, out.ctypes.data, out.size)
+        return out[:n] if n >= 0 else None
+
+    return parse
 
 
 def _read_sections(path: PathLike, progress: bool, truncated: str) -> Tuple[List[_Section], List[RecordNote]]:

@@ -38,6 +38,7 @@ __all__ = [
     "fcc_neighbour_offsets",
     "cross_matrix",
     "dynamical_matrix",
+    "dynamical_matrices",
     "branches",
     "branches_along",
     "omega_max_formula",
@@ -109,17 +110,23 @@ def dynamical_matrix(
     Its eigenvalues are omega^2. With kt = 0 the rotations have no stiffness
     and the three rotational eigenvalues are zero.
     """
+    return dynamical_matrices(np.asarray(k, dtype=float)[None, :], kn, kt, m, a, d, inertia)[0]
+
+
+def dynamical_matrices(k: np.ndarray, kn: float, kt: float, m: float, a: float, d: Optional[float] = None,
+                       inertia: Optional[float] = None) -> np.ndarray:
+    """:func:`dynamical_matrix` at each wavevector of ``k`` (shape (n_k, 3), 1/m): shape (n_k, 6, 6)."""
     d = 2.0 * a if d is None else d
     inertia = MOMENT_OF_INERTIA_FACTOR * m * a * a if inertia is None else inertia
-    kvec = np.asarray(k, dtype=float)
-    phi = np.zeros((6, 6), dtype=complex)
+    kk = np.asarray(k, dtype=float).reshape(-1, 3)
+    phi = np.zeros((len(kk), 6, 6), dtype=complex)
     for r in fcc_neighbour_offsets(d):
         n = -r / np.linalg.norm(r)  # n points from neighbour j to i (eq. 4)
         kii, kij = _contact_blocks(n, kn, kt, a)
-        phi += kii + kij * np.exp(1j * kvec @ r)
+        phi += kii + kij * np.exp(1j * (kk @ r))[:, None, None]
     w = 1.0 / np.sqrt(np.array([m, m, m, inertia, inertia, inertia]))
     D = phi * np.outer(w, w)
-    return 0.5 * (D + D.conj().T)  # remove round-off asymmetry
+    return 0.5 * (D + np.conj(np.swapaxes(D, 1, 2)))  # remove round-off asymmetry
 
 
 @dataclass(frozen=True)
@@ -163,13 +170,8 @@ def branches(k: np.ndarray, kn: float, kt: float, m: float, a: float, d: Optiona
     """
     kk = np.atleast_2d(np.asarray(k, dtype=float))
     n = 6 if rotations else 3
-    om = np.empty((len(kk), n))
-    modes = np.empty((len(kk), n, n), dtype=complex)
-    for i, kv in enumerate(kk):
-        w2, v = np.linalg.eigh(dynamical_matrix(kv, kn, kt, m, a, d, inertia)[:n, :n])
-        om[i] = np.sqrt(np.clip(w2, 0.0, None))
-        modes[i] = v
-    return LatticeBranches(k=kk.copy(), omega=om, modes=modes)
+    w2, modes = np.linalg.eigh(dynamical_matrices(kk, kn, kt, m, a, d, inertia)[:, :n, :n])
+    return LatticeBranches(k=kk.copy(), omega=np.sqrt(np.clip(w2, 0.0, None)), modes=modes)
 
 
 def branches_along(direction: Sequence[float], k: np.ndarray, kn: float, kt: float, m: float,
@@ -268,15 +270,13 @@ def frictional_s_branches(k: np.ndarray, kn: float, kt: float, m: float, a: floa
     ``rotations=False`` (rotations held, theta = 0): column 0 is the u_x branch
     sqrt(D_xx), with kt acting on the translations only, and column 1 is zero.
     """
-    kk = np.asarray(k, dtype=float)
-    out = np.empty((kk.size, 2))
-    idx = [0, 4]
-    for i, kz in enumerate(kk.ravel()):
-        D = dynamical_matrix((0.0, 0.0, kz), kn, kt, m, a, d)
-        if kt == 0.0 or not rotations:
-            out[i] = (np.sqrt(max(D[0, 0].real, 0.0)), 0.0)
-        else:
-            out[i] = np.sqrt(np.clip(np.linalg.eigvalsh(D[np.ix_(idx, idx)]), 0.0, None))
+    kz = np.asarray(k, dtype=float).ravel()
+    D = dynamical_matrices(np.stack([np.zeros_like(kz), np.zeros_like(kz), kz], axis=1), kn, kt, m, a, d)
+    out = np.zeros((kz.size, 2))
+    if kt == 0.0 or not rotations:
+        out[:, 0] = np.sqrt(np.clip(D[:, 0, 0].real, 0.0, None))
+    else:
+        out[:] = np.sqrt(np.clip(np.linalg.eigvalsh(D[:, [0, 4]][:, :, [0, 4]]), 0.0, None))
     return out
 
 

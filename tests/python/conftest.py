@@ -21,3 +21,23 @@ def paper_params():
     rho0 = 2000.0
     m = rho0 * 4.0 / 3.0 * np.pi * a**3  # 8.3776e-6 kg
     return {"a": a, "d": 2 * a, "rho0": rho0, "m": m, "k": 1e5, "l0": 2 * a / np.sqrt(2)}
+
+
+@pytest.fixture(params=["numpy", "native"])
+def record_parser(request, monkeypatch):
+    """The layer record's fast reader with each of its number parsers (granwave.io._fast_section):
+    numpy's, and the C parser of src/record_reader.cpp, which tools/build.sh builds (required
+    under tools/test.sh, GRANWAVE_REQUIRE_LAMMPS; a plain pytest run without it skips that case)."""
+    from granwave import io as gio
+
+    fn = None
+    if request.param == "native":
+        fn = gio._load_native()
+        if fn is None:
+            why = (f"the C record parser is not built ({gio.NATIVE_LIBRARY} beside granwave/io.py or "
+                   "$GRANWAVE_RECORD_LIB)")
+            if os.environ.get("GRANWAVE_REQUIRE_LAMMPS"):
+                pytest.fail(why)
+            pytest.skip(why)
+    monkeypatch.setattr(gio, "_NATIVE", fn)
+    return request.param

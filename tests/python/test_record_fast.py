@@ -8,6 +8,9 @@ import pytest
 
 from granwave import io as gio
 
+#: every test runs with both number parsers of the fast reader (conftest.record_parser)
+pytestmark = pytest.mark.usefixtures("record_parser")
+
 
 def _record(n_blocks=7, n_rows=5, n_cols=4, seed=3):
     """A fix ave/time mode vector text as LAMMPS writes it (%.12g values, signs, exponents, nan, inf)
@@ -151,3 +154,16 @@ def test_cache_that_cannot_be_written_is_no_error(tmp_path, monkeypatch):
     os.mkdir(gio.cache_path(p))
     r = gio.read_ave_time_vector(p)
     assert r.data.shape == (7, 5, 4) and os.path.isdir(gio.cache_path(p))
+
+
+def test_a_field_one_parser_declines_is_read_alike(tmp_path, record_parser):
+    # "+1.5" is a number to numpy's parser and Python's float(), not to std::from_chars: the C parser
+    # declines the file and the line reader reads it, to the numbers numpy's parser reads
+    text, _ = _record()
+    i = text.index("\n1 ") + 3
+    plus = text[:i] + "+" + text[i:].lstrip("-")
+    p, q = tmp_path / "plus.dat", tmp_path / "plain.dat"
+    p.write_text(plus)
+    q.write_text(text[:i] + text[i:].lstrip("-"))
+    assert (gio._fast_section(p) is None) == (record_parser == "native")
+    np.testing.assert_array_equal(gio.read_ave_time_vector(p).data, gio.read_ave_time_vector(q).data)

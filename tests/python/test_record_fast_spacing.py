@@ -6,6 +6,9 @@ import numpy as np
 import pytest
 
 from granwave import io as gio
+
+#: every test runs with both number parsers of the fast reader (conftest.record_parser)
+pytestmark = pytest.mark.usefixtures("record_parser")
 from test_record_fast import PIECES, _by_line, _record
 
 
