@@ -28,61 +28,77 @@ struct Layout {
   long long line = 0;        // line of the block: 0 the header, 1..n_rows the rows
   long long fields = 0;      // fields of the open line
   long long expected() const { return line == 0 ? 2 : n_cols + 1; }
+  // a block header's fields and each row's index go to the frame, the rest to the data
+  bool to_frame() const { return line == 0 || fields == 0; }
 };
 
-// Parse the whole lines of [p, e); -1 on a fault, else the numbers written.
-long long parse_lines(const char *p, const char *e, Layout &lay, double *out, long long room) {
-  long long n = 0;
+struct Sink {
+  double *data, *frame;
+  long long n_data = 0, n_frame = 0, data_room, frame_room;
+};
+
+// Parse the whole lines of [p, e) into the sink; false on a fault.
+bool parse_lines(const char *p, const char *e, Layout &lay, Sink &out) {
   while (p < e) {
     const char *f = p;
     while (p < e && is_field_byte(*p)) ++p;
-    if (p == f || p == e) return -1;      // an empty field, or a fault byte ('#' or control)
-    if (n == room) return -1;
-    if (!parse_field(f, p, out[n])) return -1;
-    ++n;
+    if (p == f || p == e) return false;   // an empty field, or a fault byte ('#' or control)
+    if (lay.fields == lay.expected()) return false;
+    double *slot;
+    if (lay.to_frame()) {
+      if (out.n_frame == out.frame_room) return false;
+      slot = out.frame + out.n_frame++;
+    } else {
+      if (out.n_data == out.data_room) return false;
+      slot = out.data + out.n_data++;
+    }
+    if (!parse_field(f, p, *slot)) return false;
     ++lay.fields;
     if (*p == '\n') {
-      if (lay.fields != lay.expected()) return -1;
+      if (lay.fields != lay.expected()) return false;
       lay.fields = 0;
       lay.line = lay.line == lay.n_rows ? 0 : lay.line + 1;
     } else if (*p != ' ') {
-      return -1;
+      return false;
     }
     ++p;
-    if (*(p - 1) == ' ' && (p == e || !is_field_byte(*p))) return -1;  // a space not followed by a field
+    if (*(p - 1) == ' ' && (p == e || !is_field_byte(*p))) return false;  // a space not followed by a field
   }
-  return n;
+  return true;
 }
 
 }  // namespace
 
 extern "C" {
 
-// Numbers of the file `path` from byte `start` (the first block header) to its end, read
-// `piece` bytes at a time, into out (room for `capacity`); their count, or -1 when the text
-// is not whole blocks of n_rows rows of n_cols + 1 fields ending in a line end (or cannot
-// be read).
+// The blocks of the file `path` from byte `start` (the first block header) to its end, read
+// `piece_bytes` at a time: each block's step, row count and row indices into frame (room for
+// frame_room numbers), its n_rows x n_cols values into data (data_room); the count of blocks,
+// or -1 when the text is not whole blocks of n_rows rows of n_cols + 1 fields ending in a line
+// end (or cannot be read).
 long long granwave_read_record(const char *path, long long start, long long n_rows, long long n_cols,
-                               long long piece_bytes, double *out, long long capacity) {
+                               long long piece_bytes, double *data, long long data_room, double *frame,
+                               long long frame_room) {
   if (n_rows <= 0 || n_cols <= 0 || piece_bytes <= 0 || start < 0) return -1;
   const int fd = open(path, O_RDONLY | O_CLOEXEC);
   if (fd < 0) return -1;
   const size_t piece = static_cast<size_t>(piece_bytes);
   std::vector<char> buf(piece);
   size_t have = 0;            // bytes in buf: the carried partial line, then what was read
-  long long n = 0;
+  bool ok = true;
   Layout lay{n_rows, n_cols};
+  Sink out{data, frame, 0, 0, data_room, frame_room};
   off_t at = static_cast<off_t>(start);
   for (;;) {
     if (buf.size() - have < piece) buf.resize(have + piece);
     const ssize_t got = pread(fd, buf.data() + have, piece, at);
     if (got < 0) {
       if (errno == EINTR) continue;
-      n = -1;
+      ok = false;
       break;
     }
     if (got == 0) {
-      if (have != 0) n = -1;   // the last line has no line end
+      ok = have == 0;          // else the last line has no line end
       break;
     }
     at += got;
@@ -91,17 +107,16 @@ long long granwave_read_record(const char *path, long long start, long long n_ro
     const char *nl = static_cast<const char *>(memrchr(b, '\n', have));
     if (nl == nullptr) continue;        // no whole line yet
     const char *end = nl + 1;
-    const long long m = parse_lines(b, end, lay, out + n, capacity - n);
-    if (m < 0) {
-      n = -1;
+    if (!parse_lines(b, end, lay, out)) {
+      ok = false;
       break;
     }
-    n += m;
     have = static_cast<size_t>(buf.data() + have - end);
     std::memmove(buf.data(), end, have);
   }
   close(fd);
-  if (n >= 0 && (lay.line != 0 || lay.fields != 0)) n = -1;   // not whole blocks
-  return n;
+  const long long per_block = 2 + n_rows;
+  if (!ok || lay.line != 0 || lay.fields != 0 || out.n_frame % per_block != 0) return -1;   // not whole blocks
+  return out.n_frame / per_block;
 }
 }

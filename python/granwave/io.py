@@ -271,32 +271,29 @@ def _fast_section(path: PathLike) -> Optional[_Section]:
             return None
         native = _native_parser()
         if native is not None:
-            values = native(p, pos, shape, os.fstat(fh.fileno()).st_size)
+            parsed = native(p, pos, shape, os.fstat(fh.fileno()).st_size)
         else:
             fh.seek(pos)
-            values = _numpy_fields(fh, shape)
-    if values is None:
+            parsed = _numpy_fields(fh, shape)
+    if parsed is None:
         return None
-    n_rows, n_cols = shape
-    period = 2 + n_rows * (n_cols + 1)
-    n_fields = values.size
-    if n_fields % period:
-        return None
-    n_blocks = n_fields // period
-    blocks = values.reshape(n_blocks, period)
-    rows = blocks[:, 2:].reshape(n_blocks, n_rows, n_cols + 1)
-    steps = blocks[:, 0]
-    if (np.any(blocks[:, 1] != n_rows) or np.any(rows[:, :, 0] != np.arange(1, n_rows + 1))
+    frame, rows = parsed
+    n_rows = shape[0]
+    n_blocks = len(frame)
+    steps = frame[:, 0]
+    if (np.any(frame[:, 1] != n_rows) or np.any(frame[:, 2:] != np.arange(1, n_rows + 1))
             or np.any(steps != np.floor(steps)) or np.any(np.abs(steps) >= 2.0**53)):
         return None
     block_lines = lineno + 1 + (n_rows + 1) * np.arange(n_blocks)
     return _Section(p, first_comment or lineno + 1, columns, steps.astype(np.int64).tolist(), block_lines.tolist(),
-                    np.ascontiguousarray(rows[:, :, 1:]))
+                    rows)
 
 
-def _numpy_fields(fh, shape: Tuple[int, int]) -> Optional[np.ndarray]:
-    """Every number of the blocks from fh's position to its end, by numpy's parser in pieces of
-    whole lines, blocks of ``shape`` (rows, data columns); None where :func:`_fast_section` declines."""
+def _numpy_fields(fh, shape: Tuple[int, int]) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+    """The blocks from fh's position to its end, by numpy's parser in pieces of whole lines, of
+    ``shape`` (rows, data columns): (each block's step, row count and row indices, shape
+    (n_blocks, 2 + rows); its values, (n_blocks, rows, data columns)); None where
+    :func:`_fast_section` declines."""
     n_rows, n_cols = shape
     # which field ends its line: 2 fields in a block header, n_cols + 1 in each row
     period = 2 + n_rows * (n_cols + 1)
@@ -337,7 +334,11 @@ def _numpy_fields(fh, shape: Tuple[int, int]) -> Optional[np.ndarray]:
             values = more
         values[n_fields:n_fields + got.size] = got
         n_fields += got.size
-    return values[:n_fields]
+    if n_fields % period:
+        return None
+    blocks = values[:n_fields].reshape(n_fields // period, period)
+    rows = blocks[:, 2:].reshape(len(blocks), n_rows, n_cols + 1)
+    return np.concatenate([blocks[:, :2], rows[:, :, 0]], axis=1), np.ascontiguousarray(rows[:, :, 1:])
 
 
 #: The C parser of src/record_reader.cpp once loaded (None: not built); see :func:`_native_parser`.
@@ -362,14 +363,15 @@ def _load_native():
         return None
     ll = ctypes.c_longlong
     fn.restype = ll
-    fn.argtypes = [ctypes.c_char_p, ll, ll, ll, ll, ctypes.c_void_p, ll]
+    fn.argtypes = [ctypes.c_char_p, ll, ll, ll, ll, ctypes.c_void_p, ll, ctypes.c_void_p, ll]
     return fn
 
 
 def _native_parser():
-    """A function (path, start, (rows, data columns), file size) -> the numbers of the blocks from
-    byte ``start`` to the end, or None where :func:`_fast_section` declines; None when the C parser
-    is not built (then numpy's parser reads the record, slower, to the same numbers)."""
+    """A function (path, start, (rows, data columns), file size) -> the blocks from byte ``start``
+    to the end as :func:`_numpy_fields` gives them, or None where :func:`_fast_section` declines;
+    None when the C parser is not built (then numpy's parser reads the record, slower, to the
+    same numbers)."""
     global _NATIVE
     if _NATIVE == "unloaded":
         _NATIVE = _load_native()
@@ -377,11 +379,14 @@ def _native_parser():
     if fn is None:
         return None
 
-    def parse(path: str, start: int, shape: Tuple[int, int], size: int) -> Optional[np.ndarray]:
+    def parse(path: str, start: int, shape: Tuple[int, int], size: int):
+        n_rows, n_cols = shape
         # each number takes at least two bytes, itself and the space or line end after it
-        out = np.empty((size - start) // 2 + 1)
-        n = fn(os.fsencode(path), start, shape[0], shape[1], _CHUNK_BYTES, out.ctypes.data, out.size)
-        return out[:n] if n >= 0 else None
+        most = (size - start) // (2 * (2 + n_rows * (n_cols + 1))) + 1
+        data, frame = np.empty((most, n_rows, n_cols)), np.empty((most, 2 + n_rows))
+        n = fn(os.fsencode(path), start, n_rows, n_cols, _CHUNK_BYTES, data.ctypes.data, data.size,
+               frame.ctypes.data, frame.size)
+        return (frame[:n], data[:n]) if n >= 0 else None
 
     return parse
 
