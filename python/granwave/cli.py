@@ -478,14 +478,14 @@ def _cmd_dispersion(args) -> int:
 
 
 def _cmd_speed(args) -> int:
-    from . import analysis as ana, report, speed
+    from . import pulse, report, speed
 
     x, z, dt, l0, run = _load_series(args, "stress")
     if np.all(np.isnan(x)):
         raise ValueError("the tracked column is NaN everywhere (stress recorded with compute "
                          "stress/layer ... stress no?): choose a motion column, e.g. --column uz")
     if run is not None:
-        track, t_end = ana.track_stress_pulse(run, layers=args.layers, t_max=args.t_max, sign=args.sign,
+        track, t_end = pulse.track_stress_pulse(run, layers=args.layers, t_max=args.t_max, sign=args.sign,
                                                  field_name=args.column)
         print("layers read until the far-end reflection could reach them (as granwave report)")
     else:

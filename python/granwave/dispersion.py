@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
-from typing import Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -33,6 +33,7 @@ __all__ = [
     "fit_sine",
     "fit_sine_both_ridges",
     "ExcitedBand",
+    "measure_dispersion",
     "excited_band",
     "RIDGE_TONE_BIAS_MAX_BINS",
     "RIDGE_TONE_BIAS_RMS_BINS",
@@ -442,6 +443,34 @@ def compare_ridge(k: np.ndarray, ridge_omega: np.ndarray, branch_omega: np.ndarr
         expected_max_percent=100.0 * RIDGE_TONE_BIAS_MAX_BINS * d_omega / float(np.min(b)),
         v_long=float(v_long), v_long_ridge=v_r, v_long_percent=100.0 * (v_r / v_long - 1.0),
         v_long_expected_percent=v_res, k_long=float(kl[-1]) if n_long else float("nan"), n_long=n_long)
+
+
+def measure_dispersion(motion: np.ndarray, dt: float, l0: float, t_window: float, nt: int, bad_window: Optional[str],
+            k_range: Optional[Tuple[float, float]], missing: List[Tuple[str, str]]):
+    """(spectrum, ridge, excited band, sine fit, its fit with the paper's spacing, k_range) of the
+    layers' ``motion`` (shape (n_t, n_layers), spacing l0 m, time step dt s) in its FFT window of
+    t_window s (nt samples), the stage of :func:`granwave.analysis.analyse_run`; ``bad_window``
+    names the non-finite values there. None for what is not measured, its reason appended to
+    ``missing``."""
+    spec = om = band = fit = fit_p = None
+    if bad_window:
+        missing.append(("dispersion relation", f"{bad_window} inside the FFT window (choose --field)"))
+    elif nt < 4:
+        missing.append(("dispersion relation", f"the FFT window of {t_window:.3g} s holds {nt} samples"))
+    else:
+        u = motion[:nt]
+        spec = spectrum(u, dt, l0, spacing="fft")
+        om = ridge(spec)
+        spec_p = spectrum(u, dt, l0, spacing="paper")
+        try:
+            if k_range is None:
+                band = excited_band(spec, om)
+                k_range = band.k_range
+            fit = fit_sine_both_ridges(spec, om, l0, k_range)
+            fit_p = fit_sine_both_ridges(spec_p, ridge(spec_p), l0, k_range)
+        except ValueError as exc:
+            missing.append(("sine fit of the dispersion relation", str(exc)))
+    return spec, om, band, fit, fit_p, k_range
 
 
 def dispersion_pipeline(u: np.ndarray, dt: float, dz: float, l0: Optional[float] = None,

@@ -17,7 +17,8 @@ import numpy as np
 
 from . import dispersion as disp
 from . import paper, speed
-from .analysis import FRONT_ARRIVAL_FRACTION, NO_LATTICE, SIGNAL_ARRIVAL_PERCENT, RunAnalysis
+from .analysis import NO_LATTICE, RunAnalysis
+from .pulse import FRONT_ARRIVAL_FRACTION, SIGNAL_ARRIVAL_PERCENT
 from .run import RunData, signal_layers, wave_stress, wave_stress_name
 from .theory import Theory, sine_theory_reason
 

@@ -8,7 +8,7 @@ pulse of interest is positive; pass ``-s`` for a negative pulse.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -33,6 +33,9 @@ __all__ = [
     "wavelength_from_speed",
     "FrontFit",
     "front_speed",
+    "dominant_frequency",
+    "SignalSummary",
+    "signal_summaries",
     "PulseTrack",
     "pulse_sign",
     "track_pulse",
@@ -562,3 +565,42 @@ def track_pulse(s: np.ndarray, dt: float, t_end=None, sign: Optional[float] = No
     dropped = tuple((j, why.get(j, "outside the longest run of consecutive tracked layers"))
                     for j in range(nl) if not first <= j < first + length)
     return PulseTrack(layers=sel, peaks=peaks, sign=sign, sign_reason=reason, dropped=dropped)
+
+
+def dominant_frequency(dt: float, stress: np.ndarray, track: PulseTrack, t_end: np.ndarray) -> Tuple[float, int]:
+    """(omega (1/s), layer) of the tracked pulse: the peak of the power spectrum of ``stress`` (shape
+    (n_t, n_layers)) relative to t = 0 at the first tracked layer, up to its t_end (s), zero-padded
+    16 times (frequency resolution 2 pi/(16 T))."""
+    j = int(track.layers[0])
+    n = int(np.floor(t_end[j] / dt * (1 + 1e-12))) + 1
+    x = track.sign * (stress[:n, j] - stress[0, j])
+    power = np.abs(np.fft.rfft(x, n=16 * x.size)) ** 2
+    omega = 2 * np.pi * np.fft.rfftfreq(16 * x.size, dt)
+    return float(omega[int(np.argmax(power))]), j
+
+
+@dataclass(frozen=True)
+class SignalSummary:
+    """First arrival (1 % of the first peak), first-peak time and height of the
+    stress signal at one layer (figure 2); height relative to sigma0 when that
+    is non-zero, else in Pa."""
+
+    z_over_l0: float
+    arrival: float
+    peak_time: float
+    peak_height: float
+    relative: bool
+
+
+def signal_summaries(z_over_l0, readings, sign: float, stress0, relative) -> List[SignalSummary]:
+    """The :class:`SignalSummary` of each layer at ``z_over_l0`` with a reading of :func:`pulse_readings`
+    (none where it read a NaN or inf value or the pulse is not inside the record): the height is
+    ``sign`` times the reading's amplitude, over the layer's stress0 where ``relative``, else in Pa."""
+    out = []
+    for zl, reading, s0, rel in zip(z_over_l0, readings, stress0, relative):
+        if reading is None:
+            continue
+        arrival, peak_time, amplitude = reading
+        height = sign * amplitude / (s0 if rel else 1.0)
+        out.append(SignalSummary(zl, arrival, peak_time, float(height), rel))
+    return out

@@ -13,10 +13,11 @@ branch and :func:`group_velocity` on it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Optional, Tuple, Union
+from typing import List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
+from . import dispersion as disp
 from . import lattice, stiffness
 from .params import RunParams
 
@@ -31,6 +32,9 @@ __all__ = [
     "group_velocity_of",
     "lattice_at",
     "sine_theory_reason",
+    "PulseTheory",
+    "pulse_at",
+    "at_measured",
 ]
 
 
@@ -229,3 +233,51 @@ def sine_theory_reason(th: Theory) -> Optional[str]:
             "from it): the fitted omega0 is a parameter of the sine, not the zone-edge frequency; "
             "see ridge vs lattice")
 
+
+@dataclass(frozen=True)
+class PulseTheory:
+    """The lattice group velocity at the dominant frequency of a pulse.
+
+    omega : dominant angular frequency (1/s), the peak of the power
+        spectrum of the tracked stress at the first tracked layer;
+    k : wavenumber of the acoustic branch at omega (1/m);
+    v_group : d omega/dk there (m/s); layer : the layer whose signal was used.
+    """
+
+    omega: float
+    k: float
+    v_group: float
+    layer: int
+
+
+def pulse_at(dominant, at, th: Theory) -> PulseTheory:
+    """:class:`PulseTheory` at the (omega, layer) of :func:`granwave.speed.dominant_frequency`, ``at`` the branch's
+    (k, d omega/dk) there (None at omega = 0, where it is the long-wave speed)."""
+    w, j = dominant
+    if w == 0.0:
+        return PulseTheory(omega=0.0, k=0.0, v_group=th.v_long, layer=j)
+    return PulseTheory(omega=w, k=at[0], v_group=at[1], layer=j)
+
+
+def at_measured(p: RunParams, th: Theory, dominant: Optional[Tuple[float, int]], fit, spec, packing: bool,
+                m_pulse: List[Tuple[str, str]], m_ridge: List[Tuple[str, str]]):
+    """(pulse theory, ridge vs lattice) of :func:`granwave.analysis.analyse_run`: the lattice branch at
+    what was measured, the pulse's dominant (omega, layer) and the sine fit's wavenumbers (one
+    :func:`lattice_at`); None for what is not measured, its reason appended to ``m_pulse`` or ``m_ridge``."""
+    pulse = ridge_check = None
+    omega = dominant[0] if dominant is not None and dominant[0] != 0.0 else None
+    at, why, branch = lattice_at(p, omega, fit.k if fit is not None and not packing else None)
+    if branch is not None:
+        # the sine fit's ridge points against the exact branch at the same k: no fit, so
+        # valid also where the branch is not a sine (along x or y, or with rotations)
+        try:
+            ridge_check = disp.compare_ridge(fit.k, fit.omega, branch, spec.d_omega, th.v_long)
+        except ValueError as exc:
+            m_ridge.append(("ridge vs lattice branch", str(exc)))
+    if why is not None:
+        m_pulse.append(("group velocity at the dominant frequency", why))
+    elif dominant is not None:
+        w, j = dominant
+        pulse = (PulseTheory(omega=0.0, k=0.0, v_group=th.v_long, layer=j) if w == 0.0
+                 else PulseTheory(omega=w, k=at[0], v_group=at[1], layer=j))
+    return pulse, ridge_check

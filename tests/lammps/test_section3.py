@@ -72,7 +72,7 @@ def front_and_chain_front(run_dir):
     interpolation between its steps): fix wave/source shifts the source at the
     first position update, the chain before the first forces, so the packing's
     response lags by half a step."""
-    from granwave import analysis as ana, run as grun, speed
+    from granwave import analysis as ana, pulse, run as grun, speed
     from granwave.chain import simulate_chain
 
     run = grun.load_run(str(run_dir))
@@ -95,7 +95,7 @@ def front_and_chain_front(run_dir):
     full[:, 0] = amp    # the source layer; the last layer is held
     full[:, 1:nl - 1] = chain.displacement
     lagged = chain_at_samples(full, per, n)    # the run's samples, half a step later
-    chain_fit = speed.front_speed(run.z[layers], lagged[:, layers], dt, amp, fraction=ana.FRONT_ARRIVAL_FRACTION)
+    chain_fit = speed.front_speed(run.z[layers], lagged[:, layers], dt, amp, fraction=pulse.FRONT_ARRIVAL_FRACTION)
     return fit.velocity, chain_fit.velocity
 
 

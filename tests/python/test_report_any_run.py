@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from granwave import chain, cli, dispersion as disp, report, speed
-from granwave import analysis as ana, run as grun, theory as gth
+from granwave import analysis as ana, pulse, run as grun, theory as gth, windows
 
 A, KN = 1e-3, 1e5                      # paper particle (section 2.2)
 M = 2000 * 4 / 3 * np.pi * A**3
@@ -58,7 +58,7 @@ def test_report_defaults_on_a_reflected_and_a_short_run(ricker_runs, tmp_path, c
     for run_dir in (reflected_dir, short):
         res = ana.analyse_run(grun.load_run(str(run_dir)))
         # the same layers of a chain twice as long: no reflection can reach them in the record
-        tr, _ = ana.track_stress_pulse(ref, layers=(int(res.layers[0]), int(res.layers[-1]) + 1))
+        tr, _ = pulse.track_stress_pulse(ref, layers=(int(res.layers[0]), int(res.layers[-1]) + 1))
         # the reflected front's head is cut at Ai(4)/Ai_max = 1.8e-3 (x2 at the held end) of its
         # height; such a ripple shifts a peak of rise time tau ~ 14 samples by <= 4e-3 tau = 0.05 dt
         np.testing.assert_allclose(res.peaks.time, tr.peaks.time, rtol=0, atol=0.05 * EVERY * DT_MD)
@@ -76,7 +76,7 @@ def test_t_max_limits_every_quantity(reflected):
     assert np.all(res.peaks.time <= t_max) and res.t_window <= t_max
     assert res.spectrum.omega.size == int(np.floor(t_max / run.meta["dt"] * (1 + 1e-12))) + 1
     with pytest.raises(ValueError, match="t_max must be positive"):
-        ana.usable_record(run, t_max=-1.0)
+        windows.usable_record(run, t_max=-1.0)
 
 
 def test_band_limited_fit(ricker_runs, reflected, capsys):

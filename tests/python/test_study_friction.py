@@ -53,7 +53,7 @@ def test_dispersion_c3_of_a_sine_branch():
 
 def _chain_t_end(z_over_l0, n_last, v, t_record):
     """End of a chain layer's record before the wave reflected at the far wall (layer n_last)
-    arrives, less 4 Airy-head widths (as granwave.analysis.usable_record)."""
+    arrives, less 4 Airy-head widths (as granwave.windows.usable_record)."""
     t_r = (2 * n_last - z_over_l0) * L0 / v
     width = np.cbrt(v * L0 * L0 * t_r / 8)
     return np.minimum(t_r - 4 * width / v, t_record)

@@ -32,7 +32,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import paper, speed, stiffness
-from .. import analysis as ana, run as grun, theory as gth
+from .. import theory as gth
 from .. import figures as gfig
 from . import _common, waves
 

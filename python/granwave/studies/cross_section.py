@@ -25,7 +25,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .. import paper, speed
-from .. import analysis as ana, run as grun
+from .. import analysis as ana, run as grun, windows
 from . import _common
 
 STUDIES = ("cross_section", "cross_section_poly", "polydisperse")
@@ -240,7 +240,7 @@ def analyse_mono(runs: Sequence[dict]) -> Dict[str, object]:
     ref_n = min(loaded)
     ref = loaded[ref_n]
     s_ref = ref.fields["szz"]
-    te = ana.usable_record(ref)
+    te = windows.usable_record(ref)
     j10 = grun.layer_at(ref, paper.FIG2_POSITIONS[0])
     peak = _first_peaks(ref, te)[str(paper.FIG2_POSITIONS[0])] * float(s_ref[0, j10])  # Pa
     sigma0 = float(s_ref[0, j10])
@@ -284,7 +284,7 @@ def analyse_poly(runs: Sequence[dict], seed_runs: Sequence[dict]) -> Dict[str, o
         out["not_measured"].append(f"no finished cross_section_poly run with ncell = {missing} in the tree")
     ends = {}
     for n, run in loaded.items():
-        ends[n] = ana.usable_record(run)
+        ends[n] = windows.usable_record(run)
         out["first_peak"][str(n)] = _first_peaks(run, ends[n])
         v1, front, why = _speeds(run)
         out["V1"][str(n)], out["front"][str(n)] = v1, front
@@ -306,7 +306,7 @@ def analyse_poly(runs: Sequence[dict], seed_runs: Sequence[dict]) -> Dict[str, o
     if len(seeds) >= 2:
         names = sorted(seeds)
         sd: Dict[str, object] = {"seeds": names, "ncell": 4, "pairs": {}, "V1": {}, "front": {}}
-        te = {s: ana.usable_record(run) for s, run in seeds.items()}
+        te = {s: windows.usable_record(run) for s, run in seeds.items()}
         peaks = {s: _first_peaks(run, te[s]) for s, run in seeds.items()}
         for zl in paper.FIG2_POSITIONS:
             vals = []

@@ -44,7 +44,7 @@ from .. import figures as gfig
 from . import _common, waves
 from .. import dispersion as disp
 from .. import lattice, paper, speed, stiffness
-from .. import analysis as ana, run as grun, theory as gth
+from .. import analysis as ana, pulse, run as grun, theory as gth
 from ..params import RunParams, layer_spacing
 
 STUDIES = ("friction", "sliding", "rotational")
@@ -207,7 +207,7 @@ def airy_peak_time(z: float, v: float, c3: float) -> float:
 # --- speeds from per-layer signals -----------------------------------------------------------------
 
 def front_arrivals(u: np.ndarray, dt: float, amplitude: float, t_end: np.ndarray,
-                   fraction: float = ana.FRONT_ARRIVAL_FRACTION) -> np.ndarray:
+                   fraction: float = pulse.FRONT_ARRIVAL_FRACTION) -> np.ndarray:
     """Arrival (s) of fraction * amplitude at each column of u[t, layer] inside its record
     (:func:`speed.up_crossings`, the crossing of speed.front_speed); NaN where not measured."""
     return speed.up_crossings(np.asarray(u, dtype=float) / amplitude, dt, fraction, t_end)
@@ -1502,8 +1502,6 @@ def _md_amplitude(result: Mapping[str, object]) -> List[str]:
         s_rest = [r for r in S if r["kt"] > 0]
         src_lo = min(r["pulse"][pz]["peak_over_source_ratio"] for r in s_rest)
         src_hi = max(r["pulse"][pz]["peak_over_source_ratio"] for r in s_rest)
-        chain_all = [abs(r["pulse"][zl]["chain_peak_ratio"] / r["pulse"][zl]["peak_ratio"] - 1)
-                     for r in P + S for zl in r["pulse"] if r["pulse"][zl]["chain_peak_ratio"] and r["kt"] > 0]
         pairs_all = [(r["pulse"][zl]["peak_ratio"], r["pulse"][zl]["chain_peak_ratio"])
                      for r in P + S for zl in r["pulse"] if r["pulse"][zl]["chain_peak_ratio"] and r["kt"] > 0]
         residual = max([v for r in P + S for v in r.get("chain_difference", {}).values() if v is not None],

@@ -1445,7 +1445,7 @@ def _signals_text(result, fig) -> List[str]:
                     "does not grow with Da at both positions")
                  + "; the first peak arrives later as the speed falls (table: times). The paper prints no number "
                  "for figure 8; the first-peak times and heights are read before the far-end reflection can arrive "
-                 "(granwave.analysis.usable_record).")
+                 "(granwave.windows.usable_record).")
     L += _fig8_axis_text(result)
     L.append("")
     return L

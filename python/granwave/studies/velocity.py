@@ -23,7 +23,7 @@ from typing import Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from .. import paper, speed
-from .. import analysis as ana, run as grun, theory as gth
+from .. import run as grun, theory as gth, windows
 from . import _common
 from .damping import FIRST_LOBE_REL_HEIGHT, PULSE_END_LEVEL, pulse_and_coda
 
@@ -245,7 +245,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
     th = gth.theory(kick.meta)
     out: Dict[str, object] = {"omega0": th.omega0, "v_long": th.v_long, "v0": kick.params.amplitude,
                               "step": None, "derivative": None, "not_measured": []}
-    te_kick = ana.usable_record(kick, th)
+    te_kick = windows.usable_record(kick, th)
     out["velocity"] = _source_numbers(kick, te_kick, th.omega0)
     out["not_measured"] += [f"velocity: {why}" for why in out["velocity"].pop("reasons")]
     if step_row is None:
@@ -256,7 +256,7 @@ def analyse(runs: Mapping[str, List[dict]]) -> Dict[str, object]:
         out["not_measured"].append(f"the step run has {step.z.size} layers x {step.t.size} samples, the velocity run "
                                    f"{kick.z.size} x {kick.t.size}: not the same scene")
         return out
-    te_step = ana.usable_record(step, th)
+    te_step = windows.usable_record(step, th)
     out["step"] = _source_numbers(step, te_step, th.omega0)
     out["step"]["amplitude"] = step.params.amplitude
     out["not_measured"] += [f"step: {why}" for why in out["step"].pop("reasons")]

@@ -35,7 +35,7 @@ from .. import figures as gfig
 from . import _common
 from .. import dispersion as disp
 from .. import lattice, paper, speed, stiffness
-from .. import analysis as ana, run as grun, theory as gth
+from .. import analysis as ana, run as grun
 from ..params import RunParams, contact_distance, layer_spacing
 
 STUDIES = ("p_wave", "s_wave")
