@@ -33,7 +33,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-__all__ = ["PowerFit", "power_fit", "local_exponents", "emt_exponent", "LEVELS", "bracket", "s_front_coherent",
+__all__ = ["PowerFit", "power_fit", "local_exponents", "emt_exponent", "LEVELS", "bracket", "verdict_bracket", "s_front_coherent",
            "LONG_WAVE_RTOL", "EXPONENT_SIGMAS", "S_COHERENT_MIN_LAYERS", "S_COHERENT_MAX_RSE",
            "verdict_within", "verdict_exponent", "verdict_steepening", "measure_chain", "HERTZ_FIXED_Z",
            "LOW_PRESSURE_LIMIT"]
@@ -355,11 +355,7 @@ def summarise(rows: Sequence[Mapping[str, object]], law: str) -> Dict[str, objec
             f"{EXPONENT_SIGMAS:g} combined standard errors in {slower} of {len(lag)} columns; against "
             f"sqrt(M_zz/rho_bulk) the 50 % arrivals deviate by {100 * d50.mean():+.2f} % on average (spread "
             f"{100 * d50.std():.2f} %), the 1/3 arrivals by {100 * d33.mean():+.2f} % (spread {100 * d33.std():.2f} %).")
-    inside = [r for r in rows if r.get("p_bracket") is not None]
-    pairs = sorted({r["p_bracket"] for r in inside})
-    out["verdicts"].append(f"{law.capitalize()}, P: sqrt(M_zz/rho_bulk) lies between the speeds of two neighbouring "
-                           f"arrival levels in {len(inside)} of {len(rows)} columns (levels "
-                           + (", ".join(f"{100 * a:.3g}-{100 * b:.3g} %" for a, b in pairs) or "none") + ").")
+    out["verdicts"].append(verdict_bracket(rows, "p", f"{law.capitalize()}, P: sqrt(M_zz/rho_bulk)", "columns"))
     coherent = [r for r in rows if r.get("s_coherent")]
     out["verdicts"].append(f"{law.capitalize()}, S: a coherent front (fit over at least "
                            f"{100 * S_COHERENT_MIN_LAYERS:g} % of the layers, standard error below "
@@ -369,4 +365,16 @@ def summarise(rows: Sequence[Mapping[str, object]], law: str) -> Dict[str, objec
             out["verdicts"].append(verdict_within([r.get(f"s_{name}_dev") for r in coherent], LONG_WAVE_RTOL,
                                                   f"{law.capitalize()}, coherent S fronts ({label} arrivals) "
                                                   "against sqrt(G_xz/rho_bulk)"))
+    if coherent:
+        out["verdicts"].append(verdict_bracket(coherent, "s", f"{law.capitalize()}, S: sqrt(G_xz/rho_bulk)",
+                                               "columns with a coherent front"))
     return out
+
+
+def verdict_bracket(rows: Sequence[Mapping[str, object]], key: str, what: str, of: str) -> str:
+    """In how many of ``rows`` the reference speed ``what`` lies between the speeds of two
+    neighbouring arrival levels (each row's ``KEY_bracket``, :func:`bracket`), and which levels."""
+    inside = [r for r in rows if r.get(f"{key}_bracket") is not None]
+    pairs = sorted({tuple(r[f"{key}_bracket"]) for r in inside})
+    return (f"{what} lies between the speeds of two neighbouring arrival levels in {len(inside)} of {len(rows)} "
+            f"{of} (levels " + (", ".join(f"{100 * a:.3g}-{100 * b:.3g} %" for a, b in pairs) or "none") + ").")

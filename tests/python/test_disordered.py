@@ -159,6 +159,21 @@ def test_summarise_lag_and_bracket_verdicts_flip():
     assert any("levels in 0 of 15 columns (levels none)" in v for v in dis.summarise(rows, "hertz")["verdicts"])
 
 
+def test_summarise_s_bracket_verdict_counts_the_coherent_fronts_and_flips():
+    rows = _rows("hertz", 1 / 6)
+    assert not any("S: sqrt(G_xz/rho_bulk) lies between" in v for v in dis.summarise(rows, "hertz")["verdicts"])
+    for r in rows:   # coherent S fronts whose 1/3 and 50 % arrivals bracket sqrt(G/rho), then in 5 of them not
+        r.update(s_coherent=True, s_third_dev=0.01, s_half_dev=-0.01, s_bracket=(1 / 3, 0.5))
+    text = "S: sqrt(G_xz/rho_bulk) lies between the speeds of two neighbouring arrival levels in {} of 15 columns " \
+           "with a coherent front"
+    assert any(text.format(15) + " (levels 33.3-50 %)" in v for v in dis.summarise(rows, "hertz")["verdicts"])
+    for r in rows[:5]:
+        r["s_bracket"] = None
+    assert any(text.format(10) in v for v in dis.summarise(rows, "hertz")["verdicts"])
+    rows[5]["s_coherent"] = False     # a column without a coherent front is not counted
+    assert any("levels in 9 of 14 columns with a coherent front" in v for v in dis.summarise(rows, "hertz")["verdicts"])
+
+
 def test_summarise_static_motion_verdict_flips():
     rows = _rows("linear", 0.05, z_exp=0.1)
     assert any("below 1 times the source shift in 15 of 15" in v for v in dis.summarise(rows, "linear")["verdicts"])
