@@ -126,11 +126,14 @@ class PairGranwaveHookeStickslip : public Pair {
   virtual granwave::ContactParams stability_coefficients(int i, int j, double rsq);
   virtual std::string type_pair_report(int itype, int jtype, double mij);
   virtual const char *stiffness_note() const { return ""; }
-  // the batched loop over a dilute list (fewer pairs than FLAT_PAIRS_PER_ATOM per
-  // atom): its pairs i, j, jj in list order, made again with the list
-  std::vector<int> flat_pairs;
-  bigint flat_ncalls = -1;
-  bool flat_list = false;
+  // a dilute list's pairs i, j, jj in list order, made again with the list, for the
+  // loops that run over them (flat_pairs_of in the force loop's kernel)
+  struct FlatPairs {
+    std::vector<int> ij;
+    bigint ncalls = -1;              // the list they were made of
+    bool dilute = false;             // fewer than FLAT_PAIRS_PER_ATOM pairs per atom
+    double contact_fraction = 0.0;   // of the pairs in contact when the list was new
+  } flat_pairs;
   void count_contacts();    // pvector: sliding contacts, contacts, scalar-law contacts
   double scalar_law_census = -1.0;    // the batched loop's fallbacks on an energy step; -1: scalar loop
   bool loop_census = false;    // this pass's loop set pvector itself (batched, energy step of a run)

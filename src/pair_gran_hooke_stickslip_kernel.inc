@@ -6,30 +6,40 @@
 #ifndef GRANWAVE_FLAT_PAIRS
 #define GRANWAVE_FLAT_PAIRS
 // A dilute list (fewer than FLAT_PAIRS_PER_ATOM pairs per atom: a pour, a granular
-// gas) is run over its pairs i, j, jj (list order), without the per-atom loop's
-// overhead and mispredicted loop exits.  Made again when the list is new; returns
-// whether the list is dilute.
+// gas, a loose packing) is run over its pairs i, j, jj (list order), without the
+// per-atom loop's overhead and mispredicted loop exits.  Made again when the list is
+// new, with the fraction of its pairs in contact then (FLAT_FILTER_CONTACTS).
 static constexpr int FLAT_PAIRS_PER_ATOM = 4;
-static bool flat_pairs_of(const NeighList *list, bigint ncalls, bigint &flat_ncalls, bool &flat_list,
-                          std::vector<int> &flat_pairs)
+// The batched loop over a dilute list with fewer than this fraction of its pairs in
+// contact (a gas, a pour) branches on contact or not, which it predicts; one with more
+// (a loose packing: half of them) finds each batch's contacts first, without that branch.
+static constexpr double FLAT_FILTER_CONTACTS = 0.1;
+template <class FLAT>
+static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, const double *const *x,
+                          const double *radius)
 {
-  if (list->inum == 0 || ncalls == flat_ncalls) return flat_list && list->inum > 0;
-  flat_ncalls = ncalls;
+  if (list->inum == 0 || ncalls == flat.ncalls) return;
+  flat.ncalls = ncalls;
   bigint npairs = 0;
   for (int ii = 0; ii < list->inum; ii++) npairs += list->numneigh[list->ilist[ii]];
-  flat_list = npairs < FLAT_PAIRS_PER_ATOM * bigint(list->inum);
-  flat_pairs.clear();
-  if (!flat_list) return false;
-  flat_pairs.reserve(3 * npairs);
+  flat.dilute = npairs < FLAT_PAIRS_PER_ATOM * bigint(list->inum);
+  flat.ij.clear();
+  if (!flat.dilute) return;
+  flat.ij.reserve(3 * npairs);
+  bigint in = 0;    // pairs in contact now
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
-      flat_pairs.push_back(i);
-      flat_pairs.push_back(list->firstneigh[i][jj] & NEIGHMASK);
-      flat_pairs.push_back(jj);
+      const int j = list->firstneigh[i][jj] & NEIGHMASK;
+      flat.ij.push_back(i);
+      flat.ij.push_back(j);
+      flat.ij.push_back(jj);
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double radsum = radius[i] + radius[j];
+      in += dx * dx + dy * dy + dz * dz < radsum * radsum;
     }
   }
-  return true;
+  flat.contact_fraction = npairs > 0 ? double(in) / double(npairs) : 0.0;
 }
 #endif
 
@@ -81,10 +91,11 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
 
   // a dilute list on a step without tallies: one loop over its pairs (flat_pairs_of),
   // each contact's force and torque added to i and j at once (another order of the sums)
-  const bool flat = EVFLAG == EV_NONE && flat_pairs_of(list, neighbor->ncalls, flat_ncalls, flat_list, flat_pairs);
-  const int npairs = flat ? static_cast<int>(flat_pairs.size() / 3) : 0;
+  if (EVFLAG == EV_NONE) flat_pairs_of(list, neighbor->ncalls, flat_pairs, atom->x, atom->radius);
+  const bool flat = EVFLAG == EV_NONE && inum > 0 && flat_pairs.dilute;
+  const int npairs = flat ? static_cast<int>(flat_pairs.ij.size() / 3) : 0;
   for (int p = 0; p < npairs; p++) {
-    const int i = flat_pairs[3 * p], j = flat_pairs[3 * p + 1], jj = flat_pairs[3 * p + 2];
+    const int i = flat_pairs.ij[3 * p], j = flat_pairs.ij[3 * p + 1], jj = flat_pairs.ij[3 * p + 2];
     const double delx = x[i].x - x[j].x;
     const double dely = x[i].y - x[j].y;
     const double delz = x[i].z - x[j].z;
@@ -448,10 +459,16 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
   // atom's values stay in registers.  The batches are the same as gathering on.
   // A dilute list: one loop over its pairs (flat_pairs_of), the same contacts in
   // the same order as the loop over the atoms below, so the same results.
-  const bool flat = flat_pairs_of(list, neighbor->ncalls, flat_ncalls, flat_list, flat_pairs);
-  const int npairs = flat ? static_cast<int>(flat_pairs.size() / 3) : 0;
-  for (int p = 0; p < npairs;) {
-    const int *pair = flat_pairs.data();
+  // Its pairs in contact are found first, a batch's worth at a time, without a branch on
+  // contact or not (kept by n += in): a list of half contacts would mispredict it about
+  // every other pair. Then they are gathered.
+  flat_pairs_of(list, neighbor->ncalls, flat_pairs, atom->x, atom->radius);
+  const bool flat = inum > 0 && flat_pairs.dilute;
+  const int npairs = flat ? static_cast<int>(flat_pairs.ij.size() / 3) : 0;
+  const bool branching = flat_pairs.contact_fraction < FLAT_FILTER_CONTACTS;
+  int in_contact[BATCH];
+  for (int p = 0; p < npairs && branching;) {    // as below, branching on contact or not
+    const int *pair = flat_pairs.ij.data();
     for (; p < npairs && count < BATCH; p++) {
       const int i = pair[3 * p], j = pair[3 * p + 1], jj = pair[3 * p + 2];
       const double delx = x[i].x - x[j].x;
@@ -472,6 +489,42 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
       if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
       if (FRICTION) *touch = 1;
       gather(i, j, delx, dely, delz, radi, radj, v[i], FRICTION ? radi * omega[i] : Vec3{0.0, 0.0, 0.0}, h);
+    }
+    if (count > 0) flush();
+  }
+  for (int p = 0; p < npairs && !branching;) {
+    const int *pair = flat_pairs.ij.data();
+    int n = 0;
+    for (; p < npairs && n < BATCH; p++) {
+      const int i = pair[3 * p], j = pair[3 * p + 1];
+      const double delx = x[i].x - x[j].x;
+      const double dely = x[i].y - x[j].y;
+      const double delz = x[i].z - x[j].z;
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double radsum = radius[i] + radius[j];
+      const int in = rsq < radsum * radsum;
+      in_contact[n] = p;
+      n += in;
+      if (FRICTION) {
+        int *touch = &firsttouch[i][pair[3 * p + 2]];
+        if (*touch & (in ^ 1)) {    // a contact that ended (as below)
+          *touch = 0;
+          double *h = &firsthistory[i][stride * pair[3 * p + 2]];
+          for (int m = 0; m < stride; m++) h[m] = 0.0;
+        }
+      }
+    }
+    for (int c = 0; c < n; c++) {
+      const int q = in_contact[c];
+      const int i = pair[3 * q], j = pair[3 * q + 1], jj = pair[3 * q + 2];
+      const double delx = x[i].x - x[j].x;
+      const double dely = x[i].y - x[j].y;
+      const double delz = x[i].z - x[j].z;
+      if (__builtin_expect(delx * delx + dely * dely + delz * delz == 0.0, 0)) coincident(i, j);
+      const double radi = radius[i];
+      if (FRICTION) firsttouch[i][jj] = 1;
+      gather(i, j, delx, dely, delz, radi, radius[j], v[i], FRICTION ? radi * omega[i] : Vec3{0.0, 0.0, 0.0},
+             FRICTION ? &firsthistory[i][stride * jj] : nullptr);
     }
     if (count > 0) flush();
   }

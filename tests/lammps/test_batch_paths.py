@@ -23,6 +23,8 @@ within 10x of it.  A wrong or missing contact changes trajectories at 1e-6
 or more.
 
 Scenes (test_parallel_restart.py covers the spring-friction law):
+- a loose lattice (3 pairs per atom, two thirds in contact), which the batched
+  loop runs over its pairs, finding each batch's contacts first;
 - dashpot friction (kt = 0, gammat > 0): the history is the stick/slip state
   alone, and contacts slide and stick;
 - a big sphere (radius 8a) touching 200 small ones with friction: its
@@ -116,6 +118,24 @@ fix pull small addforce v_fx v_fy v_fz"""
     return x, diameter, box, v, w, "f f f", "off", "kn 1e5 gamman 0.01 kt 2e4 gammat 0 mus 0.3 mud 0.2", pull
 
 
+def loose_lattice_scene():
+    """A periodic simple cubic block of 6x6x6 spheres (+-0.1 % polydisperse), in contact
+    along x and y (spacing 2a (1 - 1e-3)) and 2 um apart along z: 3 pairs per atom in the
+    half list, two thirds of them in contact.  The batched loop runs over the list's pairs
+    (a dilute list) and finds each batch's contacts first (FLAT_FILTER_CONTACTS); random
+    velocities of 0.3 m/s and spins open and close contacts and make them slide."""
+    rng = np.random.default_rng(13)
+    n, sx, sz = 6, 2 * RADIUS * (1 - 1e-3), 2 * RADIUS * (1 + 1e-3)
+    grid = np.array([(i, j, k) for i in range(n) for j in range(n) for k in range(n)], float)
+    x = (grid + 0.5) * np.array([sx, sx, sz])
+    count = len(x)
+    diameter = 2 * RADIUS * (1 + 2e-3 * (rng.random(count) - 0.5))
+    v = rng.normal(size=(count, 3)) * 0.3 / np.sqrt(3)
+    w = rng.normal(size=(count, 3)) * 0.3 / RADIUS / np.sqrt(3)
+    box = [(0.0, n * sx), (0.0, n * sx), (0.0, n * sz)]
+    return x, diameter, box, v, w, "p p p", "on", "kn 1e5 gamman 0.01 kt 2e4 gammat 0 mus 0.3 mud 0.2", ""
+
+
 def gas_scene():
     """A granular gas: 300 spheres (+-0.1 % polydisperse) placed at random in a
     periodic box at packing fraction 0.3, 3 m/s random velocities and spins:
@@ -145,19 +165,22 @@ def gas_scene():
 HERTZ_COEFFS = {"dashpot friction": "kn 3.2e9 e 0.9 kt 0 xgammat 0.05 mus 0.2 mud 0.1",
                 "big sphere": "kn 2.4e9 e 0.9 kt 4.8e8 xgammat 0 mus 0.3 mud 0.2",
                 "gas": "kn 3.2e9 e 0.9 kt 6.4e8 xgammat 0 mus 0.3 mud 0.2",
+                "loose lattice": "kn 3.2e9 e 0.9 kt 6.4e8 xgammat 0 mus 0.3 mud 0.2",
                 # e = 1: no damping, the batched pass that leaves out Tsuji's square root
                 "undamped gas": "kn 3.2e9 e 1 kt 6.4e8 xgammat 0 mus 0.3 mud 0.2"}
 
 
-@pytest.fixture(scope="module", params=["dashpot friction", "big sphere", "gas", "hertz dashpot friction",
-                                        "hertz big sphere", "hertz gas", "hertz undamped gas"])
+@pytest.fixture(scope="module", params=["dashpot friction", "big sphere", "gas", "loose lattice",
+                                        "hertz dashpot friction", "hertz big sphere", "hertz gas",
+                                        "hertz undamped gas", "hertz loose lattice"])
 def runs(request, tmp_path_factory):
     root = tmp_path_factory.mktemp(request.param.replace(" ", "_"))
     law_case = request.param.removeprefix("hertz ")
     base = law_case.removeprefix("undamped ")
     x, diameter, box, v, w, boundary, newton, coeffs, extra = {"dashpot friction": dashpot_scene,
                                                                "big sphere": big_sphere_scene,
-                                                               "gas": gas_scene}[base]()
+                                                               "gas": gas_scene,
+                                                               "loose lattice": loose_lattice_scene}[base]()
     style = "gran/hooke/stickslip"
     if request.param.startswith("hertz "):
         style, coeffs = "gran/hertz/stickslip", HERTZ_COEFFS[law_case]
@@ -189,7 +212,9 @@ def runs(request, tmp_path_factory):
                      "contacts": atoms["c_contacts"], "loop": loop[0] if loop else None,
                      "kind": [ln.split("force loop:")[1].split(",", 1)[1].strip() for ln in text.splitlines()
                               if "force loop:" in ln][0],
-                     "sliding": [snap["c_sliding"].sum() for _, snap in read_dump(d / "contacts.dump")]}
+                     "sliding": [snap["c_sliding"].sum() for _, snap in read_dump(d / "contacts.dump")],
+                     "neighbors": [int(ln.split("=")[1]) for ln in text.splitlines()
+                                   if ln.startswith("Total # of neighbors")]}
     return request.param, out
 
 
@@ -201,6 +226,12 @@ def test_scene_exercises_the_batched_paths(runs):
     if scene.endswith("big sphere"):
         # the big sphere keeps (nearly) all its 200 contacts: more than 64 in its list
         assert one["contacts"][0] > 2 * 64
+    if scene.endswith("loose lattice"):
+        # at the end (the run 0 of the dump): 3 pairs per atom (a dilute list, fewer than 4), more
+        # than 0.1 of them in contact, which the batched loop finds before it gathers them
+        pairs = one["neighbors"][-1]
+        assert pairs == 3 * len(one["contacts"])
+        assert one["contacts"].sum() / 2 / pairs > 0.1
 
 
 def test_an_unknown_isa_cap_is_named(tmp_path):
