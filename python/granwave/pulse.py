@@ -177,9 +177,7 @@ def measure_pulse(run: RunData, sig: WaveSignals, reads: Reads, sign, th: Theory
             dominant = speed.dominant_frequency(p.dt, sig.stress, track, t_end)
         except ValueError as exc:
             m_pulse.append(("group velocity at the dominant frequency", str(exc)))
-    layers = fig2[0] if fig2 is not None else []
-    signals = speed.signal_summaries([(run.z[j] - run.z[0]) / p.l0 for j in layers], readings or [], fig2_sign,
-                                     [sig.stress[0, j] for j in layers], sig.static)
+    signals = _summaries(run, sig, fig2, readings, fig2_sign)
     return track, lin, prof, arrivals, dominant, signals, wl
 
 

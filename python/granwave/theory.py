@@ -277,7 +277,5 @@ def at_measured(p: RunParams, th: Theory, dominant: Optional[Tuple[float, int]],
     if why is not None:
         m_pulse.append(("group velocity at the dominant frequency", why))
     elif dominant is not None:
-        w, j = dominant
-        pulse = (PulseTheory(omega=0.0, k=0.0, v_group=th.v_long, layer=j) if w == 0.0
-                 else PulseTheory(omega=w, k=at[0], v_group=at[1], layer=j))
+        pulse = pulse_at(dominant, at, th)
     return pulse, ridge_check
