@@ -618,6 +618,9 @@ void PairGranwaveHookeStickslip::begin_force_pass(int eflag, int vflag)
   ev_init(eflag, vflag);
   if (fix_history) fix_history->pages_ahead = true;
   if (radii_may_change || neighbor->ago == 0) check_radii_fit_cutoffs();
+  // a run's first list has the build count of the last run's first list, and the atoms
+  // may have been reordered or deleted between runs: the dilute list's pairs made again
+  if (update->setupflag) flat_pairs.ncalls = -1;
 }
 
 // ... and after it: the census of pvector on energy steps (thermo, compute

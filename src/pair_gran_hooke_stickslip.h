@@ -130,8 +130,10 @@ class PairGranwaveHookeStickslip : public Pair {
   // loops that run over them (flat_pairs_of in the force loop's kernel)
   struct FlatPairs {
     std::vector<int> ij;
-    bigint ncalls = -1;              // the list they were made of
-    bool dilute = false;             // fewer than FLAT_PAIRS_PER_ATOM pairs per atom
+    // the list they were made of: Neighbor::ncalls, which counts the builds of one run
+    // (each run's init resets it), -1 = made again at the next pass
+    bigint ncalls = -1;
+    bool dilute = false;             // run over its pairs (flat_pairs_of: FLAT_PAIRS_PER_ATOM ...)
     double contact_fraction = 0.0;   // of the pairs in contact when the list was new
   } flat_pairs;
   void count_contacts();    // pvector: sliding contacts, contacts, scalar-law contacts

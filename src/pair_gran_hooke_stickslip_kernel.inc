@@ -8,8 +8,14 @@
 // A dilute list (fewer than FLAT_PAIRS_PER_ATOM pairs per atom: a pour, a granular
 // gas, a loose packing) is run over its pairs i, j, jj (list order), without the
 // per-atom loop's overhead and mispredicted loop exits.  Made again when the list is
-// new, with the fraction of its pairs in contact then (FLAT_FILTER_CONTACTS).
+// new, with the fraction c of its pairs in contact then (FLAT_FILTER_CONTACTS).  So is
+// a list of up to FLAT_PAIRS_PER_ATOM_MAX pairs per atom (a flow) on which the loop
+// over the atoms would mispredict more than FLAT_MISPREDICTED branches per pair: one
+// loop exit per atom, 1/ppa, and the rarer of contact or not, min(c, 1 - c).  A dense
+// packing (6 pairs per atom and more, nearly all in contact) stays with its atoms.
 static constexpr int FLAT_PAIRS_PER_ATOM = 4;
+static constexpr int FLAT_PAIRS_PER_ATOM_MAX = 8;
+static constexpr double FLAT_MISPREDICTED = 0.4;
 // The batched loop over a dilute list with fewer than this fraction of its pairs in
 // contact (a gas, a pour) branches on contact or not, which it predicts; one with more
 // (a loose packing: half of them) finds each batch's contacts first, without that branch.
@@ -22,11 +28,24 @@ static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, cons
   flat.ncalls = ncalls;
   bigint npairs = 0;
   for (int ii = 0; ii < list->inum; ii++) npairs += list->numneigh[list->ilist[ii]];
-  flat.dilute = npairs < FLAT_PAIRS_PER_ATOM * bigint(list->inum);
+  bigint in = 0;    // pairs in contact now
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = list->firstneigh[i][jj] & NEIGHMASK;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double radsum = radius[i] + radius[j];
+      in += dx * dx + dy * dy + dz * dz < radsum * radsum;
+    }
+  }
+  const double c = npairs > 0 ? double(in) / double(npairs) : 0.0;
+  const double ppa = double(npairs) / double(list->inum);
+  flat.contact_fraction = c;
+  flat.dilute = ppa < FLAT_PAIRS_PER_ATOM ||
+                (ppa < FLAT_PAIRS_PER_ATOM_MAX && 1.0 / ppa + MIN(c, 1.0 - c) > FLAT_MISPREDICTED);
   flat.ij.clear();
   if (!flat.dilute) return;
   flat.ij.reserve(3 * npairs);
-  bigint in = 0;    // pairs in contact now
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
@@ -34,12 +53,8 @@ static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, cons
       flat.ij.push_back(i);
       flat.ij.push_back(j);
       flat.ij.push_back(jj);
-      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-      const double radsum = radius[i] + radius[j];
-      in += dx * dx + dy * dy + dz * dz < radsum * radsum;
     }
   }
-  flat.contact_fraction = npairs > 0 ? double(in) / double(npairs) : 0.0;
 }
 #endif
 
