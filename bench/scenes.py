@@ -67,7 +67,7 @@ SMOKE_STEPS = 300
 GOAL = 1.5    # stock Pair time / ours, every phase (doc/performance.md, "Scenes")
 LINEARISE = 0.0316    # sqrt(delta/R) at delta = 1e-3 R
 LABEL = {"stickslip": "gran/hooke/stickslip", "hooke_history": "gran/hooke/history",
-         "hooke": "gran/hooke"}
+         "hooke": "gran/hooke", "zero": "zero"}
 
 # what every deck gets for the census: contacts at each thermo output (a variable: not normalised)
 CENSUS = ("compute gw_cpa all contact/atom\n"
@@ -139,6 +139,9 @@ def box(style: str) -> str:
         text = sub1(pat, "plugin load ${plugin}\npair_style hybrid gran/hooke/stickslip", text)
         text = sub1(coeff, f"pair_coeff * * gran/hooke/stickslip kn 4000.0 gamman {100.0 * POUR_MEFF!r} "
                            f"kt 0 gammat {50.0 * POUR_MEFF!r} mu 0.5", text)
+    elif style == "zero":    # the floor: no forces, the cutoff of the spheres' diameter 1
+        text = sub1(pat, "pair_style hybrid zero 1.0", text)
+        text = sub1(coeff, "pair_coeff * * zero", text)
     elif style != "hooke":
         raise ValueError(style)
     return text
@@ -162,6 +165,8 @@ def hertz_to_linear(text: str, style: str) -> str:
                     "pair_coeff * * kn ${gw_kn} gamman ${gw_g0n} kt ${gw_kt} gammat ${gw_g0t} mu ${coeffFric}", text)
     elif style == "hooke_history":
         text = sub1(pat, defs + f"pair_style gran/hooke/history {linear}", text)
+    elif style == "zero":    # the floor: no forces, the cutoff of the largest diameter
+        text = sub1(pat, defs + "pair_style zero ${dhi}", text)
     else:
         raise ValueError(style)
     return text
@@ -196,6 +201,7 @@ class Scene:
     shipped: Optional[List[int]] = None
     variables: Dict[str, object] = field(default_factory=dict)
     smoke: bool = True                 # --smoke shortens every run (box: its regions follow the step number)
+    floor: bool = False                # also run with pair_style zero: the Pair time every style pays
     note: str = ""                     # for the doc: what the runs leave out and why
 
 
@@ -204,13 +210,13 @@ SCENES = [
           ["stickslip", "hooke_history"], ["pour", "chute flow"]),
     Scene("box", "examples/granregion/in.granregion.box: 100 spheres poured into a box that turns (hybrid, 2 types)",
           box, ["stickslip", "hooke"],
-          ["pour", "turn about z", "rest", "turn about (1,1,1)", "rest again"], smoke=False),
+          ["pour", "turn about z", "rest", "turn about (1,1,1)", "rest again"], smoke=False, floor=True),
     Scene("funnel", "examples/granregion/in.granregion.funnel: pour into a cone, settle, discharge (neighbor multi, fix balance)",
           funnel, ["stickslip", "hooke_history"], ["pour", "settle", "discharge"],
           steps=[20000, 40000, 30000], shipped=[20000, 150000, 100000]),
     Scene("mixer", "examples/granregion/in.granregion.mixer: pour into a mixer whose blades turn (newton on)", mixer,
           ["stickslip", "hooke_history"], ["pour"],
-          steps=[25000, 0], shipped=[200000, 200000],
+          steps=[25000, 0], shipped=[200000, 200000], floor=True,
           note="Near step 27,300 of the pour the turning blades' fix wall/gran/region throws a particle "
                "(in LAMMPS' own Hertz deck too: atom 143 at 89 length/time at step 27,900) into another, "
                "which gran/hooke/stickslip stops at (an overlap of 0.79 of the smaller radius, past its "
@@ -290,9 +296,11 @@ def summarise(records: List[dict]) -> List[dict]:
         recs = [r for r in records if r["scene"] == scene_name and r["ranks"] == ranks]
         for k, phase in enumerate(scene.phases):
             ours = {r["repeat"]: r for r in recs if r["phase_index"] == k and r["style"] == "stickslip"}
+            zero = {r["repeat"]: r for r in recs if r["phase_index"] == k and r["style"] == "zero"}
             for style in scene.styles[1:]:
                 stock = {r["repeat"]: r for r in recs if r["phase_index"] == k and r["style"] == style}
                 reps = sorted(set(ours) & set(stock))
+                floor_reps = [k for k in reps if k in zero]
                 if not reps:
                     continue
                 o, s = ours[reps[0]], stock[reps[0]]
@@ -312,8 +320,20 @@ def summarise(records: List[dict]) -> List[dict]:
                                            if ours[k].get("Pair_cpu") and stock[k].get("Pair_cpu")]),
                     "us_per_step_ours": statistics.median(ours[k]["Pair"] / ours[k]["steps"] * 1e6 for k in reps),
                     "us_per_step_stock": statistics.median(stock[k]["Pair"] / stock[k]["steps"] * 1e6 for k in reps),
+                    # pair_style zero in the same repeat: the floor, and the ratios of the time above it
+                    "pair_floor": med([zero[k]["Pair"] for k in floor_reps]),
+                    "ratio_above_floor": med([(pair_time(stock[k]) - pair_time(zero[k])) /
+                                              (pair_time(ours[k]) - pair_time(zero[k])) for k in floor_reps
+                                              if pair_time(ours[k]) > pair_time(zero[k])]),
+                    "stock_over_floor": med([pair_time(stock[k]) / pair_time(zero[k]) for k in floor_reps
+                                             if pair_time(zero[k]) > 0]),
                 })
     return rows
+
+
+def pair_time(run):
+    """A run's Pair time as the goal judges it: its CPU time where the run has it, else its wall time."""
+    return run.get("Pair_cpu") or run["Pair"]
 
 
 def judged(row):
@@ -329,11 +349,15 @@ def fmt_ms(ms, digits=3):
     return f"{ms[0]:.{digits}g} ({ms[1]:.{digits}g}-{ms[2]:.{digits}g})"
 
 
-def verdict(ratio) -> str:
-    """Against GOAL (median of the paired ratios)."""
+def verdict(ratio, stock_over_floor=None) -> str:
+    """Against GOAL (median of the paired ratios); where the floor was measured and the stock
+    style's Pair time is less than GOAL times it, not even a loop of no cost could meet the goal."""
     if ratio is None:
         return "-"
-    return "yes" if ratio[0] >= GOAL else ("no, faster" if ratio[0] >= 1.0 else "no, slower")
+    text = "yes" if ratio[0] >= GOAL else ("no, faster" if ratio[0] >= 1.0 else "no, slower")
+    if ratio[0] < GOAL and stock_over_floor is not None and stock_over_floor[0] < GOAL:
+        text += f"; floor-bound (at most {stock_over_floor[0]:.2f}x)"
+    return text
 
 
 def tables_markdown(rows: List[dict], meta: dict) -> str:
@@ -351,22 +375,35 @@ def tables_markdown(rows: List[dict], meta: dict) -> str:
         if scene.steps and scene.shipped:
             lines += [f"Run lengths {', '.join(map(str, scene.steps))} steps (the deck: "
                       f"{', '.join(map(str, scene.shipped))})." + (f" {scene.note}" if scene.note else ""), ""]
+        floor = any(r.get("pair_floor") for r in sub)
+        if floor:
+            lines += ["The floor: the same deck with `pair_style zero` (no forces), in the same repeat; "
+                      "above it: (stock - zero) / (ours - zero); a phase is floor-bound where the stock "
+                      f"Pair time is less than {GOAL}x the floor's.", ""]
         lines += ["| phase | ranks | stock style | steps | atoms | neighbour pairs | in contact | "
-                  "stock Pair (s) | ours Pair (s) | stock / ours, Pair | stock / ours, Pair CPU | "
+                  "stock Pair (s) | ours Pair (s) | " + ("zero Pair (s) | " if floor else "") +
+                  "stock / ours, Pair | stock / ours, Pair CPU | " + ("above the floor | " if floor else "") +
                   "stock / ours, loop | >= 1.5x? |",
-                  "| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
+                  "| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | " + ("---: | " if floor else "") +
+                  "---: | ---: | " + ("---: | " if floor else "") + "---: | --- |"]
         for r in sub:
             frac = "-" if r["contact_fraction"] is None else f"{100 * r['contact_fraction']:.1f} %"
             lines.append(f"| {r['phase']} | {r['ranks']} | {LABEL[r['stock']]} | {r['steps']} | {r['atoms']} | "
                          f"{r['neighbours'] if r['neighbours'] is not None else '-'} | {frac} | "
-                         f"{fmt_ms(r['pair_stock'])} | {fmt_ms(r['pair_ours'])} | {fmt_ms(r['ratio_pair'])} | "
-                         f"{fmt_ms(r.get('ratio_pair_cpu'))} | {fmt_ms(r['ratio_loop'])} | {verdict(judged(r))} |")
+                         f"{fmt_ms(r['pair_stock'])} | {fmt_ms(r['pair_ours'])} | " +
+                         (f"{fmt_ms(r.get('pair_floor'))} | " if floor else "") +
+                         f"{fmt_ms(r['ratio_pair'])} | {fmt_ms(r.get('ratio_pair_cpu'))} | " +
+                         (f"{fmt_ms(r.get('ratio_above_floor'))} | " if floor else "") +
+                         f"{fmt_ms(r['ratio_loop'])} | {verdict(judged(r), r.get('stock_over_floor'))} |")
         lines.append("")
     met = [r for r in rows if judged(r) and judged(r)[0] >= GOAL]
     slower = [r for r in rows if judged(r) and judged(r)[0] < 1.0]
+    bound = [r for r in rows if judged(r) and judged(r)[0] < GOAL and r.get("stock_over_floor")
+             and r["stock_over_floor"][0] < GOAL]
     worst = min((r for r in rows if judged(r)), key=lambda r: judged(r)[0], default=None)
     lines.append(f"Goal met in {len(met)} of {len(rows)} (scene, phase, ranks, stock style) rows; "
-                 f"ours slower in {len(slower)}" +
+                 f"ours slower in {len(slower)}; floor-bound (stock Pair time below {GOAL}x pair_style "
+                 f"zero's) in {len(bound)} of those not met" +
                  (f"; lowest ratio {judged(worst)[0]:.2f}x ({worst['scene']}, {worst['phase']}, "
                   f"{worst['ranks']} rank(s), against {LABEL[worst['stock']]})." if worst else "."))
     return "\n".join(lines)
@@ -405,7 +442,7 @@ def main(argv=None):
     for rep in range(args.repeats):
         for scene in chosen:
             for r in ranks:
-                for style in scene.styles:
+                for style in scene.styles + (["zero"] if scene.floor else []):
                     phases = run_scene(env, scene, style, r, work / f"{scene.name}-{style}-np{r}", args.smoke)
                     for p in phases:
                         p["repeat"] = rep

@@ -1,0 +1,50 @@
+"""The scene suite's verdicts (bench/scenes.py, doc/performance.md "Scenes"): each row's
+verdict against the goal of 1.5x less Pair time than the stock style, and "floor-bound"
+where the stock style's Pair time is less than 1.5x that of pair_style zero in the same
+deck, so that not even a loop of no cost could meet the goal.  Each verdict is shown to
+flip when its number crosses its threshold."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+import scenes  # noqa: E402
+
+
+def ratio(x):
+    return (x, x, x)
+
+
+def test_the_goal_verdict_flips_at_the_goal_and_at_one():
+    below, above = scenes.GOAL * (1 - 1e-9), scenes.GOAL * (1 + 1e-9)
+    assert scenes.verdict(ratio(above)) == "yes"
+    assert scenes.verdict(ratio(below)) == "no, faster"
+    assert scenes.verdict(ratio(1 - 1e-9)) == "no, slower"
+    assert scenes.verdict(None) == "-"
+
+
+def test_floor_bound_flips_where_the_stock_time_crosses_goal_times_the_floor():
+    below, above = scenes.GOAL * (1 - 1e-9), scenes.GOAL * (1 + 1e-9)
+    assert scenes.verdict(ratio(1.2), ratio(below)) == f"no, faster; floor-bound (at most {below:.2f}x)"
+    assert scenes.verdict(ratio(1.2), ratio(above)) == "no, faster"
+    # a met goal is never called floor-bound (the floor cannot then be above stock / GOAL)
+    assert scenes.verdict(ratio(1.6), ratio(below)) == "yes"
+
+
+def row(judged, stock_over_floor):
+    return {"scene": "mixer", "phase": "pour", "ranks": 1, "stock": "hooke_history", "steps": 10, "atoms": 1,
+            "neighbours": 1, "contacts": 0, "contact_fraction": 0.0, "pair_ours": ratio(1.0),
+            "pair_stock": ratio(judged), "loop_ours": ratio(1.0), "loop_stock": ratio(1.0),
+            "ratio_pair": ratio(judged), "ratio_loop": ratio(1.0), "ratio_pair_cpu": ratio(judged),
+            "pair_floor": ratio(0.5), "ratio_above_floor": ratio(2.0),
+            "stock_over_floor": ratio(stock_over_floor)}
+
+
+def test_the_summary_counts_the_rows_by_their_numbers():
+    meta = {"date": "d", "host": "h", "cpu": "c", "version": "v", "git": "g", "repeats": 1}
+    text = scenes.tables_markdown([row(1.6, 3.2), row(1.2, 1.4), row(0.9, 1.8)], meta)
+    assert "Goal met in 1 of 3" in text
+    assert "ours slower in 1" in text
+    assert "in 1 of those not met" in text
+    assert "zero Pair (s)" in text and "above the floor" in text
+    text = scenes.tables_markdown([row(1.2, 1.6)], meta)
+    assert "in 0 of those not met" in text
