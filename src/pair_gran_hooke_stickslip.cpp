@@ -24,6 +24,7 @@
 using granwave_args::parse_double;
 
 #include <cmath>
+#include <chrono>
 #include <cstring>
 #include <string>
 
@@ -79,6 +80,54 @@ static std::string isa_request_note()
   return fmt::format(" (GRANWAVE_ISA='{}' ignored: give avx2 or baseline)", getenv("GRANWAVE_ISA"));
 }
 
+// GRANWAVE_LIST_LOOP = atoms | pairs fixes the batched loop's choice for lists of
+// FLAT_PAIRS_PER_ATOM to FLAT_PAIRS_PER_ATOM_MAX pairs per atom (for tests and
+// comparisons: the results are the same); unset: the faster, timed (LoopTrial).
+static int list_loop_request()
+{
+  const char *loop = getenv("GRANWAVE_LIST_LOOP");
+  if (!loop || !*loop) return -1;
+  if (strcmp(loop, "atoms") == 0) return 0;
+  if (strcmp(loop, "pairs") == 0) return 1;
+  return -2;
+}
+static std::string list_loop_note()
+{
+  const int request = list_loop_request();
+  if (request == -1) return "";
+  if (request == -2) return fmt::format(" (GRANWAVE_LIST_LOOP='{}' ignored: give atoms or pairs)", getenv("GRANWAVE_LIST_LOOP"));
+  return fmt::format(" (GRANWAVE_LIST_LOOP={})", request ? "pairs" : "atoms");
+}
+
+bool PairGranwaveHookeStickslip::LoopTrial::over_pairs()
+{
+  if (forced >= 0) return forced == 1;
+  if (left == 0 && ++since >= interval) {    // the scene may have changed: time both again
+    left = 2 * TRIAL_PASSES;
+    since = 0;
+    best[0] = best[1] = 0.0;
+  }
+  // the atoms' block first, then the pairs': a block lets the branch predictor learn its loop
+  return left > 0 ? left <= TRIAL_PASSES : pairs;
+}
+
+void PairGranwaveHookeStickslip::LoopTrial::timed(bool pairs_loop, double seconds)
+{
+  if (forced >= 0 || left == 0) return;
+  double &shortest = best[pairs_loop ? 1 : 0];
+  if (shortest == 0.0 || seconds < shortest) shortest = seconds;
+  if (--left > 0) return;
+  const bool before = pairs;
+  pairs = best[1] < best[0];
+  // the same choice again: time them less often
+  interval = pairs == before ? MIN(2 * interval, MAX_INTERVAL) : FIRST_INTERVAL;
+}
+
+static double seconds_now()
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 #if defined(__GNUC__)
 #define _noalias __restrict
 #else
@@ -102,6 +151,7 @@ PairGranwaveHookeStickslip::PairGranwaveHookeStickslip(LAMMPS *lmp) :
   single_enable = 1;
   no_virial_fdotr_compute = 1;
   finitecutflag = 1;
+  loop_trial.forced = list_loop_request() >= 0 ? list_loop_request() : -1;
   restartinfo = 1;
   writedata = 1;
   single_extra = 7;
@@ -949,7 +999,7 @@ void PairGranwaveHookeStickslip::report_timescales()
                                        : model == DASHPOT_FRICTION ? "friction, tangential dashpot only (history: stick/slip state)"
                                                                    : "friction with tangential spring (history: spring + stick/slip state)");
     const bool batched = one_law && loop_request != LOOP_SCALAR;
-    mesg += fmt::format("  force loop: {}{}, {}\n", force_loop_isa(batched), isa_request_note(),
+    mesg += fmt::format("  force loop: {}{}{}, {}\n", force_loop_isa(batched), isa_request_note(), list_loop_note(),
                         loop_request == LOOP_SCALAR ? "scalar (loop scalar)"
                         : !batched ? "scalar (atom types with different coefficients)"
                         : atom_ntypes == 1

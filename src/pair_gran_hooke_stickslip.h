@@ -130,12 +130,31 @@ class PairGranwaveHookeStickslip : public Pair {
   // loops that run over them (flat_pairs_of in the force loop's kernel)
   struct FlatPairs {
     std::vector<int> ij;
+    std::vector<int *> touch;        // each pair's touch flag (fix history's pages, made with the list)
     // the list they were made of: Neighbor::ncalls, which counts the builds of one run
     // (each run's init resets it), -1 = made again at the next pass
     bigint ncalls = -1;
-    bool dilute = false;             // run over its pairs (flat_pairs_of: FLAT_PAIRS_PER_ATOM ...)
+    bool dilute = false;             // fewer than FLAT_PAIRS_PER_ATOM pairs per atom: run over its pairs
+    bool either = false;             // up to FLAT_PAIRS_PER_ATOM_MAX: the batched loop times both (LoopTrial)
     double contact_fraction = 0.0;   // of the pairs in contact when the list was new
   } flat_pairs;
+  // The batched loop over the pairs or over the atoms of a list of FLAT_PAIRS_PER_ATOM to
+  // FLAT_PAIRS_PER_ATOM_MAX pairs per atom: the same batches, so the same results bit for
+  // bit, but which is faster depends on the scene (a flow: the pairs; a packing at rest,
+  // whose pattern of contacts the branch predictor learns: the atoms).  Each is timed on a
+  // block of TRIAL_PASSES passes (the shortest kept), the faster run until the next trial,
+  // FIRST_INTERVAL passes later, twice as long each time the choice stays (to MAX_INTERVAL).
+  struct LoopTrial {
+    static constexpr int TRIAL_PASSES = 8, FIRST_INTERVAL = 64, MAX_INTERVAL = 4096;
+    int left = 2 * TRIAL_PASSES;    // passes of the trial still to run; 0: decided
+    int since = 0;                  // passes since the decision
+    int interval = FIRST_INTERVAL;  // passes from a decision to the next trial
+    bool pairs = true;              // the decision
+    double best[2] = {0.0, 0.0};    // the shortest pass of each (over the atoms, over the pairs), s
+    int forced = -1;                // GRANWAVE_LIST_LOOP: 0 atoms, 1 pairs, -1 timed
+    bool over_pairs();              // the loop of this pass
+    void timed(bool pairs_loop, double seconds);
+  } loop_trial;
   void count_contacts();    // pvector: sliding contacts, contacts, scalar-law contacts
   double scalar_law_census = -1.0;    // the batched loop's fallbacks on an energy step; -1: scalar loop
   bool loop_census = false;    // this pass's loop set pvector itself (batched, energy step of a run)

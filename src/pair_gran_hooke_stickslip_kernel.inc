@@ -8,21 +8,23 @@
 // A dilute list (fewer than FLAT_PAIRS_PER_ATOM pairs per atom: a pour, a granular
 // gas, a loose packing) is run over its pairs i, j, jj (list order), without the
 // per-atom loop's overhead and mispredicted loop exits.  Made again when the list is
-// new, with the fraction c of its pairs in contact then (FLAT_FILTER_CONTACTS).  So is
-// a list of up to FLAT_PAIRS_PER_ATOM_MAX pairs per atom (a flow) on which the loop
-// over the atoms would mispredict more than FLAT_MISPREDICTED branches per pair: one
-// loop exit per atom, 1/ppa, and the rarer of contact or not, min(c, 1 - c).  A dense
-// packing (6 pairs per atom and more, nearly all in contact) stays with its atoms.
+// new, with the fraction c of its pairs in contact then (FLAT_FILTER_CONTACTS).  A list
+// of up to FLAT_PAIRS_PER_ATOM_MAX pairs per atom gets them too if the loop over its
+// atoms could mispredict more than FLAT_TRIAL_MISPREDICTED branches per pair (one loop
+// exit per atom, 1/ppa, and the rarer of contact or not, min(c, 1 - c)): the batched loop
+// runs it over its pairs or its atoms, whichever it timed faster (LoopTrial).  A dense
+// packing (6 pairs per atom with the skin, all in contact: 0.17) stays with its atoms,
+// which the loop over its pairs is 1.5x slower on.
 static constexpr int FLAT_PAIRS_PER_ATOM = 4;
 static constexpr int FLAT_PAIRS_PER_ATOM_MAX = 8;
-static constexpr double FLAT_MISPREDICTED = 0.4;
+static constexpr double FLAT_TRIAL_MISPREDICTED = 0.25;
 // The batched loop over a dilute list with fewer than this fraction of its pairs in
 // contact (a gas, a pour) branches on contact or not, which it predicts; one with more
 // (a loose packing: half of them) finds each batch's contacts first, without that branch.
 static constexpr double FLAT_FILTER_CONTACTS = 0.1;
 template <class FLAT>
 static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, const double *const *x,
-                          const double *radius)
+                          const double *radius, int **firsttouch)
 {
   if (list->inum == 0 || ncalls == flat.ncalls) return;
   flat.ncalls = ncalls;
@@ -41,11 +43,13 @@ static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, cons
   const double c = npairs > 0 ? double(in) / double(npairs) : 0.0;
   const double ppa = double(npairs) / double(list->inum);
   flat.contact_fraction = c;
-  flat.dilute = ppa < FLAT_PAIRS_PER_ATOM ||
-                (ppa < FLAT_PAIRS_PER_ATOM_MAX && 1.0 / ppa + MIN(c, 1.0 - c) > FLAT_MISPREDICTED);
+  flat.dilute = ppa < FLAT_PAIRS_PER_ATOM;
+  flat.either = !flat.dilute && ppa < FLAT_PAIRS_PER_ATOM_MAX && 1.0 / ppa + MIN(c, 1.0 - c) > FLAT_TRIAL_MISPREDICTED;
   flat.ij.clear();
-  if (!flat.dilute) return;
+  flat.touch.clear();
+  if (!flat.dilute && !flat.either) return;
   flat.ij.reserve(3 * npairs);
+  if (firsttouch) flat.touch.reserve(npairs);
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
@@ -53,6 +57,7 @@ static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, cons
       flat.ij.push_back(i);
       flat.ij.push_back(j);
       flat.ij.push_back(jj);
+      if (firsttouch) flat.touch.push_back(&firsttouch[i][jj]);
     }
   }
 }
@@ -106,7 +111,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
 
   // a dilute list on a step without tallies: one loop over its pairs (flat_pairs_of),
   // each contact's force and torque added to i and j at once (another order of the sums)
-  if (EVFLAG == EV_NONE) flat_pairs_of(list, neighbor->ncalls, flat_pairs, atom->x, atom->radius);
+  if (EVFLAG == EV_NONE) flat_pairs_of(list, neighbor->ncalls, flat_pairs, atom->x, atom->radius, firsttouch);
   const bool flat = EVFLAG == EV_NONE && inum > 0 && flat_pairs.dilute;
   const int npairs = flat ? static_cast<int>(flat_pairs.ij.size() / 3) : 0;
   for (int p = 0; p < npairs; p++) {
@@ -477,13 +482,18 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
   // Its pairs in contact are found first, a batch's worth at a time, without a branch on
   // contact or not (kept by n += in): a list of half contacts would mispredict it about
   // every other pair. Then they are gathered.
-  flat_pairs_of(list, neighbor->ncalls, flat_pairs, atom->x, atom->radius);
-  const bool flat = inum > 0 && flat_pairs.dilute;
+  flat_pairs_of(list, neighbor->ncalls, flat_pairs, atom->x, atom->radius, firsttouch);
+  // 4-7 pairs per atom: over the pairs or the atoms, as timed (the same batches either way)
+  const bool either = inum > 0 && flat_pairs.either;
+  const bool flat = inum > 0 && (flat_pairs.dilute || (either && loop_trial.over_pairs()));
+  const bool timing = either && !update->setupflag;
+  const double started = timing ? seconds_now() : 0.0;
   const int npairs = flat ? static_cast<int>(flat_pairs.ij.size() / 3) : 0;
   const bool branching = flat_pairs.contact_fraction < FLAT_FILTER_CONTACTS;
   int in_contact[BATCH];
   for (int p = 0; p < npairs && branching;) {    // as below, branching on contact or not
     const int *pair = flat_pairs.ij.data();
+    int *const *touches = FRICTION ? flat_pairs.touch.data() : nullptr;
     for (; p < npairs && count < BATCH; p++) {
       const int i = pair[3 * p], j = pair[3 * p + 1], jj = pair[3 * p + 2];
       const double delx = x[i].x - x[j].x;
@@ -492,15 +502,16 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double radi = radius[i], radj = radius[j];
       const double radsum = radi + radj;
-      int *touch = FRICTION ? &firsttouch[i][jj] : nullptr;
-      double *h = FRICTION ? &firsthistory[i][stride * jj] : nullptr;
+      int *touch = FRICTION ? touches[p] : nullptr;
       if (rsq >= radsum * radsum) {
         if (FRICTION && *touch) {    // a contact that ended (as below)
           *touch = 0;
+          double *h = &firsthistory[i][stride * jj];
           for (int m = 0; m < stride; m++) h[m] = 0.0;
         }
         continue;
       }
+      double *h = FRICTION ? &firsthistory[i][stride * jj] : nullptr;
       if (__builtin_expect(rsq == 0.0, 0)) coincident(i, j);
       if (FRICTION) *touch = 1;
       gather(i, j, delx, dely, delz, radi, radj, v[i], FRICTION ? radi * omega[i] : Vec3{0.0, 0.0, 0.0}, h);
@@ -608,6 +619,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
     }
     if (count > 0) flush();
   }
+  if (timing) loop_trial.timed(flat, seconds_now() - started);
   contact_rate2_max = rate2_max;
   if (EVFLAG == EV_GLOBAL) {
     scalar_law_census = scalar_law_sum;
