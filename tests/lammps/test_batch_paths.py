@@ -118,14 +118,15 @@ fix pull small addforce v_fx v_fy v_fz"""
     return x, diameter, box, v, w, "f f f", "off", "kn 1e5 gamman 0.01 kt 2e4 gammat 0 mus 0.3 mud 0.2", pull
 
 
-def loose_lattice_scene():
+def loose_lattice_scene(layer_spacing=2 * RADIUS * (1 + 1e-3), seed=13):
     """A periodic simple cubic block of 6x6x6 spheres (+-0.1 % polydisperse), in contact
     along x and y (spacing 2a (1 - 1e-3)) and 2 um apart along z: 3 pairs per atom in the
     half list, two thirds of them in contact.  The batched loop runs over the list's pairs
     (a dilute list) and finds each batch's contacts first (FLAT_FILTER_CONTACTS); random
-    velocities of 0.3 m/s and spins open and close contacts and make them slide."""
-    rng = np.random.default_rng(13)
-    n, sx, sz = 6, 2 * RADIUS * (1 - 1e-3), 2 * RADIUS * (1 + 1e-3)
+    velocities of 0.3 m/s and spins open and close contacts and make them slide.
+    `layer_spacing`: the layers' distance along z."""
+    rng = np.random.default_rng(seed)
+    n, sx, sz = 6, 2 * RADIUS * (1 - 1e-3), layer_spacing
     grid = np.array([(i, j, k) for i in range(n) for j in range(n) for k in range(n)], float)
     x = (grid + 0.5) * np.array([sx, sx, sz])
     count = len(x)

@@ -10,9 +10,9 @@ trajectories must be equal bit for bit, whatever the loop.
 GRANWAVE_LIST_LOOP=atoms or pairs fixes the loop; unset, the run times both (a
 block of passes of each at its start and again later), so it runs both.
 
-Scene: stacked square layers, a periodic simple cubic block of 6x6x6 spheres
-(+-0.1 % polydisperse) in contact within each layer (spacing 2a (1 - 1e-3)), the
-layers 2.4a apart, random velocities of 0.3 m/s and spins that open and close
+Scene: stacked square layers, the loose lattice of test_batch_paths (6x6x6
+spheres, +-0.1 % polydisperse, in contact within each layer: spacing 2a (1 - 1e-3))
+with its layers 2.4a apart, random velocities of 0.3 m/s and spins that open and close
 contacts and make them slide.  With a skin of a (cutoff 3a), each atom's half
 list holds its 2 in-plane contacts, the sphere above (0.4a apart) and 2 of its 4
 in-plane diagonal neighbours (2.83a): 5 pairs per atom, 2 of 5 in contact, where
@@ -24,31 +24,18 @@ import pytest
 
 from lammps_run import DENSITY, RADIUS, run_lammps
 from helpers import read_dump, write_sphere_data
-from test_batch_paths import FIELDS, SCRIPT
+from test_batch_paths import FIELDS, SCRIPT, loose_lattice_scene
 
 SKIN = RADIUS
-COEFFS = "kn 1e5 gamman 0.01 kt 2e4 gammat 0 mus 0.3 mud 0.2"
-
-
-def layers_scene():
-    rng = np.random.default_rng(17)
-    n, sx, sz = 6, 2 * RADIUS * (1 - 1e-3), 2.4 * RADIUS
-    grid = np.array([(i, j, k) for i in range(n) for j in range(n) for k in range(n)], float)
-    x = (grid + 0.5) * np.array([sx, sx, sz])
-    count = len(x)
-    diameter = 2 * RADIUS * (1 + 2e-3 * (rng.random(count) - 0.5))
-    v = rng.normal(size=(count, 3)) * 0.3 / np.sqrt(3)
-    w = rng.normal(size=(count, 3)) * 0.3 / RADIUS / np.sqrt(3)
-    return x, diameter, [(0.0, n * sx), (0.0, n * sx), (0.0, n * sz)], v, w
 
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("list_loop_choice")
-    x, diameter, box, v, w = layers_scene()
+    x, diameter, box, v, w, boundary, newton, coeffs, extra = loose_lattice_scene(2.4 * RADIUS, seed=17)
     write_sphere_data(root / "one.data", x, diameter, DENSITY, box, v, w)
-    script = SCRIPT.format(boundary="p p p", newton="on", data=root / "one.data",
-                           style="gran/hooke/stickslip", coeffs=COEFFS, extra="", steps=1500)
+    script = SCRIPT.format(boundary=boundary, newton=newton, data=root / "one.data",
+                           style="gran/hooke/stickslip", coeffs=coeffs, extra=extra, steps=1500)
     script = script.replace("neighbor 0.0002 bin", f"neighbor {SKIN!r} bin")
     out = {}
     for loop in ("timed", "atoms", "pairs"):
