@@ -49,7 +49,9 @@ static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, cons
   flat.touch.clear();
   if (!flat.dilute && !flat.either) return;
   flat.ij.reserve(3 * npairs);
-  if (firsttouch) flat.touch.reserve(npairs);
+  // the touch flags' pointers: for the loop that branches on contact or not (FLAT_FILTER_CONTACTS)
+  const bool touches = firsttouch && c < FLAT_FILTER_CONTACTS;
+  if (touches) flat.touch.reserve(npairs);
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
@@ -57,7 +59,7 @@ static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, cons
       flat.ij.push_back(i);
       flat.ij.push_back(j);
       flat.ij.push_back(jj);
-      if (firsttouch) flat.touch.push_back(&firsttouch[i][jj]);
+      if (touches) flat.touch.push_back(&firsttouch[i][jj]);
     }
   }
 }
