@@ -151,7 +151,7 @@ PairGranwaveHookeStickslip::PairGranwaveHookeStickslip(LAMMPS *lmp) :
   single_enable = 1;
   no_virial_fdotr_compute = 1;
   finitecutflag = 1;
-  loop_trial.forced = list_loop_request() >= 0 ? list_loop_request() : -1;
+  loop_trial.forced = MAX(list_loop_request(), -1);    // an unknown value: timed (named in the report)
   restartinfo = 1;
   writedata = 1;
   single_extra = 7;

@@ -130,7 +130,9 @@ class PairGranwaveHookeStickslip : public Pair {
   // loops that run over them (flat_pairs_of in the force loop's kernel)
   struct FlatPairs {
     std::vector<int> ij;
-    std::vector<int *> touch;        // each pair's touch flag (fix history's pages, made with the list)
+    // each pair's touch flag (fix history's pages), for a list the batched loop branches on
+    // (fewer than FLAT_FILTER_CONTACTS of its pairs in contact); empty otherwise
+    std::vector<int *> touch;
     // the list they were made of: Neighbor::ncalls, which counts the builds of one run
     // (each run's init resets it), -1 = made again at the next pass
     bigint ncalls = -1;
