@@ -65,6 +65,9 @@ from granwave import logs  # noqa: E402  (the tree's, on the path lmprun sets)
 HERE = Path(__file__).resolve().parent
 SMOKE_STEPS = 300
 GOAL = 1.5    # stock Pair time / ours, every phase (doc/performance.md, "Scenes")
+# a run whose loop had less CPU time than this fraction of its wall time waited for a core
+# for more than a tenth of it: its Pair time is not the style's work alone
+CPU_USE_WAITED = 0.9
 LINEARISE = 0.0316    # sqrt(delta/R) at delta = 1e-3 R
 LABEL = {"stickslip": "gran/hooke/stickslip", "hooke_history": "gran/hooke/history",
          "hooke": "gran/hooke", "zero": "zero"}
@@ -93,9 +96,13 @@ def sub1(pattern: str, repl: str, text: str, count: int = 1) -> str:
 
 def with_census(text: str) -> str:
     """The census computes before the first thermo_style, v_gw_contacts appended to every thermo_style
-    custom; ``timer full`` there too (each section's CPU time beside its wall time)."""
+    custom.  Every deck runs with LAMMPS' default timer, as a user's deck does (in.bench's ``timer
+    full`` made ``timer normal``): ``timer full`` adds a getrusage call to every section of every
+    step, 1.4-1.6 us of Pair per step on this machine for any style, more than the box deck's
+    whole force loop takes."""
     m = re.search(r"^thermo_style\s", text, flags=re.M)
-    text = text[:m.start()] + CENSUS + "timer full\n" + text[m.start():]
+    text = text[:m.start()] + CENSUS + text[m.start():]
+    text = re.sub(r"^timer\s+full\s*$", "timer normal", text, flags=re.M)
     return sub1(r"^(thermo_style\s+custom\s+.*?)\s*$", r"\1 v_gw_contacts", text, count=0)
 
 
@@ -244,8 +251,7 @@ def parse_phases(text: str) -> List[dict]:
             rec["contacts"] = float(run.table["v_gw_contacts"][-1]) if "v_gw_contacts" in run.table else None
         if "Pair" in run.seconds:
             rec["Pair"] = run.seconds["Pair"]
-            # the Pair section's CPU time: on a shared machine its wall time also holds waits for a core
-            rec["Pair_cpu"] = run.seconds["Pair"] * run.cpu["Pair"] if "Pair" in run.cpu else None
+        rec["cpu_use"] = run.cpu_use    # the loop's CPU time / its wall time (per rank)
         rec["neighbours"] = run.neighbours
         out.append(rec)
     return out
@@ -316,29 +322,20 @@ def summarise(records: List[dict]) -> List[dict]:
                     "loop_stock": med([stock[k]["loop"] for k in reps]),
                     "ratio_pair": med([stock[k]["Pair"] / ours[k]["Pair"] for k in reps if ours[k]["Pair"] > 0]),
                     "ratio_loop": med([stock[k]["loop"] / ours[k]["loop"] for k in reps]),
-                    "ratio_pair_cpu": med([stock[k]["Pair_cpu"] / ours[k]["Pair_cpu"] for k in reps
-                                           if ours[k].get("Pair_cpu") and stock[k].get("Pair_cpu")]),
+                    # the lowest CPU use of the runs compared (CPU_USE_WAITED)
+                    "cpu_use_min": min((r["cpu_use"] for r in [ours[k] for k in reps] + [stock[k] for k in reps]
+                                        if r.get("cpu_use") is not None), default=None),
                     "us_per_step_ours": statistics.median(ours[k]["Pair"] / ours[k]["steps"] * 1e6 for k in reps),
                     "us_per_step_stock": statistics.median(stock[k]["Pair"] / stock[k]["steps"] * 1e6 for k in reps),
                     # pair_style zero in the same repeat: the floor, and the ratios of the time above it
                     "pair_floor": med([zero[k]["Pair"] for k in floor_reps]),
-                    "ratio_above_floor": med([(pair_time(stock[k]) - pair_time(zero[k])) /
-                                              (pair_time(ours[k]) - pair_time(zero[k])) for k in floor_reps
-                                              if pair_time(ours[k]) > pair_time(zero[k])]),
-                    "stock_over_floor": med([pair_time(stock[k]) / pair_time(zero[k]) for k in floor_reps
-                                             if pair_time(zero[k]) > 0]),
+                    "ratio_above_floor": med([(stock[k]["Pair"] - zero[k]["Pair"]) /
+                                              (ours[k]["Pair"] - zero[k]["Pair"]) for k in floor_reps
+                                              if ours[k]["Pair"] > zero[k]["Pair"]]),
+                    "stock_over_floor": med([stock[k]["Pair"] / zero[k]["Pair"] for k in floor_reps
+                                             if zero[k]["Pair"] > 0]),
                 })
     return rows
-
-
-def pair_time(run):
-    """A run's Pair time as the goal judges it: its CPU time where the run has it, else its wall time."""
-    return run.get("Pair_cpu") or run["Pair"]
-
-
-def judged(row):
-    """The ratio the goal is judged on: Pair CPU time where the runs have it, else Pair wall time."""
-    return row.get("ratio_pair_cpu") or row["ratio_pair"]
 
 
 def fmt_ms(ms, digits=3):
@@ -349,14 +346,29 @@ def fmt_ms(ms, digits=3):
     return f"{ms[0]:.{digits}g} ({ms[1]:.{digits}g}-{ms[2]:.{digits}g})"
 
 
-def verdict(ratio, stock_over_floor=None) -> str:
-    """Against GOAL (median of the paired ratios); where the floor was measured and the stock
-    style's Pair time is less than GOAL times it, not even a loop of no cost could meet the goal."""
+def floor_bound(row) -> bool:
+    """The goal not met where the stock style's Pair time is less than GOAL times the floor's
+    (pair_style zero in the same repeat): not even a loop of no cost could meet it."""
+    ratio, over = row.get("ratio_pair"), row.get("stock_over_floor")
+    return bool(ratio and ratio[0] < GOAL and over and over[0] < GOAL)
+
+
+def waited(row) -> bool:
+    """A run compared spent more than 1 - CPU_USE_WAITED of its loop off a core (LAMMPS'
+    "% CPU use"): its wall times hold waits for a core, not only the styles' work."""
+    return row.get("cpu_use_min") is not None and row["cpu_use_min"] < CPU_USE_WAITED
+
+
+def verdict(row) -> str:
+    """A row's ratio (median of the paired ratios) against GOAL, with floor_bound and waited."""
+    ratio = row.get("ratio_pair")
     if ratio is None:
         return "-"
     text = "yes" if ratio[0] >= GOAL else ("no, faster" if ratio[0] >= 1.0 else "no, slower")
-    if ratio[0] < GOAL and stock_over_floor is not None and stock_over_floor[0] < GOAL:
-        text += f"; floor-bound (at most {stock_over_floor[0]:.2f}x)"
+    if floor_bound(row):
+        text += f"; floor-bound (at most {row['stock_over_floor'][0]:.2f}x)"
+    if waited(row):
+        text += f"; a run waited for a core (CPU use {100 * row['cpu_use_min']:.0f} %)"
     return text
 
 
@@ -364,9 +376,10 @@ def tables_markdown(rows: List[dict], meta: dict) -> str:
     lines = [f"Measured {meta['date']} on `{meta['host']}` ({meta['cpu']}), LAMMPS {meta['version']}, "
              f"plugin built from {meta['git']}, {meta['repeats']} repeat(s): median (min-max) of the "
              f"ratios of each repeat.  Ratio = stock Pair time / gran/hooke/stickslip Pair time "
-             f"(> 1: ours faster); goal >= {GOAL}x in every phase, judged on the Pair section's CPU time "
-             f"(LAMMPS' timer full; its wall time also holds the waits for a core of a shared machine) "
-             f"where the runs have it.  Contacts and neighbour pairs at the end of the phase (stock run).", ""]
+             f"(> 1: ours faster); goal >= {GOAL}x in every phase, judged on the Pair section's time "
+             f"with LAMMPS' default timer, as a user's log gives it.  CPU use: the lowest of the runs "
+             f"compared (LAMMPS' \"% CPU use\"; below {100 * CPU_USE_WAITED:.0f} % a run waited for a core).  "
+             f"Contacts and neighbour pairs at the end of the phase (stock run).", ""]
     for scene in SCENES:
         sub = [r for r in rows if r["scene"] == scene.name]
         if not sub:
@@ -382,29 +395,31 @@ def tables_markdown(rows: List[dict], meta: dict) -> str:
                       f"Pair time is less than {GOAL}x the floor's.", ""]
         lines += ["| phase | ranks | stock style | steps | atoms | neighbour pairs | in contact | "
                   "stock Pair (s) | ours Pair (s) | " + ("zero Pair (s) | " if floor else "") +
-                  "stock / ours, Pair | stock / ours, Pair CPU | " + ("above the floor | " if floor else "") +
-                  "stock / ours, loop | >= 1.5x? |",
+                  "stock / ours, Pair | " + ("above the floor | " if floor else "") +
+                  "stock / ours, loop | CPU use | >= 1.5x? |",
                   "| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | " + ("---: | " if floor else "") +
-                  "---: | ---: | " + ("---: | " if floor else "") + "---: | --- |"]
+                  "---: | " + ("---: | " if floor else "") + "---: | ---: | --- |"]
         for r in sub:
             frac = "-" if r["contact_fraction"] is None else f"{100 * r['contact_fraction']:.1f} %"
+            use = "-" if r.get("cpu_use_min") is None else f"{100 * r['cpu_use_min']:.0f} %"
             lines.append(f"| {r['phase']} | {r['ranks']} | {LABEL[r['stock']]} | {r['steps']} | {r['atoms']} | "
                          f"{r['neighbours'] if r['neighbours'] is not None else '-'} | {frac} | "
                          f"{fmt_ms(r['pair_stock'])} | {fmt_ms(r['pair_ours'])} | " +
                          (f"{fmt_ms(r.get('pair_floor'))} | " if floor else "") +
-                         f"{fmt_ms(r['ratio_pair'])} | {fmt_ms(r.get('ratio_pair_cpu'))} | " +
+                         f"{fmt_ms(r['ratio_pair'])} | " +
                          (f"{fmt_ms(r.get('ratio_above_floor'))} | " if floor else "") +
-                         f"{fmt_ms(r['ratio_loop'])} | {verdict(judged(r), r.get('stock_over_floor'))} |")
+                         f"{fmt_ms(r['ratio_loop'])} | {use} | {verdict(r)} |")
         lines.append("")
-    met = [r for r in rows if judged(r) and judged(r)[0] >= GOAL]
-    slower = [r for r in rows if judged(r) and judged(r)[0] < 1.0]
-    bound = [r for r in rows if judged(r) and judged(r)[0] < GOAL and r.get("stock_over_floor")
-             and r["stock_over_floor"][0] < GOAL]
-    worst = min((r for r in rows if judged(r)), key=lambda r: judged(r)[0], default=None)
+    judged = [r for r in rows if r.get("ratio_pair")]
+    met = [r for r in judged if r["ratio_pair"][0] >= GOAL]
+    slower = [r for r in judged if r["ratio_pair"][0] < 1.0]
+    bound = [r for r in judged if floor_bound(r)]
+    waits = [r for r in judged if waited(r)]
+    worst = min(judged, key=lambda r: r["ratio_pair"][0], default=None)
     lines.append(f"Goal met in {len(met)} of {len(rows)} (scene, phase, ranks, stock style) rows; "
                  f"ours slower in {len(slower)}; floor-bound (stock Pair time below {GOAL}x pair_style "
-                 f"zero's) in {len(bound)} of those not met" +
-                 (f"; lowest ratio {judged(worst)[0]:.2f}x ({worst['scene']}, {worst['phase']}, "
+                 f"zero's) in {len(bound)} of those not met; a run waited for a core in {len(waits)}" +
+                 (f"; lowest ratio {worst['ratio_pair'][0]:.2f}x ({worst['scene']}, {worst['phase']}, "
                   f"{worst['ranks']} rank(s), against {LABEL[worst['stock']]})." if worst else "."))
     return "\n".join(lines)
 
