@@ -131,7 +131,8 @@ class PairGranwaveHookeStickslip : public Pair {
   struct FlatPairs {
     std::vector<int> ij;
     // each pair's touch flag (fix history's pages), for a list the batched loop branches on
-    // (fewer than FLAT_FILTER_CONTACTS of its pairs in contact); empty otherwise
+    // (fewer than FLAT_FILTER_CONTACTS of its pairs in contact): made by its first pass
+    // over the list (flat_touch_of), empty until then
     std::vector<int *> touch;
     // the list they were made of: Neighbor::ncalls, which counts the builds of one run
     // (each run's init resets it), -1 = made again at the next pass

@@ -24,44 +24,46 @@ static constexpr double FLAT_TRIAL_MISPREDICTED = 0.25;
 static constexpr double FLAT_FILTER_CONTACTS = 0.1;
 template <class FLAT>
 static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, const double *const *x,
-                          const double *radius, int **firsttouch)
+                          const double *radius)
 {
   if (list->inum == 0 || ncalls == flat.ncalls) return;
   flat.ncalls = ncalls;
   bigint npairs = 0;
   for (int ii = 0; ii < list->inum; ii++) npairs += list->numneigh[list->ilist[ii]];
+  const double ppa = double(npairs) / double(list->inum);
+  flat.dilute = ppa < FLAT_PAIRS_PER_ATOM;
+  // the pairs copied in the walk that counts the contacts, kept if the loop may run over them
+  const bool copy = ppa < FLAT_PAIRS_PER_ATOM_MAX;
+  flat.ij.clear();
+  flat.touch.clear();    // made by the first pass that branches on contact or not
+  if (copy) flat.ij.resize(3 * npairs);
+  int *ij = flat.ij.data();
   bigint in = 0;    // pairs in contact now
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
-      const int j = list->firstneigh[i][jj] & NEIGHMASK;
+      const int j = jlist[jj] & NEIGHMASK;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double radsum = radius[i] + radius[j];
       in += dx * dx + dy * dy + dz * dz < radsum * radsum;
+      if (copy) ij[0] = i, ij[1] = j, ij[2] = jj, ij += 3;
     }
   }
   const double c = npairs > 0 ? double(in) / double(npairs) : 0.0;
-  const double ppa = double(npairs) / double(list->inum);
   flat.contact_fraction = c;
-  flat.dilute = ppa < FLAT_PAIRS_PER_ATOM;
-  flat.either = !flat.dilute && ppa < FLAT_PAIRS_PER_ATOM_MAX && 1.0 / ppa + MIN(c, 1.0 - c) > FLAT_TRIAL_MISPREDICTED;
-  flat.ij.clear();
-  flat.touch.clear();
-  if (!flat.dilute && !flat.either) return;
-  flat.ij.reserve(3 * npairs);
-  // the touch flags' pointers: for the loop that branches on contact or not (FLAT_FILTER_CONTACTS)
-  const bool touches = firsttouch && c < FLAT_FILTER_CONTACTS;
-  if (touches) flat.touch.reserve(npairs);
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
-    for (int jj = 0; jj < list->numneigh[i]; jj++) {
-      const int j = list->firstneigh[i][jj] & NEIGHMASK;
-      flat.ij.push_back(i);
-      flat.ij.push_back(j);
-      flat.ij.push_back(jj);
-      if (touches) flat.touch.push_back(&firsttouch[i][jj]);
-    }
-  }
+  flat.either = !flat.dilute && copy && 1.0 / ppa + MIN(c, 1.0 - c) > FLAT_TRIAL_MISPREDICTED;
+  if (!flat.dilute && !flat.either) flat.ij.clear();
+}
+
+// The touch flags' pointers of the pairs (fix history's pages), for the loop that branches
+// on contact or not: made at its first pass over a new list.
+template <class FLAT> static void flat_touch_of(FLAT &flat, int **firsttouch)
+{
+  const size_t npairs = flat.ij.size() / 3;
+  if (flat.touch.size() == npairs) return;
+  flat.touch.resize(npairs);
+  for (size_t p = 0; p < npairs; p++) flat.touch[p] = &firsttouch[flat.ij[3 * p]][flat.ij[3 * p + 2]];
 }
 #endif
 
@@ -113,7 +115,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_EVAL(const typename LAW::Params *c
 
   // a dilute list on a step without tallies: one loop over its pairs (flat_pairs_of),
   // each contact's force and torque added to i and j at once (another order of the sums)
-  if (EVFLAG == EV_NONE) flat_pairs_of(list, neighbor->ncalls, flat_pairs, atom->x, atom->radius, firsttouch);
+  if (EVFLAG == EV_NONE) flat_pairs_of(list, neighbor->ncalls, flat_pairs, atom->x, atom->radius);
   const bool flat = EVFLAG == EV_NONE && inum > 0 && flat_pairs.dilute;
   const int npairs = flat ? static_cast<int>(flat_pairs.ij.size() / 3) : 0;
   for (int p = 0; p < npairs; p++) {
@@ -484,7 +486,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
   // Its pairs in contact are found first, a batch's worth at a time, without a branch on
   // contact or not (kept by n += in): a list of half contacts would mispredict it about
   // every other pair. Then they are gathered.
-  flat_pairs_of(list, neighbor->ncalls, flat_pairs, atom->x, atom->radius, firsttouch);
+  flat_pairs_of(list, neighbor->ncalls, flat_pairs, atom->x, atom->radius);
   // 4-7 pairs per atom: over the pairs or the atoms, as timed (the same batches either way)
   const bool either = inum > 0 && flat_pairs.either;
   const bool flat = inum > 0 && (flat_pairs.dilute || (either && loop_trial.over_pairs()));
@@ -493,6 +495,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
   const int npairs = flat ? static_cast<int>(flat_pairs.ij.size() / 3) : 0;
   const bool branching = flat_pairs.contact_fraction < FLAT_FILTER_CONTACTS;
   int in_contact[BATCH];
+  if (FRICTION && branching && npairs > 0) flat_touch_of(flat_pairs, firsttouch);
   for (int p = 0; p < npairs && branching;) {    // as below, branching on contact or not
     const int *pair = flat_pairs.ij.data();
     int *const *touches = FRICTION ? flat_pairs.touch.data() : nullptr;
