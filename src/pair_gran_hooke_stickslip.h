@@ -139,7 +139,7 @@ class PairGranwaveHookeStickslip : public Pair {
     bigint ncalls = -1;
     bool dilute = false;             // fewer than FLAT_PAIRS_PER_ATOM pairs per atom: run over its pairs
     bool either = false;             // up to FLAT_PAIRS_PER_ATOM_MAX: the batched loop times both (LoopTrial)
-    double contact_fraction = 0.0;   // of the pairs in contact when the list was new
+    double contact_fraction = 0.0;   // of the pairs in contact when the list was new (copied lists only)
   } flat_pairs;
   // The batched loop over the pairs or over the atoms of a list of FLAT_PAIRS_PER_ATOM to
   // FLAT_PAIRS_PER_ATOM_MAX pairs per atom: the same batches, so the same results bit for

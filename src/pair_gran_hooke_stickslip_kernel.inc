@@ -36,7 +36,10 @@ static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, cons
   const bool copy = ppa < FLAT_PAIRS_PER_ATOM_MAX;
   flat.ij.clear();
   flat.touch.clear();    // made by the first pass that branches on contact or not
-  if (copy) flat.ij.resize(3 * npairs);
+  flat.either = false;
+  flat.contact_fraction = 0.0;
+  if (!copy) return;    // its atoms' loop
+  flat.ij.resize(3 * npairs);
   int *ij = flat.ij.data();
   bigint in = 0;    // pairs in contact now
   for (int ii = 0; ii < list->inum; ii++) {
@@ -47,12 +50,12 @@ static void flat_pairs_of(const NeighList *list, bigint ncalls, FLAT &flat, cons
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double radsum = radius[i] + radius[j];
       in += dx * dx + dy * dy + dz * dz < radsum * radsum;
-      if (copy) ij[0] = i, ij[1] = j, ij[2] = jj, ij += 3;
+      ij[0] = i, ij[1] = j, ij[2] = jj, ij += 3;
     }
   }
   const double c = npairs > 0 ? double(in) / double(npairs) : 0.0;
   flat.contact_fraction = c;
-  flat.either = !flat.dilute && copy && 1.0 / ppa + MIN(c, 1.0 - c) > FLAT_TRIAL_MISPREDICTED;
+  flat.either = !flat.dilute && 1.0 / ppa + MIN(c, 1.0 - c) > FLAT_TRIAL_MISPREDICTED;
   if (!flat.dilute && !flat.either) flat.ij.clear();
 }
 
