@@ -65,9 +65,9 @@ from granwave import logs  # noqa: E402  (the tree's, on the path lmprun sets)
 HERE = Path(__file__).resolve().parent
 SMOKE_STEPS = 300
 GOAL = 1.5    # stock Pair time / ours, every phase (doc/performance.md, "Scenes")
-# a run whose loop had less CPU time than this fraction of its wall time waited for a core
-# for more than a tenth of it: its Pair time is not the style's work alone
-CPU_USE_WAITED = 0.9
+# a run whose loop had less CPU time than this fraction of its wall time was off its core for
+# more than a tenth of it (waiting for a core, or blocked in MPI): its times may hold such waits
+CPU_USE_OFF_CORE = 0.9
 LINEARISE = 0.0316    # sqrt(delta/R) at delta = 1e-3 R
 LABEL = {"stickslip": "gran/hooke/stickslip", "hooke_history": "gran/hooke/history",
          "hooke": "gran/hooke", "zero": "zero"}
@@ -322,7 +322,7 @@ def summarise(records: List[dict]) -> List[dict]:
                     "loop_stock": med([stock[k]["loop"] for k in reps]),
                     "ratio_pair": med([stock[k]["Pair"] / ours[k]["Pair"] for k in reps if ours[k]["Pair"] > 0]),
                     "ratio_loop": med([stock[k]["loop"] / ours[k]["loop"] for k in reps]),
-                    # the lowest CPU use of the runs compared (CPU_USE_WAITED)
+                    # the lowest CPU use of the runs compared (CPU_USE_OFF_CORE)
                     "cpu_use_min": min((r["cpu_use"] for r in [ours[k] for k in reps] + [stock[k] for k in reps]
                                         if r.get("cpu_use") is not None), default=None),
                     "us_per_step_ours": statistics.median(ours[k]["Pair"] / ours[k]["steps"] * 1e6 for k in reps),
@@ -353,22 +353,22 @@ def floor_bound(row) -> bool:
     return bool(ratio and ratio[0] < GOAL and over and over[0] < GOAL)
 
 
-def waited(row) -> bool:
-    """A run compared spent more than 1 - CPU_USE_WAITED of its loop off a core (LAMMPS'
-    "% CPU use"): its wall times hold waits for a core, not only the styles' work."""
-    return row.get("cpu_use_min") is not None and row["cpu_use_min"] < CPU_USE_WAITED
+def off_core(row) -> bool:
+    """A run compared spent more than 1 - CPU_USE_OFF_CORE of its loop off its core (LAMMPS'
+    "% CPU use"; waiting for a core or blocked in MPI)."""
+    return row.get("cpu_use_min") is not None and row["cpu_use_min"] < CPU_USE_OFF_CORE
 
 
 def verdict(row) -> str:
-    """A row's ratio (median of the paired ratios) against GOAL, with floor_bound and waited."""
+    """A row's ratio (median of the paired ratios) against GOAL, with floor_bound and off_core."""
     ratio = row.get("ratio_pair")
     if ratio is None:
         return "-"
     text = "yes" if ratio[0] >= GOAL else ("no, faster" if ratio[0] >= 1.0 else "no, slower")
     if floor_bound(row):
         text += f"; floor-bound (at most {row['stock_over_floor'][0]:.2f}x)"
-    if waited(row):
-        text += f"; a run waited for a core (CPU use {100 * row['cpu_use_min']:.0f} %)"
+    if off_core(row):
+        text += f"; a run off its core (CPU use {100 * row['cpu_use_min']:.0f} %)"
     return text
 
 
@@ -378,7 +378,8 @@ def tables_markdown(rows: List[dict], meta: dict) -> str:
              f"ratios of each repeat.  Ratio = stock Pair time / gran/hooke/stickslip Pair time "
              f"(> 1: ours faster); goal >= {GOAL}x in every phase, judged on the Pair section's time "
              f"with LAMMPS' default timer, as a user's log gives it.  CPU use: the lowest of the runs "
-             f"compared (LAMMPS' \"% CPU use\"; below {100 * CPU_USE_WAITED:.0f} % a run waited for a core).  "
+             f"compared (LAMMPS' \"% CPU use\"; below {100 * CPU_USE_OFF_CORE:.0f} % a run was off its core, waiting "
+             f"for a core or blocked in MPI, for more than a tenth of its loop).  "
              f"Contacts and neighbour pairs at the end of the phase (stock run).", ""]
     for scene in SCENES:
         sub = [r for r in rows if r["scene"] == scene.name]
@@ -414,11 +415,11 @@ def tables_markdown(rows: List[dict], meta: dict) -> str:
     met = [r for r in judged if r["ratio_pair"][0] >= GOAL]
     slower = [r for r in judged if r["ratio_pair"][0] < 1.0]
     bound = [r for r in judged if floor_bound(r)]
-    waits = [r for r in judged if waited(r)]
+    waits = [r for r in judged if off_core(r)]
     worst = min(judged, key=lambda r: r["ratio_pair"][0], default=None)
     lines.append(f"Goal met in {len(met)} of {len(rows)} (scene, phase, ranks, stock style) rows; "
                  f"ours slower in {len(slower)}; floor-bound (stock Pair time below {GOAL}x pair_style "
-                 f"zero's) in {len(bound)} of those not met; a run waited for a core in {len(waits)}" +
+                 f"zero's) in {len(bound)} of those not met; a run off its core in {len(waits)}" +
                  (f"; lowest ratio {worst['ratio_pair'][0]:.2f}x ({worst['scene']}, {worst['phase']}, "
                   f"{worst['ranks']} rank(s), against {LABEL[worst['stock']]})." if worst else "."))
     return "\n".join(lines)

@@ -1,8 +1,8 @@
 """The scene suite's verdicts (bench/scenes.py, doc/performance.md "Scenes"): each row's
 verdict against the goal of 1.5x less Pair time than the stock style, and "floor-bound"
 where the stock style's Pair time is less than 1.5x that of pair_style zero in the same
-deck, so that not even a loop of no cost could meet the goal, and "a run waited for a core"
-where a compared run's CPU use (LAMMPS' "% CPU use") is below CPU_USE_WAITED.  Each verdict
+deck, so that not even a loop of no cost could meet the goal, and "a run off its core"
+where a compared run's CPU use (LAMMPS' "% CPU use") is below CPU_USE_OFF_CORE.  Each verdict
 is shown to flip when its number crosses its threshold."""
 import sys
 from pathlib import Path
@@ -41,11 +41,11 @@ def test_floor_bound_flips_where_the_stock_time_crosses_goal_times_the_floor():
     assert scenes.verdict(row(1.6, below)) == "yes"
 
 
-def test_a_run_that_waited_for_a_core_is_named_below_the_cpu_use_threshold():
-    below, above = scenes.CPU_USE_WAITED * (1 - 1e-9), scenes.CPU_USE_WAITED * (1 + 1e-9)
+def test_a_run_off_its_core_is_named_below_the_cpu_use_threshold():
+    below, above = scenes.CPU_USE_OFF_CORE * (1 - 1e-9), scenes.CPU_USE_OFF_CORE * (1 + 1e-9)
     assert scenes.verdict(row(1.6, cpu_use_min=above)) == "yes"
     assert scenes.verdict(row(1.6, cpu_use_min=below)) == \
-        f"yes; a run waited for a core (CPU use {100 * below:.0f} %)"
+        f"yes; a run off its core (CPU use {100 * below:.0f} %)"
     assert scenes.verdict(row(1.6, cpu_use_min=None)) == "yes"    # a log without the line
 
 
@@ -55,8 +55,8 @@ def test_the_summary_counts_the_rows_by_their_numbers():
     assert "Goal met in 1 of 3" in text
     assert "ours slower in 1" in text
     assert "in 1 of those not met" in text
-    assert "a run waited for a core in 1" in text
+    assert "a run off its core in 1" in text
     assert "zero Pair (s)" in text and "above the floor" in text
     text = scenes.tables_markdown([row(1.2, 1.6)], meta)
     assert "in 0 of those not met" in text
-    assert "a run waited for a core in 0" in text
+    assert "a run off its core in 0" in text
