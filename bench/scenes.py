@@ -138,20 +138,33 @@ def pour(style: str) -> str:
     return text
 
 
-def box(style: str) -> str:
+def box_deck(style: str, spring: bool) -> str:
+    """The box deck as shipped (gran/hooke: a tangential dashpot, no history; ours kt = 0) or,
+    spring, with gran/hooke/history of the same arguments on the stock side (kt NULL = 2/7 kn)."""
     text = lammps_deck("granregion/in.granregion.box")
     pat = r"^pair_style\s+hybrid gran/hooke 4000\.0 NULL 100\.0 NULL 0\.5 1\s*$"
     coeff = r"^pair_coeff\s+\*\s+\*\s+gran/hooke\s*$"
     if style == "stickslip":
         text = sub1(pat, "plugin load ${plugin}\npair_style hybrid gran/hooke/stickslip", text)
         text = sub1(coeff, f"pair_coeff * * gran/hooke/stickslip kn 4000.0 gamman {100.0 * POUR_MEFF!r} "
-                           f"kt 0 gammat {50.0 * POUR_MEFF!r} mu 0.5", text)
-    elif style == "zero":    # the floor: no forces, the cutoff of the spheres' diameter 1
+                           f"kt {4000.0 * 2 / 7 if spring else 0.0!r} gammat {50.0 * POUR_MEFF!r} mu 0.5", text)
+    elif style == "hooke_history" and spring:
+        text = sub1(pat, "pair_style hybrid gran/hooke/history 4000.0 NULL 100.0 NULL 0.5 1", text)
+        text = sub1(coeff, "pair_coeff * * gran/hooke/history", text)
+    elif style == "zero" and not spring:    # the floor: no forces, the cutoff of the spheres' diameter 1
         text = sub1(pat, "pair_style hybrid zero 1.0", text)
         text = sub1(coeff, "pair_coeff * * zero", text)
-    elif style != "hooke":
+    elif style != "hooke" or spring:
         raise ValueError(style)
     return text
+
+
+def box(style: str) -> str:
+    return box_deck(style, spring=False)
+
+
+def box_spring(style: str) -> str:
+    return box_deck(style, spring=True)
 
 
 def hertz_to_linear(text: str, style: str) -> str:
@@ -218,6 +231,9 @@ SCENES = [
     Scene("box", "examples/granregion/in.granregion.box: 100 spheres poured into a box that turns (hybrid, 2 types)",
           box, ["stickslip", "hooke"],
           ["pour", "turn about z", "rest", "turn about (1,1,1)", "rest again"], smoke=False, floor=True),
+    Scene("box-spring", "examples/granregion/in.granregion.box with a tangential spring: gran/hooke/history of the "
+          "deck's arguments (kt NULL = 2/7 kn), ours kt = 2/7 kn", box_spring, ["stickslip", "hooke_history"],
+          ["pour", "turn about z", "rest", "turn about (1,1,1)", "rest again"], smoke=False),
     Scene("funnel", "examples/granregion/in.granregion.funnel: pour into a cone, settle, discharge (neighbor multi, fix balance)",
           funnel, ["stickslip", "hooke_history"], ["pour", "settle", "discharge"],
           steps=[20000, 40000, 30000], shipped=[20000, 150000, 100000]),

@@ -1,5 +1,6 @@
 """The scene suite's drop-in decks (bench/scenes.py: LAMMPS' pour, granregion
-box, funnel and mixer decks made linear, and bench/scenes/in.packing) run
+box (as shipped and with a tangential spring), funnel and mixer decks made
+linear, and bench/scenes/in.packing) run
 silent with gran/hooke/stickslip: every WARNING line of our run is one the
 stock style's run of the same deck prints too.  Diagnostics that depend on
 the fixes are made when a run starts, so the funnel's and mixer's `balance`
@@ -17,7 +18,7 @@ from lammps_run import PLUGIN, REPO, lammps_version, run_lammps
 sys.path.insert(0, str(REPO / "bench"))
 import scenes  # noqa: E402
 
-DROPIN = ["pour", "box", "funnel", "mixer", "packing"]
+DROPIN = ["pour", "box", "box-spring", "funnel", "mixer", "packing"]
 
 
 def warnings(out):
