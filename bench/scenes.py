@@ -22,9 +22,10 @@ Equal physics.  The stock Hookean styles damp with m_eff gamma (gamma in
 gamma0: gamma0 = gamma m_eff, with m_eff of two spheres of the decks' mean
 radius (exact for pour and box, whose spheres are all alike; within the
 polydispersity elsewhere).  kt NULL = 2/7 kn, gammat NULL = gamma/2,
-dampflag 0: gammat = 0; gran/hooke has no spring (our kt = 0; the box deck
-is measured against gran/hooke only: gran/hooke/history divides by kt when
-a contact slides, so it cannot run kt = 0).  The Hertz decks (funnel,
+dampflag 0: gammat = 0; gran/hooke has no spring (our kt = 0 against it in
+the box deck: gran/hooke/history divides by kt when a contact slides, so it
+cannot run kt = 0; box-spring runs the deck with gran/hooke/history of its
+arguments, kt NULL = 2/7 kn, against ours at kt = 2/7 kn).  The Hertz decks (funnel,
 mixer) become linear on both sides (their fix wall/gran/region stays Hertz
 as shipped, the same in both runs; made linear, the mixer's blade edges
 throw particles out within 30,000 steps): LAMMPS' Hertz styles
