@@ -780,18 +780,26 @@ inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Ve
 // three, tangential_force's two) computed side by side and the one it takes kept:
 // the same operations as Law::step, so its results to round-off, in one vectorised
 // loop (a sqrt and two divisions more per contact than batch_force's common case).
-template <bool SPRING, class Law, int N>
-GRANWAVE_INLINE void batch_force_general(const typename Law::Params &p, ContactBatch<N> &b, int count, double dt)
+// A contact of the common case (a spring of small tilt that sticks) gets the same
+// operations as there, so the same results bit for bit.  FIRST: no pass ran before it
+// (R_ij, m_ij and the contact rate made here).  Marks the rare contacts (b.rare) as the
+// common pass does and returns their number.
+template <bool SPRING, class Law, bool DAMPED = true, bool FIRST = false, int N>
+GRANWAVE_INLINE int batch_force_general(const typename Law::Params &p, ContactBatch<N> &b, int count, double dt)
 {
+  int rare = 0;
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    const ContactTerms t = Law::template terms<true>(p, batch_input<true>(b, k), Law::PAIR ? b.reff[k] : 0.0,
-                                                     Law::PAIR ? b.mij[k] : 0.0);
+    double reff = Law::PAIR ? b.reff[k] : 0.0, mij = Law::PAIR ? b.mij[k] : 0.0, minv = 0.0;
+    if (FIRST && Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
+    const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
     if (Law::PAIR) b.contact_radius[k] = t.a;
+    if (FIRST && Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
     const Kinematics &c = t.k;
     Vec3 spring = {0.0, 0.0, 0.0};
+    bool large_tilt = false;
     if (SPRING) {    // eq. 2 (rotate_spring), then eq. 6
       const Vec3 stored = {b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]};
       const double len2 = norm2(stored);
@@ -799,7 +807,8 @@ GRANWAVE_INLINE void batch_force_general(const typename Law::Params &p, ContactB
       const Vec3 proj = stored - s * c.n();
       const double proj2 = norm2(proj);
       const double tilted = proj2 <= 1e-24 * len2 ? 0.0 : std::sqrt(len2 / (proj2 > 0.0 ? proj2 : 1.0));
-      const double scale = small_tilt(s * s, len2) ? small_tilt_scale(s * s, len2) : tilted;
+      large_tilt = !small_tilt(s * s, len2);
+      const double scale = large_tilt ? tilted : small_tilt_scale(s * s, len2);
       spring = scale * proj + dt * c.vt();
     }
     const Vec3 test = -1.0 * (t.kt * spring + t.gammat * c.vt());    // eq. 5
@@ -816,6 +825,24 @@ GRANWAVE_INLINE void batch_force_general(const typename Law::Params &p, ContactB
     const Vec3 next = {sliding ? sslide.x : spring.x, sliding ? sslide.y : spring.y,
                        sliding ? sslide.z : spring.z};
     batch_store(b, k, c, ft, next, sliding ? 1.0 : 0.0);
+    b.rare[k] = large_tilt || sliding;
+    rare += b.rare[k];
+  }
+  return rare;
+}
+
+// The rare contacts of a batch (b.rare): the one contact step of the scalar loop.
+template <bool SPRING, class Law, int N>
+GRANWAVE_INLINE void batch_force_rare(const typename Law::Params &p, ContactBatch<N> &b, int count, double dt)
+{
+  for (int k = 0; k < count; k++) {
+    if (!b.rare[k]) continue;
+    const ContactStep t = Law::template step<SPRING ? SPRING_FRICTION : DASHPOT_FRICTION>(
+        p, batch_input<true>(b, k), Law::PAIR ? b.reff[k] : 0.0, Law::PAIR ? b.mij[k] : 0.0,
+        {SPRING ? Vec3{b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]} : Vec3{0.0, 0.0, 0.0},
+         b.stored[4 * k + 3]},
+        dt);
+    batch_store(b, k, t.k, t.ft, t.next.spring, t.next.sliding);
   }
 }
 
@@ -824,12 +851,22 @@ GRANWAVE_INLINE void batch_force_general(const typename Law::Params &p, ContactB
 // false: kt = 0, no spring (the dashpot law).  One vectorised pass for the
 // common contact (a spring of small tilt that sticks), then the scalar law for
 // the rare others, or batch_force_general when they are a quarter of the batch
-// or more.  Inlined always (GRANWAVE_INLINE), so that it is compiled for
-// the instruction set of its caller.
+// or more.  mostly_rare (in: so was the last batch; out: so is this one) starts with
+// batch_force_general, which gives the common contacts the common pass's results bit
+// for bit, then the scalar law for the rare ones if they are under a quarter: the same
+// results either way, one pass fewer in a flow whose contacts slide.  Inlined always
+// (GRANWAVE_INLINE), so that it is compiled for the instruction set of its caller.
 template <bool SPRING, class Law, bool DAMPED, int N>
-GRANWAVE_INLINE void batch_force_of(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt)
+GRANWAVE_INLINE void batch_force_of(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt,
+                                    bool &mostly_rare)
 {
   const typename Law::Params p = law;    // a local copy: its fields stay in registers
+  if (mostly_rare) {
+    const int rare = batch_force_general<SPRING, Law, DAMPED, true>(p, b, count, dt);
+    mostly_rare = 4 * rare >= count;
+    if (rare > 0 && !mostly_rare) batch_force_rare<SPRING, Law>(p, b, count, dt);
+    return;
+  }
   int rare = 0;
   // branch-free, vectorised by GCC -O3 with -fno-trapping-math
 #if defined(__GNUC__) && !defined(__clang__)
@@ -858,28 +895,27 @@ GRANWAVE_INLINE void batch_force_of(const typename Law::Params &law, ContactBatc
     rare += b.rare[k];
     batch_store(b, k, c, test, spring, 0.0);    // case (1)
   }
+  mostly_rare = 4 * rare >= count;
   if (rare == 0) return;
-  if (4 * rare >= count) {    // many (flows, compression): all of eqs. 2-8 vectorised
-    batch_force_general<SPRING, Law>(p, b, count, dt);
+  if (mostly_rare) {    // many (flows, compression): all of eqs. 2-8 vectorised
+    batch_force_general<SPRING, Law, DAMPED>(p, b, count, dt);
     return;
   }
-  for (int k = 0; k < count; k++) {
-    if (!b.rare[k]) continue;
-    // the rare contacts: the one contact step of the scalar loop
-    const ContactStep t = Law::template step<SPRING ? SPRING_FRICTION : DASHPOT_FRICTION>(
-        p, batch_input<true>(b, k), Law::PAIR ? b.reff[k] : 0.0, Law::PAIR ? b.mij[k] : 0.0,
-        {SPRING ? Vec3{b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]} : Vec3{0.0, 0.0, 0.0},
-         b.stored[4 * k + 3]},
-        dt);
-    batch_store(b, k, t.k, t.ft, t.next.spring, t.next.sliding);
-  }
+  batch_force_rare<SPRING, Law>(p, b, count, dt);
+}
+template <bool SPRING, class Law = LinearLaw, int N>
+GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt,
+                                 bool &mostly_rare)
+{
+  if constexpr (Law::UNDAMPED_PATH)
+    if (Law::undamped(law)) return batch_force_of<SPRING, Law, false>(law, b, count, dt, mostly_rare);
+  batch_force_of<SPRING, Law, true>(law, b, count, dt, mostly_rare);
 }
 template <bool SPRING, class Law = LinearLaw, int N>
 GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt)
 {
-  if constexpr (Law::UNDAMPED_PATH)
-    if (Law::undamped(law)) return batch_force_of<SPRING, Law, false>(law, b, count, dt);
-  batch_force_of<SPRING, Law, true>(law, b, count, dt);
+  bool mostly_rare = false;
+  batch_force<SPRING, Law>(law, b, count, dt, mostly_rare);
 }
 
 // The normal law alone (frictionless contacts) for contacts [0, count): overlap and force on i.

@@ -158,6 +158,9 @@ class PairGranwaveHookeStickslip : public Pair {
     bool over_pairs();              // the loop of this pass
     void timed(bool pairs_loop, double seconds);
   } loop_trial;
+  // the last batch had a quarter or more of its contacts sliding or of large tilt: the next
+  // starts with the pass that does them (granwave::batch_force; the same results either way)
+  bool batch_mostly_rare = false;
   void count_contacts();    // pvector: sliding contacts, contacts, scalar-law contacts
   double scalar_law_census = -1.0;    // the batched loop's fallbacks on an energy step; -1: scalar loop
   bool loop_census = false;    // this pass's loop set pvector itself (batched, energy step of a run)

@@ -332,7 +332,7 @@ GW_TARGET void PairGranwaveHookeStickslip::GW_BATCH(const typename LAW::Params *
     // whole vectors: the tail repeats contact 0 (results unused)
     const int padded = granwave::batch_pad<GW_LANES, FRICTION, LAW::PAIR>(b, count);
     if constexpr (FRICTION)
-      granwave::batch_force<MODEL == SPRING_FRICTION, LAW>(law1, b, padded, dt_step);
+      granwave::batch_force<MODEL == SPRING_FRICTION, LAW>(law1, b, padded, dt_step, batch_mostly_rare);
     else
       granwave::batch_normal_force<LAW>(law1, b, padded);
     if (tally_energy) {    // the spring at t; vectorised beside the law

@@ -420,3 +420,138 @@ TEST(BatchForce, AVX512VariantEqualsScalarLaw)
   GTEST_SKIP() << "no AVX-512 variant with this compiler";
 #endif
 }
+
+// batch_force's hint (mostly_rare: the last batch had a quarter or more of its contacts
+// sliding or of large tilt) starts a batch with batch_force_general instead of the common
+// pass.  The general pass gives a common contact the common pass's operations, and the
+// rare ones go to the scalar law when they are under a quarter either way: the results
+// must be the same bit for bit with or without the hint, for a batch of no rare contacts,
+// of a few (3 of 61) and of many (the tilted quarter and the sliding), with the hint each
+// returns (4 rare >= count) the same too.  Linear law (spring and dashpot) and Hertz.
+// The batch is padded to whole 8-wide vectors, as the force loops pass it (batch_pad):
+// a narrow epilogue of the two passes may contract another product into an FMA.
+namespace {
+template <class Law>
+using HintedFn = void (*)(bool, const typename Law::Params &, ContactBatch<kBatch> &, int, double, bool &);
+template <class Law>
+void hinted_baseline(bool spring, const typename Law::Params &p, ContactBatch<kBatch> &b, int n, double dt, bool &h)
+{
+  if (spring) batch_force<true, Law>(p, b, n, dt, h); else batch_force<false, Law>(p, b, n, dt, h);
+}
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+template <class Law>
+__attribute__((target("avx2,fma"))) void hinted_avx2(bool spring, const typename Law::Params &p,
+                                                     ContactBatch<kBatch> &b, int n, double dt, bool &h)
+{
+  if (spring) batch_force<true, Law>(p, b, n, dt, h); else batch_force<false, Law>(p, b, n, dt, h);
+}
+template <class Law>
+__attribute__((target("avx512f,avx512dq,avx512vl,avx512bw,avx512cd,avx2,fma,prefer-vector-width=512")))
+void hinted_avx512(bool spring, const typename Law::Params &p, ContactBatch<kBatch> &b, int n, double dt, bool &h)
+{
+  if (spring) batch_force<true, Law>(p, b, n, dt, h); else batch_force<false, Law>(p, b, n, dt, h);
+}
+#endif
+
+enum class Rare { none, few, many };
+// contacts near 2a (1 - 1e-3) in random directions; springs tangential and at a tenth of
+// the Coulomb length (sticking) unless many: then every 4th tilted and up to 2x it
+// (sliding), or few: contacts 5, 17 and 29 alone at 10x it
+void fill_batch(ContactBatch<kBatch> &b, int count, Rare rare)
+{
+  unsigned seed = 987u;
+  auto uniform = [&seed]() {
+    seed = seed * 1664525u + 1013904223u;
+    return 2.0 * (seed >> 8) / 16777216.0 - 1.0;
+  };
+  const double dc = 2.0 * kRadius * (1.0 - 1e-3);
+  for (int k = 0; k < count; k++) {
+    Vec3 dir = {uniform(), uniform(), uniform()};
+    dir = (1.0 / std::sqrt(norm2(dir))) * dir;
+    const double r = dc * (1.0 + 1e-4 * uniform());
+    b.dx[k] = r * dir.x, b.dy[k] = r * dir.y, b.dz[k] = r * dir.z;
+    b.radsum[k] = 2.0 * kRadius;
+    b.rr[k] = kRadius * kRadius, b.mm[k] = kMass * kMass, b.ms[k] = 2.0 * kMass;
+    const double vscale = rare == Rare::many ? 10.0 : 1e-7;    // the dashpot law slides on v_t alone
+    b.vx[k] = vscale * uniform(), b.vy[k] = vscale * uniform(), b.vz[k] = vscale * uniform();
+    b.wx[k] = 1e-3 * vscale * uniform(), b.wy[k] = 1e-3 * vscale * uniform(), b.wz[k] = 1e-3 * vscale * uniform();
+    const bool big = rare == Rare::many || (rare == Rare::few && (k == 5 || k == 17 || k == 29));
+    Vec3 s = {uniform(), uniform(), uniform()};
+    s = (rare == Rare::many ? 1e-5 : big ? 5e-5 : 5e-7) * s;
+    if (rare != Rare::many || k % 4 != 1) s = s - dot(s, dir) * dir;
+    b.stored[4 * k] = s.x, b.stored[4 * k + 1] = s.y, b.stored[4 * k + 2] = s.z;
+    b.stored[4 * k + 3] = (rare == Rare::many && k % 3 == 0) ? 1.0 : 0.0;
+    if (rare == Rare::few && big && k == 29) b.vx[k] = 1.0;    // the dashpot law: one sliding on v_t
+  }
+}
+
+template <class Law>
+void expect_hint_keeps_results(HintedFn<Law> batch, const typename Law::Params &spring_p,
+                               const typename Law::Params &dashpot_p)
+{
+  const int count = 61;
+  const double dt = 3e-7;
+  for (const bool spring : {true, false}) {
+    for (const Rare rare : {Rare::none, Rare::few, Rare::many}) {
+      ContactBatch<kBatch> cold, warm;
+      fill_batch(cold, count, rare);
+      const int padded = batch_pad<8, true, Law::PAIR>(cold, count);
+      warm = cold;
+      bool cold_hint = false, warm_hint = true;
+      batch(spring, spring ? spring_p : dashpot_p, cold, padded, dt, cold_hint);
+      batch(spring, spring ? spring_p : dashpot_p, warm, padded, dt, warm_hint);
+      int n_rare = 0;
+      for (int k = 0; k < padded; k++) n_rare += cold.rare[k];
+      const char *what = rare == Rare::none ? "none" : rare == Rare::few ? "few" : "many";
+      SCOPED_TRACE(::testing::Message() << (spring ? "spring " : "dashpot ") << what << " rare: " << n_rare);
+      EXPECT_EQ(cold_hint, 4 * n_rare >= padded);
+      EXPECT_EQ(warm_hint, cold_hint);
+      if (spring && rare == Rare::none) EXPECT_EQ(n_rare, 0);
+      if (spring && rare == Rare::few) EXPECT_EQ(n_rare, 3);    // the scalar law after the general pass
+      if (rare == Rare::many) EXPECT_GE(4 * n_rare, padded);
+      for (int k = 0; k < padded; k++) {
+        EXPECT_EQ(warm.rare[k], cold.rare[k]) << k;
+        for (const auto field : {&ContactBatch<kBatch>::overlap, &ContactBatch<kBatch>::fx,
+                                 &ContactBatch<kBatch>::fy, &ContactBatch<kBatch>::fz, &ContactBatch<kBatch>::tx,
+                                 &ContactBatch<kBatch>::ty, &ContactBatch<kBatch>::tz})
+          EXPECT_EQ(std::memcmp(&(warm.*field)[k], &(cold.*field)[k], sizeof(double)), 0)
+              << k << ": " << (warm.*field)[k] << " " << (cold.*field)[k];
+        EXPECT_EQ(std::memcmp(&warm.next[4 * k], &cold.next[4 * k], 4 * sizeof(double)), 0) << k;
+        if (Law::PAIR) {
+          EXPECT_EQ(std::memcmp(&warm.rate2[k], &cold.rate2[k], sizeof(double)), 0) << k;
+          EXPECT_EQ(std::memcmp(&warm.contact_radius[k], &cold.contact_radius[k], sizeof(double)), 0) << k;
+        }
+      }
+    }
+  }
+}
+const ContactParams kLinearSpring = {kStiff, 0.05, 2e4, 0.01, 0.5, 0.4};
+const ContactParams kLinearDashpot = {kStiff, 0.05, 0.0, 10.0, 0.5, 0.4};
+// Hertz-Mindlin (R_ij, m_ij and the contact rate made by the general pass when first)
+const HertzParams kHertzSpring = hertz_prepared({1e10, 0.8, 5e9, 0.5, 0.5, 0.4});
+const HertzParams kHertzDashpot = hertz_prepared({1e10, 0.8, 0.0, 0.5, 0.5, 0.4});
+}    // namespace
+
+TEST(BatchForce, HintGivesTheSameResultsBitForBit)
+{
+  expect_hint_keeps_results<LinearLaw>(hinted_baseline<LinearLaw>, kLinearSpring, kLinearDashpot);
+  expect_hint_keeps_results<HertzLaw>(hinted_baseline<HertzLaw>, kHertzSpring, kHertzDashpot);
+}
+
+TEST(BatchForce, HintGivesTheSameResultsInEachInstructionSet)
+{
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+  __builtin_cpu_init();
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) GTEST_SKIP() << "no AVX2/FMA";
+  expect_hint_keeps_results<LinearLaw>(hinted_avx2<LinearLaw>, kLinearSpring, kLinearDashpot);
+  expect_hint_keeps_results<HertzLaw>(hinted_avx2<HertzLaw>, kHertzSpring, kHertzDashpot);
+  if (!__builtin_cpu_supports("avx512f") || !__builtin_cpu_supports("avx512dq") ||
+      !__builtin_cpu_supports("avx512vl") || !__builtin_cpu_supports("avx512bw") ||
+      !__builtin_cpu_supports("avx512cd"))
+    GTEST_SKIP() << "no AVX-512 (F, DQ, VL, BW, CD): the AVX2 variant alone was checked";
+  expect_hint_keeps_results<LinearLaw>(hinted_avx512<LinearLaw>, kLinearSpring, kLinearDashpot);
+  expect_hint_keeps_results<HertzLaw>(hinted_avx512<HertzLaw>, kHertzSpring, kHertzDashpot);
+#else
+  GTEST_SKIP() << "no AVX2 or AVX-512 variant with this compiler";
+#endif
+}
