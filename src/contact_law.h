@@ -781,7 +781,8 @@ inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Ve
 // the same operations as Law::step, so its results to round-off, in one vectorised
 // loop (a sqrt and two divisions more per contact than batch_force's common case).
 // A contact of the common case (a spring of small tilt that sticks) gets the same
-// operations as there, so the same results bit for bit.  FIRST: no pass ran before it
+// operations as there, so the same results bit for bit in a batch of whole vectors (as
+// the loops pad theirs: a narrow epilogue may contract differently).  FIRST: no pass ran before it
 // (R_ij, m_ij and the contact rate made here).  Marks the rare contacts (b.rare) as the
 // common pass does and returns their number.
 template <bool SPRING, class Law, bool DAMPED = true, bool FIRST = false, int N>
