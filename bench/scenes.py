@@ -432,11 +432,11 @@ def tables_markdown(rows: List[dict], meta: dict) -> str:
     met = [r for r in judged if r["ratio_pair"][0] >= GOAL]
     slower = [r for r in judged if r["ratio_pair"][0] < 1.0]
     bound = [r for r in judged if floor_bound(r)]
-    waits = [r for r in judged if off_core(r)]
+    off = [r for r in judged if off_core(r)]
     worst = min(judged, key=lambda r: r["ratio_pair"][0], default=None)
     lines.append(f"Goal met in {len(met)} of {len(rows)} (scene, phase, ranks, stock style) rows; "
                  f"ours slower in {len(slower)}; floor-bound (stock Pair time below {GOAL}x pair_style "
-                 f"zero's) in {len(bound)} of those not met; a run off its core in {len(waits)}" +
+                 f"zero's) in {len(bound)} of those not met; a run off its core in {len(off)}" +
                  (f"; lowest ratio {worst['ratio_pair'][0]:.2f}x ({worst['scene']}, {worst['phase']}, "
                   f"{worst['ranks']} rank(s), against {LABEL[worst['stock']]})." if worst else "."))
     return "\n".join(lines)

@@ -499,6 +499,7 @@ void PairGranwaveHookeStickslip::init_style()
       }
   MPI_Allreduce(local.data(), maxrad.data(), atom_ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
   std::fill(cut_pair.begin(), cut_pair.end(), -1.0);
+  cut_pair_min = -1.0;
   radius_scratch.assign(2 * (atom_ntypes + 1), 0.0);
   radii_may_change = !granwave_compat::fixes_by_style(modify, "^adapt").empty();
 }
@@ -530,6 +531,7 @@ double PairGranwaveHookeStickslip::init_one(int i, int j)
     }
   }
   cut_pair[i * n1 + j] = cut_pair[j * n1 + i] = cut;
+  cut_pair_min = cut_pair_min < 0.0 ? cut : MIN(cut_pair_min, cut);
   return cut;
 }
 
@@ -550,15 +552,12 @@ void PairGranwaveHookeStickslip::check_radii_fit_cutoffs()
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   // first, without the types: twice the largest radius here fits the smallest cutoff
   // (four running maxima: no chain of dependent comparisons)
-  double cut_min = -1.0;
-  for (int t = n1 + 1; t < n1 * n1; t++)
-    if (cut_pair[t] >= 0.0 && (cut_min < 0.0 || cut_pair[t] < cut_min)) cut_min = cut_pair[t];
   double rmax[4] = {0.0, 0.0, 0.0, 0.0};
   int a = 0;
   for (; a + 4 <= nall; a += 4)
     for (int l = 0; l < 4; l++) rmax[l] = MAX(rmax[l], radius[a + l]);
   for (; a < nall; a++) rmax[0] = MAX(rmax[0], radius[a]);
-  if (2.0 * MAX(MAX(rmax[0], rmax[1]), MAX(rmax[2], rmax[3])) <= cut_min * (1.0 + 1e-12)) return;
+  if (2.0 * MAX(MAX(rmax[0], rmax[1]), MAX(rmax[2], rmax[3])) <= cut_pair_min * (1.0 + 1e-12)) return;
   double *local = &radius_scratch[0], *all = &radius_scratch[n1];
   std::fill(radius_scratch.begin(), radius_scratch.end(), 0.0);
   for (int i = 0; i < nlocal; i++) local[type[i]] = MAX(local[type[i]], radius[i]);

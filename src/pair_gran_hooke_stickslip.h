@@ -96,6 +96,7 @@ class PairGranwaveHookeStickslip : public Pair {
   double cutoff_global;           // -1: automatic
   std::vector<double> cut_type;    // (ntypes+1)^2, -1: automatic
   std::vector<double> cut_pair;    // (ntypes+1)^2, cutoff init_one returned, -1: not ours
+  double cut_pair_min = -1.0;      // the smallest of them (init_one), -1: none yet
   std::vector<double> maxrad;     // per type, 0: no radius known
   bool radii_may_change = false;          // fix adapt: check the radii every step
   std::vector<double> radius_scratch;    // 2 (ntypes+1): largest local, local+ghost radius
