@@ -782,10 +782,11 @@ inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Ve
 // loop (a sqrt and two divisions more per contact than batch_force's common case).
 // A contact of the common case (a spring of small tilt that sticks) gets the same
 // operations as there, so the same results bit for bit in a batch of whole vectors (as
-// the loops pad theirs: a narrow epilogue may contract differently).  FIRST: no pass ran before it
-// (R_ij, m_ij and the contact rate made here).  Marks the rare contacts (b.rare) as the
-// common pass does and returns their number.
-template <bool SPRING, class Law, bool DAMPED = true, bool FIRST = false, int N>
+// the loops pad theirs: a narrow epilogue may contract differently).  R_ij, m_ij and the
+// contact rate are made here too (the same operations as the common pass: the same
+// values), so that it may run first.  Marks the rare contacts (b.rare) as the common pass
+// does and returns their number.
+template <bool SPRING, class Law, bool DAMPED = true, int N>
 GRANWAVE_INLINE int batch_force_general(const typename Law::Params &p, ContactBatch<N> &b, int count, double dt)
 {
   int rare = 0;
@@ -793,11 +794,11 @@ GRANWAVE_INLINE int batch_force_general(const typename Law::Params &p, ContactBa
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    double reff = Law::PAIR ? b.reff[k] : 0.0, mij = Law::PAIR ? b.mij[k] : 0.0, minv = 0.0;
-    if (FIRST && Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
+    double reff = 0.0, mij = 0.0, minv = 0.0;
+    if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
     const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
     if (Law::PAIR) b.contact_radius[k] = t.a;
-    if (FIRST && Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
+    if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
     const Kinematics &c = t.k;
     Vec3 spring = {0.0, 0.0, 0.0};
     bool large_tilt = false;
@@ -862,47 +863,41 @@ GRANWAVE_INLINE void batch_force_of(const typename Law::Params &law, ContactBatc
                                     bool &mostly_rare)
 {
   const typename Law::Params p = law;    // a local copy: its fields stay in registers
-  if (mostly_rare) {
-    const int rare = batch_force_general<SPRING, Law, DAMPED, true>(p, b, count, dt);
-    mostly_rare = 4 * rare >= count;
-    if (rare > 0 && !mostly_rare) batch_force_rare<SPRING, Law>(p, b, count, dt);
-    return;
-  }
   int rare = 0;
-  // branch-free, vectorised by GCC -O3 with -fno-trapping-math
+  if (!mostly_rare) {
+    // branch-free, vectorised by GCC -O3 with -fno-trapping-math
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep
 #endif
-  for (int k = 0; k < count; k++) {
-    double reff = 0.0, mij = 0.0, minv = 0.0;
-    if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
-    const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
-    if (Law::PAIR) b.contact_radius[k] = t.a;
-    if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
-    const Kinematics &c = t.k;
-    Vec3 spring = {0.0, 0.0, 0.0};
-    bool tilted = false;
-    if (SPRING) {
-      const Vec3 stored = {b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]};
-      const double len2 = norm2(stored);
-      const double s = dot(c.n(), stored);
-      tilted = !small_tilt(s * s, len2);
-      spring = small_tilt_scale(s * s, len2) * (stored - s * c.n()) + dt * c.vt();    // eqs. 2, 6
+    for (int k = 0; k < count; k++) {
+      double reff = 0.0, mij = 0.0, minv = 0.0;
+      if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
+      const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
+      if (Law::PAIR) b.contact_radius[k] = t.a;
+      if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
+      const Kinematics &c = t.k;
+      Vec3 spring = {0.0, 0.0, 0.0};
+      bool tilted = false;
+      if (SPRING) {
+        const Vec3 stored = {b.stored[4 * k], b.stored[4 * k + 1], b.stored[4 * k + 2]};
+        const double len2 = norm2(stored);
+        const double s = dot(c.n(), stored);
+        tilted = !small_tilt(s * s, len2);
+        spring = small_tilt_scale(s * s, len2) * (stored - s * c.n()) + dt * c.vt();    // eqs. 2, 6
+      }
+      const Vec3 test = -1.0 * (t.kt * spring + t.gammat * c.vt());    // eq. 5
+      const double limit = coulomb_limit(p, b.stored[4 * k + 3], std::fabs(c.fn));
+      const bool sliding = norm2(test) > limit * limit;
+      b.rare[k] = tilted || sliding;
+      rare += b.rare[k];
+      batch_store(b, k, c, test, spring, 0.0);    // case (1)
     }
-    const Vec3 test = -1.0 * (t.kt * spring + t.gammat * c.vt());    // eq. 5
-    const double limit = coulomb_limit(p, b.stored[4 * k + 3], std::fabs(c.fn));
-    const bool sliding = norm2(test) > limit * limit;
-    b.rare[k] = tilted || sliding;
-    rare += b.rare[k];
-    batch_store(b, k, c, test, spring, 0.0);    // case (1)
   }
+  // many (flows, compression): all of eqs. 2-8 vectorised; then the scalar law for the rare
+  // contacts if they are fewer than a quarter (one call of each: each pass inlined once)
+  if (mostly_rare || 4 * rare >= count) rare = batch_force_general<SPRING, Law, DAMPED>(p, b, count, dt);
   mostly_rare = 4 * rare >= count;
-  if (rare == 0) return;
-  if (mostly_rare) {    // many (flows, compression): all of eqs. 2-8 vectorised
-    batch_force_general<SPRING, Law, DAMPED>(p, b, count, dt);
-    return;
-  }
-  batch_force_rare<SPRING, Law>(p, b, count, dt);
+  if (rare > 0 && !mostly_rare) batch_force_rare<SPRING, Law>(p, b, count, dt);
 }
 template <bool SPRING, class Law = LinearLaw, int N>
 GRANWAVE_INLINE void batch_force(const typename Law::Params &law, ContactBatch<N> &b, int count, double dt,
