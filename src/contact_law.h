@@ -776,16 +776,29 @@ inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Ve
   b.next[4 * k + 3] = sliding;
 }
 
+// The terms of contact k of a batch (kinematics, eq. 5's stiffness and damping), with R_ij,
+// m_ij, the contact radius and the contact rate of laws with PAIR: the one prologue of both
+// frictional passes, so that they give a contact the same values.
+template <class Law, bool DAMPED, int N>
+GRANWAVE_INLINE ContactTerms batch_terms(const typename Law::Params &p, ContactBatch<N> &b, int k)
+{
+  double reff = 0.0, mij = 0.0, minv = 0.0;
+  if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
+  const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
+  if (Law::PAIR) b.contact_radius[k] = t.a;
+  if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
+  return t;
+}
+
 // Eqs. 2-8 for every contact of a batch with the scalar law's cases (rotate_spring's
 // three, tangential_force's two) computed side by side and the one it takes kept:
 // the same operations as Law::step, so its results to round-off, in one vectorised
 // loop (a sqrt and two divisions more per contact than batch_force's common case).
 // A contact of the common case (a spring of small tilt that sticks) gets the same
 // operations as there, so the same results bit for bit in a batch of whole vectors (as
-// the loops pad theirs: a narrow epilogue may contract differently).  R_ij, m_ij and the
-// contact rate are made here too (the same operations as the common pass: the same
-// values), so that it may run first.  Marks the rare contacts (b.rare) as the common pass
-// does and returns their number.
+// the loops pad theirs: a narrow epilogue may contract differently).  Its terms are
+// batch_terms, as the common pass's, so that it may run first.  Marks the rare contacts
+// (b.rare) as the common pass does and returns their number.
 template <bool SPRING, class Law, bool DAMPED = true, int N>
 GRANWAVE_INLINE int batch_force_general(const typename Law::Params &p, ContactBatch<N> &b, int count, double dt)
 {
@@ -794,11 +807,7 @@ GRANWAVE_INLINE int batch_force_general(const typename Law::Params &p, ContactBa
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    double reff = 0.0, mij = 0.0, minv = 0.0;
-    if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
-    const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
-    if (Law::PAIR) b.contact_radius[k] = t.a;
-    if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
+    const ContactTerms t = batch_terms<Law, DAMPED>(p, b, k);
     const Kinematics &c = t.k;
     Vec3 spring = {0.0, 0.0, 0.0};
     bool large_tilt = false;
@@ -870,11 +879,7 @@ GRANWAVE_INLINE void batch_force_of(const typename Law::Params &law, ContactBatc
 #pragma GCC ivdep
 #endif
     for (int k = 0; k < count; k++) {
-      double reff = 0.0, mij = 0.0, minv = 0.0;
-      if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
-      const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
-      if (Law::PAIR) b.contact_radius[k] = t.a;
-      if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
+      const ContactTerms t = batch_terms<Law, DAMPED>(p, b, k);
       const Kinematics &c = t.k;
       Vec3 spring = {0.0, 0.0, 0.0};
       bool tilted = false;
