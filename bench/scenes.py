@@ -211,6 +211,12 @@ def packing(style: str) -> str:
     return (HERE / "scenes" / "in.packing").read_text()
 
 
+# The box deck's phases take 3-20 ms of Pair time (100 spheres, 5,000 steps each), and one
+# deterministic run of such a phase took 4.5-7.8 ms from one process to the next on this
+# machine: each repeat of the suite runs the box decks this many times (about a second each).
+BOX_RUNS_PER_REPEAT = 5
+
+
 @dataclass
 class Scene:
     name: str
@@ -223,6 +229,7 @@ class Scene:
     variables: Dict[str, object] = field(default_factory=dict)
     smoke: bool = True                 # --smoke shortens every run (box: its regions follow the step number)
     floor: bool = False                # also run with pair_style zero: the Pair time every style pays
+    runs_per_repeat: int = 1           # a deck of a few ms of Pair per phase: its runs scatter, so more of them
     note: str = ""                     # for the doc: what the runs leave out and why
 
 
@@ -231,10 +238,10 @@ SCENES = [
           ["stickslip", "hooke_history"], ["pour", "chute flow"]),
     Scene("box", "examples/granregion/in.granregion.box: 100 spheres poured into a box that turns (hybrid, 2 types)",
           box, ["stickslip", "hooke"],
-          ["pour", "turn about z", "rest", "turn about (1,1,1)", "rest again"], smoke=False, floor=True),
+          ["pour", "turn about z", "rest", "turn about (1,1,1)", "rest again"], smoke=False, floor=True, runs_per_repeat=BOX_RUNS_PER_REPEAT),
     Scene("box-spring", "examples/granregion/in.granregion.box with a tangential spring: gran/hooke/history of the "
           "deck's arguments (kt NULL = 2/7 kn), ours kt = 2/7 kn", box_spring, ["stickslip", "hooke_history"],
-          ["pour", "turn about z", "rest", "turn about (1,1,1)", "rest again"], smoke=False),
+          ["pour", "turn about z", "rest", "turn about (1,1,1)", "rest again"], smoke=False, runs_per_repeat=BOX_RUNS_PER_REPEAT),
     Scene("funnel", "examples/granregion/in.granregion.funnel: pour into a cone, settle, discharge (neighbor multi, fix balance)",
           funnel, ["stickslip", "hooke_history"], ["pour", "settle", "discharge"],
           steps=[20000, 40000, 30000], shipped=[20000, 150000, 100000]),
@@ -403,6 +410,12 @@ def tables_markdown(rows: List[dict], meta: dict) -> str:
         if not sub:
             continue
         lines += [f"#### {scene.name}: {scene.title}", ""]
+        runs = meta.get("runs_per_repeat", {}).get(scene.name, 1)
+        if runs > 1:
+            ours = [r["pair_ours"][0] for r in sub]
+            lines += [f"Run {runs} times in each repeat ({runs * meta['repeats']} runs of each style): its phases "
+                      f"take {1e3 * min(ours):.1f}-{1e3 * max(ours):.1f} ms of our Pair time, and the ratio "
+                      "column's ranges show how far single runs scatter.", ""]
         if scene.steps and scene.shipped:
             lines += [f"Run lengths {', '.join(map(str, scene.steps))} steps (the deck: "
                       f"{', '.join(map(str, scene.shipped))})." + (f" {scene.note}" if scene.note else ""), ""]
@@ -472,8 +485,11 @@ def main(argv=None):
     git_at_start = git_state() + (" (plugin given with --plugin)" if args.plugin else "")
     records = []
     work = Path(args.work)
-    for rep in range(args.repeats):
+    runs_per_repeat = {s.name: 1 if args.smoke else s.runs_per_repeat for s in chosen}
+    for rep in range(args.repeats * max(runs_per_repeat.values(), default=1)):
         for scene in chosen:
+            if rep >= args.repeats * runs_per_repeat[scene.name]:
+                continue
             for r in ranks:
                 for style in scene.styles + (["zero"] if scene.floor else []):
                     phases = run_scene(env, scene, style, r, work / f"{scene.name}-{style}-np{r}", args.smoke)
@@ -484,7 +500,8 @@ def main(argv=None):
                           "  ".join(f"{p['phase']}: Pair {p['Pair']:.3f} s / loop {p['loop']:.3f} s"
                                     for p in phases), flush=True)
     meta = {"date": time.strftime("%Y-%m-%d %H:%M"), "host": platform.node(), "cpu": cpu_model(),
-            "version": env.version, "repeats": args.repeats, "git": git_at_start, "smoke": args.smoke,
+            "version": env.version, "repeats": args.repeats, "runs_per_repeat": runs_per_repeat,
+            "git": git_at_start, "smoke": args.smoke,
             "argv": [a.replace(os.path.expanduser("~"), "~") for a in (argv or sys.argv[1:])]}
     rows = summarise(records)
     tables = tables_markdown(rows, meta)

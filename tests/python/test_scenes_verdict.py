@@ -60,3 +60,17 @@ def test_the_summary_counts_the_rows_by_their_numbers():
     text = scenes.tables_markdown([row(1.2, 1.6)], meta)
     assert "in 0 of those not met" in text
     assert "a run off its core in 0" in text
+
+
+def test_a_scene_run_several_times_per_repeat_says_so_with_its_own_pair_times():
+    """The sentence on a scene run runs_per_repeat times in each repeat: only where it is more
+    than one, with the run count and the range of our Pair times taken from the rows."""
+    fast, slow = dict(row(1.6), pair_ours=(0.0031, 0.003, 0.004)), dict(row(1.6), pair_ours=(0.0194, 0.019, 0.02))
+    meta = {"date": "d", "host": "h", "cpu": "c", "version": "v", "git": "g", "repeats": 3,
+            "runs_per_repeat": {"mixer": 5}}
+    text = scenes.tables_markdown([fast, slow], meta)
+    assert "Run 5 times in each repeat (15 runs of each style): its phases take 3.1-19.4 ms" in text
+    meta["runs_per_repeat"] = {"mixer": 1}
+    assert "times in each repeat" not in scenes.tables_markdown([fast, slow], meta)
+    del meta["runs_per_repeat"]    # a results file of the suite before runs_per_repeat
+    assert "times in each repeat" not in scenes.tables_markdown([fast, slow], meta)
