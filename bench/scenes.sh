@@ -7,7 +7,7 @@
 # Builds (cached) and sources the LAMMPS environment (default latest, whose
 # example decks are read), the plugin from a clean export of HEAD
 # (bench/env.sh; GRANWAVE_BENCH_WORKTREE=1: the working tree), then runs
-# bench/scenes.py (4 minutes for the whole suite on an idle 2-core machine).
+# bench/scenes.py (about 6 minutes per repeat on this 2-core machine).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 source "$here/env.sh"
