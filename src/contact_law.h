@@ -776,17 +776,18 @@ inline void batch_store(ContactBatch<N> &b, int k, const Kinematics &c, const Ve
   b.next[4 * k + 3] = sliding;
 }
 
-// The terms of contact k of a batch (kinematics, eq. 5's stiffness and damping), with R_ij,
-// m_ij, the contact radius and the contact rate of laws with PAIR: the one prologue of both
-// frictional passes, so that they give a contact the same values.
-template <class Law, bool DAMPED, int N>
+// The terms of contact k of a batch (kinematics, eq. 5's stiffness and damping with
+// FRICTION), with R_ij, m_ij, the contact radius and the contact rate of laws with PAIR: the
+// one prologue of the frictional passes (so that they give a contact the same values) and of
+// the normal law's.
+template <class Law, bool DAMPED, bool FRICTION = true, int N>
 GRANWAVE_INLINE ContactTerms batch_terms(const typename Law::Params &p, ContactBatch<N> &b, int k)
 {
   double reff = 0.0, mij = 0.0, minv = 0.0;
   if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
-  const ContactTerms t = Law::template terms<true, DAMPED>(p, batch_input<true>(b, k), reff, mij);
+  const ContactTerms t = Law::template terms<FRICTION, DAMPED>(p, batch_input<FRICTION>(b, k), reff, mij);
   if (Law::PAIR) b.contact_radius[k] = t.a;
-  if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, true, reff, t.k.overlap, minv);
+  if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, FRICTION, reff, t.k.overlap, minv);
   return t;
 }
 
@@ -928,12 +929,8 @@ GRANWAVE_INLINE void batch_normal_force_of(const typename Law::Params &law, Cont
 #pragma GCC ivdep
 #endif
   for (int k = 0; k < count; k++) {
-    double reff = 0.0, mij = 0.0, minv = 0.0;
-    if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
-    const ContactTerms t = Law::template terms<false, DAMPED>(p, batch_input<false>(b, k), reff, mij);
+    const ContactTerms t = batch_terms<Law, DAMPED, false>(p, b, k);
     const Kinematics &c = t.k;
-    if (Law::PAIR) b.contact_radius[k] = t.a;
-    if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, false, reff, c.overlap, minv);
     b.overlap[k] = c.overlap;
     b.fx[k] = c.fn * c.nx;
     b.fy[k] = c.fn * c.ny;
