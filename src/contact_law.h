@@ -695,8 +695,9 @@ template <int N> struct ContactBatch {
   // stored spring and state
   alignas(64) double dx[N], dy[N], dz[N], radsum[N];
   alignas(64) double vx[N], vy[N], vz[N], wx[N], wy[N], wz[N];
-  // laws with PAIR only: in a_i a_j, m_i m_j, m_i + m_j; out (vectorised pass) R_ij,
-  // m_ij, the contact's contact_rate_squared and its contact radius (ContactTerms::a)
+  // laws with PAIR only: in a_i a_j, m_i m_j, m_i + m_j; out (vectorised pass) R_ij and
+  // m_ij (frictional passes: batch_force_rare reads them), the contact's
+  // contact_rate_squared and its contact radius (ContactTerms::a)
   alignas(64) double rr[N], mm[N], ms[N], reff[N], mij[N], rate2[N], contact_radius[N];
   // (the history of contact k at [4k, 4k + 4): spring x, y, z, state, as the
   // SPRING_FRICTION history, so that it is copied whole)
@@ -742,11 +743,11 @@ GRANWAVE_INLINE int batch_pad(ContactBatch<N> &b, int count)
 // R_ij = a_i a_j/(a_i + a_j) (as effective_radius, to the last bit), m_ij = m_i m_j/(m_i + m_j)
 // and 1/m_ij of contact k (laws with PAIR); the two masses from one division.
 template <int N>
-GRANWAVE_INLINE void batch_pair_scales(ContactBatch<N> &b, int k, double &reff, double &mij, double &minv)
+GRANWAVE_INLINE void batch_pair_scales(const ContactBatch<N> &b, int k, double &reff, double &mij, double &minv)
 {
-  b.reff[k] = reff = b.rr[k] / b.radsum[k];
+  reff = b.rr[k] / b.radsum[k];
   const double inv = 1.0 / (b.mm[k] * b.ms[k]);
-  b.mij[k] = mij = b.mm[k] * b.mm[k] * inv;
+  mij = b.mm[k] * b.mm[k] * inv;
   minv = b.ms[k] * b.ms[k] * inv;
 }
 
@@ -785,6 +786,7 @@ GRANWAVE_INLINE ContactTerms batch_terms(const typename Law::Params &p, ContactB
 {
   double reff = 0.0, mij = 0.0, minv = 0.0;
   if (Law::PAIR) batch_pair_scales(b, k, reff, mij, minv);
+  if (Law::PAIR && FRICTION) b.reff[k] = reff, b.mij[k] = mij;    // for batch_force_rare
   const ContactTerms t = Law::template terms<FRICTION, DAMPED>(p, batch_input<FRICTION>(b, k), reff, mij);
   if (Law::PAIR) b.contact_radius[k] = t.a;
   if (Law::PAIR) b.rate2[k] = Law::contact_rate_squared(p, FRICTION, reff, t.k.overlap, minv);
